@@ -660,14 +660,11 @@ pub(crate) fn unit_velocity_spectrum(
         LeakageModel::FiniteRecord => 0.0,
         LeakageModel::Stationary => df,
     };
-    let edges = band.edges();
-    let weight = |f: f64| 1.0 / (scale * (2.0 * PI * f).powi(2));
-    let mut h = vec![0.0; k_bins + 1];
-    for (k, hk) in h.iter_mut().enumerate().skip(1) {
-        let a = ((k as f64 - 0.5) * df).max(cut);
-        let b = (k as f64 + 0.5) * df;
-        *hk = band.integrate_bin(&edges, a, b, &weight) / df;
-    }
+    // ∫ G/(scale·(2πf)²) over each bin, divided by its width.
+    let norm = 1.0 / (scale * 4.0 * PI * PI * df);
+    let mut h = band.uniform_bins(df, k_bins, -2, cut, f64::INFINITY);
+    h[0] = 0.0;
+    h.iter_mut().for_each(|v| *v *= norm);
     let in_band: f64 = h[1..].iter().sum::<f64>() * df;
     (h, in_band)
 }

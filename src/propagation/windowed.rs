@@ -37,13 +37,12 @@ pub(crate) fn structure_function(band: &BandLimitedModel, record: &Record, scale
     let m = (16 * n).next_power_of_two().max(4);
     let delta = fs / m as f64;
     let half = m / 2;
-    let edges = band.edges();
-    let unscale = |_: f64| 1.0 / scale;
-    let bin = |k: usize| -> f64 {
-        let a = ((k as f64 - 0.5) * delta).max(0.0);
-        let b = ((k as f64 + 0.5) * delta).min(record.nyquist_hz());
-        band.integrate_bin(&edges, a, b, &unscale)
-    };
+    let bins: Vec<f64> = band
+        .uniform_bins(delta, half, 0, 0.0, record.nyquist_hz())
+        .into_iter()
+        .map(|v| v / scale)
+        .collect();
+    let bin = |k: usize| bins[k];
     let s0 = bin(0);
     // w_j = s_j / (2π² f_j²); D(τ) = ½ Σ_j w_j (1 − cos(2πjτ/M)) + ½ s_0 τ²Δt².
     let w: Vec<f64> = (0..=half)

@@ -8,6 +8,7 @@
 //! it is resolved into a [`BandLimitedModel`] (see [`AccelerometerModel::band_limited`]), which
 //! fixes the lowest frequency of every term by the rule in the crate docs ("Lowest frequency").
 
+mod bins;
 mod estimate;
 pub mod ieee952;
 mod measured;

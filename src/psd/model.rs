@@ -208,12 +208,11 @@ impl BandLimitedTerm {
         &self.shape
     }
 
-    /// Whether the term's power-law exponent (or measured low-end slope) makes it singular
-    /// at f = 0 (only matters when `lo_hz` is 0).
-    pub fn singular_at_zero(&self) -> bool {
+    /// A power-law term's scaled level `G(1 Hz)` (ignoring the band); 0 for a measured term.
+    pub(crate) fn level_at_1hz(&self) -> f64 {
         match &self.shape {
-            Shape::PowerLaw(p) => p.exponent < 0.0,
-            Shape::Measured(m) => m.low_slope() < 0.0,
+            Shape::PowerLaw(p) => self.scale * p.psd_at_1hz,
+            Shape::Measured(_) => 0.0,
         }
     }
 }
@@ -236,48 +235,6 @@ pub struct BandLimitedModel {
 }
 
 impl BandLimitedModel {
-    /// The terms' band edges inside (0, ∞), sorted: where the PSD may jump.
-    pub(crate) fn edges(&self) -> Vec<f64> {
-        let mut e: Vec<f64> = self
-            .terms
-            .iter()
-            .flat_map(|t| [t.lo_hz, t.hi_hz])
-            .filter(|e| e.is_finite() && *e > 0.0)
-            .collect();
-        e.sort_by(|a, b| a.total_cmp(b));
-        e
-    }
-
-    /// `∫_a^b G(f)·weight(f) df` by 16-point Gauss–Legendre on each piece between the band
-    /// edges (`edges` from [`Self::edges`]), for bin averages on fine grids.
-    pub(crate) fn integrate_bin(
-        &self,
-        edges: &[f64],
-        a: f64,
-        b: f64,
-        weight: &dyn Fn(f64) -> f64,
-    ) -> f64 {
-        if b <= a {
-            return 0.0;
-        }
-        let g = |f: f64| {
-            let v = self.psd(f);
-            if v == 0.0 {
-                0.0
-            } else {
-                v * weight(f)
-            }
-        };
-        let mut lo = a;
-        let mut s = 0.0;
-        let start = edges.partition_point(|&e| e <= a);
-        for &e in edges[start..].iter().take_while(|&&e| e < b) {
-            s += crate::quad::gauss_legendre(&g, lo, e);
-            lo = e;
-        }
-        s + crate::quad::gauss_legendre(&g, lo, b)
-    }
-
     /// Lowest frequency at which any term is non-zero.
     pub fn lowest_hz(&self) -> f64 {
         self.terms

@@ -86,13 +86,11 @@ impl NoiseGenerator {
         }
         let l = smooth_at_least(4 * n).max(4);
         let df = fs / l as f64;
-        let edges = band.edges();
         let half = l / 2;
+        let bins = band.uniform_bins(df, half, 0, 0.0, record.nyquist_hz());
         let sigma: Vec<f64> = (0..=half)
             .map(|k| {
-                let a = ((k as f64 - 0.5) * df).max(0.0);
-                let b = ((k as f64 + 0.5) * df).min(record.nyquist_hz());
-                let s = band.integrate_bin(&edges, a, b, &|_| 1.0);
+                let s = bins[k];
                 // Average over a full bin width; DC and Nyquist are real and carry their
                 // half-bin variance whole.
                 let gbar = s / df;
