@@ -26,6 +26,7 @@
 pub mod allan;
 pub mod check;
 pub mod error;
+mod fft;
 pub mod figures;
 pub mod geometry;
 pub mod io;

@@ -312,13 +312,31 @@ pub(crate) fn gauss_legendre(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     s * c
 }
 
-/// Panels of width ≤ `width` with 16-point Gauss–Legendre each.
+fn gl8() -> &'static (Vec<f64>, Vec<f64>) {
+    static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
+    RULE.get_or_init(|| gauss_legendre_rule(8))
+}
+
+/// Panels of width ≤ `width` (a half period of the kernel) with 8-point Gauss–Legendre each.
+///
+/// On a half period the kernels are `sin`/`cos` over an interval of π in phase times a
+/// smooth factor; the 8-point rule's error there is of order `π^16/(16!·2^16) ≈ 1e-11`
+/// relative (the 16-point rule's would be below rounding, at twice the cost).
 fn linear_panels(g: &dyn Fn(f64) -> f64, a: f64, b: f64, width: f64) -> f64 {
     let n = ((b - a) / width).ceil().max(1.0) as usize;
     let h = (b - a) / n as f64;
-    (0..n)
-        .map(|i| gauss_legendre(g, a + i as f64 * h, a + (i + 1) as f64 * h))
-        .sum()
+    let (x, w) = gl8();
+    let c = 0.5 * h;
+    let mut total = 0.0;
+    for i in 0..n {
+        let d = a + (i as f64 + 0.5) * h;
+        let mut s = 0.0;
+        for (xi, wi) in x.iter().zip(w) {
+            s += wi * g(c * xi + d);
+        }
+        total += s * c;
+    }
+    total
 }
 
 /// Log-spaced panels (8 per decade) with 16-point Gauss–Legendre each; requires `a > 0`.

@@ -4,11 +4,11 @@
 use std::sync::Arc;
 
 use realfft::num_complex::Complex;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use realfft::{ComplexToReal, RealToComplex};
 
-/// Reusable FFT convolution engine: plans are cached by size.
+/// FFT convolution engine; plans come from the process-wide cache.
 pub struct Convolver {
-    planner: RealFftPlanner<f64>,
+    _private: (),
 }
 
 impl Default for Convolver {
@@ -30,16 +30,11 @@ pub const DIRECT_HALF_WIDTH: usize = 64;
 impl Convolver {
     /// A new engine.
     pub fn new() -> Self {
-        Convolver {
-            planner: RealFftPlanner::new(),
-        }
+        Convolver { _private: () }
     }
 
     fn plans(&mut self, n: usize) -> (Arc<dyn RealToComplex<f64>>, Arc<dyn ComplexToReal<f64>>) {
-        (
-            self.planner.plan_fft_forward(n),
-            self.planner.plan_fft_inverse(n),
-        )
+        (crate::fft::forward(n), crate::fft::inverse(n))
     }
 
     /// Linear convolution `c_m = Σ_j a_j b_{m−j}`, length `a.len() + b.len() − 1`, by

@@ -31,6 +31,7 @@ mod windowed;
 
 use std::f64::consts::PI;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::allan::adev_from_grid;
@@ -315,7 +316,7 @@ pub fn predict(
     // Allan deviations: each τ sees the record through its overlapping windows of 2τ, whose
     // coverage is a trapezoid (uniform box of T − 2τ convolved with a box of 2τ).
     let v0_tau: Vec<f64> = taus
-        .iter()
+        .par_iter()
         .map(|&t| {
             let (x, y) = (2.0 * t, (t_rec - 2.0 * t).max(0.0));
             v0_for(TimeWeight::Trapezoid {
@@ -459,8 +460,10 @@ pub fn predict(
             integrated,
         })
     };
-    let unit_lin: Vec<f64> = taus.iter().map(|&t| avar_model(t, false)).collect();
-    let unit_int: Vec<f64> = taus.iter().map(|&t| avar_model(t, true)).collect();
+    let (unit_lin, unit_int): (Vec<f64>, Vec<f64>) = taus
+        .par_iter()
+        .map(|&t| (avar_model(t, false), avar_model(t, true)))
+        .unzip();
     let angular_leak_vel_avar = if gains[3..].iter().any(|g| g.is_some()) {
         let a_c = grid_avar(&over_omega2(&conv_c[1..]))?;
         let a_g = grid_avar(&over_omega2(&h[1..]))?;
@@ -533,7 +536,7 @@ pub fn predict(
     // errors, exact finite-time kernel.
     let time_s = record.output_times_s();
     let unit_var: Vec<f64> = time_s
-        .iter()
+        .par_iter()
         .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
         .collect();
     let bound = |gain: f64| -> Vec<f64> {

@@ -20,7 +20,6 @@
 use std::f64::consts::PI;
 
 use realfft::num_complex::Complex;
-use realfft::RealFftPlanner;
 
 use crate::psd::BandLimitedModel;
 use crate::record::Record;
@@ -61,7 +60,7 @@ pub(crate) fn structure_function(band: &BandLimitedModel, record: &Record, scale
         .enumerate()
         .map(|(k, &v)| Complex::new(if k == 0 || k == half { v } else { 0.5 * v }, 0.0))
         .collect();
-    let inv = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
+    let inv = crate::fft::inverse(m);
     let mut cos_sum = inv.make_output_vec();
     inv.process(&mut spec, &mut cos_sum)
         .expect("buffer sizes from the plan");
@@ -92,13 +91,12 @@ impl HannFft {
             .collect();
         let w2 = window.iter().map(|v| v * v).sum();
         let size = 2 * n;
-        let mut planner = RealFftPlanner::<f64>::new();
         HannFft {
             window,
             w2,
             size,
-            fwd: planner.plan_fft_forward(size),
-            inv: planner.plan_fft_inverse(size),
+            fwd: crate::fft::forward(size),
+            inv: crate::fft::inverse(size),
         }
     }
 

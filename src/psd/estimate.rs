@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use realfft::num_complex::Complex;
-use realfft::{RealFftPlanner, RealToComplex};
+use realfft::RealToComplex;
 
 use crate::error::{Error, Result};
 
@@ -76,7 +76,7 @@ impl Welch {
             })
             .collect();
         let w2 = window.iter().map(|v| v * v).sum();
-        let plan = RealFftPlanner::<f64>::new().plan_fft_forward(l);
+        let plan = crate::fft::forward(l);
         let buf = plan.make_input_vec();
         let spec = plan.make_output_vec();
         Welch {
