@@ -25,6 +25,15 @@ fn bench_predict(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("paper_record", name), |b| {
             b.iter(|| predict(&model, &cube, &settings).unwrap())
         });
+        // A prepared engine: a budget for a new cube size, and for a new noise scale.
+        let predictor = gfins::Predictor::new(&model, &settings).unwrap();
+        let other = SensorArray::cube(0.4).unwrap();
+        g.bench_function(BenchmarkId::new("prepared_budget_new_size", name), |b| {
+            b.iter(|| predictor.budget(&other).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("prepared_budget_noise_scale", name), |b| {
+            b.iter(|| predictor.budget_scaled(&cube, 0.3).unwrap())
+        });
     }
     g.finish();
 }

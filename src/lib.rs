@@ -42,7 +42,7 @@ pub mod simulate;
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};
 pub use geometry::{Estimator, Sensor, SensorArray};
-pub use propagation::{predict, Axes, LeakageModel, NoiseBudget, Settings};
+pub use propagation::{predict, Axes, LeakageModel, NoiseBudget, Predictor, Settings};
 pub use psd::{AccelerometerModel, Psd};
 pub use record::Record;
 

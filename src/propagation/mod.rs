@@ -207,164 +207,531 @@ pub struct NoiseBudget {
     pub inputs: Inputs,
 }
 
-/// Runs the engine. See the module docs for the equations.
+/// Runs the engine: [`Predictor::new`] then [`Predictor::budget`]. See the module docs for the
+/// equations.
 ///
 /// # Errors
-/// [`Error::TooLarge`] when the grid exceeds [`crate::record::MAX_BINS`] (checked before
-/// allocating); [`Error::IllConditionedArray`]; [`Error::InvalidParameter`] for a τ outside
-/// `[1/fs, T/2]`; [`Error::Parse`] when a measured spectrum does not cover the record's band.
+/// As [`Predictor::new`] and [`Predictor::budget`].
 pub fn predict(
     model: &AccelerometerModel,
     array: &SensorArray,
     settings: &Settings,
 ) -> Result<NoiseBudget> {
-    let record = settings.record;
-    let k_bins = record.bins()?;
-    let taus = match &settings.tau_s {
-        Some(t) if t.is_empty() => {
-            return Err(Error::invalid(
-                "tau_s",
-                "the list of averaging times is empty",
-            ))
-        }
-        Some(t) => t.clone(),
-        None => record.default_taus(),
-    };
-    for &t in &taus {
-        record.check_tau(t)?;
-    }
-    let band = model.band_limited(&record)?;
-    let est = array.estimator()?;
-    if let Some(m) = &settings.motion {
-        check_motion(m, &record)?;
-        if m.sampled.is_some() && record.samples() > EXACT_MAX_SAMPLES {
-            return Err(Error::TooLarge {
-                what: "a sampled motion's exact periodogram".into(),
-                needed: record.samples(),
-                limit: EXACT_MAX_SAMPLES,
-                hint: "shorten --duration-s or describe the motion by sinusoids".into(),
-            });
-        }
-    }
-    let p = est.gain_matrix();
-    let c = est.angular_gain();
-    let df = record.resolution_hz();
+    Predictor::new(model, settings)?.budget(array)
+}
 
-    let freq: Vec<f64> = (1..=k_bins).map(|k| k as f64 * df).collect();
-    let gn: Vec<f64> = freq.iter().map(|&f| band.psd(f)).collect();
-    if let Some(i) = gn.iter().position(|v| !v.is_finite()) {
-        return Err(Error::invalid(
-            "model",
-            format!("PSD is not finite at {} Hz ({})", freq[i], gn[i]),
-        ));
-    }
-    let omega2 = |f: f64| (2.0 * PI * f).powi(2);
+/// The engine prepared for one accelerometer model and one record: everything that does not
+/// depend on the array (the grid, the bin integrals, the leakage convolution, the finite-record
+/// structure function and its periodogram, the Allan and position-bound quadratures). Every
+/// array-independent quantity is kept for the unit spectrum `G_n/scale` (`scale` the largest
+/// grid value of `G_n`), so a noise scale factor k only rescales it: direct terms by k², the
+/// leakage by k⁴, the motion term by k².
+///
+/// ```
+/// use gfins::{AccelerometerModel, Predictor, Record, SensorArray, Settings};
+/// let model = AccelerometerModel::white(1e-6)?;
+/// let predictor = Predictor::new(&model, &Settings::new(Record::new(1.0, 1000.0)?))?;
+/// for half_size_m in [0.1, 0.25, 0.5] {
+///     let budget = predictor.budget(&SensorArray::cube(half_size_m)?)?;
+///     assert!(budget.linear_acceleration_adev.x[0] > 0.0);
+/// }
+/// # Ok::<(), gfins::Error>(())
+/// ```
+#[derive(Debug)]
+pub struct Predictor {
+    model: AccelerometerModel,
+    settings: Settings,
+    taus: Vec<f64>,
+    band: BandLimitedModel,
+    /// Largest grid value of `G_n`.
+    scale: f64,
+    freq: Vec<f64>,
+    /// `G_n` on the grid.
+    gn: Vec<f64>,
+    /// Unit angular-velocity half spectrum (see [`unit_velocity_spectrum`]).
+    h: Vec<f64>,
+    /// `(ĝ*ĝ)(f_m)`, m = 0..=K.
+    conv_c: Vec<f64>,
+    /// Record-averaged variance of the angular-velocity error (absolute, unit gain).
+    v_bar: f64,
+    /// Zero-frequency variance per τ (unit).
+    v0_tau: Vec<f64>,
+    /// Unit structure function (finite record, records up to [`EXACT_MAX_SAMPLES`]).
+    structure: Option<Vec<f64>>,
+    /// Unit leakage spectrum and its mean-drift periodogram, in units of the leakage gain.
+    unit_leak: Vec<f64>,
+    unit_mean: Vec<f64>,
+    exact_below_hz: Option<f64>,
+    /// Unit leakage Allan variances (fluctuation, mean drift) per τ.
+    unit_leak_avar: Vec<f64>,
+    unit_mean_avar: Vec<f64>,
+    /// Allan variances of the model (absolute): of the quantity and of its integral.
+    unit_lin: Vec<f64>,
+    unit_int: Vec<f64>,
+    /// Unit Allan variance of the integrated leakage (for arrays whose angular rows have
+    /// quadratic terms), computed on first use.
+    angular_leak_vel_avar: std::sync::OnceLock<Vec<f64>>,
+    time_s: Vec<f64>,
+    /// Variance of the double integral from zero of the model (absolute) at `time_s`.
+    unit_var: Vec<f64>,
+}
 
-    // Unit angular-velocity spectrum on the grid (bin averages), computed for the PSD divided
-    // by its largest grid value so that the convolution's products stay inside f64 whatever
-    // the model's level; the scale returns squared below.
-    let scale = gn.iter().fold(0.0f64, |a, &v| a.max(v));
-    let scale = if scale > 0.0 { scale } else { 1.0 };
-    let (h, in_band) = unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
-    let conv_c = Convolver::new().even_autoconvolution(&h, df);
-    let t_rec = record.duration_s;
-    let finite = settings.leakage == LeakageModel::FiniteRecord;
-    // Zero-frequency variance V₀ = V̄_W − Σḡ Δf for a time weighting W of the record.
-    let v0_for = |w: TimeWeight| -> f64 {
-        if finite {
-            let v = band.integrate(&Kernel::WeightedMeanSquare { weight: w }) / scale;
-            (v - in_band).max(0.0)
-        } else {
-            0.0
+impl Predictor {
+    /// Prepares the engine for `model` and `settings` (record, leakage treatment, τ, motion).
+    ///
+    /// # Errors
+    /// [`Error::TooLarge`] when the grid exceeds [`crate::record::MAX_BINS`] (checked before
+    /// allocating); [`Error::InvalidParameter`] for a τ outside `[1/fs, T/2]`, an empty τ
+    /// list, a motion that does not fit the record or a model whose spectra overflow;
+    /// [`Error::Parse`] when a measured spectrum does not cover the record's band.
+    pub fn new(model: &AccelerometerModel, settings: &Settings) -> Result<Self> {
+        let record = settings.record;
+        let k_bins = record.bins()?;
+        let taus = match &settings.tau_s {
+            Some(t) if t.is_empty() => {
+                return Err(Error::invalid(
+                    "tau_s",
+                    "the list of averaging times is empty",
+                ))
+            }
+            Some(t) => t.clone(),
+            None => record.default_taus(),
+        };
+        for &t in &taus {
+            record.check_tau(t)?;
         }
-    };
-    let v_bar = band.integrate(&Kernel::WeightedMeanSquare {
-        weight: TimeWeight::uniform(t_rec),
-    });
-    // Reported spectra: the weighting of a Hann-windowed periodogram of the whole record.
-    let v0_psd = v0_for(TimeWeight::HannSquared { duration_s: t_rec });
-    // In units of 0.5·leakage gain (see below): the local form, exact far above 1/T ...
-    let mut unit_leak: Vec<f64> = (1..=k_bins)
-        .map(|m| conv_c[m] + 4.0 * v0_psd * h[m])
-        .collect();
-    // ... and, near 1/T, the exact expected Hann periodogram of the finite record (see
-    // `windowed`), used up to where the two meet.
-    let mut unit_mean = vec![0.0; k_bins];
-    let mut exact_below_hz = None;
-    // The exact part needs ~40·N values of memory (a 16N line grid); beyond EXACT_MAX_SAMPLES
-    // the local form alone is used (it differs only in the lowest ~20 bins).
-    let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
-    let structure =
-        (finite && exact_fits).then(|| windowed::structure_function(&band, &record, scale));
-    if let Some(d) = &structure {
-        let (fluct, mean) = windowed::hann_periodogram_of_square(d, record.sample_rate_hz);
-        let limit = k_bins.min(fluct.len() - 1).min(EXACT_BINS_MAX);
-        let mut switch = limit;
-        for k in EXACT_BINS_MIN.min(limit)..=limit {
-            let local = 0.5 * unit_leak[k - 1];
-            if local > 0.0 && ((2.0 * fluct[k]) / (2.0 * local) - 1.0).abs() <= EXACT_MATCH {
-                switch = k;
-                break;
+        let band = model.band_limited(&record)?;
+        if let Some(m) = &settings.motion {
+            check_motion(m, &record)?;
+            if m.sampled.is_some() && record.samples() > EXACT_MAX_SAMPLES {
+                return Err(Error::TooLarge {
+                    what: "a sampled motion's exact periodogram".into(),
+                    needed: record.samples(),
+                    limit: EXACT_MAX_SAMPLES,
+                    hint: "shorten --duration-s or describe the motion by sinusoids".into(),
+                });
             }
         }
-        for k in 1..=switch {
-            unit_leak[k - 1] = 2.0 * fluct[k].max(0.0);
-            unit_mean[k - 1] = 2.0 * mean[k];
+        let df = record.resolution_hz();
+        let freq: Vec<f64> = (1..=k_bins).map(|k| k as f64 * df).collect();
+        let gn: Vec<f64> = freq.iter().map(|&f| band.psd(f)).collect();
+        if let Some(i) = gn.iter().position(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                "model",
+                format!("PSD is not finite at {} Hz ({})", freq[i], gn[i]),
+            ));
         }
-        exact_below_hz = Some(switch as f64 * df);
-    }
-    // Allan deviations: each τ sees the record through its overlapping windows of 2τ, whose
-    // coverage is a trapezoid (uniform box of T − 2τ convolved with a box of 2τ).
-    let v0_tau: Vec<f64> = taus
-        .par_iter()
-        .map(|&t| {
-            let (x, y) = (2.0 * t, (t_rec - 2.0 * t).max(0.0));
-            v0_for(TimeWeight::Trapezoid {
-                a_s: x.min(y),
-                b_s: x.max(y),
-            })
-        })
-        .collect();
-    let grid_f = with_zero(&freq);
-    let grid_avar = |psd: &[f64]| -> Result<Vec<f64>> {
-        Ok(adev_from_grid(&grid_f, &with_zero(psd), &taus)?
-            .into_iter()
-            .map(|d| d * d)
-            .collect())
-    };
-    let over_omega2 =
-        |v: &[f64]| -> Vec<f64> { v.iter().zip(&freq).map(|(g, &f)| g / omega2(f)).collect() };
-    let a_c = grid_avar(&conv_c[1..])?;
-    let a_g = grid_avar(&h[1..])?;
-    // With the structure function at hand the leakage's Allan variance is exact (the
-    // overlapping estimator's expectation over the record, at the nearest lag m = τ·fs);
-    // otherwise the local form with the windows' coverage weight.
-    let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match &structure {
-        Some(d) => taus
-            .iter()
+        // Unit angular-velocity spectrum on the grid (bin averages), computed for the PSD
+        // divided by its largest grid value so that the convolution's products stay inside
+        // f64 whatever the model's level; the scale returns squared in `budget`.
+        let scale = gn.iter().fold(0.0f64, |a, &v| a.max(v));
+        let scale = if scale > 0.0 { scale } else { 1.0 };
+        let (h, in_band) = unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
+        let conv_c = Convolver::new().even_autoconvolution(&h, df);
+        let t_rec = record.duration_s;
+        let finite = settings.leakage == LeakageModel::FiniteRecord;
+        // Zero-frequency variance V₀ = V̄_W − Σḡ Δf for a time weighting W of the record.
+        let v0_for = |w: TimeWeight| -> f64 {
+            if finite {
+                let v = band.integrate(&Kernel::WeightedMeanSquare { weight: w }) / scale;
+                (v - in_band).max(0.0)
+            } else {
+                0.0
+            }
+        };
+        let v_bar = band.integrate(&Kernel::WeightedMeanSquare {
+            weight: TimeWeight::uniform(t_rec),
+        });
+        // Reported spectra: the weighting of a Hann-windowed periodogram of the whole record.
+        let v0_psd = v0_for(TimeWeight::HannSquared { duration_s: t_rec });
+        // The local form, exact far above 1/T ...
+        let mut unit_leak: Vec<f64> = (1..=k_bins)
+            .map(|m| conv_c[m] + 4.0 * v0_psd * h[m])
+            .collect();
+        // ... and, near 1/T, the exact expected Hann periodogram of the finite record (see
+        // `windowed`), used up to where the two meet.
+        let mut unit_mean = vec![0.0; k_bins];
+        let mut exact_below_hz = None;
+        // The exact part needs ~40·N values of memory (a 16N line grid); beyond
+        // EXACT_MAX_SAMPLES the local form alone is used (it differs only in the lowest ~20
+        // bins).
+        let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
+        let structure =
+            (finite && exact_fits).then(|| windowed::structure_function(&band, &record, scale));
+        if let Some(d) = &structure {
+            let (fluct, mean) = windowed::hann_periodogram_of_square(d, record.sample_rate_hz);
+            let limit = k_bins.min(fluct.len() - 1).min(EXACT_BINS_MAX);
+            let mut switch = limit;
+            for k in EXACT_BINS_MIN.min(limit)..=limit {
+                let local = 0.5 * unit_leak[k - 1];
+                if local > 0.0 && ((2.0 * fluct[k]) / (2.0 * local) - 1.0).abs() <= EXACT_MATCH {
+                    switch = k;
+                    break;
+                }
+            }
+            for k in 1..=switch {
+                unit_leak[k - 1] = 2.0 * fluct[k].max(0.0);
+                unit_mean[k - 1] = 2.0 * mean[k];
+            }
+            exact_below_hz = Some(switch as f64 * df);
+        }
+        // Allan deviations: each τ sees the record through its overlapping windows of 2τ,
+        // whose coverage is a trapezoid (uniform box of T − 2τ convolved with a box of 2τ).
+        let v0_tau: Vec<f64> = taus
+            .par_iter()
             .map(|&t| {
-                let m = ((t * record.sample_rate_hz).round() as usize).clamp(1, d.len() / 2);
-                let (fl, mean) = windowed::allan_of_square(d, record.sample_rate_hz, m);
-                (2.0 * fl, mean)
+                let (x, y) = (2.0 * t, (t_rec - 2.0 * t).max(0.0));
+                v0_for(TimeWeight::Trapezoid {
+                    a_s: x.min(y),
+                    b_s: x.max(y),
+                })
             })
-            .unzip(),
-        None => (
-            (0..taus.len())
-                .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
-                .collect(),
-            vec![0.0; taus.len()],
-        ),
-    };
+            .collect();
+        // With the structure function at hand the leakage's Allan variance is exact (the
+        // overlapping estimator's expectation over the record, at the nearest lag m = τ·fs);
+        // otherwise the local form with the windows' coverage weight.
+        let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match &structure {
+            Some(d) => taus
+                .iter()
+                .map(|&t| {
+                    let m = ((t * record.sample_rate_hz).round() as usize).clamp(1, d.len() / 2);
+                    let (fl, mean) = windowed::allan_of_square(d, record.sample_rate_hz, m);
+                    (2.0 * fl, mean)
+                })
+                .unzip(),
+            None => {
+                let a_c = grid_avar(&freq, &conv_c[1..], &taus)?;
+                let a_g = grid_avar(&freq, &h[1..], &taus)?;
+                (
+                    (0..taus.len())
+                        .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
+                        .collect(),
+                    vec![0.0; taus.len()],
+                )
+            }
+        };
+        if !v_bar.is_finite() || unit_leak.iter().any(|v| !v.is_finite()) {
+            return Err(overflow());
+        }
+        let avar_model = |tau: f64, integrated: bool| {
+            band.integrate(&Kernel::Allan {
+                tau_s: tau,
+                integrated,
+            })
+        };
+        let (unit_lin, unit_int): (Vec<f64>, Vec<f64>) = taus
+            .par_iter()
+            .map(|&t| (avar_model(t, false), avar_model(t, true)))
+            .unzip();
+        // Position and orientation, Gaussian part: the double integral from zero of the
+        // direct errors, exact finite-time kernel.
+        let time_s = record.output_times_s();
+        let unit_var: Vec<f64> = time_s
+            .par_iter()
+            .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
+            .collect();
+        Ok(Predictor {
+            model: model.clone(),
+            settings: settings.clone(),
+            taus,
+            band,
+            scale,
+            freq,
+            gn,
+            h,
+            conv_c,
+            v_bar,
+            v0_tau,
+            structure,
+            unit_leak,
+            unit_mean,
+            exact_below_hz,
+            unit_leak_avar,
+            unit_mean_avar,
+            unit_lin,
+            unit_int,
+            angular_leak_vel_avar: std::sync::OnceLock::new(),
+            time_s,
+            unit_var,
+        })
+    }
 
-    // Output k has a quadratic (centripetal) term unless its M_k vanishes; for the cube the
-    // angular rows have none.
-    let leak_gain = |k: usize| -> Option<f64> {
-        est.has_quadratic(k)
-            .then(|| 0.5 * est.leakage_gain(k, k) * scale * scale)
-    };
-    let gains: Vec<Option<f64>> = (0..6).map(leak_gain).collect();
-    // Clamp round-off below zero; NaN and inf reach the overflow check.
-    let traces: Vec<f64> = (0..6)
+    /// The model the engine was prepared for.
+    pub fn model(&self) -> &AccelerometerModel {
+        &self.model
+    }
+
+    /// The settings the engine was prepared for.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The noise budget of `array`.
+    ///
+    /// # Errors
+    /// [`Error::IllConditionedArray`]; [`Error::InvalidParameter`] naming `model` when the
+    /// propagated spectra overflow f64.
+    pub fn budget(&self, array: &SensorArray) -> Result<NoiseBudget> {
+        self.budget_scaled(array, 1.0)
+    }
+
+    /// The noise budget of `array` with the accelerometer noise amplitude (ASD) multiplied by
+    /// `noise_scale`: equal to [`predict`] with [`AccelerometerModel::scaled`], without
+    /// re-preparing the engine.
+    ///
+    /// # Errors
+    /// As [`Self::budget`]; [`Error::InvalidParameter`] naming `noise_scale` unless it is
+    /// finite and > 0.
+    pub fn budget_scaled(&self, array: &SensorArray, noise_scale: f64) -> Result<NoiseBudget> {
+        let model = self.model.clone().scaled(noise_scale)?;
+        let est = array.estimator()?;
+        let k2 = noise_scale * noise_scale;
+        let scale = self.scale * k2;
+        let k_bins = self.freq.len();
+        let n_tau = self.taus.len();
+        let p = est.gain_matrix();
+        let c = est.angular_gain();
+        let gains = leakage_gains(&est, scale);
+        let traces = quadratic_traces(&est, &c);
+        // Leakage spectra of the outputs with a quadratic term; the mean drift tr(M C)·2D(t)
+        // adds its own periodogram (zero for the cube).
+        let leakage: Vec<Option<Vec<f64>>> = gains
+            .iter()
+            .zip(&traces)
+            .map(|(g, tr)| {
+                g.map(|g| {
+                    let mean_gain = 0.5 * tr * tr * scale * scale;
+                    self.unit_leak
+                        .iter()
+                        .zip(&self.unit_mean)
+                        .map(|(&v, &m)| g * v.max(0.0) + mean_gain * m)
+                        .collect()
+                })
+            })
+            .collect();
+        if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
+            return Err(overflow());
+        }
+        let motion_psd = self.motion_psd(&est, &c, k2)?;
+        let gn: Vec<f64> = self.gn.iter().map(|g| g * k2).collect();
+        let direct_psd = |k: usize| -> Vec<f64> { gn.iter().map(|g| p[k][k] * g).collect() };
+        let lin_direct: Vec<Vec<f64>> = (0..3).map(direct_psd).collect();
+        let lin_leak: Vec<Vec<f64>> = (0..3)
+            .map(|k| leakage[k].clone().unwrap_or_else(|| vec![0.0; k_bins]))
+            .collect();
+        let lin_motion: Vec<Vec<f64>> = (0..3)
+            .map(|k| match &motion_psd {
+                Some(mp) => mp[k].clone(),
+                None => vec![0.0; k_bins],
+            })
+            .collect();
+        let lin_total: Vec<Vec<f64>> = (0..3)
+            .map(|k| {
+                (0..k_bins)
+                    .map(|i| lin_direct[k][i] + lin_leak[k][i] + lin_motion[k][i])
+                    .collect()
+            })
+            .collect();
+        let ang_total: Vec<Vec<f64>> = (0..3)
+            .map(|a| {
+                let d = direct_psd(3 + a);
+                match &leakage[3 + a] {
+                    Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
+                    None => d,
+                }
+            })
+            .collect();
+        let ang_vel: Vec<Vec<f64>> = ang_total
+            .iter()
+            .map(|v| {
+                v.iter()
+                    .zip(&self.freq)
+                    .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
+                    .collect()
+            })
+            .collect();
+
+        // Allan deviations. `unit` in units of the gain; the mean drift's Allan variance is
+        // added for the acceleration outputs (`mean`), not for the integrated angular velocity.
+        let zeros = vec![0.0; n_tau];
+        let angular_leak_vel_avar: &[f64] = if gains[3..].iter().any(|g| g.is_some()) {
+            self.angular_leak_vel_avar()?
+        } else {
+            &zeros
+        };
+        let leak_avar = |k: usize, unit: &[f64], mean: bool| -> Vec<f64> {
+            let g = gains[k].unwrap_or(0.0);
+            let mean_gain = if mean {
+                traces[k] * traces[k] * scale * scale
+            } else {
+                0.0
+            };
+            unit.iter()
+                .zip(&self.unit_mean_avar)
+                .map(|(v, m)| {
+                    if g > 0.0 {
+                        g * v.max(0.0) + mean_gain * m
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
+        let mut lin_adev = Vec::new();
+        let mut ang_vel_adev = Vec::new();
+        let mut ang_acc_adev = Vec::new();
+        for a in 0..3 {
+            let lv = leak_avar(a, &self.unit_leak_avar, true);
+            let mv = match &motion_psd {
+                Some(mp) => grid_avar(&self.freq, &mp[a], &self.taus)?,
+                None => zeros.clone(),
+            };
+            lin_adev.push(
+                (0..n_tau)
+                    .map(|i| (p[a][a] * k2 * self.unit_lin[i] + lv[i] + mv[i]).sqrt())
+                    .collect::<Vec<_>>(),
+            );
+            let av = leak_avar(3 + a, angular_leak_vel_avar, false);
+            let aa = leak_avar(3 + a, &self.unit_leak_avar, true);
+            ang_vel_adev.push(
+                (0..n_tau)
+                    .map(|i| (c[a][a] * k2 * self.unit_int[i] + av[i]).sqrt())
+                    .collect::<Vec<_>>(),
+            );
+            ang_acc_adev.push(
+                (0..n_tau)
+                    .map(|i| (c[a][a] * k2 * self.unit_lin[i] + aa[i]).sqrt())
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let all_finite = lin_total
+            .iter()
+            .chain(&ang_vel)
+            .chain(&lin_adev)
+            .chain(&ang_vel_adev)
+            .chain(&ang_acc_adev)
+            .all(|v| v.iter().all(|x| x.is_finite()));
+        if !all_finite || !(self.v_bar * k2).is_finite() {
+            return Err(overflow());
+        }
+        let crossover = Axes::from_fn(|a| crossover_hz(&self.freq, &lin_direct[a], &lin_leak[a]));
+        let bound = |gain: f64| -> Vec<f64> {
+            self.unit_var
+                .iter()
+                .map(|v| P95_FACTOR * (gain * k2 * v).sqrt())
+                .collect()
+        };
+        let pos95 = Axes::from_fn(|a| bound(p[a][a]));
+        let ori95 = Axes::from_fn(|a| bound(c[a][a]));
+        let reach = |v: &Axes<Vec<f64>>, level: f64| {
+            Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
+        };
+        let record = self.settings.record;
+        let inputs = Inputs {
+            model_file: None,
+            array_file: None,
+            model,
+            array: array.clone(),
+            sample_rate_hz: record.sample_rate_hz,
+            duration_s: record.duration_s,
+            leakage: self.settings.leakage,
+            resolution_hz: record.resolution_hz(),
+            term_lowest_frequency_hz: self.band.terms.iter().map(|t| t.lo_hz).collect(),
+            term_highest_frequency_hz: self.band.terms.iter().map(|t| t.hi_hz).collect(),
+            condition_number: est.condition_number,
+            gain_matrix: p,
+            leakage_exact_below_hz: self.exact_below_hz,
+        };
+        let sqrt_all = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x.sqrt()).collect() };
+        Ok(NoiseBudget {
+            accelerometer_asd: sqrt_all(&gn),
+            angular_acceleration_asd: Axes::from_fn(|a| sqrt_all(&ang_total[a])),
+            angular_velocity_asd: Axes::from_fn(|a| sqrt_all(&ang_vel[a])),
+            linear_acceleration_asd: Axes::from_fn(|a| sqrt_all(&lin_total[a])),
+            linear_acceleration_direct_asd: Axes::from_fn(|a| sqrt_all(&lin_direct[a])),
+            linear_acceleration_leakage_asd: Axes::from_fn(|a| sqrt_all(&lin_leak[a])),
+            linear_acceleration_motion_asd: motion_psd
+                .as_ref()
+                .map(|_| Axes::from_fn(|a| sqrt_all(&lin_motion[a]))),
+            linear_acceleration_adev: Axes::from_fn(|a| lin_adev[a].clone()),
+            angular_velocity_adev: Axes::from_fn(|a| ang_vel_adev[a].clone()),
+            angular_acceleration_adev: Axes::from_fn(|a| ang_acc_adev[a].clone()),
+            leakage_crossover_hz: crossover,
+            angular_velocity_record_rms: Axes::from_fn(|a| (c[a][a] * k2 * self.v_bar).sqrt()),
+            position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
+            orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
+            position_error_p95_m: pos95,
+            orientation_error_p95_rad: ori95,
+            time_s: self.time_s.clone(),
+            frequency_hz: self.freq.clone(),
+            tau_s: self.taus.clone(),
+            inputs,
+        })
+    }
+
+    /// Unit Allan variance of the integrated leakage (local form with the windows' coverage).
+    fn angular_leak_vel_avar(&self) -> Result<&[f64]> {
+        if let Some(v) = self.angular_leak_vel_avar.get() {
+            return Ok(v);
+        }
+        let over_omega2 = |v: &[f64]| -> Vec<f64> {
+            v.iter()
+                .zip(&self.freq)
+                .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
+                .collect()
+        };
+        let a_c = grid_avar(&self.freq, &over_omega2(&self.conv_c[1..]), &self.taus)?;
+        let a_g = grid_avar(&self.freq, &over_omega2(&self.h[1..]), &self.taus)?;
+        let v = (0..self.taus.len())
+            .map(|i| a_c[i] + 4.0 * self.v0_tau[i] * a_g[i])
+            .collect();
+        Ok(self.angular_leak_vel_avar.get_or_init(|| v))
+    }
+
+    /// Motion up-conversion PSD on the linear axes (noise scale² `k2`), when the settings
+    /// have a rotating motion.
+    fn motion_psd(
+        &self,
+        est: &crate::geometry::Estimator,
+        c: &[[f64; 3]; 3],
+        k2: f64,
+    ) -> Result<Option<[Vec<f64>; 3]>> {
+        let Some(m) = self.settings.motion.as_ref().filter(|m| m.rotates()) else {
+            return Ok(None);
+        };
+        let mut mp = motion::motion_psd(
+            est,
+            c,
+            m,
+            &self.settings.record,
+            &self.band,
+            self.scale,
+            self.structure.as_deref(),
+            self.freq.len(),
+        );
+        // Linear in the noise PSD.
+        mp.iter_mut().flatten().for_each(|v| *v *= k2);
+        if mp.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(overflow());
+        }
+        Ok(Some(mp))
+    }
+}
+
+/// Leakage gain `½·tr(M_k C M_k C)·scale²` of each output with a quadratic term (for the cube
+/// the angular rows have none).
+fn leakage_gains(est: &crate::geometry::Estimator, scale: f64) -> Vec<Option<f64>> {
+    (0..6)
+        .map(|k| {
+            est.has_quadratic(k)
+                .then(|| 0.5 * est.leakage_gain(k, k) * scale * scale)
+        })
+        .collect()
+}
+
+/// `tr(M_k C)` of each output: the mean drift of its quadratic term.
+fn quadratic_traces(est: &crate::geometry::Estimator, c: &[[f64; 3]; 3]) -> Vec<f64> {
+    (0..6)
         .map(|k| {
             (0..3)
                 .map(|a| {
@@ -374,223 +741,23 @@ pub fn predict(
                 })
                 .sum()
         })
-        .collect();
-    let leakage: Vec<Option<Vec<f64>>> = gains
-        .iter()
-        .zip(&traces)
-        .map(|(g, tr)| {
-            g.map(|g| {
-                // The mean drift tr(M C)·2D(t) adds its own periodogram (zero for the cube).
-                let mean_gain = 0.5 * tr * tr * scale * scale;
-                unit_leak
-                    .iter()
-                    .zip(&unit_mean)
-                    .map(|(&v, &m)| g * v.max(0.0) + mean_gain * m)
-                    .collect()
-            })
-        })
-        .collect();
-    let overflow = || {
-        Error::invalid(
-            "model",
-            "the propagated spectra overflow the range of f64 (the leakage is the square of the \
-             angular-velocity noise): check the PSD level and exponent of the model",
-        )
-    };
-    if !v_bar.is_finite() || leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
-        return Err(overflow());
-    }
-    // Motion up-conversion (linear axes), when a motion is given.
-    let motion_psd: Option<[Vec<f64>; 3]> =
-        settings.motion.as_ref().filter(|m| m.rotates()).map(|m| {
-            motion::motion_psd(
-                &est,
-                &c,
-                m,
-                &record,
-                &band,
-                scale,
-                structure.as_deref(),
-                k_bins,
-            )
-        });
-    if let Some(mp) = &motion_psd {
-        if mp.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(overflow());
-        }
-    }
-    let direct_psd = |k: usize| -> Vec<f64> { gn.iter().map(|g| p[k][k] * g).collect() };
+        .collect()
+}
 
-    let sqrt_all = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x.sqrt()).collect() };
-    let lin_direct: Vec<Vec<f64>> = (0..3).map(direct_psd).collect();
-    let lin_leak: Vec<Vec<f64>> = (0..3)
-        .map(|k| leakage[k].clone().unwrap_or_else(|| vec![0.0; k_bins]))
-        .collect();
-    let lin_motion: Vec<Vec<f64>> = (0..3)
-        .map(|k| match &motion_psd {
-            Some(mp) => mp[k].clone(),
-            None => vec![0.0; k_bins],
-        })
-        .collect();
-    let lin_total: Vec<Vec<f64>> = (0..3)
-        .map(|k| {
-            (0..k_bins)
-                .map(|i| lin_direct[k][i] + lin_leak[k][i] + lin_motion[k][i])
-                .collect()
-        })
-        .collect();
-    let ang_total: Vec<Vec<f64>> = (0..3)
-        .map(|a| {
-            let d = direct_psd(3 + a);
-            match &leakage[3 + a] {
-                Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
-                None => d,
-            }
-        })
-        .collect();
-    let ang_vel: Vec<Vec<f64>> = ang_total
-        .iter()
-        .map(|v| v.iter().zip(&freq).map(|(g, &f)| g / omega2(f)).collect())
-        .collect();
+/// Allan variances of a PSD on the grid `freq` (the grid rule, with the f = 0 point).
+fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64]) -> Result<Vec<f64>> {
+    Ok(adev_from_grid(&with_zero(freq), &with_zero(psd), taus)?
+        .into_iter()
+        .map(|d| d * d)
+        .collect())
+}
 
-    // Allan deviations.
-    let avar_model = |tau: f64, integrated: bool| {
-        band.integrate(&Kernel::Allan {
-            tau_s: tau,
-            integrated,
-        })
-    };
-    let (unit_lin, unit_int): (Vec<f64>, Vec<f64>) = taus
-        .par_iter()
-        .map(|&t| (avar_model(t, false), avar_model(t, true)))
-        .unzip();
-    let angular_leak_vel_avar = if gains[3..].iter().any(|g| g.is_some()) {
-        let a_c = grid_avar(&over_omega2(&conv_c[1..]))?;
-        let a_g = grid_avar(&over_omega2(&h[1..]))?;
-        (0..taus.len())
-            .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
-            .collect()
-    } else {
-        vec![0.0; taus.len()]
-    };
-    // `unit` in units of the gain; the mean drift's Allan variance is added for the
-    // acceleration outputs (`mean`), not for the integrated angular velocity.
-    let leak_avar = |k: usize, unit: &[f64], mean: bool| -> Vec<f64> {
-        let g = gains[k].unwrap_or(0.0);
-        let mean_gain = if mean {
-            traces[k] * traces[k] * scale * scale
-        } else {
-            0.0
-        };
-        unit.iter()
-            .zip(&unit_mean_avar)
-            .map(|(v, m)| {
-                if g > 0.0 {
-                    g * v.max(0.0) + mean_gain * m
-                } else {
-                    0.0
-                }
-            })
-            .collect()
-    };
-    let mut lin_adev = Vec::new();
-    let mut ang_vel_adev = Vec::new();
-    let mut ang_acc_adev = Vec::new();
-    for a in 0..3 {
-        let lv = leak_avar(a, &unit_leak_avar, true);
-        let mv = match &motion_psd {
-            Some(mp) => grid_avar(&mp[a])?,
-            None => vec![0.0; taus.len()],
-        };
-        lin_adev.push(
-            (0..taus.len())
-                .map(|i| (p[a][a] * unit_lin[i] + lv[i] + mv[i]).sqrt())
-                .collect::<Vec<_>>(),
-        );
-        let av = leak_avar(3 + a, &angular_leak_vel_avar, false);
-        let aa = leak_avar(3 + a, &unit_leak_avar, true);
-        ang_vel_adev.push(
-            (0..taus.len())
-                .map(|i| (c[a][a] * unit_int[i] + av[i]).sqrt())
-                .collect::<Vec<_>>(),
-        );
-        ang_acc_adev.push(
-            (0..taus.len())
-                .map(|i| (c[a][a] * unit_lin[i] + aa[i]).sqrt())
-                .collect::<Vec<_>>(),
-        );
-    }
-
-    let all_finite = lin_total
-        .iter()
-        .chain(&ang_vel)
-        .chain(&lin_adev)
-        .chain(&ang_vel_adev)
-        .chain(&ang_acc_adev)
-        .all(|v| v.iter().all(|x| x.is_finite()));
-    if !all_finite {
-        return Err(overflow());
-    }
-    let crossover = Axes::from_fn(|a| crossover_hz(&freq, &lin_direct[a], &lin_leak[a]));
-    // Position and orientation, Gaussian part: the double integral from zero of the direct
-    // errors, exact finite-time kernel.
-    let time_s = record.output_times_s();
-    let unit_var: Vec<f64> = time_s
-        .par_iter()
-        .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
-        .collect();
-    let bound = |gain: f64| -> Vec<f64> {
-        unit_var
-            .iter()
-            .map(|v| P95_FACTOR * (gain * v).sqrt())
-            .collect()
-    };
-    let pos95 = Axes::from_fn(|a| bound(p[a][a]));
-    let ori95 = Axes::from_fn(|a| bound(c[a][a]));
-    let reach = |v: &Axes<Vec<f64>>, level: f64| {
-        Axes::from_fn(|a| crossing_time_s(&time_s, v.get(a), level))
-    };
-    let pos_1m = reach(&pos95, 1.0);
-    let ori_2pi = reach(&ori95, 2.0 * PI);
-    let inputs = Inputs {
-        model_file: None,
-        array_file: None,
-        model: model.clone(),
-        array: array.clone(),
-        sample_rate_hz: record.sample_rate_hz,
-        duration_s: record.duration_s,
-        leakage: settings.leakage,
-        resolution_hz: df,
-        term_lowest_frequency_hz: band.terms.iter().map(|t| t.lo_hz).collect(),
-        term_highest_frequency_hz: band.terms.iter().map(|t| t.hi_hz).collect(),
-        condition_number: est.condition_number,
-        gain_matrix: p,
-        leakage_exact_below_hz: exact_below_hz,
-    };
-    Ok(NoiseBudget {
-        accelerometer_asd: sqrt_all(&gn),
-        angular_acceleration_asd: Axes::from_fn(|a| sqrt_all(&ang_total[a])),
-        angular_velocity_asd: Axes::from_fn(|a| sqrt_all(&ang_vel[a])),
-        linear_acceleration_asd: Axes::from_fn(|a| sqrt_all(&lin_total[a])),
-        linear_acceleration_direct_asd: Axes::from_fn(|a| sqrt_all(&lin_direct[a])),
-        linear_acceleration_leakage_asd: Axes::from_fn(|a| sqrt_all(&lin_leak[a])),
-        linear_acceleration_motion_asd: motion_psd
-            .as_ref()
-            .map(|_| Axes::from_fn(|a| sqrt_all(&lin_motion[a]))),
-        linear_acceleration_adev: Axes::from_fn(|a| lin_adev[a].clone()),
-        angular_velocity_adev: Axes::from_fn(|a| ang_vel_adev[a].clone()),
-        angular_acceleration_adev: Axes::from_fn(|a| ang_acc_adev[a].clone()),
-        leakage_crossover_hz: crossover,
-        angular_velocity_record_rms: Axes::from_fn(|a| (c[a][a] * v_bar).sqrt()),
-        position_error_p95_m: pos95,
-        orientation_error_p95_rad: ori95,
-        position_error_p95_reaches_1m_s: pos_1m,
-        orientation_error_p95_reaches_2pi_s: ori_2pi,
-        time_s,
-        frequency_hz: freq,
-        tau_s: taus,
-        inputs,
-    })
+fn overflow() -> Error {
+    Error::invalid(
+        "model",
+        "the propagated spectra overflow the range of f64 (the leakage is the square of the \
+         angular-velocity noise): check the PSD level and exponent of the model",
+    )
 }
 
 /// A motion must fit the record: sinusoids below Nyquist, a sampled series at the record's

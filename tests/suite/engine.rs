@@ -291,3 +291,135 @@ fn position_and_orientation_bounds_closed_forms() {
     let i = b.time_s.iter().position(|&t| t >= t1).unwrap();
     assert!(b.position_error_p95_m.x[i] >= 1.0 && b.position_error_p95_m.x[i - 1] < 1.0);
 }
+
+/// Largest relative difference per field between two budgets' spectra, Allan deviations and
+/// bounds.
+fn budget_difference(a: &NoiseBudget, b: &NoiseBudget) -> Vec<(&'static str, f64)> {
+    let mut worst: Vec<(&'static str, f64)> = Vec::new();
+    let mut cmp = |name: &'static str, x: &[f64], y: &[f64]| {
+        assert_eq!(x.len(), y.len(), "{name}");
+        let mut w = 0.0f64;
+        for (u, v) in x.iter().zip(y) {
+            if u != v {
+                w = w.max((u - v).abs() / u.abs().max(v.abs()));
+            }
+        }
+        worst.push((name, w));
+    };
+    for i in 0..3 {
+        cmp(
+            "linear ASD",
+            a.linear_acceleration_asd.get(i),
+            b.linear_acceleration_asd.get(i),
+        );
+        cmp(
+            "angular velocity ASD",
+            a.angular_velocity_asd.get(i),
+            b.angular_velocity_asd.get(i),
+        );
+        cmp(
+            "leakage ASD",
+            a.linear_acceleration_leakage_asd.get(i),
+            b.linear_acceleration_leakage_asd.get(i),
+        );
+        cmp(
+            "linear ADEV",
+            a.linear_acceleration_adev.get(i),
+            b.linear_acceleration_adev.get(i),
+        );
+        cmp(
+            "angular velocity ADEV",
+            a.angular_velocity_adev.get(i),
+            b.angular_velocity_adev.get(i),
+        );
+        cmp(
+            "angular acceleration ADEV",
+            a.angular_acceleration_adev.get(i),
+            b.angular_acceleration_adev.get(i),
+        );
+        cmp(
+            "position bound",
+            a.position_error_p95_m.get(i),
+            b.position_error_p95_m.get(i),
+        );
+        cmp(
+            "orientation bound",
+            a.orientation_error_p95_rad.get(i),
+            b.orientation_error_p95_rad.get(i),
+        );
+        cmp(
+            "record rms",
+            &[*a.angular_velocity_record_rms.get(i)],
+            &[*b.angular_velocity_record_rms.get(i)],
+        );
+        if let (Some(x), Some(y)) = (
+            &a.linear_acceleration_motion_asd,
+            &b.linear_acceleration_motion_asd,
+        ) {
+            cmp("motion ASD", x.get(i), y.get(i));
+        }
+    }
+    cmp(
+        "accelerometer ASD",
+        &a.accelerometer_asd,
+        &b.accelerometer_asd,
+    );
+    worst
+}
+
+/// A prepared engine gives, for every array and noise scale, what a fresh `predict` gives:
+/// the array-independent stages are computed once for the unit spectrum, so a noise scale k
+/// rescales them exactly (direct ×k², leakage ×k⁴, motion ×k²). The two paths differ by a
+/// few roundings (the prepared one multiplies by k² where the fresh one divides by a
+/// k²-larger scale): tolerance 1e-12, except 1e-10 for the spectra built on the exact
+/// finite-record periodograms (leakage, motion and the linear total), which are differences of
+/// FFT products of similar size (windowed.rs, motion.rs) that amplify those roundings
+/// (measured: 5.6e-12 leakage, 1.1e-11 motion, at k = 0.3). Covered: cube sizes, a skewed 9-sensor array whose angular rows carry
+/// quadratic terms, and the paper's motion.
+#[test]
+fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
+    use gfins::geometry::Sensor;
+    use gfins::Predictor;
+    let lf = load_model("lf".as_ref()).unwrap();
+    let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    settings.motion =
+        Some(gfins::simulate::motion::load_motion("models/motion-paper.toml".as_ref()).unwrap());
+    let predictor = Predictor::new(&lf, &settings).unwrap();
+    let mut sensors = SensorArray::cube(0.25).unwrap().sensors;
+    for (p, u) in [
+        ([0.2, -0.1, 0.25], [1.0, 0.2, -0.4]),
+        ([-0.15, 0.3, 0.05], [0.1, -1.0, 0.3]),
+        ([0.05, 0.1, -0.3], [0.5, 0.5, 1.0]),
+    ] {
+        sensors.push(Sensor {
+            position_m: p,
+            axis: u,
+        });
+    }
+    let skewed = SensorArray::new("skewed", sensors).unwrap();
+    assert!(skewed.estimator().unwrap().has_quadratic(3));
+    let arrays = [
+        SensorArray::cube(0.1).unwrap(),
+        SensorArray::cube(0.7).unwrap(),
+        skewed,
+    ];
+    for array in &arrays {
+        for k in [1.0, 0.3, 4.0] {
+            let prepared = predictor.budget_scaled(array, k).unwrap();
+            let fresh = predict(&lf.clone().scaled(k).unwrap(), array, &settings).unwrap();
+            for (field, d) in budget_difference(&prepared, &fresh) {
+                let tol = match field {
+                    "motion ASD" | "leakage ASD" | "linear ASD" => 1e-10,
+                    _ => 1e-12,
+                };
+                assert!(d <= tol, "{} k={k}: {field} {d:e}", array.name);
+            }
+            assert_eq!(prepared.inputs.model, fresh.inputs.model);
+            assert!(prepared.linear_acceleration_motion_asd.is_some());
+        }
+    }
+    assert!(matches!(
+        predictor.budget_scaled(&arrays[0], f64::NAN),
+        Err(Error::InvalidParameter { .. })
+    ));
+}
