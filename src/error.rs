@@ -60,14 +60,16 @@ pub enum Error {
 }
 
 impl Error {
-    pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+    /// [`Error::InvalidParameter`] naming `field`.
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidParameter {
             field: field.into(),
             message: message.into(),
         }
     }
 
-    pub(crate) fn parse(location: impl Into<String>, message: impl Into<String>) -> Self {
+    /// [`Error::Parse`] at `location` (a file, `file:line` or a field).
+    pub fn parse(location: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Parse {
             location: location.into(),
             message: message.into(),

@@ -234,7 +234,7 @@ pub fn simulation_figure(
     Ok(Figure::grid(title, panels, 2))
 }
 
-fn histogram_from(v: &Value) -> Result<crate::simulate::stats::FittedHistogram> {
+fn histogram_from(v: &Value) -> Result<crate::stats::FittedHistogram> {
     let num =
         |k: &str| number(v, k).ok_or_else(|| Error::parse(format!("histograms.{k}"), "missing"));
     let edges = array(v, "edges")?;
@@ -249,7 +249,7 @@ fn histogram_from(v: &Value) -> Result<crate::simulate::stats::FittedHistogram> 
             ),
         ));
     }
-    Ok(crate::simulate::stats::FittedHistogram {
+    Ok(crate::stats::FittedHistogram {
         edges,
         density,
         gaussian_mean: num("gaussian_mean")?,

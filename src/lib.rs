@@ -27,17 +27,20 @@ pub mod allan;
 pub mod check;
 pub mod error;
 mod fft;
+#[cfg(feature = "charts")]
 pub mod figures;
 pub mod geometry;
 pub mod io;
+pub mod motion;
+#[cfg(feature = "charts")]
 pub mod plot;
 pub mod propagation;
 pub mod psd;
 pub mod quad;
 pub mod record;
 pub mod report;
-pub mod reproduce;
 pub mod simulate;
+pub mod stats;
 
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};

@@ -8,6 +8,7 @@ mod util;
 
 #[path = "suite/allan.rs"]
 mod allan;
+#[cfg(feature = "cli")]
 #[path = "suite/cli.rs"]
 mod cli;
 #[path = "suite/convolution.rs"]
@@ -18,6 +19,7 @@ mod engine;
 mod geometry;
 #[path = "suite/models.rs"]
 mod models;
+#[cfg(feature = "charts")]
 #[path = "suite/plot.rs"]
 mod plot;
 #[path = "suite/simulate.rs"]

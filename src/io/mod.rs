@@ -6,11 +6,13 @@ pub mod data_file;
 pub mod device_file;
 pub mod export;
 pub mod model_file;
+pub mod motion_file;
 
 pub use array_file::load_array;
 pub use device_file::{bundled_devices, load_device, parse_device, Device};
 pub use export::{write_atomic, Format};
 pub use model_file::{bundled_models, load_model, parse_model, BundledModel};
+pub use motion_file::{load_motion, load_motion_csv, parse_motion};
 
 use std::path::Path;
 

@@ -109,7 +109,7 @@ pub struct Settings {
     pub tau_s: Option<Vec<f64>>,
     /// True motion (sinusoids of angular acceleration); `None`: at rest.
     #[serde(default)]
-    pub motion: Option<crate::simulate::motion::Motion>,
+    pub motion: Option<crate::motion::Motion>,
 }
 
 impl Settings {
@@ -762,7 +762,7 @@ fn overflow() -> Error {
 
 /// A motion must fit the record: sinusoids below Nyquist, a sampled series at the record's
 /// rate covering it.
-pub(crate) fn check_motion(m: &crate::simulate::motion::Motion, record: &Record) -> Result<()> {
+pub(crate) fn check_motion(m: &crate::motion::Motion, record: &Record) -> Result<()> {
     if m.max_frequency_hz() > record.nyquist_hz() {
         return Err(Error::invalid(
             "motion",

@@ -22,9 +22,9 @@ use std::f64::consts::PI;
 use realfft::num_complex::Complex;
 
 use crate::geometry::Estimator;
+use crate::motion::Motion;
 use crate::psd::{BandLimitedModel, Psd};
 use crate::record::Record;
-use crate::simulate::motion::Motion;
 
 /// One-sided PSD of the motion term on the three linear axes, on `f_k = k/T`, k = 1..=K.
 /// `d` is the unit structure function (finite record) or `None` (stationary: local form only).

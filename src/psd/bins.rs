@@ -62,8 +62,8 @@ fn phi_coefficients(gamma: f64, v_max: f64) -> Vec<f64> {
     let mut out = Vec::new();
     let mut binom = 1.0; // C(γ, 2m)
     let mut pow4 = 1.0;
-    for m in 1..=40 {
-        let n = 2 * m;
+    for m in 1..=40i32 {
+        let n = 2 * m as usize;
         binom *= (gamma - (n - 2) as f64) / (n - 1) as f64;
         binom *= (gamma - (n - 1) as f64) / n as f64;
         pow4 *= 4.0;
@@ -72,7 +72,7 @@ fn phi_coefficients(gamma: f64, v_max: f64) -> Vec<f64> {
             break;
         }
         out.push(c);
-        if (c * v_max.powi(m as i32)).abs() < 1e-17 {
+        if (c * v_max.powi(m)).abs() < 1e-17 {
             break;
         }
     }
@@ -279,9 +279,9 @@ mod tests {
     fn sieve_powers_match_powf() {
         for gamma in [-2.4, -1.0, 0.5, 3.3] {
             let pw = integer_powers(5000, gamma);
-            for k in 1..=5000usize {
+            for (k, &v) in pw.iter().enumerate().skip(1) {
                 let x = (k as f64).powf(gamma);
-                assert!((pw[k] - x).abs() <= 1e-14 * x, "γ={gamma} k={k}");
+                assert!((v - x).abs() <= 1e-14 * x, "γ={gamma} k={k}");
             }
         }
     }

@@ -26,10 +26,8 @@
 // The per-sample loops index several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-pub mod motion;
 pub mod noise;
 pub mod rng;
-pub mod stats;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -37,13 +35,13 @@ use serde::Serialize;
 use crate::allan::time_domain::overlapping_avar_lags;
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
+use crate::motion::Motion;
 use crate::propagation::Axes;
 use crate::psd::{AccelerometerModel, Welch};
 use crate::record::Record;
-use motion::Motion;
+use crate::stats::{fitted_histogram, quantile_sorted, FittedHistogram};
 use noise::{NoiseGenerator, NoiseScratch};
 use rng::Stream;
-use stats::{fitted_histogram, quantile_sorted, FittedHistogram};
 
 /// Realizations per wave (a fixed number, so that summation order never depends on threads).
 pub const WAVE: usize = 16;

@@ -382,8 +382,7 @@ fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
     use gfins::Predictor;
     let lf = load_model("lf".as_ref()).unwrap();
     let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
-    settings.motion =
-        Some(gfins::simulate::motion::load_motion("models/motion-paper.toml".as_ref()).unwrap());
+    settings.motion = Some(gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let predictor = Predictor::new(&lf, &settings).unwrap();
     let mut sensors = SensorArray::cube(0.25).unwrap().sensors;
     for (p, u) in [

@@ -298,7 +298,7 @@ fn every_chart_kind() -> Vec<(&'static str, Figure, usize)> {
         .with_reference(1.0, "1 m");
     let mut rng = crate::util::Rng::new(5);
     let data: Vec<f64> = (0..2000).map(|_| rng.normal()).collect();
-    let h = gfins::simulate::stats::fitted_histogram(&data, 30);
+    let h = gfins::stats::fitted_histogram(&data, 30);
     let hist = Chart::histogram("Histogram", "x error", "m", &h);
     let series = Chart::time_series("Trace", "estimated", "m/s^2").with(Series::line(
         "x",
@@ -655,7 +655,7 @@ fn simulator_traces_are_estimates_and_change_nothing_else() {
     use gfins::simulate::{simulate, SimulationSettings};
     let m = gfins::io::load_model(Path::new("lf")).unwrap();
     let cube = gfins::SensorArray::cube(0.25).unwrap();
-    let motion = gfins::simulate::motion::parse_motion(
+    let motion = gfins::io::parse_motion(
         "[[angular_acceleration]]\naxis = \"z\"\namplitude_rad_s2 = 3e-3\nfrequency_hz = 0.02\n",
         "z.toml",
     )

@@ -1,6 +1,8 @@
 //! Command-line interface. Every failure prints one line and exits non-zero: 2 for a usage
 //! error, 1 for bad input or a failed computation.
 
+mod reproduce;
+
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
@@ -9,8 +11,8 @@ use clap::{Args, Parser, Subcommand};
 use gfins::io::data_file::read_series;
 use gfins::io::export::{render, Report};
 use gfins::io::{bundled_models, load_array, load_model, parse_model, write_atomic, Format};
+use gfins::io::{load_motion, load_motion_csv};
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
-use gfins::simulate::motion::{load_motion, load_motion_csv};
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
 
@@ -638,7 +640,7 @@ fn data_inputs(file: &Path, column: &Option<String>, fs: f64, samples: usize) ->
 }
 
 /// A motion file: TOML sinusoids, or a CSV angular velocity sampled at the record's rate.
-fn read_motion(p: &Path, fs: f64) -> Result<gfins::simulate::motion::Motion> {
+fn read_motion(p: &Path, fs: f64) -> Result<gfins::motion::Motion> {
     let csv = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     Ok(if csv {
         load_motion_csv(p, fs)?
@@ -869,13 +871,13 @@ fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
 }
 
 fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
-    let settings = gfins::reproduce::ReproduceSettings {
+    let settings = reproduce::ReproduceSettings {
         out_dir: a.out.clone(),
         runs: a.runs,
         seed: a.seed,
     };
     let start = std::time::Instant::now();
-    let out = gfins::reproduce::reproduce(&settings, &|m| eprintln!("{m}"))?;
+    let out = reproduce::reproduce(&settings, &|m| eprintln!("{m}"))?;
     eprintln!(
         "wrote {} figures and {} in {:.1} s",
         out.figures.len(),

@@ -12,15 +12,15 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::error::{Error, Result};
-use crate::figures::{self, Entry};
-use crate::io::{load_device, load_model, Device};
-use crate::plot::{self, colors, Chart, Figure, Legend, Series};
-use crate::propagation::{crossing_time_s, predict, LeakageModel, NoiseBudget, Settings};
-use crate::psd::{AccelerometerModel, Psd};
-use crate::record::Record;
-use crate::simulate::{simulate, SimulationReport, SimulationSettings};
-use crate::SensorArray;
+use gfins::error::{Error, Result};
+use gfins::figures::{self, Entry};
+use gfins::io::{load_device, load_model, Device};
+use gfins::plot::{self, colors, Chart, Figure, Legend, Series};
+use gfins::propagation::{crossing_time_s, predict, LeakageModel, NoiseBudget, Settings};
+use gfins::psd::{AccelerometerModel, Psd};
+use gfins::record::Record;
+use gfins::simulate::{simulate, SimulationReport, SimulationSettings};
+use gfins::SensorArray;
 
 /// What to reproduce.
 #[derive(Debug, Clone)]
@@ -66,8 +66,6 @@ pub struct ReproduceOutput {
     pub figures: Vec<PathBuf>,
     /// The report.
     pub report: PathBuf,
-    /// The report's rows.
-    pub rows: Vec<ReportRow>,
 }
 
 fn model(name: &str) -> Result<AccelerometerModel> {
@@ -136,7 +134,7 @@ fn cauchy_onset_s(sim: &SimulationReport) -> f64 {
         .map_or(f64::NAN, |h| h.time_s)
 }
 
-fn mean_axes(a: &crate::propagation::Axes<Option<f64>>) -> f64 {
+fn mean_axes(a: &gfins::propagation::Axes<Option<f64>>) -> f64 {
     let v: Vec<f64> = [a.x, a.y, a.z].into_iter().flatten().collect();
     if v.is_empty() {
         f64::NAN
@@ -170,8 +168,8 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     let (hf_rec, lf_rec) = (rec(&hf), rec(&lf));
     let adis = load_device(Path::new("adis16490"))?;
     let astrix = load_device(Path::new("astrix-ns"))?;
-    let motion = crate::simulate::motion::parse_motion(
-        include_str!("../models/motion-paper.toml"),
+    let motion = gfins::io::parse_motion(
+        include_str!("../../models/motion-paper.toml"),
         "models/motion-paper.toml",
     )?;
 
@@ -386,17 +384,16 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     });
     let report = s.out_dir.join("report.md");
     let text = report_markdown(s, &rows, &figs);
-    crate::io::write_atomic(&report, text.as_bytes())?;
+    gfins::io::write_atomic(&report, text.as_bytes())?;
     Ok(ReproduceOutput {
         figures: figs,
         report,
-        rows,
     })
 }
 
 fn single_adev(m: &AccelerometerModel, r: Record, taus: &[f64]) -> Result<Vec<f64>> {
     let band = m.band_limited(&r)?;
-    crate::allan::adev_from_psd(&|f| band.psd(f), band.lowest_hz(), r.nyquist_hz(), taus)
+    gfins::allan::adev_from_psd(&|f| band.psd(f), band.lowest_hz(), r.nyquist_hz(), taus)
 }
 
 fn fig2(models: &[(&AccelerometerModel, &str, plot::Rgb, Record)]) -> Result<Figure> {
@@ -544,11 +541,7 @@ fn fig9(sims: &[SimPair<'_>]) -> Result<Figure> {
     ))
 }
 
-fn fig10(
-    s: &SimulationReport,
-    p: &NoiseBudget,
-    motion: &crate::simulate::motion::Motion,
-) -> Result<Figure> {
+fn fig10(s: &SimulationReport, p: &NoiseBudget, motion: &gfins::motion::Motion) -> Result<Figure> {
     let names = ["x", "y", "z"];
     let tr = s
         .traces
@@ -857,7 +850,7 @@ fn rows(n: &Numbers<'_>) -> Vec<ReportRow> {
             taus.iter().map(|&t| m.adev(t)).collect()
         })
     };
-    use crate::psd::Quantity::{AngularVelocity, LinearAcceleration};
+    use gfins::psd::Quantity::{AngularVelocity, LinearAcceleration};
     let mems_note = "τ where the GF-INS linear-acceleration ADEV crosses the ADIS16490 accelerometer's (IEEE 952 terms from its data sheet; rate random walk not stated, so the MEMS curve stays flat at long τ).";
     let hf_mems = dev_adev(n.adis, LinearAcceleration, &n.p_hf.tau_s);
     let hf_better = better_interval(&n.p_hf.tau_s, &n.p_hf.linear_acceleration_adev.x, &hf_mems);
