@@ -5,7 +5,11 @@
 //!
 //! 1. `[lo, p/2]` (p the kernel's oscillation period in f): tanh-sinh (the `quadrature` crate)
 //!    when `lo = 0`, which copes with integrable endpoint singularities; else log-spaced panels;
-//! 2. `[p/2, 400 p]`: 16-point Gauss–Legendre on every half period;
+//! 2. `[p/2, 400 p]`: Gauss–Legendre on every half period — for a power-law term and a
+//!    kernel of scaling form (Allan, double integral, uniform and Hann mean squares) from a
+//!    per-term table of 16-point panel integrals shared by every τ and t ([`Family`]); for
+//!    other kernels and measured terms 8 points per half period (error ~1e-11 relative,
+//!    tested against the 16-point rule);
 //! 3. `[400 p, hi]`: the kernel's period average on log-spaced panels. The neglected
 //!    oscillating remainder is of relative order `1/(2π·400)²` or smaller (Riemann–Lebesgue with
 //!    one integration by parts), below 1e-6.
@@ -19,8 +23,6 @@ use std::sync::OnceLock;
 /// Kernels `K(f)` of the spectral integrals used by the engine.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kernel {
-    /// `K = 1`: the variance `∫G df`.
-    Plain,
     /// Allan variance transfer function `2 sin⁴(πfτ)/(πfτ)²` (NIST SP 1065 Eq. 65). With
     /// `integrated`, divided by `(2πf)²`: the Allan variance of the time integral of the
     /// quantity whose PSD is G.
@@ -131,7 +133,6 @@ impl Kernel {
     /// The kernel's value at `f_hz`, finite at f = 0.
     pub fn eval(&self, f_hz: f64) -> f64 {
         match *self {
-            Kernel::Plain => 1.0,
             Kernel::Allan { tau_s, integrated } => {
                 let x = PI * f_hz * tau_s;
                 let s = sinc(x);
@@ -166,7 +167,6 @@ impl Kernel {
     /// The kernel averaged over its oscillation (used far above `1/period`).
     fn average(&self, f_hz: f64) -> f64 {
         match *self {
-            Kernel::Plain => 1.0,
             Kernel::Allan { tau_s, integrated } => {
                 let x = PI * f_hz * tau_s;
                 let k = 0.75 / (x * x);
@@ -187,12 +187,146 @@ impl Kernel {
     /// Oscillation period in f (Hz), if the kernel oscillates.
     fn period_hz(&self) -> Option<f64> {
         match *self {
-            Kernel::Plain => None,
             Kernel::Allan { tau_s, .. } => Some(1.0 / tau_s),
             Kernel::DoubleIntegral { time_s } => Some(1.0 / time_s),
             Kernel::WeightedMeanSquare { weight } => Some(1.0 / weight.span_s()),
         }
     }
+}
+
+/// The kernels whose shape does not depend on their parameter: `K_s(f) = s^q·K_1(f·s)` with
+/// `s` the kernel's time (τ, t or the record span), `q` its power and `K_1` the same kernel
+/// at s = 1. For such a kernel the panels `[m/(2s), (m+1)/(2s)]` of a power law
+/// `c f^α` integrate to `c·s^{q−α−1}·∫_{m/2}^{(m+1)/2} y^α K_1(y) dy`: one table of those
+/// integrals (per term and kernel family) serves every τ and t ([`PowerLawTables`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Family {
+    Allan,
+    AllanIntegrated,
+    DoubleIntegral,
+    UniformMeanSquare,
+    HannMeanSquare,
+}
+
+const FAMILIES: usize = 5;
+
+impl Kernel {
+    /// `(s, q, family)` when the kernel has the scaling form above.
+    fn scaling(&self) -> Option<(f64, i32, Family)> {
+        match *self {
+            Kernel::Allan { tau_s, integrated } => Some(if integrated {
+                (tau_s, 2, Family::AllanIntegrated)
+            } else {
+                (tau_s, 0, Family::Allan)
+            }),
+            Kernel::DoubleIntegral { time_s } => Some((time_s, 4, Family::DoubleIntegral)),
+            Kernel::WeightedMeanSquare {
+                weight: TimeWeight::Trapezoid { a_s, b_s },
+            } if a_s == 0.0 => Some((b_s, 2, Family::UniformMeanSquare)),
+            Kernel::WeightedMeanSquare {
+                weight: TimeWeight::HannSquared { duration_s },
+            } => Some((duration_s, 2, Family::HannMeanSquare)),
+            Kernel::WeightedMeanSquare { .. } => None,
+        }
+    }
+}
+
+impl Family {
+    fn unit(self) -> Kernel {
+        match self {
+            Family::Allan => Kernel::Allan {
+                tau_s: 1.0,
+                integrated: false,
+            },
+            Family::AllanIntegrated => Kernel::Allan {
+                tau_s: 1.0,
+                integrated: true,
+            },
+            Family::DoubleIntegral => Kernel::DoubleIntegral { time_s: 1.0 },
+            Family::UniformMeanSquare => Kernel::WeightedMeanSquare {
+                weight: TimeWeight::uniform(1.0),
+            },
+            Family::HannMeanSquare => Kernel::WeightedMeanSquare {
+                weight: TimeWeight::HannSquared { duration_s: 1.0 },
+            },
+        }
+    }
+}
+
+/// Number of half-period panels integrated exactly (up to [`EXACT_PERIODS`] periods).
+const HALF_PERIODS: usize = 2 * EXACT_PERIODS as usize;
+
+/// Per power-law term, the panel integrals `T_F[m] = ∫_{m/2}^{(m+1)/2} y^α K_1(y) dy`,
+/// m = 1 … 799, of each kernel family F, built on first use (16-point Gauss–Legendre per
+/// panel: exact to rounding, and built once for every τ and t). A kernel's aligned panels are a window of them, summed directly (a
+/// prefix-sum difference would cancel: the panels of a red law fall by decades).
+#[derive(Debug, Default)]
+pub(crate) struct PowerLawTables {
+    tables: [OnceLock<Vec<f64>>; FAMILIES],
+}
+
+impl Clone for PowerLawTables {
+    fn clone(&self) -> Self {
+        PowerLawTables::default()
+    }
+}
+
+impl PowerLawTables {
+    fn panels(&self, family: Family, alpha: f64) -> &[f64] {
+        self.tables[family as usize].get_or_init(|| {
+            let unit = family.unit();
+            let g = |y: f64| y.powf(alpha) * unit.eval(y);
+            let mut panels = vec![0.0; HALF_PERIODS];
+            for (m, t) in panels.iter_mut().enumerate().skip(1) {
+                *t = gauss_legendre(&g, 0.5 * m as f64, 0.5 * (m + 1) as f64);
+            }
+            panels
+        })
+    }
+}
+
+/// `∫_lo^hi c·f^α·K(f) df`: [`integrate_kernel`] with the half-period panels of a kernel of
+/// scaling form taken from `tables` (O(1) per kernel once the table exists).
+pub(crate) fn integrate_power_law(
+    c: f64,
+    alpha: f64,
+    lo: f64,
+    hi: f64,
+    kernel: &Kernel,
+    tables: &PowerLawTables,
+) -> f64 {
+    let g = |f: f64| if f > 0.0 { c * f.powf(alpha) } else { 0.0 };
+    let Some((s, q, family)) = kernel.scaling() else {
+        return integrate_kernel(&g, lo, hi, kernel);
+    };
+    integrate_with(&g, lo, hi, kernel, &|a: f64, b: f64| {
+        let h = 0.5 / s;
+        let exact = |f: f64| {
+            let v = g(f);
+            if v == 0.0 {
+                0.0
+            } else {
+                v * kernel.eval(f)
+            }
+        };
+        let m0 = (a / h).ceil();
+        let m1 = (b / h).floor();
+        if m1 <= m0 || m1 > HALF_PERIODS as f64 || m0 < 1.0 {
+            return linear_panels(&exact, a, b, h);
+        }
+        let panels = tables.panels(family, alpha);
+        let (i0, i1) = (m0 as usize, m1 as usize);
+        let window: f64 = panels[i0..i1].iter().rev().sum();
+        let aligned = c * s.powf(q as f64 - alpha - 1.0) * window;
+        let mut total = aligned;
+        if m0 * h > a {
+            total += gl8_panel(&exact, a, m0 * h);
+        }
+        if b > m1 * h {
+            total += gl8_panel(&exact, m1 * h, b);
+        }
+        total
+    })
 }
 
 /// `sin(x)/x`, with its series near 0.
@@ -209,6 +343,29 @@ const EXACT_PERIODS: f64 = 400.0;
 
 /// `∫_lo^hi g(f)·K(f) df` by the rule in the module docs. `hi` must be finite.
 pub fn integrate_kernel(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64, kernel: &Kernel) -> f64 {
+    let exact = |f: f64| {
+        let v = g(f);
+        if v == 0.0 {
+            0.0
+        } else {
+            v * kernel.eval(f)
+        }
+    };
+    let half_period = kernel.period_hz().map_or(f64::INFINITY, |p| 0.5 * p);
+    integrate_with(g, lo, hi, kernel, &|a: f64, b: f64| {
+        linear_panels(&exact, a, b, half_period)
+    })
+}
+
+/// The rule of the module docs with the oscillatory part `[p/2, 400p]` given by
+/// `oscillatory(a, b)`.
+fn integrate_with(
+    g: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    kernel: &Kernel,
+    oscillatory: &dyn Fn(f64, f64) -> f64,
+) -> f64 {
     if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return 0.0;
     }
@@ -249,7 +406,7 @@ pub fn integrate_kernel(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64, kernel: &Kerne
         Some(p) => {
             let osc_end = (EXACT_PERIODS * p).min(hi);
             if a < osc_end {
-                total += linear_panels(&exact, a, osc_end, 0.5 * p);
+                total += oscillatory(a, osc_end);
                 a = osc_end;
             }
             if a < hi {
@@ -325,18 +482,21 @@ fn gl8() -> &'static (Vec<f64>, Vec<f64>) {
 fn linear_panels(g: &dyn Fn(f64) -> f64, a: f64, b: f64, width: f64) -> f64 {
     let n = ((b - a) / width).ceil().max(1.0) as usize;
     let h = (b - a) / n as f64;
+    (0..n)
+        .map(|i| gl8_panel(g, a + i as f64 * h, a + (i + 1) as f64 * h))
+        .sum()
+}
+
+/// 8-point Gauss–Legendre on [a, b].
+fn gl8_panel(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (x, w) = gl8();
-    let c = 0.5 * h;
-    let mut total = 0.0;
-    for i in 0..n {
-        let d = a + (i as f64 + 0.5) * h;
-        let mut s = 0.0;
-        for (xi, wi) in x.iter().zip(w) {
-            s += wi * g(c * xi + d);
-        }
-        total += s * c;
+    let c = 0.5 * (b - a);
+    let d = 0.5 * (a + b);
+    let mut s = 0.0;
+    for (xi, wi) in x.iter().zip(w) {
+        s += wi * g(c * xi + d);
     }
-    total
+    s * c
 }
 
 /// Log-spaced panels (8 per decade) with 16-point Gauss–Legendre each; requires `a > 0`.
@@ -359,4 +519,73 @@ fn tanh_sinh(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let rough = gauss_legendre(g, a, b).abs();
     let target = (rough * 1e-11).max(f64::MIN_POSITIVE);
     quadrature::double_exponential::integrate(g, a, b, target).integral
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tabulated panels (16-point Gauss–Legendre) and the direct rule (8-point, for kernels
+    /// without a table) against a 16-point reference on half periods, for every kernel family
+    /// and red, white and blue power laws whose bands start below, inside and above the first
+    /// half period and end inside or beyond the oscillatory range. Tolerances: the table
+    /// differs from the reference only in its partial end panels (8-point) and summation
+    /// order: 1e-10; the direct rule by the 8-point error on every half period, which is
+    /// largest for steep red laws on the first panels (measured worst 5e-11): 2e-10.
+    #[test]
+    fn tables_match_the_direct_rule() {
+        let kernels = |s: f64| {
+            [
+                Kernel::Allan {
+                    tau_s: s,
+                    integrated: false,
+                },
+                Kernel::Allan {
+                    tau_s: s,
+                    integrated: true,
+                },
+                Kernel::DoubleIntegral { time_s: s },
+                Kernel::WeightedMeanSquare {
+                    weight: TimeWeight::uniform(s),
+                },
+                Kernel::WeightedMeanSquare {
+                    weight: TimeWeight::HannSquared { duration_s: s },
+                },
+            ]
+        };
+        for alpha in [-2.4, -1.0, 0.0, 1.3] {
+            let tables = PowerLawTables::default();
+            for (lo, hi) in [(0.01, 50.0), (0.3, 7.0), (2.0e-3, 0.4), (0.0, 3.0)] {
+                if lo == 0.0 && alpha <= -1.0 {
+                    continue;
+                }
+                for s in [0.07, 1.0, 13.0, 400.0] {
+                    for k in kernels(s) {
+                        let c = 3.7e-9;
+                        let fast = integrate_power_law(c, alpha, lo, hi, &k, &tables);
+                        let g = |f: f64| if f > 0.0 { c * f.powf(alpha) } else { 0.0 };
+                        let direct = integrate_kernel(&g, lo, hi, &k);
+                        let exact = |f: f64| g(f) * k.eval(f);
+                        let reference = integrate_with(&g, lo, hi, &k, &|a: f64, b: f64| {
+                            let n = ((b - a) * 2.0 * s).ceil().max(1.0) as usize;
+                            let w = (b - a) / n as f64;
+                            (0..n)
+                                .map(|i| {
+                                    let x0 = a + i as f64 * w;
+                                    gauss_legendre(&exact, x0, x0 + w)
+                                })
+                                .sum()
+                        });
+                        for (what, v, tol) in [("table", fast, 1e-10), ("direct", direct, 2e-10)] {
+                            assert!(
+                                (v - reference).abs() <= tol * reference.abs(),
+                                "{what} α={alpha} [{lo}, {hi}] s={s} {k:?}: {v:e} vs \
+                                 {reference:e}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

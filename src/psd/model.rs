@@ -185,6 +185,7 @@ impl AccelerometerModel {
                 lo_hz: lo,
                 hi_hz: hi,
                 scale,
+                tables: Default::default(),
             });
         }
         Ok(BandLimitedModel { terms })
@@ -192,7 +193,7 @@ impl AccelerometerModel {
 }
 
 /// One term with its resolved band `[lo_hz, hi_hz]`; zero outside it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct BandLimitedTerm {
     shape: Shape,
     /// Lowest frequency in Hz.
@@ -200,6 +201,17 @@ pub struct BandLimitedTerm {
     /// Highest frequency in Hz.
     pub hi_hz: f64,
     scale: f64,
+    /// Quadrature tables of a power-law term, built on first use.
+    tables: crate::quad::PowerLawTables,
+}
+
+impl PartialEq for BandLimitedTerm {
+    fn eq(&self, other: &Self) -> bool {
+        self.shape == other.shape
+            && self.lo_hz == other.lo_hz
+            && self.hi_hz == other.hi_hz
+            && self.scale == other.scale
+    }
 }
 
 impl BandLimitedTerm {
@@ -250,7 +262,19 @@ impl BandLimitedModel {
         self.terms
             .iter()
             .filter(|t| t.lo_hz < t.hi_hz)
-            .map(|t| crate::quad::integrate_kernel(&|f| t.psd(f), t.lo_hz, t.hi_hz, kernel))
+            .map(|t| match &t.shape {
+                Shape::PowerLaw(p) => crate::quad::integrate_power_law(
+                    t.level_at_1hz(),
+                    p.exponent,
+                    t.lo_hz,
+                    t.hi_hz,
+                    kernel,
+                    &t.tables,
+                ),
+                Shape::Measured(_) => {
+                    crate::quad::integrate_kernel(&|f| t.psd(f), t.lo_hz, t.hi_hz, kernel)
+                }
+            })
             .sum()
     }
 }
