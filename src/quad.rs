@@ -212,6 +212,8 @@ const FAMILIES: usize = 5;
 
 impl Kernel {
     /// `(s, q, family)` when the kernel has the scaling form above.
+    // A float literal pattern would read worse than the guard.
+    #[allow(clippy::redundant_guards)]
     fn scaling(&self) -> Option<(f64, i32, Family)> {
         match *self {
             Kernel::Allan { tau_s, integrated } => Some(if integrated {
