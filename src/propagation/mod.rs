@@ -254,8 +254,11 @@ pub struct Predictor {
     conv_c: Vec<f64>,
     /// Record-averaged variance of the angular-velocity error (absolute, unit gain).
     v_bar: f64,
-    /// Zero-frequency variance per τ (unit).
-    v0_tau: Vec<f64>,
+    /// Zero-frequency variance per τ (unit); computed on first use when the structure function
+    /// makes it unnecessary for the cube.
+    v0_tau: std::sync::OnceLock<Vec<f64>>,
+    /// In-band variance `Σ h_k Δf` of the unit angular-velocity spectrum.
+    in_band: f64,
     /// Unit structure function (finite record, records up to [`EXACT_MAX_SAMPLES`]).
     structure: Option<Vec<f64>>,
     /// Unit leakage spectrum and its mean-drift periodogram, in units of the leakage gain.
@@ -326,24 +329,39 @@ impl Predictor {
         // f64 whatever the model's level; the scale returns squared in `budget`.
         let scale = gn.iter().fold(0.0f64, |a, &v| a.max(v));
         let scale = if scale > 0.0 { scale } else { 1.0 };
-        let (h, in_band) = unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
-        let conv_c = Convolver::new().even_autoconvolution(&h, df);
-        let t_rec = record.duration_s;
         let finite = settings.leakage == LeakageModel::FiniteRecord;
+        // The exact part needs ~40·N values of memory (a 16N line grid); beyond
+        // EXACT_MAX_SAMPLES the local form alone is used (it differs only in the lowest ~20
+        // bins).
+        let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
+        // Three independent stages, run concurrently: the grid spectra and their convolution,
+        // the finite-record structure function and its periodogram, and the quadratures.
+        let ((h, in_band, conv_c), ((structure, periodogram), quads)) = rayon::join(
+            || {
+                let (h, in_band) =
+                    unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
+                let conv_c = Convolver::new().even_autoconvolution(&h, df);
+                (h, in_band, conv_c)
+            },
+            || {
+                rayon::join(
+                    || {
+                        let d = (finite && exact_fits)
+                            .then(|| windowed::structure_function(&band, &record, scale));
+                        let periodogram = d.as_ref().map(|d| {
+                            windowed::hann_periodogram_of_square(d, record.sample_rate_hz)
+                        });
+                        (d, periodogram)
+                    },
+                    || model_quadratures(&band, &record, &taus, finite, !exact_fits),
+                )
+            },
+        );
         // Zero-frequency variance V₀ = V̄_W − Σḡ Δf for a time weighting W of the record.
-        let v0_for = |w: TimeWeight| -> f64 {
-            if finite {
-                let v = band.integrate(&Kernel::WeightedMeanSquare { weight: w }) / scale;
-                (v - in_band).max(0.0)
-            } else {
-                0.0
-            }
-        };
-        let v_bar = band.integrate(&Kernel::WeightedMeanSquare {
-            weight: TimeWeight::uniform(t_rec),
-        });
+        let v0 = |mean_square: f64| (mean_square / scale - in_band).max(0.0);
+        let v_bar = quads.v_bar;
         // Reported spectra: the weighting of a Hann-windowed periodogram of the whole record.
-        let v0_psd = v0_for(TimeWeight::HannSquared { duration_s: t_rec });
+        let v0_psd = quads.hann_mean_square.map_or(0.0, v0);
         // The local form, exact far above 1/T ...
         let mut unit_leak: Vec<f64> = (1..=k_bins)
             .map(|m| conv_c[m] + 4.0 * v0_psd * h[m])
@@ -352,14 +370,7 @@ impl Predictor {
         // `windowed`), used up to where the two meet.
         let mut unit_mean = vec![0.0; k_bins];
         let mut exact_below_hz = None;
-        // The exact part needs ~40·N values of memory (a 16N line grid); beyond
-        // EXACT_MAX_SAMPLES the local form alone is used (it differs only in the lowest ~20
-        // bins).
-        let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
-        let structure =
-            (finite && exact_fits).then(|| windowed::structure_function(&band, &record, scale));
-        if let Some(d) = &structure {
-            let (fluct, mean) = windowed::hann_periodogram_of_square(d, record.sample_rate_hz);
+        if let Some((fluct, mean)) = &periodogram {
             let limit = k_bins.min(fluct.len() - 1).min(EXACT_BINS_MAX);
             let mut switch = limit;
             for k in EXACT_BINS_MIN.min(limit)..=limit {
@@ -375,18 +386,15 @@ impl Predictor {
             }
             exact_below_hz = Some(switch as f64 * df);
         }
-        // Allan deviations: each τ sees the record through its overlapping windows of 2τ,
-        // whose coverage is a trapezoid (uniform box of T − 2τ convolved with a box of 2τ).
-        let v0_tau: Vec<f64> = taus
-            .par_iter()
-            .map(|&t| {
-                let (x, y) = (2.0 * t, (t_rec - 2.0 * t).max(0.0));
-                v0_for(TimeWeight::Trapezoid {
-                    a_s: x.min(y),
-                    b_s: x.max(y),
-                })
-            })
-            .collect();
+        let v0_tau = std::sync::OnceLock::new();
+        if !finite || !exact_fits {
+            let v: Vec<f64> = quads
+                .window_mean_square
+                .iter()
+                .map(|w| w.map_or(0.0, v0))
+                .collect();
+            let _ = v0_tau.set(v);
+        }
         // With the structure function at hand the leakage's Allan variance is exact (the
         // overlapping estimator's expectation over the record, at the nearest lag m = τ·fs);
         // otherwise the local form with the windows' coverage weight.
@@ -402,6 +410,9 @@ impl Predictor {
             None => {
                 let a_c = grid_avar(&freq, &conv_c[1..], &taus)?;
                 let a_g = grid_avar(&freq, &h[1..], &taus)?;
+                let v0_tau = v0_tau
+                    .get()
+                    .expect("set above without a structure function");
                 (
                     (0..taus.len())
                         .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
@@ -413,23 +424,13 @@ impl Predictor {
         if !v_bar.is_finite() || unit_leak.iter().any(|v| !v.is_finite()) {
             return Err(overflow());
         }
-        let avar_model = |tau: f64, integrated: bool| {
-            band.integrate(&Kernel::Allan {
-                tau_s: tau,
-                integrated,
-            })
-        };
-        let (unit_lin, unit_int): (Vec<f64>, Vec<f64>) = taus
-            .par_iter()
-            .map(|&t| (avar_model(t, false), avar_model(t, true)))
-            .unzip();
-        // Position and orientation, Gaussian part: the double integral from zero of the
-        // direct errors, exact finite-time kernel.
-        let time_s = record.output_times_s();
-        let unit_var: Vec<f64> = time_s
-            .par_iter()
-            .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
-            .collect();
+        let ModelQuadratures {
+            unit_lin,
+            unit_int,
+            unit_var,
+            time_s,
+            ..
+        } = quads;
         Ok(Predictor {
             model: model.clone(),
             settings: settings.clone(),
@@ -442,6 +443,7 @@ impl Predictor {
             conv_c,
             v_bar,
             v0_tau,
+            in_band,
             structure,
             unit_leak,
             unit_mean,
@@ -682,10 +684,23 @@ impl Predictor {
         };
         let a_c = grid_avar(&self.freq, &over_omega2(&self.conv_c[1..]), &self.taus)?;
         let a_g = grid_avar(&self.freq, &over_omega2(&self.h[1..]), &self.taus)?;
+        let v0_tau = self.v0_tau();
         let v = (0..self.taus.len())
-            .map(|i| a_c[i] + 4.0 * self.v0_tau[i] * a_g[i])
+            .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
             .collect();
         Ok(self.angular_leak_vel_avar.get_or_init(|| v))
+    }
+
+    /// Zero-frequency variance per τ: the record seen through the overlapping windows of 2τ,
+    /// whose coverage is a trapezoid (a box of T − 2τ convolved with a box of 2τ).
+    fn v0_tau(&self) -> &[f64] {
+        self.v0_tau.get_or_init(|| {
+            let finite = self.settings.leakage == LeakageModel::FiniteRecord;
+            model_quadratures_windows(&self.band, &self.settings.record, &self.taus, finite)
+                .into_iter()
+                .map(|w| w.map_or(0.0, |v| (v / self.scale - self.in_band).max(0.0)))
+                .collect()
+        })
     }
 
     /// Motion up-conversion PSD on the linear axes (noise scale² `k2`), when the settings
@@ -716,6 +731,87 @@ impl Predictor {
         }
         Ok(Some(mp))
     }
+}
+
+/// The spectral integrals of the model (absolute, unit gain) that the engine needs.
+struct ModelQuadratures {
+    /// Record-averaged variance of the angular-velocity error.
+    v_bar: f64,
+    /// Its Hann-squared-weighted mean square (finite record only).
+    hann_mean_square: Option<f64>,
+    /// Its mean square over each τ's window coverage (finite record only).
+    window_mean_square: Vec<Option<f64>>,
+    /// Allan variances of the quantity and of its integral per τ.
+    unit_lin: Vec<f64>,
+    unit_int: Vec<f64>,
+    /// Times of the bounds and the variance of the double integral from zero at each.
+    time_s: Vec<f64>,
+    unit_var: Vec<f64>,
+}
+
+/// The model's integrals; the mean squares only for a finite record, and the per-τ window
+/// ones only with `windows`.
+fn model_quadratures(
+    band: &BandLimitedModel,
+    record: &Record,
+    taus: &[f64],
+    finite: bool,
+    windows: bool,
+) -> ModelQuadratures {
+    let t_rec = record.duration_s;
+    let mean_square = |w: TimeWeight| band.integrate(&Kernel::WeightedMeanSquare { weight: w });
+    let window_mean_square = model_quadratures_windows(band, record, taus, finite && windows);
+    let avar = |tau: f64, integrated: bool| {
+        band.integrate(&Kernel::Allan {
+            tau_s: tau,
+            integrated,
+        })
+    };
+    let (unit_lin, unit_int) = taus
+        .par_iter()
+        .map(|&t| (avar(t, false), avar(t, true)))
+        .unzip();
+    // Position and orientation, Gaussian part: the double integral from zero of the direct
+    // errors, exact finite-time kernel.
+    let time_s = record.output_times_s();
+    let unit_var = time_s
+        .par_iter()
+        .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
+        .collect();
+    ModelQuadratures {
+        v_bar: mean_square(TimeWeight::uniform(t_rec)),
+        hann_mean_square: finite
+            .then(|| mean_square(TimeWeight::HannSquared { duration_s: t_rec })),
+        window_mean_square,
+        unit_lin,
+        unit_int,
+        time_s,
+        unit_var,
+    }
+}
+
+/// The mean square of the angular-velocity error (absolute, unit gain) over each τ's window
+/// coverage, when `finite`.
+fn model_quadratures_windows(
+    band: &BandLimitedModel,
+    record: &Record,
+    taus: &[f64],
+    finite: bool,
+) -> Vec<Option<f64>> {
+    let t_rec = record.duration_s;
+    taus.par_iter()
+        .map(|&t| {
+            finite.then(|| {
+                let (x, y) = (2.0 * t, (t_rec - 2.0 * t).max(0.0));
+                band.integrate(&Kernel::WeightedMeanSquare {
+                    weight: TimeWeight::Trapezoid {
+                        a_s: x.min(y),
+                        b_s: x.max(y),
+                    },
+                })
+            })
+        })
+        .collect()
 }
 
 /// Leakage gain `½·tr(M_k C M_k C)·scale²` of each output with a quadratic term (for the cube
