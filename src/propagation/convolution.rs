@@ -88,7 +88,19 @@ impl Convolver {
         let jl = DIRECT_HALF_WIDTH.min(k) as isize;
         let ki = k as isize;
         let mut out = vec![0.0; k + 1];
+        // Interior m (2J < m ≤ K − J): every product is in range and none is low–low, so
+        // the direct part is a dot product with the reversed low block.
+        let coef: Vec<f64> = (-jl..=jl).map(|j| two_sided(-j)).collect();
+        let interior = (2 * jl + 1) as usize..=(k as isize - jl).max(0) as usize;
+        for m in interior.clone() {
+            let window = &h[m - jl as usize..=m + jl as usize];
+            let dot: f64 = coef.iter().zip(window).map(|(c, x)| c * x).sum();
+            out[m] = 2.0 * dot;
+        }
         for (m, o) in out.iter_mut().enumerate() {
+            if interior.contains(&m) {
+                continue;
+            }
             let m = m as isize;
             let mut direct = 0.0;
             let mut low_low = 0.0;

@@ -36,30 +36,25 @@ pub(crate) fn structure_function(band: &BandLimitedModel, record: &Record, scale
     let m = (16 * n).next_power_of_two().max(4);
     let delta = fs / m as f64;
     let half = m / 2;
-    let bins: Vec<f64> = band
-        .uniform_bins(delta, half, 0, 0.0, record.nyquist_hz())
-        .into_iter()
-        .map(|v| v / scale)
-        .collect();
-    let bin = |k: usize| bins[k];
-    let s0 = bin(0);
-    // w_j = s_j / (2π² f_j²); D(τ) = ½ Σ_j w_j (1 − cos(2πjτ/M)) + ½ s_0 τ²Δt².
-    let w: Vec<f64> = (0..=half)
-        .map(|k| {
-            if k == 0 {
-                0.0
-            } else {
-                let f = k as f64 * delta;
-                bin(k) / (2.0 * PI * PI * f * f)
-            }
-        })
-        .collect();
-    let total: f64 = w.iter().sum();
-    let mut spec: Vec<Complex<f64>> = w
+    let bins = band.uniform_bins(delta, half, 0, 0.0, record.nyquist_hz());
+    let s0 = bins[0] / scale;
+    // w_j = s_j / (2π² f_j²); D(τ) = ½ Σ_j w_j (1 − cos(2πjτ/M)) + ½ s_0 τ²Δt², the cosine
+    // sum one inverse real FFT of the half-weighted w (w_0 = 0).
+    let mut total = 0.0;
+    let mut spec: Vec<Complex<f64>> = bins
         .iter()
         .enumerate()
-        .map(|(k, &v)| Complex::new(if k == 0 || k == half { v } else { 0.5 * v }, 0.0))
+        .map(|(k, &v)| {
+            if k == 0 {
+                return Complex::new(0.0, 0.0);
+            }
+            let f = k as f64 * delta;
+            let w = v / (scale * 2.0 * PI * PI * f * f);
+            total += w;
+            Complex::new(if k == half { w } else { 0.5 * w }, 0.0)
+        })
         .collect();
+    drop(bins);
     let inv = crate::fft::inverse(m);
     let mut cos_sum = inv.make_output_vec();
     inv.process(&mut spec, &mut cos_sum)
