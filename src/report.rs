@@ -46,11 +46,15 @@ impl Report for NoiseBudget {
             i.array.sensors.len(),
             i.condition_number
         );
+        let bands = match i.frequency_points {
+            Some(_) => format!(", spectra on {} log-spaced bands", self.frequency_hz.len()),
+            None => String::new(),
+        };
         s += &format!(
-            "record: {} s at {} Hz ({} bins of {:.3e} Hz), leakage: {}\n\n",
+            "record: {} s at {} Hz ({} bins of {:.3e} Hz{bands}), leakage: {}\n\n",
             i.duration_s,
             i.sample_rate_hz,
-            self.frequency_hz.len(),
+            (0.5 * i.sample_rate_hz * i.duration_s + 1e-9).floor(),
             i.resolution_hz,
             match i.leakage {
                 crate::LeakageModel::FiniteRecord => "finite-record",
@@ -124,6 +128,35 @@ impl Report for NoiseBudget {
         ];
         for (q, unit, a) in spectra {
             axis_rows(&mut rows, q, unit, "frequency_hz", f, per_axis(a));
+        }
+        if let Some(m) = &self.linear_acceleration_motion_asd {
+            axis_rows(
+                &mut rows,
+                "linear_acceleration_motion_asd",
+                "m/s^2/sqrt(Hz)",
+                "frequency_hz",
+                f,
+                per_axis(m),
+            );
+        }
+        if let (Some(lo), Some(hi)) = (&self.frequency_band_lower_hz, &self.frequency_band_upper_hz)
+        {
+            axis_rows(
+                &mut rows,
+                "frequency_band_lower_hz",
+                "Hz",
+                "frequency_hz",
+                f,
+                [("", &lo[..])],
+            );
+            axis_rows(
+                &mut rows,
+                "frequency_band_upper_hz",
+                "Hz",
+                "frequency_hz",
+                f,
+                [("", &hi[..])],
+            );
         }
         let devs: [(&'static str, &'static str, &Axes<Vec<f64>>); 3] = [
             (

@@ -146,23 +146,39 @@ pub fn adev_from_grid(f_hz: &[f64], psd: &[f64], tau_s: &[f64]) -> Result<Vec<f6
 }
 
 /// `Σ_m q_m sin⁴(π(f0 + m·df)τ)` by rotation recurrence, resynchronised every 256 points.
+///
+/// The block runs as [`LANES`] interleaved recurrences (point `m` in lane `m mod LANES`, each
+/// lane rotating by `LANES·θ`), so that the processor overlaps them instead of waiting on one
+/// chain of dependent multiply-adds.
 fn sum_sin4_uniform(q: &[f64], f0: f64, df: f64, tau: f64) -> f64 {
     const BLOCK: usize = 256;
+    const LANES: usize = 4;
     let theta = PI * df * tau;
-    let (rs, rc) = theta.sin_cos();
+    let (rs, rc) = (LANES as f64 * theta).sin_cos();
     let mut total = 0.0;
     for (b, chunk) in q.chunks(BLOCK).enumerate() {
         let start = (b * BLOCK) as f64;
-        let (mut s, mut c) = (PI * (f0 + start * df) * tau).sin_cos();
-        let mut acc = 0.0;
-        for &qm in chunk {
-            let s2 = s * s;
-            acc += qm * s2 * s2;
-            let s_next = s * rc + c * rs;
-            c = c * rc - s * rs;
-            s = s_next;
+        let mut s = [0.0; LANES];
+        let mut c = [0.0; LANES];
+        for l in 0..LANES {
+            (s[l], c[l]) = (PI * (f0 + (start + l as f64) * df) * tau).sin_cos();
         }
-        total += acc;
+        let mut acc = [0.0; LANES];
+        let mut groups = chunk.chunks_exact(LANES);
+        for g in groups.by_ref() {
+            for l in 0..LANES {
+                let s2 = s[l] * s[l];
+                acc[l] += g[l] * s2 * s2;
+                let s_next = s[l] * rc + c[l] * rs;
+                c[l] = c[l] * rc - s[l] * rs;
+                s[l] = s_next;
+            }
+        }
+        for (l, &qm) in groups.remainder().iter().enumerate() {
+            let s2 = s[l] * s[l];
+            acc[l] += qm * s2 * s2;
+        }
+        total += acc.iter().sum::<f64>();
     }
     total
 }

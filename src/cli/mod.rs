@@ -276,8 +276,49 @@ struct PredictArgs {
     /// motion-induced term `linear_acceleration_motion_asd` [default: at rest].
     #[arg(long, value_name = "MOTION.toml")]
     motion: Option<PathBuf>,
+    /// Spectra in the output: `all` (one point per bin k/T), N (averaged onto at most N
+    /// log-spaced bands, with each band's edges), or `auto`: every bin up to 65536 bins,
+    /// 4096 bands above. Allan deviations and bounds always use every bin.
+    #[arg(long, value_name = "N|all|auto", default_value = "auto")]
+    frequency_points: FrequencyPoints,
     #[command(flatten)]
     out: OutputArgs,
+}
+
+/// `--frequency-points`.
+#[derive(Debug, Clone, Copy)]
+enum FrequencyPoints {
+    Auto,
+    All,
+    Bands(usize),
+}
+
+impl std::str::FromStr for FrequencyPoints {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(FrequencyPoints::Auto),
+            "all" => Ok(FrequencyPoints::All),
+            _ => match s.parse::<usize>() {
+                Ok(n) if n >= 1 => Ok(FrequencyPoints::Bands(n)),
+                _ => Err(format!(
+                    "expected a number of bands >= 1, `all` or `auto`, got `{s}`"
+                )),
+            },
+        }
+    }
+}
+
+impl FrequencyPoints {
+    /// Number of bands for a budget of `bins` bins (`None`: every bin).
+    fn bands(self, bins: usize) -> Option<usize> {
+        use gfins::propagation::bands::{AUTO_BANDS, AUTO_BANDS_ABOVE_BINS};
+        match self {
+            FrequencyPoints::All => None,
+            FrequencyPoints::Bands(n) => Some(n),
+            FrequencyPoints::Auto => (bins > AUTO_BANDS_ABOVE_BINS).then_some(AUTO_BANDS),
+        }
+    }
 }
 
 /// Monte Carlo options shared by simulate and check.
@@ -531,6 +572,9 @@ fn cmd_predict(a: PredictArgs) -> Result<()> {
         motion,
     };
     let mut budget = predict(&model, &array, &settings)?;
+    if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
+        budget = budget.banded(n);
+    }
     budget.inputs.model_file = Some(a.scenario.model.display().to_string());
     budget.inputs.array_file = a
         .scenario

@@ -25,6 +25,7 @@
 //!   leakage, the grid rule over its PSD. Direct and leakage terms are uncorrelated (odd
 //!   Gaussian moments vanish), so their Allan variances add.
 
+pub mod bands;
 pub mod convolution;
 mod motion;
 mod windowed;
@@ -143,6 +144,9 @@ pub struct Inputs {
     pub leakage: LeakageModel,
     /// Frequency resolution 1/T of the grid in Hz.
     pub resolution_hz: f64,
+    /// Spectra averaged onto at most this many log-spaced bands ([`NoiseBudget::banded`]);
+    /// `None`: one point per bin.
+    pub frequency_points: Option<usize>,
     /// Lowest frequency of each model term after resolution, Hz.
     pub term_lowest_frequency_hz: Vec<f64>,
     /// Highest frequency of each model term after resolution, Hz.
@@ -161,8 +165,15 @@ pub struct Inputs {
 /// `frequency_hz = k/T, k = 1..=floor(fs·T/2)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NoiseBudget {
-    /// Frequencies in Hz.
+    /// Frequencies in Hz: the bins `k/T`, or with [`NoiseBudget::banded`] the mean frequency
+    /// of each band's bins.
     pub frequency_hz: Vec<f64>,
+    /// Lower edge of each band, Hz (banded budgets only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency_band_lower_hz: Option<Vec<f64>>,
+    /// Upper edge of each band, Hz (banded budgets only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency_band_upper_hz: Option<Vec<f64>>,
     /// Single-accelerometer ASD, m/s²/√Hz.
     pub accelerometer_asd: Vec<f64>,
     /// Angular-acceleration error ASD, rad/s²/√Hz.
@@ -638,6 +649,7 @@ impl Predictor {
             duration_s: record.duration_s,
             leakage: self.settings.leakage,
             resolution_hz: record.resolution_hz(),
+            frequency_points: None,
             term_lowest_frequency_hz: self.band.terms.iter().map(|t| t.lo_hz).collect(),
             term_highest_frequency_hz: self.band.terms.iter().map(|t| t.hi_hz).collect(),
             condition_number: est.condition_number,
@@ -666,6 +678,8 @@ impl Predictor {
             orientation_error_p95_rad: ori95,
             time_s: self.time_s.clone(),
             frequency_hz: self.freq.clone(),
+            frequency_band_lower_hz: None,
+            frequency_band_upper_hz: None,
             tau_s: self.taus.clone(),
             inputs,
         })

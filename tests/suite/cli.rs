@@ -781,3 +781,76 @@ fn predict_with_motion_reports_the_motion_term() {
         &["n.csv:1", "omega_x_rad_s"],
     );
 }
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = gfins().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// `--frequency-points N` reports, per band, the exact mean of the one-sided PSD over the
+/// bins between its edges (recomputed here from the per-bin output), the mean frequency of
+/// those bins, and edges that tile the band without gaps; `auto` bands only long records.
+#[test]
+fn frequency_points_are_exact_band_averages() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(dir.path(), "w.toml", WHITE);
+    let m = m.to_str().unwrap();
+    let base = ["predict", m, "--duration-s", "3000", "--format", "json"];
+    let all = json_of(&[&base[..], &["--frequency-points", "all"]].concat());
+    let banded = json_of(&[&base[..], &["--frequency-points", "40"]].concat());
+    assert!(all["inputs"]["frequency_points"].is_null());
+    assert_eq!(banded["inputs"]["frequency_points"], 40);
+    let f_all = floats(&all["frequency_hz"]);
+    let f = floats(&banded["frequency_hz"]);
+    let lo = floats(&banded["frequency_band_lower_hz"]);
+    let hi = floats(&banded["frequency_band_upper_hz"]);
+    assert!(f.len() <= 40 && f.len() >= 20, "{} bands", f.len());
+    assert!((lo[0] - 0.5 / 3000.0).abs() < 1e-15);
+    for i in 1..f.len() {
+        assert!((lo[i] - hi[i - 1]).abs() < 1e-12, "gap at band {i}");
+    }
+    for key in ["angular_velocity_asd", "linear_acceleration_leakage_asd"] {
+        let per_bin = floats(&all[key]["x"]);
+        let band = floats(&banded[key]["x"]);
+        for i in 0..f.len() {
+            let idx: Vec<usize> = (0..f_all.len())
+                .filter(|&k| f_all[k] > lo[i] && f_all[k] < hi[i])
+                .collect();
+            let mean_psd = idx.iter().map(|&k| per_bin[k].powi(2)).sum::<f64>() / idx.len() as f64;
+            let mean_f = idx.iter().map(|&k| f_all[k]).sum::<f64>() / idx.len() as f64;
+            assert!(
+                (band[i].powi(2) / mean_psd - 1.0).abs() < 1e-12,
+                "{key} band {i}"
+            );
+            assert!((f[i] / mean_f - 1.0).abs() < 1e-12, "frequency of band {i}");
+        }
+    }
+    // Allan deviations are computed on every bin either way.
+    assert_eq!(
+        all["linear_acceleration_adev"],
+        banded["linear_acceleration_adev"]
+    );
+    // auto: the paper's HF record (25 000 bins) keeps every bin; 1e5 bins get 4096 bands.
+    let auto_short = json_of(&["predict", m, "--duration-s", "50000", "--format", "json"]);
+    assert_eq!(floats(&auto_short["frequency_hz"]).len(), 25_000);
+    let auto_long = json_of(&["predict", m, "--duration-s", "200000", "--format", "json"]);
+    assert_eq!(auto_long["inputs"]["frequency_points"], 4096);
+    assert!(floats(&auto_long["frequency_hz"]).len() <= 4096);
+    fails(
+        &["predict", m, "--frequency-points", "0"],
+        &["--frequency-points", "expected a number of bands"],
+    );
+}

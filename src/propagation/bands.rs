@@ -1,0 +1,118 @@
+//! Log-spaced frequency bands: a budget's spectra averaged onto at most N bands, so that long
+//! records give outputs of a readable size.
+//!
+//! The record's bins `f_k = k/T` (each standing for `[f_k − Δf/2, f_k + Δf/2]`) are assigned
+//! to N bands of equal width in log f spanning `[Δf/2, f_K + Δf/2]`; each non-empty band
+//! reports the plain mean of its bins' PSD values (the exact average of the one-sided PSD over
+//! the band, since the bins are equally wide) and the mean of their frequencies, with its
+//! edges `[f_first − Δf/2, f_last + Δf/2]`. At low frequency, where a band is narrower than a
+//! bin, bands are empty and dropped: every bin there is its own band, so a budget has at most
+//! N points and never fewer than N unless it has fewer bins.
+
+use super::{Axes, NoiseBudget};
+
+/// Default number of bands for records with more than [`AUTO_BANDS_ABOVE_BINS`] bins.
+pub const AUTO_BANDS: usize = 4096;
+
+/// Records with more bins than this are banded by default (the paper's records, 5 000 and
+/// 25 000 bins, are not).
+pub const AUTO_BANDS_ABOVE_BINS: usize = 65_536;
+
+/// Which bins fall in which band: `(first, last)` bin indices (inclusive) per non-empty band.
+fn band_ranges(freq: &[f64], resolution_hz: f64, points: usize) -> Vec<(usize, usize)> {
+    let k = freq.len();
+    if k == 0 {
+        return Vec::new();
+    }
+    let lo = 0.5 * resolution_hz;
+    let hi = freq[k - 1] + 0.5 * resolution_hz;
+    let span = (hi / lo).ln();
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    let mut current = usize::MAX;
+    for (i, &f) in freq.iter().enumerate() {
+        let b = ((points as f64 * (f / lo).ln() / span).floor() as usize).min(points - 1);
+        if b == current {
+            ranges.last_mut().expect("a band is open").1 = i;
+        } else {
+            ranges.push((i, i));
+            current = b;
+        }
+    }
+    ranges
+}
+
+fn average_psd_of_asd(asd: &[f64], ranges: &[(usize, usize)]) -> Vec<f64> {
+    ranges
+        .iter()
+        .map(|&(a, b)| {
+            let sum: f64 = asd[a..=b].iter().map(|v| v * v).sum();
+            (sum / (b - a + 1) as f64).sqrt()
+        })
+        .collect()
+}
+
+impl NoiseBudget {
+    /// The budget with its spectra averaged onto at most `points` log-spaced bands (see the
+    /// module docs); Allan deviations, bounds and crossovers (computed on every bin) are
+    /// unchanged. Band edges are in `frequency_band_lower_hz` / `frequency_band_upper_hz`
+    /// and `inputs.frequency_points` records `points`. A budget with no more bins than
+    /// `points` is returned as it is.
+    ///
+    /// # Panics
+    /// Never; `points = 0` is treated as 1.
+    pub fn banded(&self, points: usize) -> NoiseBudget {
+        let points = points.max(1);
+        let mut out = self.clone();
+        if self.frequency_hz.len() <= points || self.frequency_band_lower_hz.is_some() {
+            return out;
+        }
+        let df = self.inputs.resolution_hz;
+        let ranges = band_ranges(&self.frequency_hz, df, points);
+        let f = &self.frequency_hz;
+        out.frequency_hz = ranges
+            .iter()
+            .map(|&(a, b)| f[a..=b].iter().sum::<f64>() / (b - a + 1) as f64)
+            .collect();
+        out.frequency_band_lower_hz = Some(ranges.iter().map(|&(a, _)| f[a] - 0.5 * df).collect());
+        out.frequency_band_upper_hz = Some(ranges.iter().map(|&(_, b)| f[b] + 0.5 * df).collect());
+        let avg = |v: &[f64]| average_psd_of_asd(v, &ranges);
+        let axes = |a: &Axes<Vec<f64>>| Axes::from_fn(|i| avg(a.get(i)));
+        out.accelerometer_asd = avg(&self.accelerometer_asd);
+        out.angular_acceleration_asd = axes(&self.angular_acceleration_asd);
+        out.angular_velocity_asd = axes(&self.angular_velocity_asd);
+        out.linear_acceleration_asd = axes(&self.linear_acceleration_asd);
+        out.linear_acceleration_direct_asd = axes(&self.linear_acceleration_direct_asd);
+        out.linear_acceleration_leakage_asd = axes(&self.linear_acceleration_leakage_asd);
+        out.linear_acceleration_motion_asd = self.linear_acceleration_motion_asd.as_ref().map(axes);
+        out.inputs.frequency_points = Some(points);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every bin lands in exactly one band, in order, bands never exceed `points`, and at
+    /// high frequency a band holds about `f·(ratio − 1)/Δf` bins.
+    #[test]
+    fn bands_partition_the_bins() {
+        let df = 1e-3;
+        let freq: Vec<f64> = (1..=200_000).map(|k| k as f64 * df).collect();
+        for points in [1usize, 10, 500, 4096] {
+            let r = band_ranges(&freq, df, points);
+            assert!(r.len() <= points, "{points}: {} bands", r.len());
+            assert_eq!(r[0].0, 0);
+            assert_eq!(r.last().unwrap().1, freq.len() - 1);
+            for w in r.windows(2) {
+                assert_eq!(w[0].1 + 1, w[1].0);
+            }
+        }
+        let r = band_ranges(&freq, df, 500);
+        let ratio = ((freq[199_999] + 0.5 * df) / (0.5 * df)).powf(1.0 / 500.0);
+        let (a, b) = r[r.len() - 2];
+        let expected = freq[a] * (ratio - 1.0) / df;
+        let got = (b - a + 1) as f64;
+        assert!((got / expected - 1.0).abs() < 0.01, "{got} vs {expected}");
+    }
+}
