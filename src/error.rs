@@ -39,6 +39,9 @@ pub enum Error {
     IllConditionedArray {
         /// The array's name or file.
         name: String,
+        /// Condition number `σ_max/σ_min` of the design matrix (infinite when singular, NaN
+        /// when it has non-finite entries).
+        condition_number: f64,
         /// The condition number and what it means.
         message: String,
     },

@@ -47,8 +47,8 @@ pub struct Sensor {
     pub axis: Vec3,
 }
 
-/// Largest condition number of `H` accepted: beyond it the normal equations (condition
-/// number squared, ~1e14) lose all but a few digits in f64.
+/// Largest condition number of `H` accepted: beyond it an estimate loses more than 7 of f64's
+/// 16 digits to the array's geometry, which no trade study should rely on.
 pub const MAX_CONDITION_NUMBER: f64 = 1e7;
 
 /// An array of N ≥ 6 uniaxial accelerometers on a rigid body.
@@ -160,50 +160,63 @@ impl SensorArray {
     /// The estimator of this array.
     ///
     /// # Errors
-    /// [`Error::IllConditionedArray`] when `H` is singular or its condition number exceeds
-    /// [`MAX_CONDITION_NUMBER`], with the number in the message.
+    /// [`Error::IllConditionedArray`] (with `condition_number`) when `H` is singular or its
+    /// condition number `σ_max/σ_min` exceeds [`MAX_CONDITION_NUMBER`].
     pub fn estimator(&self) -> Result<Estimator> {
         let h = self.design_matrix();
         let n = h.len();
-        let mut hth = [[0.0; 6]; 6];
-        for row in &h {
-            for a in 0..6 {
-                for b in 0..6 {
-                    hth[a][b] += row[a] * row[b];
-                }
-            }
+        let ill = |cond: f64, why: &str| Error::IllConditionedArray {
+            name: self.name.clone(),
+            condition_number: cond,
+            message: format!(
+                "condition number of the design matrix is {cond:.3e} (limit {:e}){why}: the \
+                 sensors do not determine linear and angular acceleration; change positions or \
+                 axes",
+                MAX_CONDITION_NUMBER
+            ),
+        };
+        if h.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(ill(f64::NAN, " (non-finite entries)"));
         }
-        let eig = symmetric_eigenvalues(hth);
-        let (lmin, lmax) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-        let cond = if lmin > 0.0 {
-            (lmax / lmin).sqrt()
+        // E = H⁺ = V Σ⁻¹ Uᵀ from the SVD of H itself (not the normal equations, which would
+        // square the condition number); the condition number is σ_max/σ_min.
+        let hm = nalgebra::DMatrix::from_fn(n, 6, |i, j| h[i][j]);
+        let svd = hm.svd(true, true);
+        let (smin, smax) = svd
+            .singular_values
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let cond = if smin > 0.0 {
+            smax / smin
         } else {
             f64::INFINITY
         };
         if cond.is_nan() || cond > MAX_CONDITION_NUMBER {
-            return Err(Error::IllConditionedArray {
-                name: self.name.clone(),
-                message: format!(
-                    "condition number of the design matrix is {cond:.3e} (limit {:e}): the \
-                     sensors do not determine linear and angular acceleration; change positions \
-                     or axes",
-                    MAX_CONDITION_NUMBER
-                ),
-            });
+            return Err(ill(cond, ""));
         }
-        let inv = invert_spd(hth).ok_or_else(|| Error::IllConditionedArray {
-            name: self.name.clone(),
-            message: format!("the normal matrix is singular (condition number {cond:.3e})"),
-        })?;
-        // E = (HᵀH)⁻¹ Hᵀ, 6 × N.
+        let (Some(u), Some(v_t)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
+            return Err(ill(cond, " (no singular vectors)"));
+        };
+        // E = H⁺, 6 × N, stored as e[i][k] = E_ki.
         let mut e = vec![[0.0; 6]; n];
-        for (i, row) in h.iter().enumerate() {
-            for k in 0..6 {
-                e[i][k] = (0..6).map(|j| inv[k][j] * row[j]).sum();
+        for (i, row) in e.iter_mut().enumerate() {
+            for (k, ek) in row.iter_mut().enumerate() {
+                *ek = (0..6)
+                    .map(|j| v_t[(j, k)] * u[(i, j)] / svd.singular_values[j])
+                    .sum();
             }
         }
+        // The SVD leaves rounding residue (~ε·cond relative) where the exact pseudo-inverse
+        // has zeros (the cube's symmetric entries, and through them its M_k): clear it, so that
+        // structural zeros stay exact zeros.
+        let residue = 16.0 * f64::EPSILON * cond;
+        let e_max = e.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+        e.iter_mut()
+            .flatten()
+            .filter(|v| v.abs() <= residue * e_max)
+            .for_each(|v| *v = 0.0);
         // Quadratic forms: output k gets + Ωᵀ M_k Ω.
         let mut m = [[[0.0; 3]; 3]; 6];
         for (i, s) in self.sensors.iter().enumerate() {
@@ -218,6 +231,16 @@ impl SensorArray {
                 }
             }
         }
+        let m_max = m
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        m.iter_mut()
+            .flatten()
+            .flatten()
+            .filter(|v| v.abs() <= residue * m_max)
+            .for_each(|v| *v = 0.0);
         Ok(Estimator {
             weights: e,
             quadratic: m,
@@ -315,78 +338,4 @@ fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
         }
     }
     c
-}
-
-/// Eigenvalues of a symmetric 6×6 matrix by cyclic Jacobi rotations.
-fn symmetric_eigenvalues(mut a: [[f64; 6]; 6]) -> [f64; 6] {
-    for _sweep in 0..100 {
-        let off: f64 = (0..6)
-            .flat_map(|i| (0..6).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i][j] * a[i][j])
-            .sum();
-        let scale: f64 = (0..6).map(|i| a[i][i] * a[i][i]).sum();
-        if off <= 1e-30 * scale.max(f64::MIN_POSITIVE) {
-            break;
-        }
-        for p in 0..6 {
-            for q in p + 1..6 {
-                if a[p][q].abs() < 1e-300 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..6 {
-                    let akp = a[k][p];
-                    let akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..6 {
-                    let apk = a[p][k];
-                    let aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    std::array::from_fn(|i| a[i][i])
-}
-
-/// Inverse of a symmetric positive-definite 6×6 matrix by Cholesky; `None` if not SPD.
-fn invert_spd(a: [[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
-    let mut l = [[0.0; 6]; 6];
-    for i in 0..6 {
-        for j in 0..=i {
-            let s: f64 = a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
-            if i == j {
-                if s <= 0.0 {
-                    return None;
-                }
-                l[i][i] = s.sqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
-        }
-    }
-    let mut inv = [[0.0; 6]; 6];
-    for col in 0..6 {
-        // Solve L y = e_col, then Lᵀ x = y.
-        let mut y = [0.0; 6];
-        for i in 0..6 {
-            let b = if i == col { 1.0 } else { 0.0 };
-            y[i] = (b - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
-        }
-        let mut x = [0.0; 6];
-        for i in (0..6).rev() {
-            x[i] = (y[i] - (i + 1..6).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
-        }
-        for i in 0..6 {
-            inv[i][col] = x[i];
-        }
-    }
-    Some(inv)
 }

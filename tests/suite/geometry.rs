@@ -186,6 +186,25 @@ fn leakage_gain_is_the_isserlis_sum_and_matches_monte_carlo() {
     }
 }
 
+/// The cube's design matrix has HᵀH = diag(2I, 2ℓ²I) (six face-diagonal axes; each lever arm
+/// r × u of length ℓ), so its singular values are √2 and √2ℓ and the condition number is
+/// max(ℓ, 1/ℓ): the SVD must give it to rounding.
+#[test]
+fn cube_condition_number_closed_form() {
+    for l in [0.1, 0.25, 0.7, 1.0, 3.0] {
+        let c = SensorArray::cube(l)
+            .unwrap()
+            .estimator()
+            .unwrap()
+            .condition_number;
+        let expected = if l < 1.0 { 1.0 / l } else { l };
+        assert!(
+            (c / expected - 1.0).abs() < 1e-13,
+            "ℓ={l}: {c} vs {expected}"
+        );
+    }
+}
+
 #[test]
 fn degenerate_arrays_are_errors() {
     // All axes parallel: angular acceleration about that axis is unobservable.
@@ -199,7 +218,12 @@ fn degenerate_arrays_are_errors() {
         .unwrap()
         .estimator()
         .unwrap_err();
-    assert!(matches!(err, Error::IllConditionedArray { .. }));
+    match &err {
+        Error::IllConditionedArray {
+            condition_number, ..
+        } => assert!(*condition_number > 1e7, "{condition_number}"),
+        e => panic!("{e}"),
+    }
     assert!(err.to_string().contains("condition number"), "{err}");
 
     let five = SensorArray::cube(0.25).unwrap().sensors[..5].to_vec();
