@@ -112,9 +112,12 @@ pub fn axis_rows<'a>(
     }
 }
 
-/// Writes `contents` to `path` atomically: a temporary file in the same directory, flushed
-/// and synced, then renamed over `path`. On any error the temporary file is removed and
-/// `path` is untouched.
+/// Writes `contents` to `path` atomically: a temporary file with an unpredictable name,
+/// created exclusively in the target's directory (`tempfile`, never following a planted
+/// link), written, synced and renamed over `path`. An existing `path` keeps its permissions;
+/// one that is not a regular file (a symbolic link, device, FIFO or directory) or that is
+/// read-only is refused, untouched. On any error the temporary file is removed and `path` is
+/// unchanged.
 ///
 /// # Errors
 /// [`Error::Io`] naming `path`.
@@ -123,25 +126,74 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         path: path.to_path_buf(),
         source,
     };
+    let refuse = |why: &str| io(std::io::Error::other(why.to_string()));
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io(std::io::Error::other("not a file path")))?
-        .to_string_lossy()
-        .into_owned();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
+    if path.file_name().is_none() {
+        return Err(refuse("not a file path"));
     }
+    let existing = match std::fs::symlink_metadata(path) {
+        Ok(m) => Some(m),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(io(e)),
+    };
+    if let Some(m) = &existing {
+        let t = m.file_type();
+        if t.is_symlink() {
+            return Err(refuse(
+                "is a symbolic link; refusing to replace it (name its target instead)",
+            ));
+        }
+        if !t.is_file() {
+            return Err(refuse(
+                "is not a regular file (a directory, device or FIFO); refusing to replace it",
+            ));
+        }
+        if m.permissions().readonly() {
+            return Err(refuse("is read-only; refusing to replace it"));
+        }
+    }
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".gfins-")
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(io)?;
+    tmp.write_all(contents).map_err(io)?;
+    if let Some(m) = &existing {
+        tmp.as_file().set_permissions(m.permissions()).map_err(io)?;
+    } else {
+        // A new output gets the usual mode of a created file (0666 less the umask), not the
+        // temporary file's private 0600.
+        set_default_mode(tmp.as_file()).map_err(io)?;
+    }
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+#[cfg(unix)]
+fn set_default_mode(f: &std::fs::File) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    let mask = umask();
+    f.set_permissions(std::fs::Permissions::from_mode(0o666 & !mask))
+}
+
+#[cfg(unix)]
+fn umask() -> u32 {
+    // /proc/self/status has the umask on Linux; elsewhere assume the common 022.
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("Umask:"))
+                .and_then(|v| u32::from_str_radix(v.trim(), 8).ok())
+        })
+        .unwrap_or(0o022)
+}
+
+#[cfg(not(unix))]
+fn set_default_mode(_: &std::fs::File) -> std::io::Result<()> {
     Ok(())
 }

@@ -854,3 +854,54 @@ fn frequency_points_are_exact_band_averages() {
         &["--frequency-points", "expected a number of bands"],
     );
 }
+
+/// Output files are replaced atomically without trusting the path: an existing file keeps its
+/// mode, a read-only file, a symbolic link and a device are refused untouched, and no
+/// temporary file is left behind.
+#[cfg(unix)]
+#[test]
+fn outputs_keep_modes_and_refuse_links_and_special_files() {
+    use std::os::unix::fs::{symlink, PermissionsExt};
+    let dir = tempfile::tempdir().unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    let kept = write(dir.path(), "kept.txt", "old");
+    std::fs::set_permissions(&kept, std::fs::Permissions::from_mode(0o600)).unwrap();
+    gfins()
+        .args(["predict", "lf", "-o"])
+        .arg(&kept)
+        .assert()
+        .success();
+    assert_eq!(mode(&kept), 0o600);
+    assert!(std::fs::read_to_string(&kept)
+        .unwrap()
+        .contains("gfins predict"));
+
+    let target = write(dir.path(), "target.txt", "precious");
+    let link = dir.path().join("link.txt");
+    symlink(&target, &link).unwrap();
+    let ro = write(dir.path(), "ro.txt", "read-only");
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for (p, why) in [
+        (&link, "symbolic link"),
+        (&ro, "read-only"),
+        (&PathBuf::from("/dev/null"), "not a regular file"),
+    ] {
+        fails(
+            &["predict", "lf", "-o", p.to_str().unwrap()],
+            &[p.to_str().unwrap(), why],
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "precious");
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "read-only");
+    assert_eq!(mode(&ro), 0o444);
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
