@@ -15,7 +15,7 @@
 
 use serde::Serialize;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
 use crate::propagation::{predict, NoiseBudget, Settings};
 use crate::psd::AccelerometerModel;
@@ -90,7 +90,8 @@ fn interp_loglog(x: &[f64], y: &[f64], at: f64) -> f64 {
 /// Runs both and compares.
 ///
 /// # Errors
-/// Those of [`predict`] and [`simulate`].
+/// Those of [`predict`] and [`simulate`]; [`Error::InvalidParameter`] naming `duration_s` when
+/// the record leaves no band or τ to compare (a check that compares nothing is no check).
 pub fn check(
     model: &AccelerometerModel,
     array: &SensorArray,
@@ -197,6 +198,16 @@ pub fn check(
                 });
             }
         }
+    }
+    if comparisons.is_empty() {
+        return Err(Error::invalid(
+            "duration_s",
+            format!(
+                "a record of {t} s at {fs} Hz leaves nothing to compare: check needs PSD bands \
+                 between 5/T and fs/4, or averaging times between 4/fs and T/16; lengthen the \
+                 record"
+            ),
+        ));
     }
     let pass = comparisons.iter().all(|c| c.pass);
     Ok(CheckReport {

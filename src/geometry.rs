@@ -62,7 +62,7 @@ pub struct SensorArray {
 
 impl SensorArray {
     /// The paper's cube of side 2ℓ (`half_size_m` = ℓ): sensors at the face centres with axes
-    /// along the face diagonals (DESIGN.md table, verified against Eqs. 4–5).
+    /// along the face diagonals (the table in docs/theory.md, verified against Eqs. 4–5).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming `half_size_m` unless ℓ is finite and > 0.

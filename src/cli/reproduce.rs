@@ -722,7 +722,7 @@ fn rows(n: &Numbers<'_>) -> Vec<ReportRow> {
     r.push(row("Thermal-limit GF-INS linear ADEV, σ(1000 s)/σ(1 s)", "Sec. 5, Fig. 11 (flat blue trace)", "1 (flat, no leakage)", 1.0, tl.0 / tl.1, "1",
         "Leakage is negligible at the thermal limit; the deviation stays flat (the 1/T lowest frequency bends it slightly at τ approaching T/4)."));
     r.push(row("LF leakage crossover (finite record, default)", "Sec. 3.1, Fig. 4", "~6 mHz", 6e-3, mean_axes(&n.p_lf.leakage_crossover_hz), "Hz",
-        "Our default treats the angular-velocity error as integrated from zero over the finite record (the exact expected Hann periodogram); DESIGN.md notes that the paper's hard 1/T cut underestimates the simulated leakage ~10× near 5/T. The crossover lies below the paper's because our calibrated single power law is not Figure 2's measured curve."));
+        "Our default treats the angular-velocity error as integrated from zero over the finite record (the exact expected Hann periodogram); docs/theory.md shows that the paper's hard 1/T cut underestimates the simulated leakage ~10× near 5/T. The crossover lies below the paper's because our calibrated single power law is not Figure 2's measured curve."));
     r.push(row("LF leakage crossover (stationary, 1/T cut)", "Sec. 3.1, Fig. 4", "~6 mHz", 6e-3, mean_axes(&n.p_lf_stat.leakage_crossover_hz), "Hz",
         "The paper's own treatment (Eqs. 9–10, hard cut at 1/T): lower still, as expected; both depend on the unpublished low-frequency shape of the LF curve."));
     let cross = |s: &SimulationReport, level: f64, pos: bool| {

@@ -95,11 +95,6 @@ impl Welch {
         self.len / 2 + 1
     }
 
-    /// Segment length in samples.
-    pub fn segment_len(&self) -> usize {
-        self.len
-    }
-
     /// Bin frequencies `k·fs/L`.
     pub fn frequencies_hz(&self) -> Vec<f64> {
         (0..self.bins())

@@ -209,12 +209,6 @@ impl MeasuredSpectrum {
     pub fn low_slope(&self) -> f64 {
         (self.ln_g[1] - self.ln_g[0]) / (self.ln_f[1] - self.ln_f[0])
     }
-
-    /// Log-log slope of the last segment.
-    pub fn high_slope(&self) -> f64 {
-        let n = self.ln_f.len();
-        (self.ln_g[n - 1] - self.ln_g[n - 2]) / (self.ln_f[n - 1] - self.ln_f[n - 2])
-    }
 }
 
 impl Psd for MeasuredSpectrum {

@@ -123,13 +123,6 @@ impl Stream {
             u = 2.0 * (((bits >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)) - 1.0;
         }
     }
-
-    /// Fills `out` with standard normal deviates.
-    pub fn fill_normal(&mut self, out: &mut [f64]) {
-        for v in out {
-            *v = self.normal();
-        }
-    }
 }
 
 const ZIG_C: usize = 128;

@@ -109,7 +109,7 @@ fn finite_record_leakage_asymptote_and_stationary_underestimate() {
             1e-2,
         );
     }
-    // The stationary convolution with a hard 1/T cut misses most of it (DESIGN.md item 2:
+    // The stationary convolution with a hard 1/T cut misses most of it (docs/theory.md, finite record:
     // "about an order of magnitude near f = 5/T").
     let sta = run(&m, l, fs, t, LeakageModel::Stationary);
     let i = 4; // f = 5/T
@@ -168,7 +168,7 @@ fn duplicated_array_halves_direct_noise_and_quarters_leakage() {
 
 #[test]
 fn bundled_models_meet_the_papers_reported_values() {
-    // DESIGN.md table (paper's records, ℓ = 0.25 m): linear ADEV(1 s) ~1e-5 (HF) / ~1e-7 (LF),
+    // The paper's reported values (Sections 3–4; the project's design notes tabulate them) (paper's records, ℓ = 0.25 m): linear ADEV(1 s) ~1e-5 (HF) / ~1e-7 (LF),
     // angular-velocity ADEV(1 s) ~5e-4 / ~1e-5. The paper's values are read off log plots
     // ("~"): ±30 % bounds.
     for (name, lin, ang) in [("hf", 1e-5, 5e-4), ("lf", 1e-7, 1e-5)] {

@@ -620,7 +620,7 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         })
         .map(|l| l.split('|').map(str::trim).collect())
         .collect();
-    // DESIGN.md's table (8), thermal limit (3), crossover (2), Cauchy onset (2), growth laws (2),
+    // The paper's reported values (8), thermal limit (3), crossover (2), Cauchy onset (2), growth laws (2),
     // Figure 10 lines (4), Figure 11 statements (4), Eq. 6, the 1000x thermal ratio, engine
     // bounds (2).
     assert_eq!(rows.len(), 28, "{report}");
