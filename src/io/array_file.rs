@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{table_line, toml_error};
+use super::toml_error;
 use crate::error::{Error, Result};
 use crate::geometry::{Sensor, SensorArray};
 
@@ -20,7 +20,7 @@ use crate::geometry::{Sensor, SensorArray};
 #[serde(deny_unknown_fields)]
 struct ArrayFile {
     name: Option<String>,
-    sensor: Vec<Sensor>,
+    sensor: Vec<toml::Spanned<Sensor>>,
 }
 
 /// Loads an array file.
@@ -44,13 +44,19 @@ pub fn load_array(path: &Path) -> Result<SensorArray> {
 pub fn parse_array(text: &str, file: &str) -> Result<SensorArray> {
     let raw: ArrayFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
     let name = raw.name.unwrap_or_else(|| file.to_string());
-    SensorArray::new(name, raw.sensor).map_err(|e| match e {
+    let lines: Vec<usize> = raw
+        .sensor
+        .iter()
+        .map(|s| super::line_col(text, s.span().start).0)
+        .collect();
+    let sensors = raw.sensor.into_iter().map(|s| s.into_inner()).collect();
+    SensorArray::new(name, sensors).map_err(|e| match e {
         Error::InvalidParameter { field, message } => {
             let loc = field
                 .strip_prefix("sensor ")
                 .and_then(|n| n.split(' ').next())
                 .and_then(|n| n.parse::<usize>().ok())
-                .and_then(|n| table_line(text, "sensor", n - 1))
+                .and_then(|n| lines.get(n.wrapping_sub(1)).copied())
                 .map_or(file.to_string(), |l| format!("{file}:{l}"));
             Error::parse(loc, format!("{field}: {message}"))
         }

@@ -33,8 +33,8 @@ struct DeviceFile {
     source: String,
     #[serde(default)]
     uncertain: Vec<String>,
-    accelerometer: Option<SensorSection>,
-    gyro: Option<SensorSection>,
+    accelerometer: Option<toml::Spanned<SensorSection>>,
+    gyro: Option<toml::Spanned<SensorSection>>,
 }
 
 #[derive(Deserialize)]
@@ -126,28 +126,28 @@ pub fn load_device(path: &Path) -> Result<Device> {
 /// As [`load_device`].
 pub fn parse_device(text: &str, file: &str) -> Result<Device> {
     let raw: DeviceFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-    let section = |s: &Option<SensorSection>, table: &str, q| -> Result<Option<Ieee952>> {
-        let Some(s) = s else { return Ok(None) };
-        let at = match super::header_line(text, table) {
-            Some(line) => format!("{file}:{line}: [{table}]"),
-            None => format!("{file}: [{table}]"),
-        };
-        if s.kind != "ieee952" {
-            return Err(Error::parse(
-                at,
-                format!(
-                    "kind = {:?} is not supported; use kind = \"ieee952\"",
-                    s.kind
-                ),
-            ));
-        }
-        s.terms().resolve(q).map(Some).map_err(|e| match e {
-            Error::InvalidParameter { field, message } => {
-                Error::parse(at, format!("{field}: {message}"))
+    let section =
+        |s: &Option<toml::Spanned<SensorSection>>, table: &str, q| -> Result<Option<Ieee952>> {
+            let Some(s) = s else { return Ok(None) };
+            let line = super::line_col(text, s.span().start).0;
+            let at = format!("{file}:{line}: [{table}]");
+            let s = s.get_ref();
+            if s.kind != "ieee952" {
+                return Err(Error::parse(
+                    at,
+                    format!(
+                        "kind = {:?} is not supported; use kind = \"ieee952\"",
+                        s.kind
+                    ),
+                ));
             }
-            other => other,
-        })
-    };
+            s.terms().resolve(q).map(Some).map_err(|e| match e {
+                Error::InvalidParameter { field, message } => {
+                    Error::parse(at, format!("{field}: {message}"))
+                }
+                other => other,
+            })
+        };
     let accelerometer = section(
         &raw.accelerometer,
         "accelerometer",

@@ -8,7 +8,7 @@ pub mod export;
 pub mod model_file;
 pub mod motion_file;
 
-pub use array_file::load_array;
+pub use array_file::{load_array, parse_array};
 pub use device_file::{bundled_devices, load_device, parse_device, Device};
 pub use export::{write_atomic, Format};
 pub use model_file::{bundled_models, load_model, parse_model, BundledModel};
@@ -60,22 +60,4 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
     (line, col)
-}
-
-/// 1-based line of the `n`-th (0-based) header `[[name]]`.
-pub(crate) fn table_line(text: &str, name: &str, n: usize) -> Option<usize> {
-    let header = format!("[[{name}]]");
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| l.trim_start().starts_with(&header))
-        .nth(n)
-        .map(|(i, _)| i + 1)
-}
-
-/// 1-based line of the header `[name]`.
-pub(crate) fn header_line(text: &str, name: &str) -> Option<usize> {
-    let header = format!("[{name}]");
-    text.lines()
-        .position(|l| l.trim_start().starts_with(&header))
-        .map(|i| i + 1)
 }

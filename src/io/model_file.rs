@@ -30,7 +30,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{table_line, toml_error};
+use super::toml_error;
 use crate::error::{Error, Result};
 use crate::psd::ieee952::{Ieee952Text, Quantity};
 use crate::psd::{AccelerometerModel, Extrapolation, MeasuredSpectrum, PowerLaw, Shape, Term};
@@ -42,7 +42,7 @@ struct ModelFile {
     name: String,
     provenance: String,
     record: Option<RecordSection>,
-    term: Vec<TermSection>,
+    term: Vec<toml::Spanned<TermSection>>,
 }
 
 #[derive(Deserialize)]
@@ -128,10 +128,13 @@ pub fn load_model(path: &Path) -> Result<AccelerometerModel> {
 /// As [`load_model`].
 pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<AccelerometerModel> {
     let raw: ModelFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-    let at = |i: usize| match table_line(text, "term", i) {
-        Some(line) => format!("{file}:{line}: term {}", i + 1),
-        None => format!("{file}: term {}", i + 1),
-    };
+    // Each term's line from its TOML span (any layout: `[[term]]` tables or inline arrays).
+    let term_lines: Vec<usize> = raw
+        .term
+        .iter()
+        .map(|t| super::line_col(text, t.span().start).0)
+        .collect();
+    let at = |i: usize| format!("{file}:{}: term {}", term_lines[i], i + 1);
     let wrap = |i: usize, e: Error| match e {
         Error::InvalidParameter { field, message } => {
             Error::parse(at(i), format!("{field}: {message}"))
@@ -140,7 +143,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
     };
     let mut terms = Vec::with_capacity(raw.term.len());
     for (i, t) in raw.term.into_iter().enumerate() {
-        let term = match t {
+        let term = match t.into_inner() {
             TermSection::Ieee952 {
                 random_walk,
                 bias_instability,

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::io::{table_line, toml_error};
+use crate::io::toml_error;
 use crate::motion::{Motion, SampledAngularVelocity, Sinusoid};
 
 #[derive(Deserialize)]
@@ -16,9 +16,9 @@ struct MotionFile {
     #[allow(dead_code)]
     provenance: Option<String>,
     #[serde(default)]
-    angular_acceleration: Vec<AngularTerm>,
+    angular_acceleration: Vec<toml::Spanned<AngularTerm>>,
     #[serde(default)]
-    linear_acceleration: Vec<LinearTerm>,
+    linear_acceleration: Vec<toml::Spanned<LinearTerm>>,
 }
 
 #[derive(Deserialize)]
@@ -73,11 +73,9 @@ pub fn load_motion(path: &Path) -> Result<Motion> {
 pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
     let raw: MotionFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
     let check =
-        |table: &str, i: usize, axis: &str, amp: f64, f: f64, ph: f64| -> Result<Sinusoid> {
-            let at = match table_line(text, table, i) {
-                Some(l) => format!("{file}:{l}: {table} {}", i + 1),
-                None => format!("{file}: {table} {}", i + 1),
-            };
+        |table: &str, (i, offset): (usize, usize), axis: &str, amp: f64, f: f64, ph: f64| {
+            let line = crate::io::line_col(text, offset).0;
+            let at = format!("{file}:{line}: {table} {}", i + 1);
             let axis = match axis {
                 "x" => 0,
                 "y" => 1,
@@ -119,9 +117,11 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
         .iter()
         .enumerate()
         .map(|(i, t)| {
+            let at = (i, t.span().start);
+            let t = t.get_ref();
             check(
                 "angular_acceleration",
-                i,
+                at,
                 &t.axis,
                 t.amplitude_rad_s2,
                 t.frequency_hz,
@@ -134,9 +134,11 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
         .iter()
         .enumerate()
         .map(|(i, t)| {
+            let at = (i, t.span().start);
+            let t = t.get_ref();
             check(
                 "linear_acceleration",
-                i,
+                at,
                 &t.axis,
                 t.amplitude_m_s2,
                 t.frequency_hz,

@@ -198,3 +198,35 @@ fn csv_errors_name_file_and_line() {
         .to_string()
         .contains("/nonexistent/x.csv"));
 }
+
+/// Error lines come from the TOML spans, whatever the layout: a `[[term]]` mentioned in a
+/// comment does not shift them, and inline arrays of tables get their own line.
+#[test]
+fn term_errors_name_the_line_of_the_term() {
+    let commented = "name = \"x\"\nprovenance = \"p\"\n\n# a [[term]] in a comment\n[[term]]\n\
+                     kind = \"power_law\"\nasd_at_1hz = -1.0\nexponent = 0.0\n";
+    let err = gfins::io::parse_model(commented, "c.toml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("c.toml:5: term 1: asd_at_1hz"), "{err}");
+    let inline = "name = \"x\"\nprovenance = \"p\"\nterm = [\n  { kind = \"power_law\", \
+                  asd_at_1hz = 1e-6, exponent = 0.0 },\n  { kind = \"power_law\", asd_at_1hz = \
+                  -1.0, exponent = 0.0 } ]\n";
+    let err = gfins::io::parse_model(inline, "i.toml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("i.toml:5: term 2: asd_at_1hz"), "{err}");
+    // Six sensors, two lines apart after a comment line; the third has no axis (line 8).
+    let mut array = String::from("# [[sensor]] tables follow\n");
+    for i in 0..6 {
+        let axis = if i == 2 { "[0, 0, 0]" } else { "[1, 1, 0]" };
+        array += &format!(
+            "[[sensor]]\nposition_m = [0, 0, {}]\naxis = {axis}\n",
+            i as f64 * 0.1
+        );
+    }
+    let err = gfins::io::parse_array(&array, "a.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("a.toml:8: sensor 3"), "{err}");
+}
