@@ -1,0 +1,119 @@
+//! `gfins adev` and `gfins psd`: measured series.
+
+use super::*;
+
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub(super) struct PsdArgs {
+    /// Series: one number per line, or a CSV file with a header (see --column).
+    data: PathBuf,
+    /// Sample rate in Hz.
+    #[arg(long, value_name = "HZ")]
+    sample_rate_hz: f64,
+    /// Column of a CSV file with a header holding the series.
+    #[arg(long, value_name = "NAME")]
+    column: Option<String>,
+    /// Welch segment length in s (Hann window, 50 % overlap) [default: the whole series].
+    #[arg(long, value_name = "S")]
+    segment_s: Option<f64>,
+    #[command(flatten)]
+    out: OutputArgs,
+}
+
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub(super) struct AdevArgs {
+    /// Rate series: one number per line, or a CSV file with a header (see --column).
+    data: PathBuf,
+    /// Sample rate in Hz.
+    #[arg(long, value_name = "HZ")]
+    sample_rate_hz: f64,
+    /// Column of a CSV file with a header holding the series.
+    #[arg(long, value_name = "NAME")]
+    column: Option<String>,
+    /// Averaging times in s, comma-separated, rounded to multiples of 1/fs [default: octaves
+    /// from 1/fs to N/(4 fs)].
+    #[arg(long, value_name = "S,S,...", value_delimiter = ',')]
+    tau_s: Option<Vec<f64>>,
+    #[command(flatten)]
+    out: OutputArgs,
+}
+
+pub(super) fn cmd_psd(a: PsdArgs) -> Result<()> {
+    let y = read_series(&a.data, a.column.as_deref())?;
+    check_sample_rate(a.sample_rate_hz)?;
+    let seg = match a.segment_s {
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            return Err(anyhow!(
+                "invalid --segment-s: must be finite and > 0 s, got {s}"
+            ))
+        }
+        Some(s) => (s * a.sample_rate_hz).round() as usize,
+        None => y.len(),
+    };
+    let (f, p) = gfins::psd::welch(&y, a.sample_rate_hz, seg).map_err(|e| {
+        anyhow!(
+            "{}: {}",
+            a.data.display(),
+            e.to_string().replace("segment_len", "--segment-s")
+        )
+    })?;
+    let report = PsdReport {
+        asd: p.iter().map(|v| v.sqrt()).collect(),
+        frequency_hz: f,
+        psd: p,
+        segment_len: seg,
+        inputs: data_inputs(&a.data, &a.column, a.sample_rate_hz, y.len()),
+    };
+    emit(&report, &a.out)
+}
+
+/// What a measured-series command (adev, psd) read, for its output.
+pub(super) fn data_inputs(
+    file: &Path,
+    column: &Option<String>,
+    fs: f64,
+    samples: usize,
+) -> AdevInputs {
+    AdevInputs {
+        file: file.display().to_string(),
+        column: column.clone(),
+        sample_rate_hz: fs,
+        samples,
+    }
+}
+
+pub(super) fn check_sample_rate(fs: f64) -> Result<()> {
+    if fs.is_finite() && fs > 0.0 {
+        Ok(())
+    } else {
+        Err(anyhow!(
+            "invalid --sample-rate-hz: must be finite and > 0 Hz, got {fs}"
+        ))
+    }
+}
+
+pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
+    let y = read_series(&a.data, a.column.as_deref())?;
+    check_sample_rate(a.sample_rate_hz)?;
+    let taus = match &a.tau_s {
+        Some(t) => t.clone(),
+        None => {
+            let mut t = Vec::new();
+            let mut m = 1usize;
+            while m <= (y.len() / 4).max(1) {
+                t.push(m as f64 / a.sample_rate_hz);
+                m *= 2;
+            }
+            t
+        }
+    };
+    let dev = gfins::allan::overlapping_adev(&y, a.sample_rate_hz, &taus)
+        .with_context(|| a.data.display().to_string())?;
+    let report = AdevReport {
+        tau_s: dev.tau_s,
+        adev: dev.adev,
+        inputs: data_inputs(&a.data, &a.column, a.sample_rate_hz, y.len()),
+    };
+    emit(&report, &a.out)
+}

@@ -1,0 +1,103 @@
+//! `gfins predict`: the analytic noise budget.
+
+use super::*;
+
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub(super) struct PredictArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Leakage treatment: finite-record (angular-velocity error integrated from zero over
+    /// the record) or stationary (hard cut at 1/T, as the paper's Figure 4).
+    #[arg(long, value_name = "MODEL", default_value = "finite-record")]
+    leakage: LeakageModel,
+    /// Averaging times in s, comma-separated [default: 1,10,100 for the table; 1-2-5 per
+    /// decade from 1/fs to T/4 otherwise].
+    #[arg(long, value_name = "S,S,...", value_delimiter = ',')]
+    tau_s: Option<Vec<f64>>,
+    /// True motion (TOML sinusoids or CSV angular velocity, as simulate reads); adds the
+    /// motion-induced term `linear_acceleration_motion_asd` [default: at rest].
+    #[arg(long, value_name = "MOTION.toml")]
+    motion: Option<PathBuf>,
+    /// Spectra in the output: `all` (one point per bin k/T), N (averaged onto at most N
+    /// log-spaced bands, with each band's edges), or `auto`: every bin up to 65536 bins,
+    /// 4096 bands above. Allan deviations and bounds always use every bin.
+    #[arg(long, value_name = "N|all|auto", default_value = "auto")]
+    frequency_points: FrequencyPoints,
+    #[command(flatten)]
+    out: OutputArgs,
+}
+
+/// `--frequency-points`.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum FrequencyPoints {
+    Auto,
+    All,
+    Bands(usize),
+}
+
+impl std::str::FromStr for FrequencyPoints {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(FrequencyPoints::Auto),
+            "all" => Ok(FrequencyPoints::All),
+            _ => match s.parse::<usize>() {
+                Ok(n) if n >= 1 => Ok(FrequencyPoints::Bands(n)),
+                _ => Err(format!(
+                    "expected a number of bands >= 1, `all` or `auto`, got `{s}`"
+                )),
+            },
+        }
+    }
+}
+
+impl FrequencyPoints {
+    /// Number of bands for a budget of `bins` bins (`None`: every bin).
+    fn bands(self, bins: usize) -> Option<usize> {
+        use gfins::propagation::bands::{AUTO_BANDS, AUTO_BANDS_ABOVE_BINS};
+        match self {
+            FrequencyPoints::All => None,
+            FrequencyPoints::Bands(n) => Some(n),
+            FrequencyPoints::Auto => (bins > AUTO_BANDS_ABOVE_BINS).then_some(AUTO_BANDS),
+        }
+    }
+}
+
+pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
+    let (model, array, record) = a.scenario.resolve()?;
+    let tau_s = match (&a.tau_s, a.out.format) {
+        (Some(t), _) => Some(t.clone()),
+        (None, Format::Table) => {
+            let t: Vec<f64> = [1.0, 10.0, 100.0]
+                .into_iter()
+                .filter(|&t| record.check_tau(t).is_ok())
+                .collect();
+            (!t.is_empty()).then_some(t)
+        }
+        (None, _) => None,
+    };
+    let motion = a
+        .motion
+        .as_deref()
+        .map(|p| read_motion(p, record.sample_rate_hz))
+        .transpose()?;
+    let settings = Settings {
+        record,
+        leakage: a.leakage,
+        tau_s,
+        motion,
+    };
+    let mut budget = predict(&model, &array, &settings)?;
+    if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
+        budget = budget.banded(n);
+    }
+    budget.inputs.model_file = Some(a.scenario.model.display().to_string());
+    budget.inputs.array_file = a
+        .scenario
+        .array
+        .array
+        .as_ref()
+        .map(|p| p.display().to_string());
+    emit(&budget, &a.out)
+}
