@@ -1,0 +1,350 @@
+//! Drawing charts and figures on any plotters backend (the bundled font, panels, series, legends).
+
+use super::*;
+use std::sync::Once;
+
+use plotters::chart::SeriesAnno;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// DejaVu Sans 2.37 (Bitstream Vera licence; see `assets/fonts/LICENSE-DejaVu.txt`).
+pub(super) static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+pub(super) const FAMILY: &str = "sans-serif";
+
+pub(super) fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType file compiled in; a failure would show as missing
+        // text, caught by the tests.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+pub(super) fn plot_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+    Error::Plot(e.to_string())
+}
+
+/// Draws one chart on `area`.
+///
+/// # Errors
+/// [`Error::Plot`] when the backend fails or no series has a point the axes can show;
+/// [`Error::InvalidParameter`] for a fixed range that is empty or not positive on a log axis.
+pub fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+) -> Result<PanelSummary>
+where
+    DB::ErrorType: 'static,
+{
+    register_font();
+    let (xs, ys) = (chart.x_scale, chart.y_scale);
+    // Data extents in mapped coordinates.
+    let mut xe = None;
+    let mut ye = None;
+    for s in &chart.series {
+        match s.style {
+            Style::Bars => {
+                for (i, &h) in s.y.iter().enumerate() {
+                    if let (Some(a), Some(b), Some(v)) = (
+                        s.x.get(i).and_then(|&x| xs.map(x)),
+                        s.x.get(i + 1).and_then(|&x| xs.map(x)),
+                        ys.map(h),
+                    ) {
+                        extend(&mut xe, a);
+                        extend(&mut xe, b);
+                        extend(&mut ye, v);
+                        if ys == Scale::Linear {
+                            extend(&mut ye, 0.0);
+                        }
+                    }
+                }
+            }
+            _ => {
+                for (&x, &y) in s.x.iter().zip(&s.y) {
+                    if let (Some(a), Some(b)) = (xs.map(x), ys.map(y)) {
+                        extend(&mut xe, a);
+                        extend(&mut ye, b);
+                    }
+                }
+            }
+        }
+    }
+    for r in &chart.reference_lines {
+        if let Some(v) = ys.map(r.y) {
+            extend(&mut ye, v);
+        }
+    }
+    let (x0, x1) = axis_range(xs, xe, chart.x_range)?;
+    if ys == Scale::Log && chart.y_range.is_none() {
+        if let Some((lo, hi)) = ye {
+            ye = Some((lo.max(hi - MAX_LOG_DECADES), hi));
+        }
+    }
+    let (y0, y1) = axis_range(ys, ye, chart.y_range)?;
+
+    let font = |size: u32| (FAMILY, size).into_font();
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(12)
+        .x_label_area_size(52)
+        .y_label_area_size(88);
+    if !chart.title.is_empty() {
+        builder.caption(&chart.title, font(20));
+    }
+    let mut ctx = builder
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+
+    let labels = |scale: Scale, lo: f64, hi: f64| match scale {
+        Scale::Log => {
+            let span = (hi - lo).round() as usize;
+            if span <= 10 {
+                span + 1
+            } else {
+                span / 2 + 1
+            }
+        }
+        Scale::Linear => 8,
+    };
+    let x_fmt = move |v: &f64| match xs {
+        Scale::Log if (v - v.round()).abs() < 1e-6 => superscript(v.round() as i64),
+        Scale::Log => String::new(),
+        Scale::Linear => linear_label(*v, x0, x1),
+    };
+    let y_fmt = move |v: &f64| match ys {
+        Scale::Log if (v - v.round()).abs() < 1e-6 => superscript(v.round() as i64),
+        Scale::Log => String::new(),
+        Scale::Linear => linear_label(*v, y0, y1),
+    };
+    ctx.configure_mesh()
+        .x_desc(&chart.x_label)
+        .y_desc(&chart.y_label)
+        .x_labels(labels(xs, x0, x1))
+        .y_labels(labels(ys, y0, y1))
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .max_light_lines(0)
+        .bold_line_style(RGBColor(215, 215, 215))
+        .label_style(font(15))
+        .axis_desc_style(font(16))
+        .draw()
+        .map_err(plot_err)?;
+
+    // Light grid at 2..9 × 10^k on log axes.
+    let minor = RGBColor(238, 238, 238);
+    let minors = |lo: f64, hi: f64| -> Vec<f64> {
+        let mut v = Vec::new();
+        let mut k = lo.floor();
+        while k < hi {
+            for m in 2..=9 {
+                let t = k + (m as f64).log10();
+                if t > lo && t < hi {
+                    v.push(t);
+                }
+            }
+            k += 1.0;
+        }
+        v
+    };
+    if xs == Scale::Log {
+        for t in minors(x0, x1) {
+            ctx.draw_series(std::iter::once(PathElement::new(
+                vec![(t, y0), (t, y1)],
+                minor,
+            )))
+            .map_err(plot_err)?;
+        }
+    }
+    if ys == Scale::Log {
+        for t in minors(y0, y1) {
+            ctx.draw_series(std::iter::once(PathElement::new(
+                vec![(x0, t), (x1, t)],
+                minor,
+            )))
+            .map_err(plot_err)?;
+        }
+    }
+
+    let inside = |x: f64, y: f64| x >= x0 && x <= x1 && y >= y0 - 1e-12 && y <= y1 + 1e-12;
+    let mut summary = Vec::with_capacity(chart.series.len() + chart.reference_lines.len());
+    for s in &chart.series {
+        let color = s.color.color();
+        let drawn;
+        let mut labelled = false;
+        let legend_style = match s.style {
+            Style::Bars => color.mix(0.45).filled(),
+            _ => color.stroke_width(2),
+        };
+        let add_label = |anno: &mut SeriesAnno<'_, DB>, labelled: &mut bool| {
+            if !s.label.is_empty() && !*labelled {
+                let style = legend_style;
+                match s.style {
+                    Style::Bars => anno
+                        .label(&s.label)
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], style)),
+                    Style::Markers => anno
+                        .label(&s.label)
+                        .legend(move |(x, y)| Circle::new((x + 9, y), 3, style)),
+                    Style::Dashed => anno.label(&s.label).legend(move |(x, y)| {
+                        DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
+                    }),
+                    Style::Line => anno
+                        .label(&s.label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)),
+                };
+                *labelled = true;
+            }
+        };
+        match s.style {
+            Style::Bars => {
+                let base = y0.max(if ys == Scale::Linear { 0.0 } else { y0 });
+                let rects: Vec<_> = s
+                    .y
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, &h)| {
+                        let a = xs.map(*s.x.get(i)?)?;
+                        let b = xs.map(*s.x.get(i + 1)?)?;
+                        let v = ys.map(h)?.min(y1);
+                        (a >= x0 && b <= x1)
+                            .then(|| Rectangle::new([(a, base), (b, v)], color.mix(0.45).filled()))
+                    })
+                    .collect();
+                drawn = rects.len();
+                let anno = ctx.draw_series(rects).map_err(plot_err)?;
+                add_label(anno, &mut labelled);
+            }
+            Style::Markers => {
+                let pts: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .zip(&s.y)
+                        .filter_map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
+                        .filter(|&(x, y)| inside(x, y))
+                        .collect();
+                drawn = pts.len();
+                let anno = ctx
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                    .map_err(plot_err)?;
+                add_label(anno, &mut labelled);
+            }
+            Style::Line | Style::Dashed => {
+                // Runs of segments clipped to the axes; a point the scale cannot show
+                // (≤ 0 on a log axis, NaN) ends a run.
+                let pts: Vec<Option<(f64, f64)>> =
+                    s.x.iter()
+                        .zip(&s.y)
+                        .map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
+                        .collect();
+                drawn = pts.iter().flatten().filter(|&&(x, y)| inside(x, y)).count();
+                let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+                let mut open = false; // the last run ends at the previous (unclipped) point
+                for w in pts.windows(2) {
+                    let seg = match (w[0], w[1]) {
+                        (Some(a), Some(b)) => clip_segment(a, b, (x0, x1), (y0, y1)),
+                        _ => None,
+                    };
+                    match seg {
+                        Some((c, d, whole_start, whole_end)) => {
+                            match runs.last_mut() {
+                                Some(r) if open && whole_start => r.push(d),
+                                _ => runs.push(vec![c, d]),
+                            }
+                            open = whole_end;
+                        }
+                        None => open = false,
+                    }
+                }
+                for r in runs {
+                    let style = color.stroke_width(2);
+                    let anno = if s.style == Style::Dashed {
+                        ctx.draw_series(DashedLineSeries::new(r, 8, 5, style))
+                            .map_err(plot_err)?
+                    } else {
+                        ctx.draw_series(LineSeries::new(r, style))
+                            .map_err(plot_err)?
+                    };
+                    add_label(anno, &mut labelled);
+                }
+            }
+        }
+        summary.push((s.label.clone(), drawn));
+    }
+    for r in &chart.reference_lines {
+        let color = colors::REFERENCE.color();
+        let style = color.stroke_width(2);
+        let drawn = match ys.map(r.y) {
+            Some(v) if v >= y0 && v <= y1 => {
+                let anno = ctx
+                    .draw_series(DashedLineSeries::new(vec![(x0, v), (x1, v)], 8, 5, style))
+                    .map_err(plot_err)?;
+                anno.label(&r.label).legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
+                });
+                2
+            }
+            _ => 0,
+        };
+        summary.push((r.label.clone(), drawn));
+    }
+    let position = match chart.legend {
+        Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
+        Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
+        Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
+        Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
+        Legend::Hidden => None,
+    };
+    let has_labels =
+        chart.series.iter().any(|s| !s.label.is_empty()) || !chart.reference_lines.is_empty();
+    if let (Some(p), true) = (position, has_labels) {
+        ctx.configure_series_labels()
+            .position(p)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font(font(14))
+            .draw()
+            .map_err(plot_err)?;
+    }
+    Ok(PanelSummary {
+        title: chart.title.clone(),
+        series: summary,
+        x_range: (xs.unmap(x0), xs.unmap(x1)),
+        y_range: (ys.unmap(y0), ys.unmap(y1)),
+    })
+}
+
+/// Draws a figure on `root` (cleared to white first).
+///
+/// # Errors
+/// As [`draw_chart`]; [`Error::Plot`] for a figure without panels.
+pub fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> Result<Vec<PanelSummary>>
+where
+    DB::ErrorType: 'static,
+{
+    register_font();
+    if fig.panels.is_empty() {
+        return Err(Error::Plot("a figure needs at least one panel".into()));
+    }
+    root.fill(&WHITE).map_err(plot_err)?;
+    let body = if fig.title.is_empty() {
+        root.clone()
+    } else {
+        root.titled(&fig.title, (FAMILY, 24).into_font())
+            .map_err(plot_err)?
+    };
+    let columns = fig.columns.max(1);
+    let rows = fig.panels.len().div_ceil(columns);
+    let areas = body.split_evenly((rows, columns));
+    let mut out = Vec::with_capacity(fig.panels.len());
+    for (chart, area) in fig.panels.iter().zip(areas.iter()) {
+        out.push(draw_chart(area, chart)?);
+    }
+    root.present().map_err(plot_err)?;
+    Ok(out)
+}
