@@ -119,6 +119,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         adev_from_grid(&fgrid, &s, &ptaus).expect("valid input")
     });
     println!("psd->adev 1e6-point grid, 100 tau: gfins {ours:.3} s");
+    // The whole gfins process on a 1e6-bin record (white model, fs 1 Hz, T 2e6 s, 100 τ,
+    // table output): model in, every spectrum, leakage, Allan deviation and bound out.
+    let model = tmp.join("white.toml");
+    std::fs::write(
+        &model,
+        "name = \"white\"\nprovenance = \"peer_compare\"\n[[term]]\nkind = \"power_law\"\n\
+         asd_at_1hz = 1e-6\nexponent = 0.0\n",
+    )?;
+    let whole_taus = logspace(1.0, 1e6, 100)
+        .iter()
+        .map(|t| format!("{t}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let exe = std::env::current_exe()?
+        .parent()
+        .and_then(|d| d.parent())
+        .map(|d| d.join("gfins"))
+        .ok_or("no target directory")?;
+    let (whole, ok) = best_of(3, || {
+        Command::new(&exe)
+            .arg("predict")
+            .arg(&model)
+            .args(["--sample-rate-hz", "1", "--duration-s", "2e6", "--tau-s"])
+            .arg(&whole_taus)
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    });
+    if ok {
+        println!("gfins predict (whole process) 1e6-bin record, 100 tau, table: {whole:.3} s");
+    } else {
+        println!(
+            "gfins predict (whole process): could not run {} (build the binary)",
+            exe.display()
+        );
+    }
     if let Some(p) = peer(&python, &script, &["psd2allan".into(), np.to_string()]) {
         let secs = p["seconds"].as_f64().unwrap_or(f64::NAN);
         println!(
@@ -128,6 +164,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             secs / ours,
             ptaus.len()
         );
+        if ok {
+            println!(
+                "  whole-process gfins predict on 1e6 bins is {:.1}x faster than psd2allan \
+                 on its 1e6-point grid",
+                secs / whole
+            );
+        }
     }
     // 3. The Monte Carlo: 1000 realizations of each paper record (all statistics) against the
     //    same computation in numpy (benches/numpy_simulate.py, timed on fewer runs and scaled

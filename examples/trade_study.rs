@@ -1,11 +1,12 @@
 //! Trade study through the library: sweep the cube half-size ℓ and an accelerometer noise
 //! scale factor, and tabulate the Allan deviations at τ = 1 s of linear acceleration and
-//! angular velocity (x axis) for the bundled LF model on its own record.
+//! angular velocity (x axis) for the bundled LF model on its own record. The engine is prepared
+//! once ([`gfins::Predictor`]); each design is then a cheap `budget_scaled`.
 //!
 //! Run: `cargo run --release --example trade_study`
 
 use gfins::io::load_model;
-use gfins::{predict, Record, SensorArray, Settings};
+use gfins::{Predictor, Record, SensorArray, Settings};
 
 /// One row of the study.
 #[derive(Debug, Clone, Copy)]
@@ -26,12 +27,12 @@ pub fn sweep(half_sizes_m: &[f64], noise_scales: &[f64]) -> gfins::Result<Vec<Ro
     let record = base.record.unwrap_or(Record::new(1.0, 10_000.0)?);
     let mut settings = Settings::new(record);
     settings.tau_s = Some(vec![1.0]);
+    let predictor = Predictor::new(&base, &settings)?;
     let mut rows = Vec::new();
     for &l in half_sizes_m {
         let array = SensorArray::cube(l)?;
         for &k in noise_scales {
-            let model = base.clone().scaled(k)?;
-            let b = predict(&model, &array, &settings)?;
+            let b = predictor.budget_scaled(&array, k)?;
             rows.push(Row {
                 half_size_m: l,
                 noise_scale: k,

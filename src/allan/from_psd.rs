@@ -70,6 +70,60 @@ fn check_taus(tau_s: &[f64]) -> Result<()> {
 /// frequencies are negative, not increasing or not finite, a PSD value is negative or not
 /// finite, or a τ is not finite and > 0.
 pub fn adev_from_grid(f_hz: &[f64], psd: &[f64], tau_s: &[f64]) -> Result<Vec<f64>> {
+    let [v] = avar_from_grids(f_hz, [psd], tau_s)?;
+    Ok(v.into_iter().map(f64::sqrt).collect())
+}
+
+/// Allan variances of `K` PSDs on one grid in one pass (the kernel's rotation shared): as
+/// [`adev_from_grid`], squared.
+pub(crate) fn avar_from_grids<const K: usize>(
+    f_hz: &[f64],
+    psds: [&[f64]; K],
+    tau_s: &[f64],
+) -> Result<[Vec<f64>; K]> {
+    let qs: Vec<Vec<f64>> = psds
+        .iter()
+        .map(|p| grid_weights(f_hz, p))
+        .collect::<Result<_>>()?;
+    check_taus(tau_s)?;
+    let n = f_hz.len();
+    let df = (f_hz[n - 1] - f_hz[0]) / (n - 1) as f64;
+    let uniform = is_uniform(f_hz, df);
+    let q: [&[f64]; K] = std::array::from_fn(|k| &qs[k][..]);
+    let per_tau: Vec<[f64; K]> = tau_s
+        .par_iter()
+        .map(|&tau| {
+            let s4 = if uniform {
+                sum_sin4_uniform(q, f_hz[0], df, tau)
+            } else {
+                std::array::from_fn(|k| {
+                    q[k].iter()
+                        .zip(f_hz)
+                        .map(|(qm, &f)| {
+                            let s = (PI * f * tau).sin();
+                            qm * s * s * s * s
+                        })
+                        .sum()
+                })
+            };
+            s4.map(|v| 2.0 * v / (PI * tau * PI * tau))
+        })
+        .collect();
+    Ok(std::array::from_fn(|k| {
+        per_tau.iter().map(|v| v[k]).collect()
+    }))
+}
+
+fn is_uniform(f_hz: &[f64], df: f64) -> bool {
+    let n = f_hz.len();
+    f_hz.iter()
+        .enumerate()
+        .all(|(i, &f)| (f - (f_hz[0] + i as f64 * df)).abs() <= 1e-9 * f_hz[n - 1])
+}
+
+/// Validates a grid and returns `q_m = w_m G_m Δf_m / f_m²` (trapezoid weights; the kernel
+/// is 0 at f = 0).
+fn grid_weights(f_hz: &[f64], psd: &[f64]) -> Result<Vec<f64>> {
     if f_hz.len() != psd.len() || f_hz.len() < 2 {
         return Err(Error::invalid(
             "psd grid",
@@ -98,15 +152,11 @@ pub fn adev_from_grid(f_hz: &[f64], psd: &[f64], tau_s: &[f64]) -> Result<Vec<f6
             ));
         }
     }
-    check_taus(tau_s)?;
     let n = f_hz.len();
     let df = (f_hz[n - 1] - f_hz[0]) / (n - 1) as f64;
-    let uniform = f_hz
-        .iter()
-        .enumerate()
-        .all(|(i, &f)| (f - (f_hz[0] + i as f64 * df)).abs() <= 1e-9 * f_hz[n - 1]);
+    let uniform = is_uniform(f_hz, df);
     // q_m = w_m G_m Δf_m / f_m² (the kernel is 0 at f = 0).
-    let q: Vec<f64> = (0..n)
+    Ok((0..n)
         .map(|i| {
             let f = f_hz[i];
             if f == 0.0 {
@@ -125,60 +175,59 @@ pub fn adev_from_grid(f_hz: &[f64], psd: &[f64], tau_s: &[f64]) -> Result<Vec<f6
             };
             w * psd[i] / (f * f)
         })
-        .collect();
-    Ok(tau_s
-        .par_iter()
-        .map(|&tau| {
-            let s4 = if uniform {
-                sum_sin4_uniform(&q, f_hz[0], df, tau)
-            } else {
-                q.iter()
-                    .zip(f_hz)
-                    .map(|(qm, &f)| {
-                        let s = (PI * f * tau).sin();
-                        qm * s * s * s * s
-                    })
-                    .sum()
-            };
-            (2.0 * s4 / (PI * tau * PI * tau)).sqrt()
-        })
         .collect())
 }
 
-/// `Σ_m q_m sin⁴(π(f0 + m·df)τ)` by rotation recurrence, resynchronised every 256 points.
+/// `Σ_m q_m sin⁴(π(f0 + m·df)τ)` for each of the `K` weight arrays, by rotation recurrence
+/// resynchronised every 1024 points (one `sin_cos` a block; the recurrence's drift over a block
+/// is ~1e-13 relative).
 ///
 /// The block runs as [`LANES`] interleaved recurrences (point `m` in lane `m mod LANES`, each
 /// lane rotating by `LANES·θ`), so that the processor overlaps them instead of waiting on one
-/// chain of dependent multiply-adds.
-fn sum_sin4_uniform(q: &[f64], f0: f64, df: f64, tau: f64) -> f64 {
-    const BLOCK: usize = 256;
+/// chain of dependent multiply-adds; the `K` arrays share the rotation.
+fn sum_sin4_uniform<const K: usize>(q: [&[f64]; K], f0: f64, df: f64, tau: f64) -> [f64; K] {
+    const BLOCK: usize = 1024;
     const LANES: usize = 4;
     let theta = PI * df * tau;
+    let (s1, c1) = theta.sin_cos();
     let (rs, rc) = (LANES as f64 * theta).sin_cos();
-    let mut total = 0.0;
-    for (b, chunk) in q.chunks(BLOCK).enumerate() {
-        let start = (b * BLOCK) as f64;
+    let n = q.first().map_or(0, |v| v.len());
+    let mut total = [0.0; K];
+    let mut b0 = 0;
+    while b0 < n {
+        let end = (b0 + BLOCK).min(n);
         let mut s = [0.0; LANES];
         let mut c = [0.0; LANES];
-        for l in 0..LANES {
-            (s[l], c[l]) = (PI * (f0 + (start + l as f64) * df) * tau).sin_cos();
+        (s[0], c[0]) = (PI * (f0 + b0 as f64 * df) * tau).sin_cos();
+        for l in 1..LANES {
+            s[l] = s[l - 1] * c1 + c[l - 1] * s1;
+            c[l] = c[l - 1] * c1 - s[l - 1] * s1;
         }
-        let mut acc = [0.0; LANES];
-        let mut groups = chunk.chunks_exact(LANES);
-        for g in groups.by_ref() {
+        let mut acc = [[0.0; LANES]; K];
+        let mut m = b0;
+        while m + LANES <= end {
             for l in 0..LANES {
                 let s2 = s[l] * s[l];
-                acc[l] += g[l] * s2 * s2;
+                let s4 = s2 * s2;
+                for k in 0..K {
+                    acc[k][l] += q[k][m + l] * s4;
+                }
                 let s_next = s[l] * rc + c[l] * rs;
                 c[l] = c[l] * rc - s[l] * rs;
                 s[l] = s_next;
             }
+            m += LANES;
         }
-        for (l, &qm) in groups.remainder().iter().enumerate() {
+        for l in 0..end - m {
             let s2 = s[l] * s[l];
-            acc[l] += qm * s2 * s2;
+            for k in 0..K {
+                acc[k][l] += q[k][m + l] * s2 * s2;
+            }
         }
-        total += acc.iter().sum::<f64>();
+        for k in 0..K {
+            total[k] += acc[k].iter().sum::<f64>();
+        }
+        b0 = end;
     }
     total
 }

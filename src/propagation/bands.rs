@@ -52,6 +52,35 @@ fn average_psd_of_asd(asd: &[f64], ranges: &[(usize, usize)]) -> Vec<f64> {
 }
 
 impl NoiseBudget {
+    /// A copy with the per-bin spectra left empty (they are replaced by their band averages).
+    fn clone_without_spectra(&self) -> NoiseBudget {
+        let empty = || Axes::from_fn(|_| Vec::new());
+        NoiseBudget {
+            frequency_hz: Vec::new(),
+            frequency_band_lower_hz: None,
+            frequency_band_upper_hz: None,
+            accelerometer_asd: Vec::new(),
+            angular_acceleration_asd: empty(),
+            angular_velocity_asd: empty(),
+            linear_acceleration_asd: empty(),
+            linear_acceleration_direct_asd: empty(),
+            linear_acceleration_leakage_asd: empty(),
+            linear_acceleration_motion_asd: None,
+            tau_s: self.tau_s.clone(),
+            linear_acceleration_adev: self.linear_acceleration_adev.clone(),
+            angular_velocity_adev: self.angular_velocity_adev.clone(),
+            angular_acceleration_adev: self.angular_acceleration_adev.clone(),
+            leakage_crossover_hz: self.leakage_crossover_hz.clone(),
+            time_s: self.time_s.clone(),
+            position_error_p95_m: self.position_error_p95_m.clone(),
+            orientation_error_p95_rad: self.orientation_error_p95_rad.clone(),
+            position_error_p95_reaches_1m_s: self.position_error_p95_reaches_1m_s.clone(),
+            orientation_error_p95_reaches_2pi_s: self.orientation_error_p95_reaches_2pi_s.clone(),
+            angular_velocity_record_rms: self.angular_velocity_record_rms.clone(),
+            inputs: self.inputs.clone(),
+        }
+    }
+
     /// The budget with its spectra averaged onto at most `points` log-spaced bands (see the
     /// module docs); Allan deviations, bounds and crossovers (computed on every bin) are
     /// unchanged. Band edges are in `frequency_band_lower_hz` / `frequency_band_upper_hz`
@@ -60,12 +89,12 @@ impl NoiseBudget {
     ///
     /// # Panics
     /// Never; `points = 0` is treated as 1.
-    pub fn banded(&self, points: usize) -> NoiseBudget {
+    pub fn banded(self, points: usize) -> NoiseBudget {
         let points = points.max(1);
-        let mut out = self.clone();
         if self.frequency_hz.len() <= points || self.frequency_band_lower_hz.is_some() {
-            return out;
+            return self;
         }
+        let mut out = self.clone_without_spectra();
         let df = self.inputs.resolution_hz;
         let ranges = band_ranges(&self.frequency_hz, df, points);
         let f = &self.frequency_hz;

@@ -70,6 +70,33 @@ impl Convolver {
         buf
     }
 
+    /// Linear autoconvolution `c_m = Σ_j a_j a_{m−j}`: [`Self::linear`] of `a` with itself,
+    /// with one forward transform instead of two.
+    pub fn auto_linear(&mut self, a: &[f64]) -> Vec<f64> {
+        if a.is_empty() {
+            return Vec::new();
+        }
+        let out_len = 2 * a.len() - 1;
+        let n = out_len.next_power_of_two().max(2);
+        let (fwd, inv) = self.plans(n);
+        let mut buf = vec![0.0; n];
+        buf[..a.len()].copy_from_slice(a);
+        let mut fa = fwd.make_output_vec();
+        fwd.process(&mut buf, &mut fa)
+            .expect("buffer sizes from the plan");
+        let scale = 1.0 / n as f64;
+        for x in fa.iter_mut() {
+            *x = *x * *x * scale;
+        }
+        fa[0] = Complex::new(fa[0].re, 0.0);
+        let last = fa.len() - 1;
+        fa[last] = Complex::new(fa[last].re, 0.0);
+        inv.process(&mut fa, &mut buf)
+            .expect("buffer sizes from the plan");
+        buf.truncate(out_len);
+        buf
+    }
+
     /// Autoconvolution of an even two-sided spectrum given by its half `h[k] = a(f_k)`,
     /// `f_k = k·df`, `k = 0..=K` (so `a(−f_k) = h[k]`), band-limited to `|f| ≤ K·df`:
     /// returns `(a * a)(f_m) = Σ_j a_j a_{m−j} · df` for `m = 0..=K`.
@@ -124,7 +151,7 @@ impl Convolver {
                     high[(j + ki) as usize] = two_sided(j);
                 }
             }
-            let hh = self.linear(&high, &high);
+            let hh = self.auto_linear(&high);
             // hh index n corresponds to lag n − 2K.
             for (m, o) in out.iter_mut().enumerate() {
                 *o += hh[m + 2 * k];

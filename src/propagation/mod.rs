@@ -419,8 +419,7 @@ impl Predictor {
                 })
                 .unzip(),
             None => {
-                let a_c = grid_avar(&freq, &conv_c[1..], &taus)?;
-                let a_g = grid_avar(&freq, &h[1..], &taus)?;
+                let (a_c, a_g) = grid_avar_pair(&freq, &conv_c[1..], &h[1..], &taus)?;
                 let v0_tau = v0_tau
                     .get()
                     .expect("set above without a structure function");
@@ -696,8 +695,12 @@ impl Predictor {
                 .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
                 .collect()
         };
-        let a_c = grid_avar(&self.freq, &over_omega2(&self.conv_c[1..]), &self.taus)?;
-        let a_g = grid_avar(&self.freq, &over_omega2(&self.h[1..]), &self.taus)?;
+        let (a_c, a_g) = grid_avar_pair(
+            &self.freq,
+            &over_omega2(&self.conv_c[1..]),
+            &over_omega2(&self.h[1..]),
+            &self.taus,
+        )?;
         let v0_tau = self.v0_tau();
         let v = (0..self.taus.len())
             .map(|i| a_c[i] + 4.0 * v0_tau[i] * a_g[i])
@@ -860,6 +863,18 @@ fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64]) -> Result<Vec<f64>> {
         .into_iter()
         .map(|d| d * d)
         .collect())
+}
+
+/// [`grid_avar`] of two PSDs on the same grid in one pass.
+fn grid_avar_pair(
+    freq: &[f64],
+    a: &[f64],
+    b: &[f64],
+    taus: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let f = with_zero(freq);
+    let [x, y] = crate::allan::avar_from_grids(&f, [&with_zero(a), &with_zero(b)], taus)?;
+    Ok((x, y))
 }
 
 fn overflow() -> Error {

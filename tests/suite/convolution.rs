@@ -21,6 +21,14 @@ fn fft_matches_direct_sum() {
             // FFT rounding is absolute, ~eps·log2(N)·max: 1e-12 of the peak is generous.
             assert!((f - s).abs() <= 1e-12 * scale, "{f} vs {s}");
         }
+        // The autoconvolution (one forward transform) against the direct sum.
+        let fast = conv.auto_linear(&b);
+        let slow = direct_linear(&b, &b);
+        assert_eq!(fast.len(), 2 * nb - 1);
+        let scale = slow.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (f, s) in fast.iter().zip(&slow) {
+            assert!((f - s).abs() <= 1e-12 * scale, "auto {f} vs {s}");
+        }
     }
 }
 
