@@ -459,21 +459,25 @@ fn gl16() -> &'static (Vec<f64>, Vec<f64>) {
     RULE.get_or_init(|| gauss_legendre_rule(16))
 }
 
-/// 16-point Gauss–Legendre on [a, b].
-pub(crate) fn gauss_legendre(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let (x, w) = gl16();
+fn gl8() -> &'static (Vec<f64>, Vec<f64>) {
+    static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
+    RULE.get_or_init(|| gauss_legendre_rule(8))
+}
+
+/// The Gauss–Legendre rule `(x, w)` on [a, b].
+fn apply_rule(rule: &(Vec<f64>, Vec<f64>), g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let c = 0.5 * (b - a);
     let d = 0.5 * (a + b);
     let mut s = 0.0;
-    for (xi, wi) in x.iter().zip(w) {
+    for (xi, wi) in rule.0.iter().zip(&rule.1) {
         s += wi * g(c * xi + d);
     }
     s * c
 }
 
-fn gl8() -> &'static (Vec<f64>, Vec<f64>) {
-    static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
-    RULE.get_or_init(|| gauss_legendre_rule(8))
+/// 16-point Gauss–Legendre on [a, b].
+pub(crate) fn gauss_legendre(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    apply_rule(gl16(), g, a, b)
 }
 
 /// Panels of width ≤ `width` (a half period of the kernel) with 8-point Gauss–Legendre each.
@@ -491,14 +495,7 @@ fn linear_panels(g: &dyn Fn(f64) -> f64, a: f64, b: f64, width: f64) -> f64 {
 
 /// 8-point Gauss–Legendre on [a, b].
 fn gl8_panel(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let (x, w) = gl8();
-    let c = 0.5 * (b - a);
-    let d = 0.5 * (a + b);
-    let mut s = 0.0;
-    for (xi, wi) in x.iter().zip(w) {
-        s += wi * g(c * xi + d);
-    }
-    s * c
+    apply_rule(gl8(), g, a, b)
 }
 
 /// Log-spaced panels (8 per decade) with 16-point Gauss–Legendre each; requires `a > 0`.

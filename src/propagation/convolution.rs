@@ -40,54 +40,45 @@ impl Convolver {
     /// Linear convolution `c_m = Σ_j a_j b_{m−j}`, length `a.len() + b.len() − 1`, by
     /// zero-padded real FFTs (O(N log N)). Empty if either input is empty.
     pub fn linear(&mut self, a: &[f64], b: &[f64]) -> Vec<f64> {
-        if a.is_empty() || b.is_empty() {
-            return Vec::new();
-        }
-        let out_len = a.len() + b.len() - 1;
-        let n = out_len.next_power_of_two().max(2);
-        let (fwd, inv) = self.plans(n);
-        let mut buf = vec![0.0; n];
-        buf[..a.len()].copy_from_slice(a);
-        let mut fa = fwd.make_output_vec();
-        fwd.process(&mut buf, &mut fa)
-            .expect("buffer sizes from the plan");
-        buf.iter_mut().for_each(|v| *v = 0.0);
-        buf[..b.len()].copy_from_slice(b);
-        let mut fb = fwd.make_output_vec();
-        fwd.process(&mut buf, &mut fb)
-            .expect("buffer sizes from the plan");
-        let scale = 1.0 / n as f64;
-        for (x, y) in fa.iter_mut().zip(&fb) {
-            *x = *x * *y * scale;
-        }
-        // Real inputs give exactly real DC and Nyquist bins; clear rounding residue anyway.
-        fa[0] = Complex::new(fa[0].re, 0.0);
-        let last = fa.len() - 1;
-        fa[last] = Complex::new(fa[last].re, 0.0);
-        inv.process(&mut fa, &mut buf)
-            .expect("buffer sizes from the plan");
-        buf.truncate(out_len);
-        buf
+        self.convolve(a, Some(b))
     }
 
     /// Linear autoconvolution `c_m = Σ_j a_j a_{m−j}`: [`Self::linear`] of `a` with itself,
     /// with one forward transform instead of two.
     pub fn auto_linear(&mut self, a: &[f64]) -> Vec<f64> {
-        if a.is_empty() {
+        self.convolve(a, None)
+    }
+
+    /// `a * b`, or `a * a` when `b` is `None` (one transform fewer).
+    fn convolve(&mut self, a: &[f64], b: Option<&[f64]>) -> Vec<f64> {
+        let b_len = b.map_or(a.len(), |b| b.len());
+        if a.is_empty() || b_len == 0 {
             return Vec::new();
         }
-        let out_len = 2 * a.len() - 1;
+        let out_len = a.len() + b_len - 1;
         let n = out_len.next_power_of_two().max(2);
         let (fwd, inv) = self.plans(n);
         let mut buf = vec![0.0; n];
-        buf[..a.len()].copy_from_slice(a);
-        let mut fa = fwd.make_output_vec();
-        fwd.process(&mut buf, &mut fa)
-            .expect("buffer sizes from the plan");
+        let transform = |x: &[f64], buf: &mut Vec<f64>| {
+            buf.iter_mut().for_each(|v| *v = 0.0);
+            buf[..x.len()].copy_from_slice(x);
+            let mut out = fwd.make_output_vec();
+            fwd.process(buf, &mut out)
+                .expect("buffer sizes from the plan");
+            out
+        };
+        let mut fa = transform(a, &mut buf);
         let scale = 1.0 / n as f64;
-        for x in fa.iter_mut() {
-            *x = *x * *x * scale;
+        match b {
+            Some(b) => {
+                let fb = transform(b, &mut buf);
+                for (x, y) in fa.iter_mut().zip(&fb) {
+                    *x = *x * *y * scale;
+                }
+            }
+            None => fa.iter_mut().for_each(|x| *x = *x * *x * scale),
         }
+        // Real inputs give exactly real DC and Nyquist bins; clear rounding residue anyway.
         fa[0] = Complex::new(fa[0].re, 0.0);
         let last = fa.len() - 1;
         fa[last] = Complex::new(fa[last].re, 0.0);
