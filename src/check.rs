@@ -28,6 +28,7 @@ pub const ADEV_TOLERANCE: f64 = 0.15;
 
 /// One comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Comparison {
     /// `linear_acceleration_psd`, `angular_acceleration_psd`, `linear_acceleration_adev` or
     /// `angular_velocity_adev`.
@@ -54,6 +55,7 @@ pub struct Comparison {
 
 /// The result of `gfins check`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct CheckReport {
     /// All comparisons.
     pub comparisons: Vec<Comparison>,

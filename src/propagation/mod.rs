@@ -127,6 +127,7 @@ impl Settings {
 
 /// Every parameter a prediction used, echoed in its output.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Inputs {
     /// The model file, when the prediction came from one (set by the caller).
     pub model_file: Option<String>,
@@ -164,6 +165,7 @@ pub struct Inputs {
 /// The predicted noise of a gyro-free INS. Spectra are ASDs (√ of one-sided PSDs) on
 /// `frequency_hz = k/T, k = 1..=floor(fs·T/2)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct NoiseBudget {
     /// Frequencies in Hz: the bins `k/T`, or with [`NoiseBudget::banded`] the mean frequency
     /// of each band's bins.

@@ -112,6 +112,7 @@ pub struct MeanSem {
 
 /// Per-run band averages of the PSD over `[lo_hz, hi_hz)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct PsdBand {
     /// Lower edge, Hz.
     pub lo_hz: f64,
@@ -125,6 +126,7 @@ pub struct PsdBand {
 
 /// Histograms of position and orientation errors at one time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct ErrorHistograms {
     /// Time, s.
     pub time_s: f64,
@@ -136,6 +138,7 @@ pub struct ErrorHistograms {
 
 /// Inputs echoed by a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct SimulationInputs {
     /// Model file, when given (set by the caller).
     pub model_file: Option<String>,
@@ -157,6 +160,7 @@ pub struct SimulationInputs {
 
 /// The result of a simulation. Spectra are ASDs of ensemble-mean Welch PSDs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct SimulationReport {
     /// Welch frequencies, Hz (from 0).
     pub frequency_hz: Vec<f64>,
