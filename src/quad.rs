@@ -301,20 +301,12 @@ pub(crate) fn integrate_power_law(
     let Some((s, q, family)) = kernel.scaling() else {
         return integrate_kernel(&g, lo, hi, kernel);
     };
-    integrate_with(&g, lo, hi, kernel, &|a: f64, b: f64| {
+    integrate_with(&g, lo, hi, kernel, &|exact, a, b| {
         let h = 0.5 / s;
-        let exact = |f: f64| {
-            let v = g(f);
-            if v == 0.0 {
-                0.0
-            } else {
-                v * kernel.eval(f)
-            }
-        };
         let m0 = (a / h).ceil();
         let m1 = (b / h).floor();
         if m1 <= m0 || m1 > HALF_PERIODS as f64 || m0 < 1.0 {
-            return linear_panels(&exact, a, b, h);
+            return linear_panels(exact, a, b, h);
         }
         let panels = tables.panels(family, alpha);
         let (i0, i1) = (m0 as usize, m1 as usize);
@@ -322,10 +314,10 @@ pub(crate) fn integrate_power_law(
         let aligned = c * s.powf(q as f64 - alpha - 1.0) * window;
         let mut total = aligned;
         if m0 * h > a {
-            total += gl8_panel(&exact, a, m0 * h);
+            total += gl8_panel(exact, a, m0 * h);
         }
         if b > m1 * h {
-            total += gl8_panel(&exact, m1 * h, b);
+            total += gl8_panel(exact, m1 * h, b);
         }
         total
     })
@@ -345,28 +337,23 @@ const EXACT_PERIODS: f64 = 400.0;
 
 /// `∫_lo^hi g(f)·K(f) df` by the rule in the module docs. `hi` must be finite.
 pub fn integrate_kernel(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64, kernel: &Kernel) -> f64 {
-    let exact = |f: f64| {
-        let v = g(f);
-        if v == 0.0 {
-            0.0
-        } else {
-            v * kernel.eval(f)
-        }
-    };
     let half_period = kernel.period_hz().map_or(f64::INFINITY, |p| 0.5 * p);
-    integrate_with(g, lo, hi, kernel, &|a: f64, b: f64| {
-        linear_panels(&exact, a, b, half_period)
+    integrate_with(g, lo, hi, kernel, &|exact, a, b| {
+        linear_panels(exact, a, b, half_period)
     })
 }
 
+/// The integrand `g·K` (0 where `g` is, so that a kernel's value never meets an empty band).
+type Integrand<'a> = &'a dyn Fn(f64) -> f64;
+
 /// The rule of the module docs with the oscillatory part `[p/2, 400p]` given by
-/// `oscillatory(a, b)`.
+/// `oscillatory(g·K, a, b)`.
 fn integrate_with(
     g: &dyn Fn(f64) -> f64,
     lo: f64,
     hi: f64,
     kernel: &Kernel,
-    oscillatory: &dyn Fn(f64, f64) -> f64,
+    oscillatory: &dyn Fn(Integrand<'_>, f64, f64) -> f64,
 ) -> f64 {
     if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return 0.0;
@@ -408,7 +395,7 @@ fn integrate_with(
         Some(p) => {
             let osc_end = (EXACT_PERIODS * p).min(hi);
             if a < osc_end {
-                total += oscillatory(a, osc_end);
+                total += oscillatory(&exact, a, osc_end);
                 a = osc_end;
             }
             if a < hi {
@@ -564,14 +551,13 @@ mod tests {
                         let fast = integrate_power_law(c, alpha, lo, hi, &k, &tables);
                         let g = |f: f64| if f > 0.0 { c * f.powf(alpha) } else { 0.0 };
                         let direct = integrate_kernel(&g, lo, hi, &k);
-                        let exact = |f: f64| g(f) * k.eval(f);
-                        let reference = integrate_with(&g, lo, hi, &k, &|a: f64, b: f64| {
+                        let reference = integrate_with(&g, lo, hi, &k, &|exact, a, b| {
                             let n = ((b - a) * 2.0 * s).ceil().max(1.0) as usize;
                             let w = (b - a) / n as f64;
                             (0..n)
                                 .map(|i| {
                                     let x0 = a + i as f64 * w;
-                                    gauss_legendre(&exact, x0, x0 + w)
+                                    gauss_legendre(exact, x0, x0 + w)
                                 })
                                 .sum()
                         });
