@@ -21,7 +21,7 @@ fn bench_predict(c: &mut Criterion) {
     let cube = SensorArray::cube(0.25).unwrap();
     for name in ["lf", "hf"] {
         let model = load_model(name.as_ref()).unwrap();
-        let settings = Settings::new(model.record.unwrap());
+        let settings = Settings::new(model.record().unwrap());
         g.bench_function(BenchmarkId::new("paper_record", name), |b| {
             b.iter(|| predict(&model, &cube, &settings).unwrap())
         });
@@ -82,7 +82,7 @@ fn bench_simulate(c: &mut Criterion) {
     let cube = SensorArray::cube(0.25).unwrap();
     for name in ["lf", "hf"] {
         let model = load_model(name.as_ref()).unwrap();
-        let mut s = gfins::simulate::SimulationSettings::new(model.record.unwrap());
+        let mut s = gfins::simulate::SimulationSettings::new(model.record().unwrap());
         s.runs = 100;
         g.bench_function(BenchmarkId::new("100_runs", name), |b| {
             b.iter(|| gfins::simulate::simulate(&model, &cube, &s, &|_| {}).unwrap())
@@ -98,7 +98,7 @@ fn bench_charts(c: &mut Criterion) {
         .iter()
         .map(|n| {
             let m = load_model(n.as_ref()).unwrap();
-            let b = predict(&m, &cube, &Settings::new(m.record.unwrap())).unwrap();
+            let b = predict(&m, &cube, &Settings::new(m.record().unwrap())).unwrap();
             serde_json::to_value(&b).unwrap()
         })
         .collect();

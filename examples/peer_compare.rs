@@ -180,7 +180,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut peer_total = 0.0;
     for (name, exponent, peer_runs) in [("hf", -2.4, 20usize), ("lf", -2.0, 100)] {
         let model = gfins::io::load_model(name.as_ref())?;
-        let record = model.record.ok_or("bundled model has a record")?;
+        let record = model.record().ok_or("bundled model has a record")?;
         let mut s = gfins::simulate::SimulationSettings::new(record);
         s.runs = 1000;
         let (ours, _) = best_of(1, || {
@@ -192,8 +192,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &python,
             "benches/numpy_simulate.py",
             &[
-                record.sample_rate_hz.to_string(),
-                record.duration_s.to_string(),
+                record.sample_rate_hz().to_string(),
+                record.duration_s().to_string(),
                 exponent.to_string(),
                 peer_runs.to_string(),
             ],

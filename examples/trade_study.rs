@@ -24,7 +24,7 @@ pub struct Row {
 /// Runs the sweep.
 pub fn sweep(half_sizes_m: &[f64], noise_scales: &[f64]) -> gfins::Result<Vec<Row>> {
     let base = load_model(std::path::Path::new("lf"))?;
-    let record = base.record.unwrap_or(Record::new(1.0, 10_000.0)?);
+    let record = base.record().unwrap_or(Record::new(1.0, 10_000.0)?);
     let mut settings = Settings::new(record);
     settings.tau_s = Some(vec![1.0]);
     let predictor = Predictor::new(&base, &settings)?;

@@ -115,8 +115,8 @@ pub fn check(
             motion: settings.motion.clone(),
         },
     )?;
-    let t = record.duration_s;
-    let fs = record.sample_rate_hz;
+    let t = record.duration_s();
+    let fs = record.sample_rate_hz();
     let axes = ["x", "y", "z"];
     let mut comparisons = Vec::new();
     let psd_of = |asd: &[f64]| -> Vec<f64> { asd.iter().map(|v| v * v).collect() };

@@ -52,12 +52,27 @@ pub struct Sensor {
 pub const MAX_CONDITION_NUMBER: f64 = 1e7;
 
 /// An array of N ≥ 6 uniaxial accelerometers on a rigid body.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+///
+/// Fields are private: an array always has ≥ 6 finite sensors with unit axes
+/// ([`SensorArray::new`]), also when read back from a saved output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ArrayFields")]
 pub struct SensorArray {
-    /// Name for messages and the inputs echo.
-    pub name: String,
-    /// The sensors, axes normalised.
-    pub sensors: Vec<Sensor>,
+    name: String,
+    sensors: Vec<Sensor>,
+}
+
+#[derive(Deserialize)]
+struct ArrayFields {
+    name: String,
+    sensors: Vec<Sensor>,
+}
+
+impl TryFrom<ArrayFields> for SensorArray {
+    type Error = Error;
+    fn try_from(a: ArrayFields) -> Result<Self> {
+        SensorArray::new(a.name, a.sensors)
+    }
 }
 
 impl SensorArray {
@@ -125,6 +140,16 @@ impl SensorArray {
             s.axis = [s.axis[0] / n, s.axis[1] / n, s.axis[2] / n];
         }
         Ok(SensorArray { name, sensors })
+    }
+
+    /// Name for messages and the inputs echo.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The sensors, axes normalised.
+    pub fn sensors(&self) -> &[Sensor] {
+        &self.sensors
     }
 
     /// The N×6 design matrix rows `[u_iᵀ, (r_i × u_i)ᵀ]`.

@@ -8,12 +8,29 @@ use crate::error::{Error, Result};
 ///
 /// The record sets the frequency grid of every spectrum gfins computes: bins at
 /// `f_k = k / duration_s` for `k = 1 ..= floor(sample_rate_hz * duration_s / 2)`.
+///
+/// Its fields are private: a `Record` exists only validated ([`Record::new`]), also when it is
+/// read back from a saved output (deserialising goes through [`Record::new`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RecordFields")]
 pub struct Record {
-    /// Sample rate fs in Hz.
-    pub sample_rate_hz: f64,
-    /// Record length T in seconds.
-    pub duration_s: f64,
+    sample_rate_hz: f64,
+    duration_s: f64,
+}
+
+/// The serialised form of a [`Record`], validated on the way in.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RecordFields {
+    sample_rate_hz: f64,
+    duration_s: f64,
+}
+
+impl TryFrom<RecordFields> for Record {
+    type Error = Error;
+    fn try_from(r: RecordFields) -> Result<Self> {
+        Record::new(r.sample_rate_hz, r.duration_s)
+    }
 }
 
 /// The largest number of positive-frequency bins a prediction may use (2^23). The convolution
@@ -52,6 +69,16 @@ impl Record {
             sample_rate_hz,
             duration_s,
         })
+    }
+
+    /// Sample rate fs in Hz.
+    pub fn sample_rate_hz(&self) -> f64 {
+        self.sample_rate_hz
+    }
+
+    /// Record length T in s.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
     }
 
     /// Nyquist frequency fs/2 in Hz.

@@ -39,11 +39,11 @@ impl Report for NoiseBudget {
     fn table(&self) -> String {
         let i = &self.inputs;
         let mut s = String::new();
-        s += &format!("gfins predict: {}\n", i.model.name);
+        s += &format!("gfins predict: {}\n", i.model.name());
         s += &format!(
             "array: {} ({} sensors, condition number {:.3})\n",
-            i.array.name,
-            i.array.sensors.len(),
+            i.array.name(),
+            i.array.sensors().len(),
             i.condition_number
         );
         let bands = match i.frequency_points {
@@ -259,12 +259,12 @@ impl Report for crate::simulate::SimulationReport {
         let mut s = format!(
             "gfins simulate: {} ({} runs, seed {})\narray: {}; record: {} s at {} Hz; motion: {}\n\
              integration: {}; Welch: Hann, segment {} samples\n\n",
-            i.model.name,
+            i.model.name(),
             self.runs,
             self.seed,
-            i.array.name,
-            i.settings.record.duration_s,
-            i.settings.record.sample_rate_hz,
+            i.array.name(),
+            i.settings.record.duration_s(),
+            i.settings.record.sample_rate_hz(),
             i.settings
                 .motion
                 .as_ref()

@@ -127,10 +127,10 @@ struct RecordArgs {
 impl RecordArgs {
     /// The record for `model` (read from `path`).
     fn resolve(&self, model: &AccelerometerModel, path: &Path) -> Result<Record> {
-        let default = model.record;
+        let default = model.record();
         let fs = self
             .sample_rate_hz
-            .or(default.map(|r| r.sample_rate_hz))
+            .or(default.map(|r| r.sample_rate_hz()))
             .ok_or_else(|| {
                 anyhow!(
                     "{}: no sample rate: give --sample-rate-hz or a [record] table in the model",
@@ -139,7 +139,7 @@ impl RecordArgs {
             })?;
         let t = self
             .duration_s
-            .or(default.map(|r| r.duration_s))
+            .or(default.map(|r| r.duration_s()))
             .ok_or_else(|| {
                 anyhow!(
                     "{}: no record length: give --duration-s or a [record] table in the model",
@@ -220,10 +220,10 @@ impl MonteCarloArgs {
                     "invalid --segment-s: must be finite and > 0 s, got {seg}"
                 ));
             }
-            s.segment_len = Some((seg * record.sample_rate_hz).round() as usize);
+            s.segment_len = Some((seg * record.sample_rate_hz()).round() as usize);
         }
         if let Some(p) = &self.motion {
-            s.motion = Some(read_motion(p, record.sample_rate_hz)?);
+            s.motion = Some(read_motion(p, record.sample_rate_hz())?);
         }
         Ok(s)
     }

@@ -6,10 +6,10 @@ pub(super) fn cmd_models() -> Result<()> {
     println!("{:<12} {:<24} {:<22} name", "model", "file", "record");
     for b in bundled_models() {
         let m = parse_model(b.text, b.path, Some(Path::new("models")))?;
-        let rec = m.record.map_or("-".to_string(), |r| {
-            format!("{} Hz, {} s", r.sample_rate_hz, r.duration_s)
+        let rec = m.record().map_or("-".to_string(), |r| {
+            format!("{} Hz, {} s", r.sample_rate_hz(), r.duration_s())
         });
-        println!("{:<12} {:<24} {:<22} {}", b.name, b.path, rec, m.name);
+        println!("{:<12} {:<24} {:<22} {}", b.name, b.path, rec, m.name());
     }
     println!();
     println!("{:<12} {:<24} {:<22} name", "device", "file", "measures");

@@ -100,7 +100,7 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, serde_jso
         let motion = a
             .motion
             .as_deref()
-            .map(|p| read_motion(p, record.sample_rate_hz))
+            .map(|p| read_motion(p, record.sample_rate_hz()))
             .transpose()?;
         let settings = Settings {
             record,

@@ -80,7 +80,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     let motion = a
         .motion
         .as_deref()
-        .map(|p| read_motion(p, record.sample_rate_hz))
+        .map(|p| read_motion(p, record.sample_rate_hz()))
         .transpose()?;
     let settings = Settings {
         record,

@@ -164,7 +164,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     };
     let cube = SensorArray::cube(0.25)?;
     let (hf, lf, lft) = (model("hf")?, model("lf")?, model("lf-thermal")?);
-    let rec = |m: &AccelerometerModel| m.record.expect("bundled models have a [record]");
+    let rec = |m: &AccelerometerModel| m.record().expect("bundled models have a [record]");
     let (hf_rec, lf_rec) = (rec(&hf), rec(&lf));
     let adis = load_device(Path::new("adis16490"))?;
     let astrix = load_device(Path::new("astrix-ns"))?;
@@ -228,7 +228,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         "simulating HF at rest ({} runs, seed {})",
         s.runs, s.seed
     ));
-    let hf_end = hf_rec.duration_s - 1.0 / hf_rec.sample_rate_hz;
+    let hf_end = hf_rec.duration_s() - 1.0 / hf_rec.sample_rate_hz();
     let s_hf = sim(
         &hf,
         hf_rec,
@@ -241,7 +241,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         s.runs,
         s.seed + 1
     ));
-    let lf_end = lf_rec.duration_s - 1.0 / lf_rec.sample_rate_hz;
+    let lf_end = lf_rec.duration_s() - 1.0 / lf_rec.sample_rate_hz();
     let s_lf = sim(
         &lf,
         lf_rec,
@@ -712,7 +712,8 @@ fn rows(n: &Numbers<'_>) -> Vec<ReportRow> {
         "1",
         "By construction: the LF model is 5e-8/f against the thermal 5e-11/√f.",
     ));
-    let th = single_adev(n.lft, n.lft.record.expect("record"), &[100.0]).map_or(f64::NAN, |v| v[0]);
+    let th =
+        single_adev(n.lft, n.lft.record().expect("record"), &[100.0]).map_or(f64::NAN, |v| v[0]);
     r.push(row("Thermal-limit single-accelerometer ADEV (flat), at τ = 100 s", "Sec. 5", "≃5e-11", 5e-11, th, "m/s²",
         "A 1/f PSD h/f has the flat Allan variance 2 ln2·h: √(2 ln 2)·5e-11 = 5.9e-11; the paper rounds it. (At τ = 1 s the fs/2 = 0.5 Hz band edge of the 1 Hz record lowers it to 5.4e-11.)"));
     let tl = (
@@ -788,7 +789,7 @@ fn rows(n: &Numbers<'_>) -> Vec<ReportRow> {
             &s.time_s,
             &s.position_error_p95_m.x,
             t1,
-            s.inputs.settings.record.duration_s,
+            s.inputs.settings.record.duration_s(),
         )
     };
     r.push(row("HF: position-error growth exponent after 1 m", "Sec. 4.1", "t⁵", 5.0, slope_after(n.s_hf), "1",

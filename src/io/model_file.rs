@@ -231,8 +231,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
         ),
         None => None,
     };
-    let mut model = AccelerometerModel::new(raw.name, terms)?;
-    model.provenance = raw.provenance;
-    model.record = record;
-    Ok(model)
+    Ok(AccelerometerModel::new(raw.name, terms)?
+        .with_provenance(raw.provenance)
+        .with_record(record))
 }

@@ -362,7 +362,7 @@ impl Predictor {
                         let d = (finite && exact_fits)
                             .then(|| windowed::structure_function(&band, &record, scale));
                         let periodogram = d.as_ref().map(|d| {
-                            windowed::hann_periodogram_of_square(d, record.sample_rate_hz)
+                            windowed::hann_periodogram_of_square(d, record.sample_rate_hz())
                         });
                         (d, periodogram)
                     },
@@ -415,8 +415,8 @@ impl Predictor {
             Some(d) => taus
                 .iter()
                 .map(|&t| {
-                    let m = ((t * record.sample_rate_hz).round() as usize).clamp(1, d.len() / 2);
-                    let (fl, mean) = windowed::allan_of_square(d, record.sample_rate_hz, m);
+                    let m = ((t * record.sample_rate_hz()).round() as usize).clamp(1, d.len() / 2);
+                    let (fl, mean) = windowed::allan_of_square(d, record.sample_rate_hz(), m);
                     (2.0 * fl, mean)
                 })
                 .unzip(),
@@ -646,8 +646,8 @@ impl Predictor {
             array_file: None,
             model,
             array: array.clone(),
-            sample_rate_hz: record.sample_rate_hz,
-            duration_s: record.duration_s,
+            sample_rate_hz: record.sample_rate_hz(),
+            duration_s: record.duration_s(),
             leakage: self.settings.leakage,
             resolution_hz: record.resolution_hz(),
             frequency_points: None,
@@ -777,7 +777,7 @@ fn model_quadratures(
     finite: bool,
     windows: bool,
 ) -> ModelQuadratures {
-    let t_rec = record.duration_s;
+    let t_rec = record.duration_s();
     let mean_square = |w: TimeWeight| band.integrate(&Kernel::WeightedMeanSquare { weight: w });
     let window_mean_square = model_quadratures_windows(band, record, taus, finite && windows);
     let avar = |tau: f64, integrated: bool| {
@@ -817,7 +817,7 @@ fn model_quadratures_windows(
     taus: &[f64],
     finite: bool,
 ) -> Vec<Option<f64>> {
-    let t_rec = record.duration_s;
+    let t_rec = record.duration_s();
     taus.par_iter()
         .map(|&t| {
             finite.then(|| {
@@ -901,12 +901,14 @@ pub(crate) fn check_motion(m: &crate::motion::Motion, record: &Record) -> Result
         ));
     }
     if let Some(s) = &m.sampled {
-        if (s.sample_rate_hz - record.sample_rate_hz).abs() > 1e-9 * record.sample_rate_hz {
+        if (s.sample_rate_hz - record.sample_rate_hz()).abs() > 1e-9 * record.sample_rate_hz() {
             return Err(Error::invalid(
                 "motion",
                 format!(
                     "{}: sampled at {} Hz but the record is at {} Hz",
-                    m.name, s.sample_rate_hz, record.sample_rate_hz
+                    m.name,
+                    s.sample_rate_hz,
+                    record.sample_rate_hz()
                 ),
             ));
         }

@@ -39,7 +39,7 @@ pub(crate) fn motion_psd(
     d: Option<&[f64]>,
     k_bins: usize,
 ) -> [Vec<f64>; 3] {
-    let fs = record.sample_rate_hz;
+    let fs = record.sample_rate_hz();
     let df = record.resolution_hz();
     let n = record.samples() as usize;
     let g = |f: f64| {

@@ -31,7 +31,7 @@ use crate::record::Record;
 /// f = 0 contributes `½·s_0·τ²Δt²`. One inverse FFT of length M.
 pub(crate) fn structure_function(band: &BandLimitedModel, record: &Record, scale: f64) -> Vec<f64> {
     let n = record.samples() as usize;
-    let fs = record.sample_rate_hz;
+    let fs = record.sample_rate_hz();
     let dt = 1.0 / fs;
     let m = (16 * n).next_power_of_two().max(4);
     let delta = fs / m as f64;

@@ -122,7 +122,7 @@ impl BandLimitedModel {
             match t.shape() {
                 Shape::PowerLaw(pl) => add_power_law(
                     t,
-                    pl.exponent,
+                    pl.exponent(),
                     delta_hz,
                     p,
                     (lo, hi),

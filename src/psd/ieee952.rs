@@ -16,7 +16,7 @@
 //! taken as `1/f` at every frequency (IEEE 952 cuts it above a corner `f₀`; datasheets do not
 //! state one). Quantization and rate ramp are not modelled.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{PowerLaw, Psd};
 use crate::error::{Error, Result};
@@ -28,7 +28,7 @@ pub const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
 pub const BIAS_INSTABILITY_FLOOR: f64 = 0.664_282_470_267_960_1;
 
 /// What a device measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
     /// An accelerometer: m/s².
@@ -203,16 +203,35 @@ pub fn parse_coefficient(text: &str, q: Quantity, c: Coefficient, field: &str) -
 }
 
 /// IEEE 952 term coefficients in SI units of the measured quantity `u` (m/s² or rad/s).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+///
+/// Fields are private: the coefficients are always validated ([`Ieee952::new`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Ieee952Fields")]
 pub struct Ieee952 {
-    /// What is measured.
-    pub quantity: Quantity,
-    /// Random-walk coefficient `N`, `u/√Hz` (`σ = N/√τ`).
-    pub random_walk: f64,
-    /// Bias-instability coefficient `B`, `u` (`σ` floor `0.664·B`).
-    pub bias_instability: f64,
-    /// Rate-random-walk coefficient `K`, `u·√Hz` (`σ = K√(τ/3)`).
-    pub rate_random_walk: f64,
+    quantity: Quantity,
+    random_walk: f64,
+    bias_instability: f64,
+    rate_random_walk: f64,
+}
+
+#[derive(Deserialize)]
+struct Ieee952Fields {
+    quantity: Quantity,
+    random_walk: f64,
+    bias_instability: f64,
+    rate_random_walk: f64,
+}
+
+impl TryFrom<Ieee952Fields> for Ieee952 {
+    type Error = Error;
+    fn try_from(f: Ieee952Fields) -> Result<Self> {
+        Ieee952::new(
+            f.quantity,
+            f.random_walk,
+            f.bias_instability,
+            f.rate_random_walk,
+        )
+    }
 }
 
 impl Ieee952 {
@@ -249,6 +268,26 @@ impl Ieee952 {
         })
     }
 
+    /// What is measured.
+    pub fn quantity(&self) -> Quantity {
+        self.quantity
+    }
+
+    /// Random-walk coefficient `N`, `u/√Hz` (`σ = N/√τ`).
+    pub fn random_walk(&self) -> f64 {
+        self.random_walk
+    }
+
+    /// Bias-instability coefficient `B`, `u` (`σ` floor `0.664·B`).
+    pub fn bias_instability(&self) -> f64 {
+        self.bias_instability
+    }
+
+    /// Rate-random-walk coefficient `K`, `u·√Hz` (`σ = K√(τ/3)`).
+    pub fn rate_random_walk(&self) -> f64 {
+        self.rate_random_walk
+    }
+
     /// Allan deviation at `tau_s`: `√(N²/τ + (2 ln 2/π)B² + K²τ/3)`.
     pub fn adev(&self, tau_s: f64) -> f64 {
         let b = BIAS_INSTABILITY_FLOOR * self.bias_instability;
@@ -273,9 +312,8 @@ impl Ieee952 {
         self.one_sided()
             .into_iter()
             .filter(|(p, _)| *p > 0.0)
-            .map(|(psd_at_1hz, exponent)| PowerLaw {
-                psd_at_1hz,
-                exponent,
+            .map(|(psd_at_1hz, exponent)| {
+                PowerLaw::new(psd_at_1hz, exponent).expect("finite coefficients of a valid term")
             })
             .collect()
     }

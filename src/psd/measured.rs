@@ -17,23 +17,58 @@ pub enum Extrapolation {
 }
 
 /// A measured one-sided PSD, interpolated linearly in log(f)–log(G).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+///
+/// Fields are private: the points are always validated ([`MeasuredSpectrum::new`]), also when
+/// read back from a saved output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "MeasuredFields")]
 pub struct MeasuredSpectrum {
-    /// The file it came from (for messages and the `inputs` echo).
-    pub source: String,
-    /// Measured frequencies in Hz, strictly increasing, > 0.
-    pub frequency_hz: Vec<f64>,
-    /// Measured PSD in `[unit]²/Hz`, > 0.
-    pub psd: Vec<f64>,
-    /// Behaviour outside `frequency_hz`.
-    pub extrapolate: Extrapolation,
+    source: String,
+    frequency_hz: Vec<f64>,
+    psd: Vec<f64>,
+    extrapolate: Extrapolation,
     #[serde(skip)]
     ln_f: Vec<f64>,
     #[serde(skip)]
     ln_g: Vec<f64>,
 }
 
+#[derive(Deserialize)]
+struct MeasuredFields {
+    source: String,
+    frequency_hz: Vec<f64>,
+    psd: Vec<f64>,
+    extrapolate: Extrapolation,
+}
+
+impl TryFrom<MeasuredFields> for MeasuredSpectrum {
+    type Error = Error;
+    fn try_from(m: MeasuredFields) -> Result<Self> {
+        MeasuredSpectrum::new(m.source, m.frequency_hz, m.psd, m.extrapolate)
+    }
+}
+
 impl MeasuredSpectrum {
+    /// The file it came from (for messages and the `inputs` echo).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Measured frequencies in Hz, strictly increasing, > 0.
+    pub fn frequency_hz(&self) -> &[f64] {
+        &self.frequency_hz
+    }
+
+    /// Measured PSD in `[unit]²/Hz`, > 0.
+    pub fn psd_values(&self) -> &[f64] {
+        &self.psd
+    }
+
+    /// Behaviour outside [`Self::frequency_hz`].
+    pub fn extrapolate(&self) -> Extrapolation {
+        self.extrapolate
+    }
+
     /// From frequency/PSD pairs. `source` names them in error messages.
     ///
     /// # Errors

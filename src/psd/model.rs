@@ -1,11 +1,11 @@
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{Extrapolation, MeasuredSpectrum, PowerLaw, Psd};
 use crate::error::{Error, Result};
 use crate::record::Record;
 
 /// The spectral shape of one model term.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Shape {
     /// `G(f) = psd_at_1hz · f^exponent`.
@@ -26,25 +26,57 @@ impl Shape {
     /// needs no low-frequency cut.
     fn integrable_at_zero(&self) -> bool {
         match self {
-            Shape::PowerLaw(p) => p.exponent > -1.0,
-            Shape::Measured(m) => m.extrapolate == Extrapolation::PowerLaw && m.low_slope() > -1.0,
+            Shape::PowerLaw(p) => p.exponent() > -1.0,
+            Shape::Measured(m) => {
+                m.extrapolate() == Extrapolation::PowerLaw && m.low_slope() > -1.0
+            }
         }
     }
 }
 
 /// One term of an accelerometer model: a shape limited to a band.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+///
+/// Fields are private: the band is always validated ([`Term::with_band`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "TermFields")]
 pub struct Term {
-    /// Spectral shape.
     #[serde(flatten)]
-    pub shape: Shape,
-    /// Lowest frequency in Hz (see the crate docs, "Lowest frequency", for the default).
-    pub f_min_hz: Option<f64>,
-    /// Highest frequency in Hz (default: none; every term is also cut at fs/2).
-    pub f_max_hz: Option<f64>,
+    shape: Shape,
+    f_min_hz: Option<f64>,
+    f_max_hz: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct TermFields {
+    #[serde(flatten)]
+    shape: Shape,
+    f_min_hz: Option<f64>,
+    f_max_hz: Option<f64>,
+}
+
+impl TryFrom<TermFields> for Term {
+    type Error = Error;
+    fn try_from(t: TermFields) -> Result<Self> {
+        Term::new(t.shape).with_band(t.f_min_hz, t.f_max_hz)
+    }
 }
 
 impl Term {
+    /// Spectral shape.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// Lowest frequency in Hz (see the crate docs, "Lowest frequency", for the default).
+    pub fn f_min_hz(&self) -> Option<f64> {
+        self.f_min_hz
+    }
+
+    /// Highest frequency in Hz (default: none; every term is also cut at fs/2).
+    pub fn f_max_hz(&self) -> Option<f64> {
+        self.f_max_hz
+    }
+
     /// A term without band limits.
     pub fn new(shape: Shape) -> Self {
         Term {
@@ -81,21 +113,83 @@ impl Term {
 }
 
 /// A uniaxial accelerometer noise model: a sum of one-sided PSD terms in (m/s²)²/Hz.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+///
+/// Fields are private: a model always has at least one term and a finite, positive scale
+/// ([`AccelerometerModel::new`], [`AccelerometerModel::scaled`]), also when read back from a
+/// saved output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ModelFields")]
 pub struct AccelerometerModel {
-    /// Human-readable name.
-    pub name: String,
-    /// Where the numbers come from.
-    pub provenance: String,
-    /// Default record for `predict` and `simulate`, if the file gives one.
-    pub record: Option<Record>,
-    /// The terms, summed.
-    pub terms: Vec<Term>,
-    /// Amplitude (ASD) scale factor applied to every term; the PSD scales by its square.
-    pub asd_scale: f64,
+    name: String,
+    provenance: String,
+    record: Option<Record>,
+    terms: Vec<Term>,
+    asd_scale: f64,
+}
+
+#[derive(Deserialize)]
+struct ModelFields {
+    name: String,
+    provenance: String,
+    record: Option<Record>,
+    terms: Vec<Term>,
+    asd_scale: f64,
+}
+
+impl TryFrom<ModelFields> for AccelerometerModel {
+    type Error = Error;
+    fn try_from(m: ModelFields) -> Result<Self> {
+        AccelerometerModel::new(m.name, m.terms)?
+            .with_provenance(m.provenance)
+            .with_record(m.record)
+            .scaled(m.asd_scale)
+    }
 }
 
 impl AccelerometerModel {
+    /// Human-readable name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Where the numbers come from.
+    pub fn provenance(&self) -> &str {
+        &self.provenance
+    }
+
+    /// Default record for `predict` and `simulate`, if the model gives one.
+    pub fn record(&self) -> Option<Record> {
+        self.record
+    }
+
+    /// The terms, summed.
+    pub fn terms(&self) -> &[Term] {
+        &self.terms
+    }
+
+    /// Amplitude (ASD) scale factor applied to every term; the PSD scales by its square.
+    pub fn asd_scale(&self) -> f64 {
+        self.asd_scale
+    }
+
+    /// The same model with its provenance set.
+    pub fn with_provenance(mut self, provenance: impl Into<String>) -> Self {
+        self.provenance = provenance.into();
+        self
+    }
+
+    /// The same model with a default record.
+    pub fn with_record(mut self, record: Option<Record>) -> Self {
+        self.record = record;
+        self
+    }
+
+    /// The same model renamed.
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
     /// A model from its terms.
     ///
     /// # Errors
@@ -162,11 +256,11 @@ impl AccelerometerModel {
             });
             let hi = t.f_max_hz.unwrap_or(f64::INFINITY).min(record.nyquist_hz());
             if let Shape::Measured(m) = &t.shape {
-                if m.extrapolate == Extrapolation::None && lo < hi {
+                if m.extrapolate() == Extrapolation::None && lo < hi {
                     let tol = 1e-9;
                     if lo < m.f_first_hz() * (1.0 - tol) || hi > m.f_last_hz() * (1.0 + tol) {
                         return Err(Error::parse(
-                            format!("{}: term {}", m.source, i + 1),
+                            format!("{}: term {}", m.source(), i + 1),
                             format!(
                                 "measured spectrum covers {:e}..{:e} Hz but this record needs \
                                  {:e}..{:e} Hz; set extrapolate = \"power_law\" or narrow \
@@ -223,7 +317,7 @@ impl BandLimitedTerm {
     /// A power-law term's scaled level `G(1 Hz)` (ignoring the band); 0 for a measured term.
     pub(crate) fn level_at_1hz(&self) -> f64 {
         match &self.shape {
-            Shape::PowerLaw(p) => self.scale * p.psd_at_1hz,
+            Shape::PowerLaw(p) => self.scale * p.psd_at_1hz(),
             Shape::Measured(_) => 0.0,
         }
     }
@@ -265,7 +359,7 @@ impl BandLimitedModel {
             .map(|t| match &t.shape {
                 Shape::PowerLaw(p) => crate::quad::integrate_power_law(
                     t.level_at_1hz(),
-                    p.exponent,
+                    p.exponent(),
                     t.lo_hz,
                     t.hi_hz,
                     kernel,

@@ -1,4 +1,4 @@
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Psd;
 use crate::error::{Error, Result};
@@ -6,12 +6,27 @@ use crate::error::{Error, Result};
 /// `G(f) = psd_at_1hz · f^exponent`, one-sided, `[unit]²/Hz`.
 ///
 /// Exponent 0 is white noise; −1 is flicker (1/f); −2 is a random walk of the quantity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+///
+/// Fields are private: a `PowerLaw` is always validated ([`PowerLaw::new`]), also when read
+/// back from a saved output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PowerLawFields")]
 pub struct PowerLaw {
-    /// G(1 Hz) in `[unit]²/Hz`.
-    pub psd_at_1hz: f64,
-    /// PSD exponent (the ASD exponent is half of it).
-    pub exponent: f64,
+    psd_at_1hz: f64,
+    exponent: f64,
+}
+
+#[derive(Deserialize)]
+struct PowerLawFields {
+    psd_at_1hz: f64,
+    exponent: f64,
+}
+
+impl TryFrom<PowerLawFields> for PowerLaw {
+    type Error = Error;
+    fn try_from(p: PowerLawFields) -> Result<Self> {
+        PowerLaw::new(p.psd_at_1hz, p.exponent)
+    }
 }
 
 impl PowerLaw {
@@ -36,6 +51,16 @@ impl PowerLaw {
             psd_at_1hz,
             exponent,
         })
+    }
+
+    /// G(1 Hz) in `[unit]²/Hz`.
+    pub fn psd_at_1hz(&self) -> f64 {
+        self.psd_at_1hz
+    }
+
+    /// PSD exponent (the ASD exponent is half of it).
+    pub fn exponent(&self) -> f64 {
+        self.exponent
     }
 
     /// From the ASD at 1 Hz (`[unit]/√Hz`) and the **PSD** exponent.

@@ -449,7 +449,8 @@ fn make_plan(
         return Err(Error::TooLarge {
             what: format!(
                 "a simulated record of {} s at {} Hz",
-                record.duration_s, record.sample_rate_hz
+                record.duration_s(),
+                record.sample_rate_hz()
             ),
             needed: n64,
             limit: MAX_SAMPLES,
@@ -457,7 +458,7 @@ fn make_plan(
         });
     }
     let n = n64 as usize;
-    let fs = record.sample_rate_hz;
+    let fs = record.sample_rate_hz();
     let dt = 1.0 / fs;
     let band = model.band_limited(&record)?;
     let est = array.estimator()?;
@@ -488,7 +489,7 @@ fn make_plan(
         ms.push(m as usize);
     }
     let hist_times = s.histogram_times_s.clone().unwrap_or_else(|| {
-        let t = record.duration_s;
+        let t = record.duration_s();
         vec![t / 8.0, t / 4.0, t / 2.0, (n - 1) as f64 * dt]
     });
     let mut hist_idx = Vec::new();
@@ -521,7 +522,7 @@ fn make_plan(
         lo_f = hi_f;
     }
     // Ideal readings and trapezoid-integrated truth.
-    let sensors = array.sensors.len();
+    let sensors = array.sensors().len();
     let mut ideal = vec![0.0; n * sensors];
     let mut truth = vec![[0.0; 9]; n];
     let mut w_trap = [0.0; 3];

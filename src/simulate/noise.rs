@@ -68,12 +68,12 @@ impl NoiseGenerator {
     /// samples per call.
     pub fn new(band: &BandLimitedModel, record: &Record) -> Self {
         let n = record.samples() as usize;
-        let fs = record.sample_rate_hz;
+        let fs = record.sample_rate_hz();
         // Pure white noise over the whole band: exact and cheap.
         let white = band.terms.iter().all(|t| {
             t.lo_hz == 0.0
                 && t.hi_hz >= record.nyquist_hz()
-                && matches!(t.shape(), Shape::PowerLaw(p) if p.exponent == 0.0)
+                && matches!(t.shape(), Shape::PowerLaw(p) if p.exponent() == 0.0)
         });
         if white {
             let g0 = band.psd(record.nyquist_hz() * 0.5);

@@ -149,8 +149,8 @@ fn duplicated_array_halves_direct_noise_and_quarters_leakage() {
     // Two cubes' worth of sensors at the same places: E splits each weight in two, so P and C
     // halve while M_k stays; the Isserlis gain 2tr(MCMC) falls by 4.
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut s = cube.sensors.clone();
-    s.extend(cube.sensors.iter().copied());
+    let mut s = cube.sensors().to_vec();
+    s.extend(cube.sensors().iter().copied());
     let twelve = SensorArray::new("twelve", s).unwrap();
     let m = AccelerometerModel::white(1e-3).unwrap();
     let settings = Settings::new(Record::new(1.0, 1000.0).unwrap());
@@ -173,7 +173,7 @@ fn bundled_models_meet_the_papers_reported_values() {
     // ("~"): ±30 % bounds.
     for (name, lin, ang) in [("hf", 1e-5, 5e-4), ("lf", 1e-7, 1e-5)] {
         let m = load_model(name.as_ref()).unwrap();
-        let mut s = Settings::new(m.record.unwrap());
+        let mut s = Settings::new(m.record().unwrap());
         s.tau_s = Some(vec![1.0]);
         let b = predict(&m, &SensorArray::cube(0.25).unwrap(), &s).unwrap();
         let (l1, w1) = (
@@ -384,7 +384,7 @@ fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
     let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
     settings.motion = Some(gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let predictor = Predictor::new(&lf, &settings).unwrap();
-    let mut sensors = SensorArray::cube(0.25).unwrap().sensors;
+    let mut sensors = SensorArray::cube(0.25).unwrap().sensors().to_vec();
     for (p, u) in [
         ([0.2, -0.1, 0.25], [1.0, 0.2, -0.4]),
         ([-0.15, 0.3, 0.05], [0.1, -1.0, 0.3]),
@@ -411,7 +411,7 @@ fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
                     "motion ASD" | "leakage ASD" | "linear ASD" => 1e-10,
                     _ => 1e-12,
                 };
-                assert!(d <= tol, "{} k={k}: {field} {d:e}", array.name);
+                assert!(d <= tol, "{} k={k}: {field} {d:e}", array.name());
             }
             assert_eq!(prepared.inputs.model, fresh.inputs.model);
             assert!(prepared.linear_acceleration_motion_asd.is_some());

@@ -65,7 +65,7 @@ fn estimator_recovers_rigid_body_state() {
     // Readings A_i = u_i·(a + Ω̇×r_i + Ω×(Ω×r_i)) of random states; with the true Ω the
     // estimator returns a and Ω̇ exactly, for the cube and for a 12-sensor least-squares array.
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut sensors = cube.sensors.clone();
+    let mut sensors = cube.sensors().to_vec();
     let mut rng = Rng::new(3);
     for _ in 0..6 {
         sensors.push(Sensor {
@@ -80,11 +80,11 @@ fn estimator_recovers_rigid_body_state() {
             let (a, wd, w) = random_state(&mut rng);
             let out = est.apply(&array.readings(a, wd, w), w);
             for i in 0..3 {
-                assert!((out[i] - a[i]).abs() < 1e-10, "{}: a[{i}]", array.name);
+                assert!((out[i] - a[i]).abs() < 1e-10, "{}: a[{i}]", array.name());
                 assert!(
                     (out[3 + i] - wd[i]).abs() < 1e-10,
                     "{}: wdot[{i}]",
-                    array.name
+                    array.name()
                 );
             }
         }
@@ -125,7 +125,7 @@ fn cube_noise_gains() {
 fn leakage_gain_is_the_isserlis_sum_and_matches_monte_carlo() {
     // A skewed 7-sensor array has correlated angular-velocity errors (C not diagonal).
     let mut rng = Rng::new(4);
-    let mut sensors = SensorArray::cube(0.3).unwrap().sensors;
+    let mut sensors = SensorArray::cube(0.3).unwrap().sensors().to_vec();
     sensors[2].axis = [0.3, 1.0, 0.8];
     sensors.push(Sensor {
         position_m: [0.2, -0.1, 0.25],
@@ -226,9 +226,9 @@ fn degenerate_arrays_are_errors() {
     }
     assert!(err.to_string().contains("condition number"), "{err}");
 
-    let five = SensorArray::cube(0.25).unwrap().sensors[..5].to_vec();
+    let five = SensorArray::cube(0.25).unwrap().sensors()[..5].to_vec();
     assert!(SensorArray::new("five", five).is_err());
-    let mut zero = SensorArray::cube(0.25).unwrap().sensors;
+    let mut zero = SensorArray::cube(0.25).unwrap().sensors().to_vec();
     zero[0].axis = [0.0; 3];
     assert!(SensorArray::new("zero axis", zero).is_err());
     for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {

@@ -39,9 +39,9 @@ kind = "measured"        # CSV with a header: frequency_hz and either asd or psd
 file = "hf-measured.csv" # relative to the model file
 "#;
     let m = parse_model(text, "x.toml", Some(dir.path())).unwrap();
-    assert_eq!(m.terms.len(), 2);
-    assert_eq!(m.record, Some(Record::new(1.0, 10_000.0).unwrap()));
-    let band = m.band_limited(&m.record.unwrap()).unwrap();
+    assert_eq!(m.terms().len(), 2);
+    assert_eq!(m.record(), Some(Record::new(1.0, 10_000.0).unwrap()));
+    let band = m.band_limited(&m.record().unwrap()).unwrap();
     // f_min_hz = 0 given explicitly: the flicker term starts at 0; measured defaults to 1/T.
     assert_eq!(band.terms[0].lo_hz, 0.0);
     assert_rel("measured lo", band.terms[1].lo_hz, 1e-4, 1e-12);

@@ -140,7 +140,7 @@ fn ieee952_model_term_becomes_power_laws() {
     let text = "name = \"MEMS\"\nprovenance = \"test\"\n[[term]]\nkind = \"ieee952\"\n\
                 random_walk = \"1e-4 m/s^2/sqrt(Hz)\"\nbias_instability_adev = \"1 ug\"\n";
     let m = parse_model(text, "mems.toml", None).unwrap();
-    assert_eq!(m.terms.len(), 2);
+    assert_eq!(m.terms().len(), 2);
     let rec = gfins::Record::new(100.0, 1000.0).unwrap();
     let band = m.band_limited(&rec).unwrap();
     // One-sided white level 2N² and flicker B²/(πf) with B = 1 µg / 0.664.
@@ -181,18 +181,18 @@ fn bundled_devices_carry_their_datasheet_values() {
     // Allan floors are the data sheet's in-run bias stability; random walks at τ = 1 h.
     assert_rel(
         "gyro floor",
-        g.bias_instability * BIAS_INSTABILITY_FLOOR,
+        g.bias_instability() * BIAS_INSTABILITY_FLOOR,
         1.8 * deg_h,
         1e-12,
     );
-    assert_rel("ARW", g.random_walk, 0.09 * PI / 180.0 / 60.0, 1e-12);
+    assert_rel("ARW", g.random_walk(), 0.09 * PI / 180.0 / 60.0, 1e-12);
     assert_rel(
         "accel floor",
-        a.bias_instability * BIAS_INSTABILITY_FLOOR,
+        a.bias_instability() * BIAS_INSTABILITY_FLOOR,
         3.6e-6 * 9.806_65,
         1e-12,
     );
-    assert_rel("VRW", a.random_walk, 0.008 / 60.0, 1e-12);
+    assert_rel("VRW", a.random_walk(), 0.008 / 60.0, 1e-12);
     assert!(!adis.uncertain.is_empty() && adis.source.contains("ADIS16490"));
     let astrix = load_device(Path::new("models/astrix-ns.toml")).unwrap();
     assert!(astrix.accelerometer.is_none());

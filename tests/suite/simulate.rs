@@ -145,13 +145,13 @@ fn analytic_vs_simulated_white_strong_leakage() {
 #[test]
 fn analytic_vs_simulated_lf_paper_record() {
     let m = load_model("lf".as_ref()).unwrap();
-    agreement(&m, m.record.unwrap(), 300, 22);
+    agreement(&m, m.record().unwrap(), 300, 22);
 }
 
 #[test]
 fn analytic_vs_simulated_hf_paper_record() {
     let m = load_model("hf".as_ref()).unwrap();
-    agreement(&m, m.record.unwrap(), 300, 23);
+    agreement(&m, m.record().unwrap(), 300, 23);
 }
 
 #[test]
