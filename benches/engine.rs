@@ -94,22 +94,21 @@ fn bench_simulate(c: &mut Criterion) {
 fn bench_charts(c: &mut Criterion) {
     // The six-panel noise budget of `gfins plot predict lf hf` (HF: 25 000 bins per spectrum).
     let cube = SensorArray::cube(0.25).unwrap();
-    let values: Vec<serde_json::Value> = ["lf", "hf"]
+    let values: Vec<gfins::NoiseBudget> = ["lf", "hf"]
         .iter()
         .map(|n| {
             let m = load_model(n.as_ref()).unwrap();
-            let b = predict(&m, &cube, &Settings::new(m.record().unwrap())).unwrap();
-            serde_json::to_value(&b).unwrap()
+            predict(&m, &cube, &Settings::new(m.record().unwrap())).unwrap()
         })
         .collect();
-    let entries: Vec<gfins::figures::Entry<'_>> = values
+    let entries: Vec<gfins::figures::Entry<'_, gfins::NoiseBudget>> = values
         .iter()
         .zip(["lf", "hf"])
         .enumerate()
         .map(|(i, (v, n))| gfins::figures::Entry {
             label: n.to_uppercase(),
             color: gfins::figures::model_color(n, i),
-            value: v,
+            output: v,
         })
         .collect();
     let fig = gfins::figures::budget_figure("budget", &entries).unwrap();

@@ -13,11 +13,11 @@
 //! for Allan deviations by default — the agreement the engine is built to (docs/validation.md
 //! gives the measured ratios; with the default 1000 runs the standard errors are ≤ 3 %).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
-use crate::propagation::{predict, NoiseBudget, Settings};
+use crate::propagation::{predict, Axis, NoiseBudget, Settings};
 use crate::psd::AccelerometerModel;
 use crate::simulate::{simulate, SimulationReport, SimulationSettings};
 
@@ -26,15 +26,54 @@ pub const PSD_TOLERANCE: f64 = 0.20;
 /// Default tolerance on Allan-deviation ratios.
 pub const ADEV_TOLERANCE: f64 = 0.15;
 
+/// A quantity `check` compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Checked {
+    /// Linear-acceleration PSD, band averages.
+    LinearAccelerationPsd,
+    /// Angular-acceleration PSD, band averages.
+    AngularAccelerationPsd,
+    /// Linear-acceleration Allan deviation at one τ.
+    LinearAccelerationAdev,
+    /// Angular-velocity Allan deviation at one τ.
+    AngularVelocityAdev,
+}
+
+impl Checked {
+    /// The JSON name (`linear_acceleration_psd`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Checked::LinearAccelerationPsd => "linear_acceleration_psd",
+            Checked::AngularAccelerationPsd => "angular_acceleration_psd",
+            Checked::LinearAccelerationAdev => "linear_acceleration_adev",
+            Checked::AngularVelocityAdev => "angular_velocity_adev",
+        }
+    }
+
+    /// A PSD band comparison (else an Allan deviation at one τ).
+    pub fn is_psd(self) -> bool {
+        matches!(
+            self,
+            Checked::LinearAccelerationPsd | Checked::AngularAccelerationPsd
+        )
+    }
+}
+
+impl std::fmt::Display for Checked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// One comparison.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct Comparison {
-    /// `linear_acceleration_psd`, `angular_acceleration_psd`, `linear_acceleration_adev` or
-    /// `angular_velocity_adev`.
-    pub quantity: &'static str,
-    /// `x`, `y` or `z`.
-    pub axis: &'static str,
+    /// What is compared.
+    pub quantity: Checked,
+    /// Axis.
+    pub axis: Axis,
     /// Band lower edge (Hz) or τ (s).
     pub lo: f64,
     /// Band upper edge (Hz) or τ (s).
@@ -54,7 +93,7 @@ pub struct Comparison {
 }
 
 /// The result of `gfins check`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct CheckReport {
     /// All comparisons.
@@ -65,11 +104,9 @@ pub struct CheckReport {
     pub seed: u64,
     /// Realizations.
     pub runs: usize,
-    /// The prediction.
-    #[serde(skip)]
+    /// The prediction compared against (on the record's bins).
     pub budget: NoiseBudget,
-    /// The simulation.
-    #[serde(skip)]
+    /// The simulation compared.
     pub simulation: SimulationReport,
 }
 
@@ -117,20 +154,25 @@ pub fn check(
     )?;
     let t = record.duration_s();
     let fs = record.sample_rate_hz();
-    let axes = ["x", "y", "z"];
     let mut comparisons = Vec::new();
     let psd_of = |asd: &[f64]| -> Vec<f64> { asd.iter().map(|v| v * v).collect() };
     for (quantity, pred_asd) in [
-        ("linear_acceleration_psd", &budget.linear_acceleration_asd),
-        ("angular_acceleration_psd", &budget.angular_acceleration_asd),
+        (
+            Checked::LinearAccelerationPsd,
+            &budget.linear_acceleration_asd,
+        ),
+        (
+            Checked::AngularAccelerationPsd,
+            &budget.angular_acceleration_asd,
+        ),
     ] {
-        for (a, axis) in axes.iter().enumerate() {
+        for (a, axis) in Axis::ALL.into_iter().enumerate() {
             let pred = psd_of(pred_asd.get(a));
             for band in &sim.psd_bands {
                 if band.lo_hz < 5.0 / t * (1.0 - 1e-9) || band.hi_hz > fs / 4.0 * (1.0 + 1e-9) {
                     continue;
                 }
-                let ms = if quantity.starts_with("linear") {
+                let ms = if quantity == Checked::LinearAccelerationPsd {
                     band.linear_acceleration_psd.get(a)
                 } else {
                     band.angular_acceleration_psd.get(a)
@@ -167,17 +209,17 @@ pub fn check(
     }
     for (quantity, sim_avar, pred_adev) in [
         (
-            "linear_acceleration_adev",
+            Checked::LinearAccelerationAdev,
             &sim.linear_acceleration_avar,
             &budget.linear_acceleration_adev,
         ),
         (
-            "angular_velocity_adev",
+            Checked::AngularVelocityAdev,
             &sim.angular_velocity_avar,
             &budget.angular_velocity_adev,
         ),
     ] {
-        for (a, axis) in axes.iter().enumerate() {
+        for (a, axis) in Axis::ALL.into_iter().enumerate() {
             for (i, &tau) in sim.tau_s.iter().enumerate() {
                 if tau < 4.0 / fs * (1.0 - 1e-9) || tau > t / 16.0 * (1.0 + 1e-9) {
                     continue;

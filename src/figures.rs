@@ -2,26 +2,29 @@
 //! noise budgets, analytic-versus-simulated comparisons, error histograms, time traces and the
 //! Figure 11 style comparison with conventional IMUs and gyros.
 //!
-//! Every builder reads the JSON form of the outputs (`serde_json::Value`), so `gfins plot json`
-//! draws a saved file exactly as the live commands do. The x axis (`x`) of the cube's
-//! statistically identical axes is drawn unless a figure says otherwise.
-
-use serde_json::Value;
+//! Every builder takes the typed outputs ([`NoiseBudget`], [`SimulationReport`], ...); `gfins
+//! plot json` reads a saved file back into them ([`crate::io::read_output`]), so a chart of a
+//! saved file and of a live run are drawn by the same code, and a renamed field is a compile
+//! error here. The x axis of the cube's statistically identical axes is drawn unless a figure
+//! says otherwise.
 
 use crate::error::{Error, Result};
 use crate::io::Device;
 use crate::plot::{colors, Chart, Figure, Legend, Rgb, Series};
+use crate::propagation::NoiseBudget;
 use crate::psd::Quantity;
+use crate::report::{AdevReport, PsdReport};
+use crate::simulate::SimulationReport;
 
-/// A labelled, coloured data set.
+/// A labelled, coloured output.
 #[derive(Debug, Clone)]
-pub struct Entry<'a> {
+pub struct Entry<'a, T> {
     /// Legend label (e.g. "HF GF-INS").
     pub label: String,
     /// Colour of its series.
     pub color: Rgb,
-    /// The JSON form of a `predict` or `simulate` output.
-    pub value: &'a Value,
+    /// The output drawn.
+    pub output: &'a T,
 }
 
 /// The conventional colour of a bundled model's name (`hf`, `lf`, `lf-thermal`), else one of
@@ -43,86 +46,27 @@ fn file_stem(name: &str) -> &str {
         .unwrap_or(name)
 }
 
-/// The value at a dotted path (`linear_acceleration_asd.x`).
-fn at<'v>(v: &'v Value, path: &str) -> Option<&'v Value> {
-    path.split('.').try_fold(v, |v, k| v.get(k))
-}
-
-/// A numeric array at `path`; JSON `null` (a NaN or infinity on output) reads as NaN.
-///
-/// # Errors
-/// [`Error::Parse`] naming the path when it is missing or not an array of numbers.
-pub fn array(v: &Value, path: &str) -> Result<Vec<f64>> {
-    let a = at(v, path)
-        .and_then(Value::as_array)
-        .ok_or_else(|| Error::parse(path, "missing, or not an array"))?;
-    a.iter()
-        .map(|x| match x {
-            Value::Null => Ok(f64::NAN),
-            x => x
-                .as_f64()
-                .ok_or_else(|| Error::parse(path, format!("not a number: {x}"))),
-        })
-        .collect()
-}
-
-/// A number at `path` (`null` → `None`).
-pub fn number(v: &Value, path: &str) -> Option<f64> {
-    at(v, path).and_then(Value::as_f64)
-}
-
-/// What kind of output a JSON value is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OutputKind {
-    /// `gfins predict`.
-    Predict,
-    /// `gfins simulate`.
-    Simulate,
-    /// `gfins adev`.
-    Adev,
-    /// `gfins psd`.
-    Psd,
-}
-
-/// Recognises a saved output by its keys.
-///
-/// # Errors
-/// [`Error::Parse`] when it is none of the four.
-pub fn output_kind(v: &Value) -> Result<OutputKind> {
-    let has = |k: &str| v.get(k).is_some();
-    if has("linear_acceleration_direct_asd") {
-        Ok(OutputKind::Predict)
-    } else if has("runs") && has("position_error_p95_m") {
-        Ok(OutputKind::Simulate)
-    } else if has("adev") && has("tau_s") {
-        Ok(OutputKind::Adev)
-    } else if has("psd") && has("frequency_hz") {
-        Ok(OutputKind::Psd)
-    } else {
-        Err(Error::parse(
-            "json",
-            "not a gfins predict, simulate, adev or psd JSON output (use --format json)",
-        ))
-    }
-}
-
-fn line(e: &Entry<'_>, suffix: &str, x: &str, y: &str) -> Result<Series> {
-    Ok(Series::line(
+fn line<T>(e: &Entry<'_, T>, suffix: &str, x: &[f64], y: &[f64]) -> Series {
+    Series::line(
         format!("{}{suffix}", e.label),
-        array(e.value, x)?,
-        array(e.value, y)?,
+        x.to_vec(),
+        y.to_vec(),
         e.color,
-    ))
+    )
 }
 
 /// The six panels of a noise budget for one or more `predict` outputs: linear-acceleration
-/// ASD (total solid, leakage dashed; the single accelerometer in grey for one model), angular
-/// acceleration ASD, linear-acceleration and angular-velocity Allan deviations, and the 95 %
-/// position and orientation bounds with the paper's 1 m and 2π rad references.
+/// ASD (total solid, leakage dashed, motion up-conversion as markers; the single accelerometer
+/// in grey for one model), angular acceleration ASD, linear-acceleration and angular-velocity
+/// Allan deviations, and the 95 % position and orientation bounds with the paper's 1 m and
+/// 2π rad references.
 ///
 /// # Errors
-/// [`Error::Parse`] naming a missing field.
-pub fn budget_figure(title: &str, entries: &[Entry<'_>]) -> Result<Figure> {
+/// [`Error::Parse`] when there is no budget to draw.
+pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<Figure> {
+    if entries.is_empty() {
+        return Err(Error::parse("budget", "no prediction to draw"));
+    }
     let mut lin = Chart::asd("Linear acceleration noise (x)", "m/s^2");
     let mut ang = Chart::asd("Angular acceleration noise (x)", "rad/s^2");
     let mut lin_adev = Chart::adev("Linear acceleration Allan deviation (x)", "m/s^2");
@@ -131,43 +75,44 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_>]) -> Result<Figure> {
     let mut ori = Chart::uncertainty("Orientation error bound (x)", "95 % |error|", "rad");
     w_adev.legend = Legend::UpperLeft;
     for e in entries {
-        let f = array(e.value, "frequency_hz")?;
+        let b = e.output;
+        let f = &b.frequency_hz;
         if entries.len() == 1 {
             lin.series.push(Series::line(
                 "single accelerometer",
                 f.clone(),
-                array(e.value, "accelerometer_asd")?,
+                b.accelerometer_asd.clone(),
                 colors::REFERENCE,
             ));
         }
         lin.series
-            .push(line(e, "", "frequency_hz", "linear_acceleration_asd.x")?);
+            .push(line(e, "", f, &b.linear_acceleration_asd.x));
         lin.series.push(Series::dashed(
             format!("{} leakage", e.label),
             f.clone(),
-            array(e.value, "linear_acceleration_leakage_asd.x")?,
+            b.linear_acceleration_leakage_asd.x.clone(),
             e.color,
         ));
-        if at(e.value, "linear_acceleration_motion_asd").is_some_and(|v| !v.is_null()) {
+        if let Some(m) = &b.linear_acceleration_motion_asd {
             lin.series.push(Series::markers(
                 format!("{} motion", e.label),
                 f.clone(),
-                array(e.value, "linear_acceleration_motion_asd.x")?,
+                m.x.clone(),
                 e.color,
             ));
         }
         ang.series
-            .push(line(e, "", "frequency_hz", "angular_acceleration_asd.x")?);
+            .push(line(e, "", f, &b.angular_acceleration_asd.x));
         lin_adev
             .series
-            .push(line(e, "", "tau_s", "linear_acceleration_adev.x")?);
+            .push(line(e, "", &b.tau_s, &b.linear_acceleration_adev.x));
         w_adev
             .series
-            .push(line(e, "", "tau_s", "angular_velocity_adev.x")?);
+            .push(line(e, "", &b.tau_s, &b.angular_velocity_adev.x));
         pos.series
-            .push(line(e, "", "time_s", "position_error_p95_m.x")?);
+            .push(line(e, "", &b.time_s, &b.position_error_p95_m.x));
         ori.series
-            .push(line(e, "", "time_s", "orientation_error_p95_rad.x")?);
+            .push(line(e, "", &b.time_s, &b.orientation_error_p95_rad.x));
     }
     let pos = pos.with_reference(1.0, "1 m");
     let ori = ori.with_reference(2.0 * std::f64::consts::PI, "2π rad");
@@ -178,16 +123,38 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_>]) -> Result<Figure> {
     ))
 }
 
+/// The (x, y) pairs of the six validation panels, in panel order.
+fn validation_panels_of<'a>(
+    f: &'a [f64],
+    lin_asd: &'a [f64],
+    ang_asd: &'a [f64],
+    tau: &'a [f64],
+    lin_adev: &'a [f64],
+    w_adev: &'a [f64],
+    t: &'a [f64],
+    pos: &'a [f64],
+    ori: &'a [f64],
+) -> [(&'a [f64], &'a [f64]); 6] {
+    [
+        (f, lin_asd),
+        (f, ang_asd),
+        (tau, lin_adev),
+        (tau, w_adev),
+        (t, pos),
+        (t, ori),
+    ]
+}
+
 /// Simulated (solid) against predicted (dashed, ocher) for one model: linear- and
 /// angular-acceleration ASDs, the two Allan deviations and the 95 % bounds. `prediction` may
 /// be `None` (simulation only).
 ///
 /// # Errors
-/// [`Error::Parse`] naming a missing field.
+/// None today; the `Result` is kept for builders that validate their inputs.
 pub fn simulation_figure(
     title: &str,
-    sim: &Entry<'_>,
-    prediction: Option<&Value>,
+    sim: &Entry<'_, SimulationReport>,
+    prediction: Option<&NoiseBudget>,
 ) -> Result<Figure> {
     let mut panels = vec![
         Chart::asd("Linear acceleration noise (x)", "m/s^2"),
@@ -198,27 +165,45 @@ pub fn simulation_figure(
         Chart::uncertainty("Orientation error (x)", "95 % |error|", "rad"),
     ];
     panels[3].legend = Legend::UpperLeft;
-    let keys = [
-        ("frequency_hz", "linear_acceleration_asd.x"),
-        ("frequency_hz", "angular_acceleration_asd.x"),
-        ("tau_s", "linear_acceleration_adev.x"),
-        ("tau_s", "angular_velocity_adev.x"),
-        ("time_s", "position_error_p95_m.x"),
-        ("time_s", "orientation_error_p95_rad.x"),
-    ];
-    let runs = number(sim.value, "runs").unwrap_or(0.0);
-    for (c, (x, y)) in panels.iter_mut().zip(keys) {
+    let s = sim.output;
+    let simulated = validation_panels_of(
+        &s.frequency_hz,
+        &s.linear_acceleration_asd.x,
+        &s.angular_acceleration_asd.x,
+        &s.tau_s,
+        &s.linear_acceleration_adev.x,
+        &s.angular_velocity_adev.x,
+        &s.time_s,
+        &s.position_error_p95_m.x,
+        &s.orientation_error_p95_rad.x,
+    );
+    let predicted = prediction.map(|p| {
+        validation_panels_of(
+            &p.frequency_hz,
+            &p.linear_acceleration_asd.x,
+            &p.angular_acceleration_asd.x,
+            &p.tau_s,
+            &p.linear_acceleration_adev.x,
+            &p.angular_velocity_adev.x,
+            &p.time_s,
+            &p.position_error_p95_m.x,
+            &p.orientation_error_p95_rad.x,
+        )
+    });
+    for (i, c) in panels.iter_mut().enumerate() {
+        let (x, y) = simulated[i];
         c.series.push(Series::line(
-            format!("{} simulated ({runs} runs)", sim.label),
-            array(sim.value, x)?,
-            array(sim.value, y)?,
+            format!("{} simulated ({} runs)", sim.label, s.runs),
+            x.to_vec(),
+            y.to_vec(),
             sim.color,
         ));
-        if let Some(p) = prediction {
+        if let Some(p) = &predicted {
+            let (x, y) = p[i];
             c.series.push(Series::dashed(
                 format!("{} predicted", sim.label),
-                array(p, x)?,
-                array(p, y)?,
+                x.to_vec(),
+                y.to_vec(),
                 colors::PREDICTION,
             ));
         }
@@ -234,74 +219,48 @@ pub fn simulation_figure(
     Ok(Figure::grid(title, panels, 2))
 }
 
-fn histogram_from(v: &Value) -> Result<crate::stats::FittedHistogram> {
-    let num =
-        |k: &str| number(v, k).ok_or_else(|| Error::parse(format!("histograms.{k}"), "missing"));
-    let edges = array(v, "edges")?;
-    let density = array(v, "density")?;
-    if edges.len() < 2 || edges.len() != density.len() + 1 {
+/// A histogram read back from a file must have one more edge than bins.
+fn check_histogram(h: &crate::stats::FittedHistogram, field: String) -> Result<()> {
+    if h.edges.len() < 2 || h.edges.len() != h.density.len() + 1 {
         return Err(Error::parse(
-            "histograms.edges",
+            format!("{field}.edges"),
             format!(
                 "{} edges for {} bins: need one more edge than bins",
-                edges.len(),
-                density.len()
+                h.edges.len(),
+                h.density.len()
             ),
         ));
     }
-    Ok(crate::stats::FittedHistogram {
-        edges,
-        density,
-        gaussian_mean: num("gaussian_mean")?,
-        gaussian_sigma: num("gaussian_sigma")?,
-        cauchy_location: num("cauchy_location")?,
-        cauchy_scale: num("cauchy_scale")?,
-        gaussian_ks: num("gaussian_ks")?,
-        cauchy_ks: num("cauchy_ks")?,
-        better_fit: if v.get("better_fit").and_then(Value::as_str) == Some("cauchy") {
-            "cauchy"
-        } else {
-            "gaussian"
-        },
-    })
+    Ok(())
 }
 
 /// The position (top row) and orientation (bottom row) error distributions of a `simulate`
 /// output at each histogram time, with Gaussian and Cauchy fits (the paper's Figures 7–8).
 ///
 /// # Errors
-/// [`Error::Parse`] naming a missing field, or when there are no histograms.
-pub fn histogram_figure(title: &str, sim: &Value) -> Result<Figure> {
-    let hs = sim
-        .get("histograms")
-        .and_then(Value::as_array)
-        .filter(|h| !h.is_empty())
-        .ok_or_else(|| Error::parse("histograms", "missing or empty"))?;
+/// [`Error::Parse`] when there are no histograms, or one has edges that do not fit its bins.
+pub fn histogram_figure(title: &str, sim: &SimulationReport) -> Result<Figure> {
+    if sim.histograms.is_empty() {
+        return Err(Error::parse("histograms", "missing or empty"));
+    }
     let mut top = Vec::new();
     let mut bottom = Vec::new();
-    for h in hs {
-        let t = number(h, "time_s").unwrap_or(f64::NAN);
-        let p = histogram_from(
-            h.get("position_error_m")
-                .and_then(|a| a.get("x"))
-                .ok_or_else(|| Error::parse("histograms.position_error_m.x", "missing"))?,
-        )?;
-        let o = histogram_from(
-            h.get("orientation_error_rad")
-                .and_then(|a| a.get("x"))
-                .ok_or_else(|| Error::parse("histograms.orientation_error_rad.x", "missing"))?,
-        )?;
+    for (i, h) in sim.histograms.iter().enumerate() {
+        let (p, o) = (&h.position_error_m.x, &h.orientation_error_rad.x);
+        check_histogram(p, format!("histograms[{i}].position_error_m.x"))?;
+        check_histogram(o, format!("histograms[{i}].orientation_error_rad.x"))?;
+        let t = h.time_s;
         top.push(Chart::histogram(
             format!("Position, t = {t:.0} s"),
             "x error",
             "m",
-            &p,
+            p,
         ));
         bottom.push(Chart::histogram(
             format!("Orientation, t = {t:.0} s"),
             "x error",
             "rad",
-            &o,
+            o,
         ));
     }
     let columns = top.len();
@@ -317,34 +276,35 @@ pub fn histogram_figure(title: &str, sim: &Value) -> Result<Figure> {
 ///
 /// # Errors
 /// [`Error::Parse`] when the output holds no traces.
-pub fn trace_figure(title: &str, sim: &Entry<'_>) -> Result<Figure> {
-    let t = array(sim.value, "trace_time_s")
-        .map_err(|_| Error::parse("traces", "none in this output: simulate with traces"))?;
-    let traces = sim
-        .value
-        .get("traces")
-        .and_then(Value::as_array)
-        .ok_or_else(|| Error::parse("traces", "missing"))?;
+pub fn trace_figure(title: &str, sim: &Entry<'_, SimulationReport>) -> Result<Figure> {
+    let s = sim.output;
+    if s.traces.is_empty() || s.trace_time_s.is_empty() {
+        return Err(Error::parse(
+            "traces",
+            "none in this output: simulate with traces",
+        ));
+    }
+    let t = &s.trace_time_s;
     let mut lin = Chart::time_series("Linear acceleration (x)", "estimated", "m/s^2");
     let mut ang = Chart::time_series("Angular acceleration (x)", "estimated", "rad/s^2");
     lin.legend = Legend::UpperLeft;
     ang.legend = Legend::UpperLeft;
-    for (i, tr) in traces.iter().enumerate() {
+    for (i, tr) in s.traces.iter().enumerate() {
         let label = if i == 0 {
-            format!("{} ({} realizations)", sim.label, traces.len())
+            format!("{} ({} realizations)", sim.label, s.traces.len())
         } else {
             String::new()
         };
         lin.series.push(Series::line(
             label.clone(),
             t.clone(),
-            array(tr, "linear_acceleration_m_s2.x")?,
+            tr.linear_acceleration_m_s2.x.clone(),
             sim.color,
         ));
         ang.series.push(Series::line(
             label,
             t.clone(),
-            array(tr, "angular_acceleration_rad_s2.x")?,
+            tr.angular_acceleration_rad_s2.x.clone(),
             sim.color,
         ));
     }
@@ -356,10 +316,10 @@ pub fn trace_figure(title: &str, sim: &Entry<'_>) -> Result<Figure> {
 /// (IEEE 952 closed forms, dashed) over the same averaging times.
 ///
 /// # Errors
-/// [`Error::Parse`] naming a missing field.
+/// [`Error::Parse`] naming `tau_s` when the outputs hold no range of averaging times.
 pub fn compare_figure(
     title: &str,
-    entries: &[Entry<'_>],
+    entries: &[Entry<'_, NoiseBudget>],
     devices: &[(Device, Rgb)],
 ) -> Result<Figure> {
     let mut lin = Chart::adev("Linear acceleration", "m/s^2");
@@ -367,15 +327,15 @@ pub fn compare_figure(
     ang.legend = Legend::UpperLeft;
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for e in entries {
-        let tau = array(e.value, "tau_s")?;
-        for &t in &tau {
+        let b = e.output;
+        for &t in &b.tau_s {
             lo = lo.min(t);
             hi = hi.max(t);
         }
         lin.series
-            .push(line(e, " GF-INS", "tau_s", "linear_acceleration_adev.x")?);
+            .push(line(e, " GF-INS", &b.tau_s, &b.linear_acceleration_adev.x));
         ang.series
-            .push(line(e, " GF-INS", "tau_s", "angular_velocity_adev.x")?);
+            .push(line(e, " GF-INS", &b.tau_s, &b.angular_velocity_adev.x));
     }
     if !(lo.is_finite() && hi > lo) {
         return Err(Error::parse("tau_s", "no averaging times to compare over"));
@@ -412,28 +372,22 @@ pub fn device_color(name: &str, index: usize) -> Rgb {
     }
 }
 
-/// One chart of a saved `adev` or `psd` output.
-///
-/// # Errors
-/// [`Error::Parse`] naming a missing field.
-pub fn measured_figure(title: &str, v: &Value, kind: OutputKind) -> Result<Figure> {
-    let file = at(v, "inputs.file")
-        .and_then(Value::as_str)
-        .unwrap_or("data")
-        .to_string();
-    let chart = match kind {
-        OutputKind::Adev => Chart::adev(title, "unit").with(Series::line(
-            file,
-            array(v, "tau_s")?,
-            array(v, "adev")?,
-            colors::CYCLE[0],
-        )),
-        _ => Chart::asd(title, "unit").with(Series::line(
-            file,
-            array(v, "frequency_hz")?,
-            array(v, "asd")?,
-            colors::CYCLE[0],
-        )),
-    };
-    Ok(Figure::single(chart))
+/// One chart of an `adev` output.
+pub fn adev_figure(title: &str, r: &AdevReport) -> Figure {
+    Figure::single(Chart::adev(title, "unit").with(Series::line(
+        r.inputs.file.clone(),
+        r.tau_s.clone(),
+        r.adev.clone(),
+        colors::CYCLE[0],
+    )))
+}
+
+/// One chart of a `psd` output (its ASD).
+pub fn psd_figure(title: &str, r: &PsdReport) -> Figure {
+    Figure::single(Chart::asd(title, "unit").with(Series::line(
+        r.inputs.file.clone(),
+        r.frequency_hz.clone(),
+        r.asd.clone(),
+        colors::CYCLE[0],
+    )))
 }

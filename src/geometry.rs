@@ -137,7 +137,11 @@ impl SensorArray {
                     format!("array {name}: the sensitive axis must be a non-zero vector"),
                 ));
             }
-            s.axis = [s.axis[0] / n, s.axis[1] / n, s.axis[2] / n];
+            // An axis already of unit length (to rounding) is kept as it is, so that
+            // normalising is idempotent and a saved array reads back bit for bit.
+            if (n - 1.0).abs() > 4.0 * f64::EPSILON {
+                s.axis = [s.axis[0] / n, s.axis[1] / n, s.axis[2] / n];
+            }
         }
         Ok(SensorArray { name, sensors })
     }

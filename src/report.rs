@@ -1,6 +1,6 @@
 //! [`Report`] implementations: how each result reads as a table and as long-form CSV.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::io::export::{axis_rows, Report, Row};
 use crate::propagation::{crossing_time_s, Axes, NoiseBudget};
@@ -193,7 +193,7 @@ impl Report for NoiseBudget {
 }
 
 /// The result of `gfins adev`: overlapping Allan deviation of a measured rate series.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdevReport {
     /// Averaging times actually used (multiples of 1/fs), s.
     pub tau_s: Vec<f64>,
@@ -204,7 +204,7 @@ pub struct AdevReport {
 }
 
 /// Inputs echoed by [`AdevReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdevInputs {
     /// Data file.
     pub file: String,
@@ -366,7 +366,7 @@ impl Report for crate::check::CheckReport {
         );
         s += "quantity                   axis  band (Hz) or tau (s)        simulated   predicted   ratio ± sigma     tol   \n";
         for c in &self.comparisons {
-            let range = if c.quantity.ends_with("_psd") {
+            let range = if c.quantity.is_psd() {
                 format!("{:.3e}..{:.3e}", c.lo, c.hi)
             } else {
                 format!("{}", c.lo)
@@ -391,9 +391,9 @@ impl Report for crate::check::CheckReport {
         self.comparisons
             .iter()
             .map(|c| Row {
-                quantity: c.quantity,
-                axis: c.axis,
-                x_name: if c.quantity.ends_with("_psd") {
+                quantity: c.quantity.as_str(),
+                axis: c.axis.as_str(),
+                x_name: if c.quantity.is_psd() {
                     "band_lo_hz"
                 } else {
                     "tau_s"
@@ -407,7 +407,7 @@ impl Report for crate::check::CheckReport {
 }
 
 /// The result of `gfins psd`: Welch PSD of a measured series.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PsdReport {
     /// Frequencies, Hz.
     pub frequency_hz: Vec<f64>,

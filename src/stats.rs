@@ -1,6 +1,6 @@
 //! Ensemble statistics of the simulator: quantiles, histograms and distribution fits.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Linear-interpolated quantile `q ∈ [0, 1]` of sorted data.
 pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
@@ -17,8 +17,27 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     }
 }
 
+/// A fitted distribution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fit {
+    /// Gaussian (normal).
+    Gaussian,
+    /// Cauchy (Lorentzian).
+    Cauchy,
+}
+
+impl std::fmt::Display for Fit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Fit::Gaussian => "gaussian",
+            Fit::Cauchy => "cauchy",
+        })
+    }
+}
+
 /// A histogram with Gaussian and Cauchy maximum-likelihood fits.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FittedHistogram {
     /// Bin edges (length bins + 1), in the unit of the data.
     pub edges: Vec<f64>,
@@ -36,8 +55,8 @@ pub struct FittedHistogram {
     pub gaussian_ks: f64,
     /// Kolmogorov–Smirnov distance of the data to the Cauchy fit.
     pub cauchy_ks: f64,
-    /// `gaussian` or `cauchy`: the fit with the smaller KS distance.
-    pub better_fit: &'static str,
+    /// The fit with the smaller KS distance.
+    pub better_fit: Fit,
 }
 
 fn normal_cdf(x: f64) -> f64 {
@@ -140,9 +159,9 @@ pub fn fitted_histogram(data: &[f64], bins: usize) -> FittedHistogram {
         gaussian_ks,
         cauchy_ks,
         better_fit: if gaussian_ks <= cauchy_ks {
-            "gaussian"
+            Fit::Gaussian
         } else {
-            "cauchy"
+            Fit::Cauchy
         },
     }
 }

@@ -19,6 +19,8 @@ mod engine;
 mod geometry;
 #[path = "suite/models.rs"]
 mod models;
+#[path = "suite/outputs.rs"]
+mod outputs;
 #[cfg(feature = "charts")]
 #[path = "suite/plot.rs"]
 mod plot;

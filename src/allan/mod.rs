@@ -16,10 +16,10 @@ pub(crate) use from_psd::avar_from_grids;
 pub use from_psd::{adev_from_grid, adev_from_psd, avar_from_psd};
 pub use time_domain::overlapping_adev;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Allan deviations at a list of averaging times.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AllanDeviation {
     /// Averaging times τ in s (for time series: the multiples of 1/fs actually used).
     pub tau_s: Vec<f64>,

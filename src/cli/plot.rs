@@ -1,6 +1,9 @@
 //! `gfins plot predict|compare|json`: charts.
 
 use super::*;
+use gfins::figures::Entry;
+use gfins::io::Output;
+use gfins::simulate::SimulationReport;
 
 /// Chart output shared by the plot commands.
 #[derive(Args, Debug)]
@@ -90,7 +93,7 @@ pub(super) enum SimFigure {
 }
 
 /// Predicts every model of a plot command, each on its own record unless overridden.
-pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, serde_json::Value)>> {
+pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::NoiseBudget)>> {
     a.chart.check()?;
     let array = a.array.resolve()?;
     let mut out = Vec::new();
@@ -110,28 +113,31 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, serde_jso
         };
         let budget =
             predict(&model, &array, &settings).with_context(|| path.display().to_string())?;
-        let label = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("model")
-            .to_uppercase();
-        out.push((label, serde_json::to_value(&budget)?));
+        out.push((label_of(path, "model").to_uppercase(), budget));
     }
     Ok(out)
 }
 
+/// A chart label from a file name: `models/lf.toml` → `lf`.
+fn label_of(path: &Path, fallback: &str) -> String {
+    path.file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(fallback)
+        .to_string()
+}
+
 pub(super) fn entries<'a>(
-    values: &'a [(String, serde_json::Value)],
+    values: &'a [(String, gfins::NoiseBudget)],
     names: &[PathBuf],
-) -> Vec<gfins::figures::Entry<'a>> {
+) -> Vec<Entry<'a, gfins::NoiseBudget>> {
     values
         .iter()
         .zip(names)
         .enumerate()
-        .map(|(i, ((label, v), p))| gfins::figures::Entry {
+        .map(|(i, ((label, b), p))| Entry {
             label: label.clone(),
             color: gfins::figures::model_color(&p.display().to_string(), i),
-            value: v,
+            output: b,
         })
         .collect()
 }
@@ -185,69 +191,77 @@ pub(super) fn cmd_plot_compare(a: PlotCompareArgs) -> Result<()> {
     )
 }
 
-pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
-    use gfins::figures::{output_kind, OutputKind};
-    a.chart.check()?;
-    let mut values = Vec::new();
-    for p in &a.files {
-        let text = std::fs::read_to_string(p).with_context(|| p.display().to_string())?;
-        let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| anyhow!("{}:{}:{}: not JSON: {e}", p.display(), e.line(), e.column()))?;
-        let kind = output_kind(&v).map_err(|e| anyhow!("{}: {e}", p.display()))?;
-        let label = p
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("output")
-            .to_string();
-        values.push((p.clone(), kind, label, v));
+/// The one simulation of a `plot json` call and the prediction drawn with it, if any.
+fn simulation_and_prediction(
+    outputs: &[(PathBuf, Output)],
+) -> Option<(&Path, &SimulationReport, Option<&gfins::NoiseBudget>)> {
+    match outputs {
+        [(p, Output::Simulate(s))] => Some((p, s, None)),
+        [(p, Output::Simulate(s)), (_, Output::Predict(b))] => Some((p, s, Some(&**b))),
+        [(p, Output::Check(c))] => Some((p, &c.simulation, Some(&c.budget))),
+        _ => None,
     }
+}
+
+pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
+    use gfins::figures;
+    a.chart.check()?;
+    let outputs = a
+        .files
+        .iter()
+        .map(|p| Ok((p.clone(), gfins::io::read_output(p)?)))
+        .collect::<Result<Vec<_>>>()?;
     let named = |e: gfins::Error, p: &Path| anyhow!("{}: {e}", p.display());
-    let kinds: Vec<OutputKind> = values.iter().map(|v| v.1).collect();
-    let fig = if kinds.iter().all(|k| *k == OutputKind::Predict) {
-        let e: Vec<_> = values
+    let title = a.chart.title.clone();
+    let fig = if outputs.iter().all(|(_, o)| matches!(o, Output::Predict(_))) {
+        let e: Vec<_> = outputs
             .iter()
             .enumerate()
-            .map(|(i, (p, _, label, v))| gfins::figures::Entry {
-                label: label.clone(),
-                color: gfins::figures::model_color(&p.display().to_string(), i),
-                value: v,
+            .filter_map(|(i, (p, o))| match o {
+                Output::Predict(b) => Some(Entry {
+                    label: label_of(p, "output"),
+                    color: figures::model_color(&p.display().to_string(), i),
+                    output: &**b,
+                }),
+                _ => None,
             })
             .collect();
-        let title = a
-            .chart
-            .title
-            .clone()
-            .unwrap_or_else(|| "GF-INS noise budget".into());
-        gfins::figures::budget_figure(&title, &e).map_err(|e| named(e, &values[0].0))?
-    } else if kinds[0] == OutputKind::Simulate {
-        if values.len() > 2 || (values.len() == 2 && kinds[1] != OutputKind::Predict) {
-            return Err(anyhow!(
-                "plot json: give one simulate file, optionally followed by one predict file"
-            ));
-        }
-        let (p, _, label, v) = &values[0];
-        let e = gfins::figures::Entry {
+        let title = title.unwrap_or_else(|| "GF-INS noise budget".into());
+        figures::budget_figure(&title, &e).map_err(|e| named(e, &outputs[0].0))?
+    } else if let Some((p, sim, prediction)) = simulation_and_prediction(&outputs) {
+        let label = label_of(p, "output");
+        let e = Entry {
             label: label.clone(),
-            color: gfins::figures::model_color(label, 0),
-            value: v,
+            color: figures::model_color(&label, 0),
+            output: sim,
         };
-        let title = a.chart.title.clone().unwrap_or_default();
+        let title = title.unwrap_or_default();
         match a.figure {
-            SimFigure::Validation => {
-                gfins::figures::simulation_figure(&title, &e, values.get(1).map(|x| &x.3))
-            }
-            SimFigure::Histograms => gfins::figures::histogram_figure(&title, v),
-            SimFigure::Traces => gfins::figures::trace_figure(&title, &e),
+            SimFigure::Validation => figures::simulation_figure(&title, &e, prediction),
+            SimFigure::Histograms => figures::histogram_figure(&title, sim),
+            SimFigure::Traces => figures::trace_figure(&title, &e),
         }
         .map_err(|e| named(e, p))?
-    } else if values.len() == 1 {
-        let (p, kind, label, v) = &values[0];
-        let title = a.chart.title.clone().unwrap_or_else(|| label.clone());
-        gfins::figures::measured_figure(&title, v, *kind).map_err(|e| named(e, p))?
     } else {
-        return Err(anyhow!(
-            "plot json: give predict files, or one simulate file (and its predict file), or one              adev or psd file"
-        ));
+        match &outputs[..] {
+            [(p, Output::Adev(r))] => {
+                figures::adev_figure(&title.unwrap_or_else(|| label_of(p, "adev")), r)
+            }
+            [(p, Output::Psd(r))] => {
+                figures::psd_figure(&title.unwrap_or_else(|| label_of(p, "psd")), r)
+            }
+            _ => {
+                return Err(anyhow!(
+                    "plot json: give predict files, or one simulate file (optionally followed \
+                     by its predict file), or one check, adev or psd file; got {}",
+                    outputs
+                        .iter()
+                        .map(|(_, o)| o.command())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            }
+        }
     };
     save_chart(&fig, &a.chart)
 }

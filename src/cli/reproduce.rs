@@ -10,8 +10,6 @@
 
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
-
 use gfins::error::{Error, Result};
 use gfins::figures::{self, Entry};
 use gfins::io::{load_device, load_model, Device};
@@ -72,10 +70,6 @@ fn model(name: &str) -> Result<AccelerometerModel> {
     load_model(Path::new(name))
 }
 
-fn json<T: serde::Serialize>(v: &T) -> Result<Value> {
-    serde_json::to_value(v).map_err(|e| Error::Plot(format!("serialising an output: {e}")))
-}
-
 fn at1(tau: &[f64], v: &[f64], t: f64) -> f64 {
     tau.iter()
         .position(|&x| (x - t).abs() < 1e-9 * t)
@@ -127,7 +121,7 @@ fn cauchy_onset_s(sim: &SimulationReport) -> f64 {
                 &h.position_error_m.z,
             ]
             .iter()
-            .filter(|f| f.better_fit == "cauchy")
+            .filter(|f| f.better_fit == gfins::stats::Fit::Cauchy)
             .count()
                 >= 2
         })
@@ -256,17 +250,15 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     ));
     let s_lf_motion = sim(&lf, lf_rec, s.seed + 2, vec![lf_end], Some(motion.clone()))?;
 
-    let (j_hf, j_lf) = (json(&s_hf)?, json(&s_lf)?);
-    let (jp_hf, jp_lf) = (json(&p_hf)?, json(&p_lf)?);
     let e_hf = Entry {
         label: "HF".into(),
         color: colors::HF,
-        value: &j_hf,
+        output: &s_hf,
     };
     let e_lf = Entry {
         label: "LF".into(),
         color: colors::LF,
-        value: &j_lf,
+        output: &s_lf,
     };
 
     say("Figure 5: time-domain errors of 20 realizations");
@@ -304,14 +296,14 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         "fig07-histograms-hf.png",
         &figures::histogram_figure(
             "Figure 7 analogue: HF position (top) and orientation (bottom) errors",
-            &j_hf,
+            &s_hf,
         )?,
     )?;
     save(
         "fig08-histograms-lf.png",
         &figures::histogram_figure(
             "Figure 8 analogue: LF position (top) and orientation (bottom) errors",
-            &j_lf,
+            &s_lf,
         )?,
     )?;
 
@@ -331,22 +323,21 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     )?;
 
     say("Figure 11: comparison with a MEMS IMU and a fibre-optic gyro");
-    let jp_lft = json(&p_lft)?;
     let entries = [
         Entry {
             label: "HF".into(),
             color: colors::HF,
-            value: &jp_hf,
+            output: &p_hf,
         },
         Entry {
             label: "LF".into(),
             color: colors::LF,
-            value: &jp_lf,
+            output: &p_lf,
         },
         Entry {
             label: "LF thermal limit".into(),
             color: colors::LF_THERMAL,
-            value: &jp_lft,
+            output: &p_lft,
         },
     ];
     save(
@@ -361,11 +352,11 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     say("validation charts: analytic against simulated");
     save(
         "validation-hf.png",
-        &figures::simulation_figure("HF: simulated against predicted", &e_hf, Some(&jp_hf))?,
+        &figures::simulation_figure("HF: simulated against predicted", &e_hf, Some(&p_hf))?,
     )?;
     save(
         "validation-lf.png",
-        &figures::simulation_figure("LF: simulated against predicted", &e_lf, Some(&jp_lf))?,
+        &figures::simulation_figure("LF: simulated against predicted", &e_lf, Some(&p_lf))?,
     )?;
 
     say("report");

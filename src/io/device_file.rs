@@ -59,7 +59,7 @@ impl SensorSection {
 }
 
 /// A comparison device.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Device {
     /// Human-readable name.
     pub name: String,

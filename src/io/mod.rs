@@ -7,12 +7,14 @@ pub mod device_file;
 pub mod export;
 pub mod model_file;
 pub mod motion_file;
+pub mod saved;
 
 pub use array_file::{load_array, parse_array};
 pub use device_file::{bundled_devices, load_device, parse_device, Device};
 pub use export::{write_atomic, Format};
 pub use model_file::{bundled_models, load_model, parse_model, BundledModel};
 pub use motion_file::{load_motion, load_motion_csv, parse_motion};
+pub use saved::{parse_output, read_output, Output};
 
 use std::path::Path;
 

@@ -333,7 +333,7 @@ impl Chart {
             let z = (v - h.cauchy_location) / h.cauchy_scale;
             1.0 / (std::f64::consts::PI * h.cauchy_scale * (1.0 + z * z))
         };
-        let mark = |fit: &str| {
+        let mark = |fit: crate::stats::Fit| {
             if h.better_fit == fit {
                 " (better, KS)"
             } else {
@@ -341,13 +341,13 @@ impl Chart {
             }
         };
         c.series.push(Series::line(
-            format!("Gaussian fit{}", mark("gaussian")),
+            format!("Gaussian fit{}", mark(crate::stats::Fit::Gaussian)),
             x.clone(),
             x.iter().map(|&v| gauss(v)).collect(),
             colors::GAUSSIAN,
         ));
         c.series.push(Series::line(
-            format!("Cauchy fit{}", mark("cauchy")),
+            format!("Cauchy fit{}", mark(crate::stats::Fit::Cauchy)),
             x.clone(),
             x.iter().map(|&v| cauchy(v)).collect(),
             colors::CAUCHY,

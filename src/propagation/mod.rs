@@ -68,6 +68,43 @@ pub enum LeakageModel {
     Stationary,
 }
 
+/// One body axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+impl Axis {
+    /// x, y, z in index order.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
+    /// `x`, `y` or `z`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+            Axis::Z => "z",
+        }
+    }
+
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl std::fmt::Display for Axis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A per-axis triple.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Axes<T> {
@@ -126,7 +163,7 @@ impl Settings {
 }
 
 /// Every parameter a prediction used, echoed in its output.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct Inputs {
     /// The model file, when the prediction came from one (set by the caller).
@@ -164,7 +201,7 @@ pub struct Inputs {
 
 /// The predicted noise of a gyro-free INS. Spectra are ASDs (√ of one-sided PSDs) on
 /// `frequency_hz = k/T, k = 1..=floor(fs·T/2)`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct NoiseBudget {
     /// Frequencies in Hz: the bins `k/T`, or with [`NoiseBudget::banded`] the mean frequency

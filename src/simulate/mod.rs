@@ -30,7 +30,7 @@ pub mod noise;
 pub mod rng;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::allan::time_domain::overlapping_avar_lags;
 use crate::error::{Error, Result};
@@ -50,7 +50,7 @@ pub const WAVE: usize = 16;
 pub const MAX_SAMPLES: u64 = 1 << 25;
 
 /// What to simulate.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimulationSettings {
     /// Sample rate and record length.
     pub record: Record,
@@ -91,7 +91,7 @@ impl SimulationSettings {
 }
 
 /// The estimated outputs of one realization over time (signal + error), decimated.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
     /// Realization index.
     pub run: usize,
@@ -102,7 +102,7 @@ pub struct Trace {
 }
 
 /// Mean and standard error of the mean of a per-run quantity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct MeanSem {
     /// Ensemble mean.
     pub mean: f64,
@@ -111,7 +111,7 @@ pub struct MeanSem {
 }
 
 /// Per-run band averages of the PSD over `[lo_hz, hi_hz)`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct PsdBand {
     /// Lower edge, Hz.
@@ -125,7 +125,7 @@ pub struct PsdBand {
 }
 
 /// Histograms of position and orientation errors at one time.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct ErrorHistograms {
     /// Time, s.
@@ -136,8 +136,27 @@ pub struct ErrorHistograms {
     pub orientation_error_rad: Axes<FittedHistogram>,
 }
 
+/// How the simulator integrates angular acceleration into angular velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integration {
+    /// Trapezoidal, with a Heun predictor-corrector step where an angular row carries
+    /// quadratic terms in Ω.
+    TrapezoidalHeun,
+}
+
+impl std::fmt::Display for Integration {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Integration::TrapezoidalHeun => {
+                "trapezoidal (Heun predictor-corrector for angular quadratic terms)"
+            }
+        })
+    }
+}
+
 /// Inputs echoed by a simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct SimulationInputs {
     /// Model file, when given (set by the caller).
@@ -155,11 +174,11 @@ pub struct SimulationInputs {
     /// Welch segment length used, samples.
     pub segment_len: usize,
     /// Integration rule.
-    pub integration: &'static str,
+    pub integration: Integration,
 }
 
 /// The result of a simulation. Spectra are ASDs of ensemble-mean Welch PSDs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct SimulationReport {
     /// Welch frequencies, Hz (from 0).
@@ -430,7 +449,7 @@ pub fn simulate(
             array: array.clone(),
             settings: settings.clone(),
             segment_len: plan.segment,
-            integration: "trapezoidal (Heun predictor-corrector for angular quadratic terms)",
+            integration: Integration::TrapezoidalHeun,
         },
     })
 }

@@ -568,8 +568,45 @@ fn plot_json_draws_saved_outputs() {
             "-o",
             os,
         ],
-        &["broken.json", "histograms.edges", "one more edge than bins"],
+        &[
+            "broken.json",
+            "histograms[0].position_error_m.x.edges",
+            "one more edge than bins",
+        ],
     );
+    // A missing field, a wrong type and an invalid echoed input are named by their path.
+    let budget: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&pred).unwrap()).unwrap();
+    let mut missing = budget.clone();
+    missing.as_object_mut().unwrap().remove("tau_s");
+    let mut wrong = budget.clone();
+    wrong["linear_acceleration_asd"]["x"][2] = serde_json::json!("a");
+    let mut invalid = budget.clone();
+    invalid["inputs"]["model"]["record"]["duration_s"] = serde_json::json!(-1.0);
+    for (name, v, needles) in [
+        (
+            "missing.json",
+            missing,
+            vec!["missing.json", "missing field `tau_s`"],
+        ),
+        (
+            "wrong.json",
+            wrong,
+            vec![
+                "wrong.json",
+                "field linear_acceleration_asd.x[2]",
+                "invalid type",
+            ],
+        ),
+        (
+            "invalid.json",
+            invalid,
+            vec!["invalid.json", "field inputs.model.record", "duration_s"],
+        ),
+    ] {
+        let p = write(dir.path(), name, &v.to_string());
+        fails(&["plot", "json", p.to_str().unwrap(), "-o", os], &needles);
+    }
     assert!(!o.exists());
 }
 

@@ -234,11 +234,11 @@ fn distribution_fits_tell_gaussian_from_cauchy() {
         .map(|_| -1.0 + 0.5 * (std::f64::consts::PI * (rng.uniform() - 0.5)).tan())
         .collect();
     let g = fitted_histogram(&gauss, 40);
-    assert_eq!(g.better_fit, "gaussian");
+    assert_eq!(g.better_fit, gfins::stats::Fit::Gaussian);
     // MLE with n = 2000: SE of the mean σ/√n = 0.045, of σ ≈ σ/√(2n) = 0.03: 4 SE bounds.
     assert!((g.gaussian_mean - 3.0).abs() < 0.18 && (g.gaussian_sigma - 2.0).abs() < 0.12);
     let c = fitted_histogram(&cauchy, 40);
-    assert_eq!(c.better_fit, "cauchy");
+    assert_eq!(c.better_fit, gfins::stats::Fit::Cauchy);
     // Cauchy MLE SE: location and scale ≈ γ·√(2/n) = 0.016: 4 SE bounds.
     assert!((c.cauchy_location + 1.0).abs() < 0.064 && (c.cauchy_scale - 0.5).abs() < 0.064);
     let area: f64 = c
