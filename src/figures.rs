@@ -123,26 +123,37 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<
     ))
 }
 
-/// The (x, y) pairs of the six validation panels, in panel order.
-fn validation_panels_of<'a>(
-    f: &'a [f64],
-    lin_asd: &'a [f64],
-    ang_asd: &'a [f64],
-    tau: &'a [f64],
-    lin_adev: &'a [f64],
-    w_adev: &'a [f64],
-    t: &'a [f64],
-    pos: &'a [f64],
-    ori: &'a [f64],
-) -> [(&'a [f64], &'a [f64]); 6] {
-    [
-        (f, lin_asd),
-        (f, ang_asd),
-        (tau, lin_adev),
-        (tau, w_adev),
-        (t, pos),
-        (t, ori),
-    ]
+/// The (x, y) pairs of the six validation panels (x axis), in panel order: linear and
+/// angular acceleration ASDs, linear-acceleration and angular-velocity Allan deviations,
+/// 95 % position and orientation bounds.
+trait ValidationPanels {
+    fn panels(&self) -> [(&[f64], &[f64]); 6];
+}
+
+impl ValidationPanels for SimulationReport {
+    fn panels(&self) -> [(&[f64], &[f64]); 6] {
+        [
+            (&self.frequency_hz, &self.linear_acceleration_asd.x),
+            (&self.frequency_hz, &self.angular_acceleration_asd.x),
+            (&self.tau_s, &self.linear_acceleration_adev.x),
+            (&self.tau_s, &self.angular_velocity_adev.x),
+            (&self.time_s, &self.position_error_p95_m.x),
+            (&self.time_s, &self.orientation_error_p95_rad.x),
+        ]
+    }
+}
+
+impl ValidationPanels for NoiseBudget {
+    fn panels(&self) -> [(&[f64], &[f64]); 6] {
+        [
+            (&self.frequency_hz, &self.linear_acceleration_asd.x),
+            (&self.frequency_hz, &self.angular_acceleration_asd.x),
+            (&self.tau_s, &self.linear_acceleration_adev.x),
+            (&self.tau_s, &self.angular_velocity_adev.x),
+            (&self.time_s, &self.position_error_p95_m.x),
+            (&self.time_s, &self.orientation_error_p95_rad.x),
+        ]
+    }
 }
 
 /// Simulated (solid) against predicted (dashed, ocher) for one model: linear- and
@@ -166,30 +177,8 @@ pub fn simulation_figure(
     ];
     panels[3].legend = Legend::UpperLeft;
     let s = sim.output;
-    let simulated = validation_panels_of(
-        &s.frequency_hz,
-        &s.linear_acceleration_asd.x,
-        &s.angular_acceleration_asd.x,
-        &s.tau_s,
-        &s.linear_acceleration_adev.x,
-        &s.angular_velocity_adev.x,
-        &s.time_s,
-        &s.position_error_p95_m.x,
-        &s.orientation_error_p95_rad.x,
-    );
-    let predicted = prediction.map(|p| {
-        validation_panels_of(
-            &p.frequency_hz,
-            &p.linear_acceleration_asd.x,
-            &p.angular_acceleration_asd.x,
-            &p.tau_s,
-            &p.linear_acceleration_adev.x,
-            &p.angular_velocity_adev.x,
-            &p.time_s,
-            &p.position_error_p95_m.x,
-            &p.orientation_error_p95_rad.x,
-        )
-    });
+    let simulated = s.panels();
+    let predicted = prediction.map(|p| p.panels());
     for (i, c) in panels.iter_mut().enumerate() {
         let (x, y) = simulated[i];
         c.series.push(Series::line(

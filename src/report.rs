@@ -2,14 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::export::{axis_rows, Report, Row};
+use crate::io::export::{Field, Report, Row};
 use crate::propagation::{crossing_time_s, Axes, NoiseBudget};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
-
-fn per_axis(a: &Axes<Vec<f64>>) -> [(&'static str, &[f64]); 3] {
-    [("x", &a.x[..]), ("y", &a.y[..]), ("z", &a.z[..])]
-}
 
 fn sci(v: f64) -> String {
     format!("{v:>10.3e}")
@@ -88,107 +84,102 @@ impl Report for NoiseBudget {
         s
     }
 
-    fn rows(&self) -> Vec<Row> {
-        let mut rows = Vec::new();
-        let f = &self.frequency_hz;
-        axis_rows(
-            &mut rows,
-            "accelerometer_asd",
-            "m/s^2/sqrt(Hz)",
-            "frequency_hz",
-            f,
-            [("", &self.accelerometer_asd[..])],
-        );
-        let spectra: [(&'static str, &'static str, &Axes<Vec<f64>>); 5] = [
-            (
+    fn fields(&self) -> Vec<Field<'_>> {
+        const F: &str = "frequency_hz";
+        const ASD_A: &str = "m/s^2/sqrt(Hz)";
+        let f = &self.frequency_hz[..];
+        let mut fields = vec![
+            Field::one("accelerometer_asd", ASD_A, F, f, &self.accelerometer_asd),
+            Field::per_axis(
                 "angular_acceleration_asd",
                 "rad/s^2/sqrt(Hz)",
+                F,
+                f,
                 &self.angular_acceleration_asd,
             ),
-            (
+            Field::per_axis(
                 "angular_velocity_asd",
                 "rad/s/sqrt(Hz)",
+                F,
+                f,
                 &self.angular_velocity_asd,
             ),
-            (
+            Field::per_axis(
                 "linear_acceleration_asd",
-                "m/s^2/sqrt(Hz)",
+                ASD_A,
+                F,
+                f,
                 &self.linear_acceleration_asd,
             ),
-            (
+            Field::per_axis(
                 "linear_acceleration_direct_asd",
-                "m/s^2/sqrt(Hz)",
+                ASD_A,
+                F,
+                f,
                 &self.linear_acceleration_direct_asd,
             ),
-            (
+            Field::per_axis(
                 "linear_acceleration_leakage_asd",
-                "m/s^2/sqrt(Hz)",
+                ASD_A,
+                F,
+                f,
                 &self.linear_acceleration_leakage_asd,
             ),
         ];
-        for (q, unit, a) in spectra {
-            axis_rows(&mut rows, q, unit, "frequency_hz", f, per_axis(a));
-        }
         if let Some(m) = &self.linear_acceleration_motion_asd {
-            axis_rows(
-                &mut rows,
+            fields.push(Field::per_axis(
                 "linear_acceleration_motion_asd",
-                "m/s^2/sqrt(Hz)",
-                "frequency_hz",
+                ASD_A,
+                F,
                 f,
-                per_axis(m),
-            );
+                m,
+            ));
         }
         if let (Some(lo), Some(hi)) = (&self.frequency_band_lower_hz, &self.frequency_band_upper_hz)
         {
-            axis_rows(
-                &mut rows,
-                "frequency_band_lower_hz",
-                "Hz",
-                "frequency_hz",
-                f,
-                [("", &lo[..])],
-            );
-            axis_rows(
-                &mut rows,
-                "frequency_band_upper_hz",
-                "Hz",
-                "frequency_hz",
-                f,
-                [("", &hi[..])],
-            );
+            fields.push(Field::one("frequency_band_lower_hz", "Hz", F, f, lo));
+            fields.push(Field::one("frequency_band_upper_hz", "Hz", F, f, hi));
         }
-        let devs: [(&'static str, &'static str, &Axes<Vec<f64>>); 3] = [
-            (
+        let tau = &self.tau_s[..];
+        let t = &self.time_s[..];
+        fields.extend([
+            Field::per_axis(
                 "linear_acceleration_adev",
                 "m/s^2",
+                "tau_s",
+                tau,
                 &self.linear_acceleration_adev,
             ),
-            (
+            Field::per_axis(
                 "angular_velocity_adev",
                 "rad/s",
+                "tau_s",
+                tau,
                 &self.angular_velocity_adev,
             ),
-            (
+            Field::per_axis(
                 "angular_acceleration_adev",
                 "rad/s^2",
+                "tau_s",
+                tau,
                 &self.angular_acceleration_adev,
             ),
-        ];
-        for (q, unit, a) in devs {
-            axis_rows(&mut rows, q, unit, "tau_s", &self.tau_s, per_axis(a));
-        }
-        for (q, unit, a) in [
-            ("position_error_p95_m", "m", &self.position_error_p95_m),
-            (
+            Field::per_axis(
+                "position_error_p95_m",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_p95_m,
+            ),
+            Field::per_axis(
                 "orientation_error_p95_rad",
                 "rad",
+                "time_s",
+                t,
                 &self.orientation_error_p95_rad,
             ),
-        ] {
-            axis_rows(&mut rows, q, unit, "time_s", &self.time_s, per_axis(a));
-        }
-        rows
+        ]);
+        fields
     }
 }
 
@@ -235,17 +226,8 @@ impl Report for AdevReport {
         s
     }
 
-    fn rows(&self) -> Vec<Row> {
-        let mut rows = Vec::new();
-        axis_rows(
-            &mut rows,
-            "adev",
-            "",
-            "tau_s",
-            &self.tau_s,
-            [("", &self.adev[..])],
-        );
-        rows
+    fn fields(&self) -> Vec<Field<'_>> {
+        vec![Field::one("adev", "", "tau_s", &self.tau_s, &self.adev)]
     }
 }
 
@@ -300,59 +282,68 @@ impl Report for crate::simulate::SimulationReport {
         s
     }
 
-    fn rows(&self) -> Vec<Row> {
-        let mut rows = Vec::new();
-        let f = &self.frequency_hz;
-        axis_rows(
-            &mut rows,
-            "linear_acceleration_asd",
-            "m/s^2/sqrt(Hz)",
-            "frequency_hz",
-            f,
-            per_axis(&self.linear_acceleration_asd),
-        );
-        axis_rows(
-            &mut rows,
-            "angular_acceleration_asd",
-            "rad/s^2/sqrt(Hz)",
-            "frequency_hz",
-            f,
-            per_axis(&self.angular_acceleration_asd),
-        );
-        axis_rows(
-            &mut rows,
-            "linear_acceleration_adev",
-            "m/s^2",
-            "tau_s",
-            &self.tau_s,
-            per_axis(&self.linear_acceleration_adev),
-        );
-        axis_rows(
-            &mut rows,
-            "angular_velocity_adev",
-            "rad/s",
-            "tau_s",
-            &self.tau_s,
-            per_axis(&self.angular_velocity_adev),
-        );
-        let t = &self.time_s;
-        for (q, unit, a) in [
-            ("position_error_p50_m", "m", &self.position_error_p50_m),
-            ("position_error_p95_m", "m", &self.position_error_p95_m),
-            (
+    fn fields(&self) -> Vec<Field<'_>> {
+        let f = &self.frequency_hz[..];
+        let tau = &self.tau_s[..];
+        let t = &self.time_s[..];
+        vec![
+            Field::per_axis(
+                "linear_acceleration_asd",
+                "m/s^2/sqrt(Hz)",
+                "frequency_hz",
+                f,
+                &self.linear_acceleration_asd,
+            ),
+            Field::per_axis(
+                "angular_acceleration_asd",
+                "rad/s^2/sqrt(Hz)",
+                "frequency_hz",
+                f,
+                &self.angular_acceleration_asd,
+            ),
+            Field::per_axis(
+                "linear_acceleration_adev",
+                "m/s^2",
+                "tau_s",
+                tau,
+                &self.linear_acceleration_adev,
+            ),
+            Field::per_axis(
+                "angular_velocity_adev",
+                "rad/s",
+                "tau_s",
+                tau,
+                &self.angular_velocity_adev,
+            ),
+            Field::per_axis(
+                "position_error_p50_m",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_p50_m,
+            ),
+            Field::per_axis(
+                "position_error_p95_m",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_p95_m,
+            ),
+            Field::per_axis(
                 "orientation_error_p50_rad",
                 "rad",
+                "time_s",
+                t,
                 &self.orientation_error_p50_rad,
             ),
-            (
+            Field::per_axis(
                 "orientation_error_p95_rad",
                 "rad",
+                "time_s",
+                t,
                 &self.orientation_error_p95_rad,
             ),
-        ] {
-            axis_rows(&mut rows, q, unit, "time_s", t, per_axis(a));
-        }
-        rows
+        ]
     }
 }
 
@@ -387,10 +378,14 @@ impl Report for crate::check::CheckReport {
         s
     }
 
-    fn rows(&self) -> Vec<Row> {
-        self.comparisons
-            .iter()
-            .map(|c| Row {
+    /// A check has no series of its own: its CSV is one row per comparison (the ratio).
+    fn fields(&self) -> Vec<Field<'_>> {
+        Vec::new()
+    }
+
+    fn each_row(&self, f: &mut dyn FnMut(Row) -> crate::Result<()>) -> crate::Result<()> {
+        for c in &self.comparisons {
+            f(Row {
                 quantity: c.quantity.as_str(),
                 axis: c.axis.as_str(),
                 x_name: if c.quantity.is_psd() {
@@ -401,8 +396,9 @@ impl Report for crate::check::CheckReport {
                 x: c.lo,
                 value: c.ratio,
                 unit: "ratio",
-            })
-            .collect()
+            })?;
+        }
+        Ok(())
     }
 }
 
@@ -442,16 +438,11 @@ impl Report for PsdReport {
         s
     }
 
-    fn rows(&self) -> Vec<Row> {
-        let mut rows = Vec::new();
-        axis_rows(
-            &mut rows,
-            "psd",
-            "unit^2/Hz",
-            "frequency_hz",
-            &self.frequency_hz,
-            [("", &self.psd[..])],
-        );
-        rows
+    fn fields(&self) -> Vec<Field<'_>> {
+        let f = &self.frequency_hz[..];
+        vec![
+            Field::one("psd", "unit^2/Hz", "frequency_hz", f, &self.psd),
+            Field::one("asd", "unit/sqrt(Hz)", "frequency_hz", f, &self.asd),
+        ]
     }
 }

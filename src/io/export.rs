@@ -11,6 +11,7 @@ use std::str::FromStr;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::propagation::Axes;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -54,12 +55,120 @@ pub struct Row {
     pub unit: &'static str,
 }
 
+/// The values of one [`Field`]: a single series or one per axis.
+#[derive(Debug, Clone, Copy)]
+pub enum Values<'a> {
+    /// One series (CSV axis empty); in JSON an array.
+    One(&'a [f64]),
+    /// One series per axis; in JSON an object `{x, y, z}` of arrays.
+    PerAxis(&'a Axes<Vec<f64>>),
+}
+
+/// One series of an output. An output's list of fields is the one table that drives its CSV
+/// (a row per point) and that its JSON keys are tested against (every numeric series in the
+/// JSON is a field, and every field is in the JSON with these values), so the two cannot
+/// drift apart.
+#[derive(Debug, Clone, Copy)]
+pub struct Field<'a> {
+    /// The JSON key, and the CSV `quantity`.
+    pub name: &'static str,
+    /// Unit of the values.
+    pub unit: &'static str,
+    /// The JSON key of the abscissa, and the CSV `x_name`.
+    pub grid: &'static str,
+    /// The abscissa.
+    pub x: &'a [f64],
+    /// The values on it.
+    pub values: Values<'a>,
+}
+
+impl<'a> Field<'a> {
+    /// A single series.
+    pub fn one(
+        name: &'static str,
+        unit: &'static str,
+        grid: &'static str,
+        x: &'a [f64],
+        values: &'a [f64],
+    ) -> Self {
+        Field {
+            name,
+            unit,
+            grid,
+            x,
+            values: Values::One(values),
+        }
+    }
+
+    /// A series per axis.
+    pub fn per_axis(
+        name: &'static str,
+        unit: &'static str,
+        grid: &'static str,
+        x: &'a [f64],
+        values: &'a Axes<Vec<f64>>,
+    ) -> Self {
+        Field {
+            name,
+            unit,
+            grid,
+            x,
+            values: Values::PerAxis(values),
+        }
+    }
+
+    /// Calls `f` with each long-form row of the field, axis by axis.
+    fn each_row(&self, f: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
+        let series: Vec<(&'static str, &[f64])> = match self.values {
+            Values::One(v) => vec![("", v)],
+            Values::PerAxis(a) => vec![("x", &a.x[..]), ("y", &a.y[..]), ("z", &a.z[..])],
+        };
+        for (axis, values) in series {
+            for (x, value) in self.x.iter().zip(values) {
+                f(Row {
+                    quantity: self.name,
+                    axis,
+                    x_name: self.grid,
+                    x: *x,
+                    value: *value,
+                    unit: self.unit,
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A result that can be rendered in every [`Format`].
 pub trait Report: Serialize {
     /// Human-readable summary.
     fn table(&self) -> String;
-    /// Long-form rows.
-    fn rows(&self) -> Vec<Row>;
+
+    /// The output's series: the table that drives its CSV (see [`Field`]).
+    fn fields(&self) -> Vec<Field<'_>>;
+
+    /// Calls `f` with each long-form CSV row in order, without collecting them (by default
+    /// the rows of [`Report::fields`]).
+    ///
+    /// # Errors
+    /// Whatever `f` returns.
+    fn each_row(&self, f: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
+        for field in self.fields() {
+            field.each_row(f)?;
+        }
+        Ok(())
+    }
+
+    /// The long-form rows, collected.
+    fn rows(&self) -> Vec<Row> {
+        let mut rows = Vec::new();
+        self.each_row(&mut |r| {
+            rows.push(r);
+            Ok(())
+        })
+        .expect("collecting rows cannot fail");
+        rows
+    }
 }
 
 /// Renders a report.
@@ -77,37 +186,14 @@ pub fn render<R: Report>(report: &R, format: Format) -> Result<String> {
             .map_err(|e| Error::invalid("json", e.to_string())),
         Format::Csv => {
             let mut w = csv::Writer::from_writer(Vec::new());
-            for r in report.rows() {
+            report.each_row(&mut |r| {
                 w.serialize(r)
-                    .map_err(|e| Error::invalid("csv", e.to_string()))?;
-            }
+                    .map_err(|e| Error::invalid("csv", e.to_string()))
+            })?;
             let bytes = w
                 .into_inner()
                 .map_err(|e| Error::invalid("csv", e.to_string()))?;
             String::from_utf8(bytes).map_err(|e| Error::invalid("csv", e.to_string()))
-        }
-    }
-}
-
-/// Appends per-axis series as rows.
-pub fn axis_rows<'a>(
-    rows: &mut Vec<Row>,
-    quantity: &'static str,
-    unit: &'static str,
-    x_name: &'static str,
-    x: &[f64],
-    axes: impl IntoIterator<Item = (&'static str, &'a [f64])>,
-) {
-    for (axis, values) in axes {
-        for (xi, v) in x.iter().zip(values) {
-            rows.push(Row {
-                quantity,
-                axis,
-                x_name,
-                x: *xi,
-                value: *v,
-                unit,
-            });
         }
     }
 }

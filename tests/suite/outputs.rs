@@ -136,3 +136,107 @@ fn read_back_rejects_invalid_inputs_by_field() {
         assert_eq!(e.lines().count(), 1, "{e}");
     }
 }
+
+/// The top-level JSON keys that hold numeric series: arrays of numbers, or `{x, y, z}` objects
+/// of them.
+fn numeric_series(v: &serde_json::Value) -> std::collections::BTreeSet<String> {
+    let numbers = |a: &serde_json::Value| {
+        a.as_array()
+            .is_some_and(|a| !a.is_empty() && a.iter().all(|x| x.is_number()))
+    };
+    v.as_object()
+        .unwrap()
+        .iter()
+        .filter(|(_, x)| {
+            numbers(x)
+                || x.as_object().is_some_and(|o| {
+                    o.len() == 3
+                        && ["x", "y", "z"]
+                            .iter()
+                            .all(|k| o.get(*k).is_some_and(numbers))
+                })
+        })
+        .map(|(k, _)| k.clone())
+        .collect()
+}
+
+/// Every numeric series of the JSON is a CSV field or a field's grid (`extra` lists the
+/// exceptions, with their reason at the call), and every field's values and abscissa are the
+/// JSON's, exactly.
+fn fields_match_json<R: gfins::io::export::Report>(r: &R, extra: &[&str]) {
+    use gfins::io::export::Values;
+    let v = serde_json::to_value(r).unwrap();
+    let fields = r.fields();
+    let mut covered: std::collections::BTreeSet<String> =
+        extra.iter().map(|s| s.to_string()).collect();
+    for f in &fields {
+        covered.insert(f.name.to_string());
+        covered.insert(f.grid.to_string());
+        let grid: Vec<f64> = serde_json::from_value(v[f.grid].clone()).unwrap();
+        assert_eq!(grid, f.x, "{}: abscissa {}", f.name, f.grid);
+        match f.values {
+            Values::One(x) => {
+                let j: Vec<f64> = serde_json::from_value(v[f.name].clone()).unwrap();
+                assert_eq!(j, x, "{}", f.name);
+            }
+            Values::PerAxis(a) => {
+                let j: gfins::Axes<Vec<f64>> = serde_json::from_value(v[f.name].clone()).unwrap();
+                assert_eq!(&j, a, "{}", f.name);
+            }
+        }
+    }
+    let series = numeric_series(&v);
+    let missing: Vec<_> = series.difference(&covered).collect();
+    assert!(
+        missing.is_empty(),
+        "JSON series without a CSV field: {missing:?}"
+    );
+    // The CSV has one row per point of every field.
+    let points: usize = fields
+        .iter()
+        .map(|f| match f.values {
+            Values::One(x) => x.len(),
+            Values::PerAxis(a) => a.x.len() + a.y.len() + a.z.len(),
+        })
+        .sum();
+    let csv = gfins::io::export::render(r, gfins::io::Format::Csv).unwrap();
+    assert_eq!(csv.lines().count(), points + 1, "CSV rows (with header)");
+}
+
+#[test]
+fn csv_fields_cover_every_json_series() {
+    let lf = load_model("lf".as_ref()).unwrap();
+    let motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let mut settings = Settings::new(lf.record().unwrap());
+    settings.motion = Some(motion);
+    let b = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
+    fields_match_json(&b, &[]);
+    fields_match_json(&b.banded(64), &[]);
+    let m = AccelerometerModel::white(1e-4).unwrap();
+    let mut s = SimulationSettings::new(Record::new(10.0, 64.0).unwrap());
+    s.runs = 8;
+    s.trace_runs = 1;
+    let sim = simulate(&m, &SensorArray::cube(0.25).unwrap(), &s, &quiet).unwrap();
+    // trace_time_s: the abscissa of the traces, which are per-run objects, not CSV series.
+    fields_match_json(&sim, &["trace_time_s"]);
+    let inputs = gfins::report::AdevInputs {
+        file: "d.csv".into(),
+        column: None,
+        sample_rate_hz: 1.0,
+        samples: 8,
+    };
+    let adev = gfins::report::AdevReport {
+        tau_s: vec![1.0, 2.0],
+        adev: vec![0.5, 0.25],
+        inputs: inputs.clone(),
+    };
+    fields_match_json(&adev, &[]);
+    let psd = gfins::report::PsdReport {
+        frequency_hz: vec![0.0, 0.25, 0.5],
+        psd: vec![4.0, 1.0, 0.25],
+        asd: vec![2.0, 1.0, 0.5],
+        segment_len: 4,
+        inputs,
+    };
+    fields_match_json(&psd, &[]);
+}
