@@ -535,27 +535,62 @@ impl Predictor {
     /// finite and > 0.
     pub fn budget_scaled(&self, array: &SensorArray, noise_scale: f64) -> Result<NoiseBudget> {
         let model = self.model.clone().scaled(noise_scale)?;
+        let g = self.gains(array, noise_scale)?;
+        let spectra = self.spectra(&g)?;
+        let allan = self.allan(&g, spectra.motion.as_ref())?;
+        let all_finite = spectra
+            .linear_total
+            .iter()
+            .chain(&spectra.angular_velocity)
+            .chain(&allan.linear_acceleration)
+            .chain(&allan.angular_velocity)
+            .chain(&allan.angular_acceleration)
+            .all(|v| v.iter().all(|x| x.is_finite()));
+        if !all_finite || !(self.v_bar * g.k2).is_finite() {
+            return Err(overflow());
+        }
+        let (pos95, ori95) = self.bounds(&g);
+        Ok(self.assemble(model, array, &g, spectra, allan, pos95, ori95))
+    }
+
+    /// Stage 1, gains: the estimator of `array` and everything the later stages take from it
+    /// for noise scale `k` (the direct gains `P_kk`, `C_aa`, the leakage gains ∝ k⁴ and the
+    /// traces of the quadratic terms).
+    fn gains(&self, array: &SensorArray, k: f64) -> Result<Gains> {
         let est = array.estimator()?;
-        let k2 = noise_scale * noise_scale;
+        let k2 = k * k;
         let scale = self.scale * k2;
-        let k_bins = self.freq.len();
-        let n_tau = self.taus.len();
         let p = est.gain_matrix();
         let c = est.angular_gain();
-        let gains = leakage_gains(&est, scale);
+        let leakage = leakage_gains(&est, scale);
         let traces = quadratic_traces(&est, &c);
-        // Leakage spectra of the outputs with a quadratic term; the mean drift tr(M C)·2D(t)
-        // adds its own periodogram (zero for the cube).
-        let leakage: Vec<Option<Vec<f64>>> = gains
+        Ok(Gains {
+            est,
+            k2,
+            scale,
+            p,
+            c,
+            leakage,
+            traces,
+        })
+    }
+
+    /// Stage 2, spectra (PSDs on the grid): direct `P_kk·G_n`, leakage (with the mean drift
+    /// `tr(M C)·2D(t)` for arrays with quadratic terms, zero for the cube), motion
+    /// up-conversion, their sums, and the angular velocity `G_Ω̇ / (2πf)²`.
+    fn spectra(&self, g: &Gains) -> Result<Spectra> {
+        let k_bins = self.freq.len();
+        let leakage: Vec<Option<Vec<f64>>> = g
+            .leakage
             .iter()
-            .zip(&traces)
-            .map(|(g, tr)| {
-                g.map(|g| {
-                    let mean_gain = 0.5 * tr * tr * scale * scale;
+            .zip(&g.traces)
+            .map(|(gain, tr)| {
+                gain.map(|gain| {
+                    let mean_gain = 0.5 * tr * tr * g.scale * g.scale;
                     self.unit_leak
                         .iter()
                         .zip(&self.unit_mean)
-                        .map(|(&v, &m)| g * v.max(0.0) + mean_gain * m)
+                        .map(|(&v, &m)| gain * v.max(0.0) + mean_gain * m)
                         .collect()
                 })
             })
@@ -563,117 +598,118 @@ impl Predictor {
         if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
             return Err(overflow());
         }
-        let motion_psd = self.motion_psd(&est, &c, k2)?;
-        let gn: Vec<f64> = self.gn.iter().map(|g| g * k2).collect();
-        let direct_psd = |k: usize| -> Vec<f64> { gn.iter().map(|g| p[k][k] * g).collect() };
-        let lin_direct: Vec<Vec<f64>> = (0..3).map(direct_psd).collect();
-        let lin_leak: Vec<Vec<f64>> = (0..3)
-            .map(|k| leakage[k].clone().unwrap_or_else(|| vec![0.0; k_bins]))
-            .collect();
-        let lin_motion: Vec<Vec<f64>> = (0..3)
-            .map(|k| match &motion_psd {
-                Some(mp) => mp[k].clone(),
-                None => vec![0.0; k_bins],
-            })
-            .collect();
-        let lin_total: Vec<Vec<f64>> = (0..3)
-            .map(|k| {
-                (0..k_bins)
-                    .map(|i| lin_direct[k][i] + lin_leak[k][i] + lin_motion[k][i])
-                    .collect()
-            })
-            .collect();
-        let ang_total: Vec<Vec<f64>> = (0..3)
-            .map(|a| {
-                let d = direct_psd(3 + a);
-                match &leakage[3 + a] {
-                    Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
-                    None => d,
-                }
-            })
-            .collect();
-        let ang_vel: Vec<Vec<f64>> = ang_total
-            .iter()
-            .map(|v| {
-                v.iter()
-                    .zip(&self.freq)
-                    .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
-                    .collect()
-            })
-            .collect();
+        let motion = self.motion_psd(&g.est, &g.c, g.k2)?;
+        let accelerometer: Vec<f64> = self.gn.iter().map(|v| v * g.k2).collect();
+        let direct =
+            |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
+        let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
+        let linear_leakage: [Vec<f64>; 3] =
+            std::array::from_fn(|k| leakage[k].clone().unwrap_or_else(|| vec![0.0; k_bins]));
+        let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            (0..k_bins)
+                .map(|i| {
+                    linear_direct[k][i]
+                        + linear_leakage[k][i]
+                        + motion.as_ref().map_or(0.0, |m| m[k][i])
+                })
+                .collect()
+        });
+        let angular_acceleration: [Vec<f64>; 3] = std::array::from_fn(|a| {
+            let d = direct(3 + a);
+            match &leakage[3 + a] {
+                Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
+                None => d,
+            }
+        });
+        let angular_velocity: [Vec<f64>; 3] =
+            std::array::from_fn(|a| integrated_psd(&angular_acceleration[a], &self.freq));
+        Ok(Spectra {
+            accelerometer,
+            linear_direct,
+            linear_leakage,
+            motion,
+            linear_total,
+            angular_acceleration,
+            angular_velocity,
+        })
+    }
 
-        // Allan deviations. `unit` in units of the gain; the mean drift's Allan variance is
-        // added for the acceleration outputs (`mean`), not for the integrated angular velocity.
+    /// Stage 3, Allan deviations per τ: the model's (direct) Allan variances times the gains,
+    /// plus the leakage's (with the mean drift for the acceleration outputs, not for the
+    /// integrated angular velocity) and the motion spectrum's.
+    fn allan(&self, g: &Gains, motion: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
+        let n_tau = self.taus.len();
         let zeros = vec![0.0; n_tau];
-        let angular_leak_vel_avar: &[f64] = if gains[3..].iter().any(|g| g.is_some()) {
+        let angular_leak_vel_avar: &[f64] = if g.leakage[3..].iter().any(|x| x.is_some()) {
             self.angular_leak_vel_avar()?
         } else {
             &zeros
         };
         let leak_avar = |k: usize, unit: &[f64], mean: bool| -> Vec<f64> {
-            let g = gains[k].unwrap_or(0.0);
+            let gain = g.leakage[k].unwrap_or(0.0);
             let mean_gain = if mean {
-                traces[k] * traces[k] * scale * scale
+                g.traces[k] * g.traces[k] * g.scale * g.scale
             } else {
                 0.0
             };
             unit.iter()
                 .zip(&self.unit_mean_avar)
                 .map(|(v, m)| {
-                    if g > 0.0 {
-                        g * v.max(0.0) + mean_gain * m
+                    if gain > 0.0 {
+                        gain * v.max(0.0) + mean_gain * m
                     } else {
                         0.0
                     }
                 })
                 .collect()
         };
-        let mut lin_adev = Vec::new();
-        let mut ang_vel_adev = Vec::new();
-        let mut ang_acc_adev = Vec::new();
+        let mut out = AllanStage::default();
         for a in 0..3 {
             let lv = leak_avar(a, &self.unit_leak_avar, true);
-            let mv = match &motion_psd {
+            let mv = match motion {
                 Some(mp) => grid_avar(&self.freq, &mp[a], &self.taus)?,
                 None => zeros.clone(),
             };
-            lin_adev.push(
-                (0..n_tau)
-                    .map(|i| (p[a][a] * k2 * self.unit_lin[i] + lv[i] + mv[i]).sqrt())
-                    .collect::<Vec<_>>(),
-            );
             let av = leak_avar(3 + a, angular_leak_vel_avar, false);
             let aa = leak_avar(3 + a, &self.unit_leak_avar, true);
-            ang_vel_adev.push(
-                (0..n_tau)
-                    .map(|i| (c[a][a] * k2 * self.unit_int[i] + av[i]).sqrt())
-                    .collect::<Vec<_>>(),
-            );
-            ang_acc_adev.push(
-                (0..n_tau)
-                    .map(|i| (c[a][a] * k2 * self.unit_lin[i] + aa[i]).sqrt())
-                    .collect::<Vec<_>>(),
-            );
+            let (p, c, k2) = (g.p[a][a], g.c[a][a], g.k2);
+            out.linear_acceleration[a] = (0..n_tau)
+                .map(|i| (p * k2 * self.unit_lin[i] + lv[i] + mv[i]).sqrt())
+                .collect();
+            out.angular_velocity[a] = (0..n_tau)
+                .map(|i| (c * k2 * self.unit_int[i] + av[i]).sqrt())
+                .collect();
+            out.angular_acceleration[a] = (0..n_tau)
+                .map(|i| (c * k2 * self.unit_lin[i] + aa[i]).sqrt())
+                .collect();
         }
-        let all_finite = lin_total
-            .iter()
-            .chain(&ang_vel)
-            .chain(&lin_adev)
-            .chain(&ang_vel_adev)
-            .chain(&ang_acc_adev)
-            .all(|v| v.iter().all(|x| x.is_finite()));
-        if !all_finite || !(self.v_bar * k2).is_finite() {
-            return Err(overflow());
-        }
-        let crossover = Axes::from_fn(|a| crossover_hz(&self.freq, &lin_direct[a], &lin_leak[a]));
-        let bound = |gain: f64| -> Vec<f64> {
-            self.unit_var
-                .iter()
-                .map(|v| P95_FACTOR * (gain * k2 * v).sqrt())
-                .collect()
-        };
-        let pos95 = Axes::from_fn(|a| bound(p[a][a]));
-        let ori95 = Axes::from_fn(|a| bound(c[a][a]));
+        Ok(out)
+    }
+
+    /// Stage 4, bounds: the 95 % position and orientation bounds at `time_s`, from the
+    /// variance of the double integral from zero of the direct noise.
+    fn bounds(&self, g: &Gains) -> (Axes<Vec<f64>>, Axes<Vec<f64>>) {
+        let bound = |gain: f64| p95_bound(&self.unit_var, gain * g.k2);
+        (
+            Axes::from_fn(|a| bound(g.p[a][a])),
+            Axes::from_fn(|a| bound(g.c[a][a])),
+        )
+    }
+
+    /// The budget from its stages: ASDs from the PSDs, the crossings and the inputs echo.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        &self,
+        model: AccelerometerModel,
+        array: &SensorArray,
+        g: &Gains,
+        s: Spectra,
+        allan: AllanStage,
+        pos95: Axes<Vec<f64>>,
+        ori95: Axes<Vec<f64>>,
+    ) -> NoiseBudget {
+        let crossover =
+            Axes::from_fn(|a| crossover_hz(&self.freq, &s.linear_direct[a], &s.linear_leakage[a]));
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
@@ -690,26 +726,42 @@ impl Predictor {
             frequency_points: None,
             term_lowest_frequency_hz: self.band.terms.iter().map(|t| t.lo_hz).collect(),
             term_highest_frequency_hz: self.band.terms.iter().map(|t| t.hi_hz).collect(),
-            condition_number: est.condition_number,
-            gain_matrix: p,
+            condition_number: g.est.condition_number,
+            gain_matrix: g.p,
             leakage_exact_below_hz: self.exact_below_hz,
         };
         let sqrt_all = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x.sqrt()).collect() };
-        Ok(NoiseBudget {
-            accelerometer_asd: sqrt_all(&gn),
-            angular_acceleration_asd: Axes::from_fn(|a| sqrt_all(&ang_total[a])),
-            angular_velocity_asd: Axes::from_fn(|a| sqrt_all(&ang_vel[a])),
-            linear_acceleration_asd: Axes::from_fn(|a| sqrt_all(&lin_total[a])),
-            linear_acceleration_direct_asd: Axes::from_fn(|a| sqrt_all(&lin_direct[a])),
-            linear_acceleration_leakage_asd: Axes::from_fn(|a| sqrt_all(&lin_leak[a])),
-            linear_acceleration_motion_asd: motion_psd
+        let [la, lb, lc] = allan.linear_acceleration;
+        let [wa, wb, wc] = allan.angular_velocity;
+        let [aa, ab, ac] = allan.angular_acceleration;
+        NoiseBudget {
+            accelerometer_asd: sqrt_all(&s.accelerometer),
+            angular_acceleration_asd: Axes::from_fn(|a| sqrt_all(&s.angular_acceleration[a])),
+            angular_velocity_asd: Axes::from_fn(|a| sqrt_all(&s.angular_velocity[a])),
+            linear_acceleration_asd: Axes::from_fn(|a| sqrt_all(&s.linear_total[a])),
+            linear_acceleration_direct_asd: Axes::from_fn(|a| sqrt_all(&s.linear_direct[a])),
+            linear_acceleration_leakage_asd: Axes::from_fn(|a| sqrt_all(&s.linear_leakage[a])),
+            linear_acceleration_motion_asd: s
+                .motion
                 .as_ref()
-                .map(|_| Axes::from_fn(|a| sqrt_all(&lin_motion[a]))),
-            linear_acceleration_adev: Axes::from_fn(|a| lin_adev[a].clone()),
-            angular_velocity_adev: Axes::from_fn(|a| ang_vel_adev[a].clone()),
-            angular_acceleration_adev: Axes::from_fn(|a| ang_acc_adev[a].clone()),
+                .map(|m| Axes::from_fn(|a| sqrt_all(&m[a]))),
+            linear_acceleration_adev: Axes {
+                x: la,
+                y: lb,
+                z: lc,
+            },
+            angular_velocity_adev: Axes {
+                x: wa,
+                y: wb,
+                z: wc,
+            },
+            angular_acceleration_adev: Axes {
+                x: aa,
+                y: ab,
+                z: ac,
+            },
             leakage_crossover_hz: crossover,
-            angular_velocity_record_rms: Axes::from_fn(|a| (c[a][a] * k2 * self.v_bar).sqrt()),
+            angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
             position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             position_error_p95_m: pos95,
@@ -720,7 +772,7 @@ impl Predictor {
             frequency_band_upper_hz: None,
             tau_s: self.taus.clone(),
             inputs,
-        })
+        }
     }
 
     /// Unit Allan variance of the integrated leakage (local form with the windows' coverage).
@@ -728,12 +780,7 @@ impl Predictor {
         if let Some(v) = self.angular_leak_vel_avar.get() {
             return Ok(v);
         }
-        let over_omega2 = |v: &[f64]| -> Vec<f64> {
-            v.iter()
-                .zip(&self.freq)
-                .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
-                .collect()
-        };
+        let over_omega2 = |v: &[f64]| integrated_psd(v, &self.freq);
         let (a_c, a_g) = grid_avar_pair(
             &self.freq,
             &over_omega2(&self.conv_c[1..]),
@@ -787,6 +834,59 @@ impl Predictor {
         }
         Ok(Some(mp))
     }
+}
+
+/// What the stages take from the array's estimator, for one noise scale.
+struct Gains {
+    est: crate::geometry::Estimator,
+    /// Noise scale squared (the PSD factor).
+    k2: f64,
+    /// Largest grid value of the scaled `G_n` (the leakage's unit).
+    scale: f64,
+    /// Noise gain matrix `P = E Eᵀ`.
+    p: [[f64; 6]; 6],
+    /// Angular block of `P`.
+    c: [[f64; 3]; 3],
+    /// Leakage gain per output (None: no quadratic term).
+    leakage: Vec<Option<f64>>,
+    /// `tr(M_k C)` per output.
+    traces: Vec<f64>,
+}
+
+/// The PSDs of stage 2, on the grid.
+struct Spectra {
+    accelerometer: Vec<f64>,
+    linear_direct: [Vec<f64>; 3],
+    linear_leakage: [Vec<f64>; 3],
+    motion: Option<[Vec<f64>; 3]>,
+    linear_total: [Vec<f64>; 3],
+    angular_acceleration: [Vec<f64>; 3],
+    angular_velocity: [Vec<f64>; 3],
+}
+
+/// The Allan deviations of stage 3, per axis and τ.
+#[derive(Default)]
+struct AllanStage {
+    linear_acceleration: [Vec<f64>; 3],
+    angular_velocity: [Vec<f64>; 3],
+    angular_acceleration: [Vec<f64>; 3],
+}
+
+/// The PSD of the integral of a quantity with PSD `g` on `freq`: `g / (2πf)²`.
+fn integrated_psd(g: &[f64], freq: &[f64]) -> Vec<f64> {
+    g.iter()
+        .zip(freq)
+        .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
+        .collect()
+}
+
+/// The two-sided 95 % bound `1.96·√(gain·v)` of a zero-mean Gaussian error of variance
+/// `gain·v` at each time.
+fn p95_bound(unit_var: &[f64], gain: f64) -> Vec<f64> {
+    unit_var
+        .iter()
+        .map(|v| P95_FACTOR * (gain * v).sqrt())
+        .collect()
 }
 
 /// The spectral integrals of the model (absolute, unit gain) that the engine needs.
@@ -1022,4 +1122,128 @@ fn crossover_hz(freq: &[f64], direct: &[f64], leak: &[f64]) -> Option<f64> {
     let t = r0 / (r0 - r1);
     let (l0, l1) = (freq[idx].ln(), freq[idx + 1].ln());
     Some((l0 + t * (l1 - l0)).exp())
+}
+
+#[cfg(test)]
+mod stage_tests {
+    //! Each stage of [`Predictor::budget_scaled`] against closed forms, for white noise of
+    //! one-sided PSD `G` on the cube of half-size ℓ: `P_kk = 1/2` and `C_aa = 1/(2ℓ²)`
+    //! (docs/theory.md), no quadratic term on the angular rows.
+    use super::*;
+
+    const G: f64 = 1e-8;
+    const L: f64 = 0.25;
+    const K: f64 = 2.0;
+
+    fn prepared() -> (Predictor, SensorArray) {
+        let model = AccelerometerModel::white(G.sqrt()).unwrap();
+        let mut s = Settings::new(Record::new(10.0, 200.0).unwrap());
+        s.tau_s = Some(vec![1.0, 10.0, 50.0]);
+        (
+            Predictor::new(&model, &s).unwrap(),
+            SensorArray::cube(L).unwrap(),
+        )
+    }
+
+    fn close(what: &str, a: f64, b: f64, tol: f64) {
+        assert!((a / b - 1.0).abs() <= tol, "{what}: {a:e} vs {b:e}");
+    }
+
+    #[test]
+    fn gains_are_the_cubes_closed_forms() {
+        let (pr, cube) = prepared();
+        let g = pr.gains(&cube, K).unwrap();
+        close("k²", g.k2, K * K, 1e-15);
+        for a in 0..3 {
+            close("P_kk", g.p[a][a], 0.5, 1e-12);
+            close("C_aa", g.c[a][a], 1.0 / (2.0 * L * L), 1e-12);
+            assert!(g.leakage[a].is_some_and(|x| x > 0.0), "linear rows leak");
+            assert!(g.leakage[3 + a].is_none(), "the cube's angular rows do not");
+        }
+    }
+
+    #[test]
+    fn spectra_are_gains_times_the_model() {
+        let (pr, cube) = prepared();
+        let g = pr.gains(&cube, K).unwrap();
+        let s = pr.spectra(&g).unwrap();
+        let c = 1.0 / (2.0 * L * L);
+        for (i, &f) in pr.freq.iter().enumerate().step_by(97) {
+            close("accelerometer", s.accelerometer[i], K * K * G, 1e-12);
+            close("direct", s.linear_direct[0][i], 0.5 * K * K * G, 1e-12);
+            close(
+                "angular",
+                s.angular_acceleration[1][i],
+                c * K * K * G,
+                1e-12,
+            );
+            let w = 2.0 * PI * f;
+            close(
+                "velocity",
+                s.angular_velocity[2][i],
+                c * K * K * G / (w * w),
+                1e-12,
+            );
+            let sum = s.linear_direct[0][i] + s.linear_leakage[0][i];
+            close("total", s.linear_total[0][i], sum, 1e-15);
+        }
+        assert!(s.motion.is_none());
+    }
+
+    /// White noise band-limited at F = fs/2: σ²(τ) = G/(2τ) less the Allan kernel
+    /// `2 sin⁴(πfτ)/(πfτ)²` beyond F, where sin⁴ averages 3/8: a relative
+    /// `1.5/(π²τF)` (3 % at τ = 1 s, F = 5 Hz). What remains of the oscillating tail is
+    /// O(1/(2πτF)) of that correction, < 0.1 %: tolerance 0.5 %.
+    #[test]
+    fn allan_stage_is_white_noise_avar_times_gain() {
+        let (pr, cube) = prepared();
+        let g = pr.gains(&cube, K).unwrap();
+        let a = pr.allan(&g, None).unwrap();
+        let c = 1.0 / (2.0 * L * L);
+        for (i, &tau) in pr.taus.iter().enumerate() {
+            let tail = 1.5 / (PI * PI * tau * 5.0);
+            let white = K * K * G / (2.0 * tau) * (1.0 - tail);
+            close(
+                "angular acceleration",
+                a.angular_acceleration[0][i].powi(2),
+                c * white,
+                5e-3,
+            );
+            // Linear: the direct part is a lower bound (leakage adds).
+            assert!(a.linear_acceleration[0][i].powi(2) >= 0.5 * white * (1.0 - 5e-3));
+        }
+    }
+
+    /// The double integral from zero of white noise of two-sided density G/2 has variance
+    /// (G/2)·t³/3; band-limiting at fs/2 changes it by O(1/(fs·t)): 2 % from t = 20 s.
+    #[test]
+    fn bounds_are_the_double_integral_of_white_noise() {
+        let (pr, cube) = prepared();
+        let g = pr.gains(&cube, K).unwrap();
+        let (pos, ori) = pr.bounds(&g);
+        for (i, &t) in pr.time_s.iter().enumerate().filter(|(_, &t)| t >= 20.0) {
+            let var = K * K * G / 2.0 * t.powi(3) / 3.0;
+            close("position", pos.x[i], P95_FACTOR * (0.5 * var).sqrt(), 2e-2);
+            close(
+                "orientation",
+                ori.z[i],
+                P95_FACTOR * (var / (2.0 * L * L)).sqrt(),
+                2e-2,
+            );
+        }
+    }
+
+    #[test]
+    fn integrated_psd_divides_by_omega_squared() {
+        let f = [0.5, 1.0, 2.0];
+        let v = integrated_psd(&[1.0, 1.0, 4.0], &f);
+        for (x, want) in v
+            .iter()
+            .zip([1.0 / PI.powi(2), 0.25 / PI.powi(2), 0.25 / PI.powi(2)])
+        {
+            close("1/(2πf)²", *x, want, 1e-15);
+        }
+        let b = p95_bound(&[4.0], 0.25);
+        close("p95", b[0], P95_FACTOR, 1e-15);
+    }
 }

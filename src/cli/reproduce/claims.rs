@@ -1,0 +1,410 @@
+//! The paper's stated numbers, kept as data ([`CLAIMS`]), and how ours is measured for each
+//! ([`Ours`], [`measure`]).
+
+use gfins::io::Device;
+use gfins::propagation::{crossing_time_s, Axes, NoiseBudget};
+use gfins::psd::{AccelerometerModel, Psd, Quantity};
+use gfins::record::Record;
+use gfins::simulate::SimulationReport;
+
+/// One row of the report: a number the paper states, ours, and why they differ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportRow {
+    /// What is compared.
+    pub quantity: &'static str,
+    /// Where the paper states it.
+    pub source: &'static str,
+    /// The paper's value as it writes it.
+    pub paper_text: &'static str,
+    /// The paper's value as a number.
+    pub paper: f64,
+    /// Ours (NaN when not reached within the record).
+    pub ours: f64,
+    /// Unit of both.
+    pub unit: &'static str,
+    /// Why they differ (or agree).
+    pub note: &'static str,
+}
+
+impl ReportRow {
+    /// ours / paper.
+    pub fn ratio(&self) -> f64 {
+        self.ours / self.paper
+    }
+}
+
+/// Everything the numbers are measured on: the four predictions, the three simulations, the
+/// models and the comparison devices.
+pub(super) struct Numbers<'a> {
+    pub p_hf: &'a NoiseBudget,
+    pub p_lf: &'a NoiseBudget,
+    pub p_lf_stat: &'a NoiseBudget,
+    pub p_lft: &'a NoiseBudget,
+    pub s_hf: &'a SimulationReport,
+    pub s_lf: &'a SimulationReport,
+    pub s_lf_motion: &'a SimulationReport,
+    pub lf: &'a AccelerometerModel,
+    pub lft: &'a AccelerometerModel,
+    pub adis: &'a Device,
+    pub astrix: &'a Device,
+}
+
+/// A prediction of [`Numbers`].
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Pred {
+    Hf,
+    Lf,
+    LfStationary,
+}
+
+/// A simulation at rest of [`Numbers`].
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Sim {
+    Hf,
+    Lf,
+}
+
+/// A level the 95 % bounds cross.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Level {
+    /// Position error of 1 m.
+    Position1m,
+    /// Orientation error of 2π rad.
+    Orientation2pi,
+}
+
+/// How ours is measured.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Ours {
+    /// The angular-acceleration PSD gain `P_33` of the HF prediction.
+    AngularGain,
+    /// Linear-acceleration (`true`) or angular-velocity ADEV at τ = 1 s, x axis.
+    Adev1s(Pred, bool),
+    /// LF model ASD over the thermal-limit ASD at 1 Hz.
+    LfOverThermalAsd,
+    /// The thermal-limit single accelerometer's ADEV at τ = 100 s.
+    ThermalSingleAdev100s,
+    /// Thermal-limit GF-INS linear ADEV σ(1000 s)/σ(1 s).
+    ThermalFlatness,
+    /// Mean leakage crossover over the axes.
+    Crossover(Pred),
+    /// Simulated 95 % bound (x) crossing a level.
+    SimulatedCrossing(Sim, Level),
+    /// Engine 95 % position bound (x) reaching 1 m.
+    EngineReaches1m(Pred),
+    /// Log-log slope of the simulated position bound after its 1 m crossing.
+    GrowthExponent(Sim),
+    /// First histogram time at which the position distribution fits Cauchy better.
+    CauchyOnset(Sim),
+    /// Frequency of the motion run's linear-acceleration ASD peak near a line.
+    MotionLine(usize, f64),
+    /// Start and end of the τ interval where HF beats the MEMS accelerometer.
+    HfBeatsMemsFrom,
+    HfBeatsMemsTo,
+    /// Last τ where LF crosses the MEMS accelerometer.
+    LfBeatsMemsTo,
+    /// Last τ where the thermal-limit angular velocity crosses the FOG.
+    ThermalFogTo,
+}
+
+const CALIBRATED: &str = "The measured curves of Figure 2 are not public; the bundled single-power-law model was calibrated to these two numbers, so agreement is by construction.";
+const SHAPE: &str = "Position and orientation grow with the integrated low-frequency noise, which a single power law fixed by the 1 s deviations cannot carry (Figure 2's curves flatten or steepen differently below 0.1 Hz); this is where the models, not the method, differ from the paper.";
+const PEAK: &str = "Frequency of the highest simulated linear-acceleration ASD bin within ±25 % of the line (bins 0.1 mHz apart); the engine predicts the same lines (Eq. 18 generalised to a convolution).";
+const MEMS: &str = "τ where the GF-INS linear-acceleration ADEV crosses the ADIS16490 accelerometer's (IEEE 952 terms from its data sheet; rate random walk not stated, so the MEMS curve stays flat at long τ).";
+
+/// A number the paper states.
+pub(super) struct Claim {
+    pub quantity: &'static str,
+    pub source: &'static str,
+    pub paper_text: &'static str,
+    pub paper: f64,
+    pub unit: &'static str,
+    pub ours: Ours,
+    pub note: &'static str,
+}
+
+const fn claim(
+    quantity: &'static str,
+    source: &'static str,
+    paper_text: &'static str,
+    paper: f64,
+    unit: &'static str,
+    ours: Ours,
+    note: &'static str,
+) -> Claim {
+    Claim {
+        quantity,
+        source,
+        paper_text,
+        paper,
+        unit,
+        ours,
+        note,
+    }
+}
+
+/// Every number the paper states that the report compares, in report order.
+pub(super) const CLAIMS: &[Claim] = &[
+    claim("Angular-acceleration PSD gain S_Ω̇/S_n at ℓ = 0.25 m", "Eq. 6", "1/(8ℓ²) = 2", 2.0, "1", Ours::AngularGain,
+        "Eq. 6 as printed is 4× too small: each angular row of Eq. 4 sums four sensors weighted 1/(2√2ℓ), so the gain is 4/(8ℓ²) = 1/(2ℓ²). Ours is computed from the estimator's pseudo-inverse and matches Eq. 9's second term."),
+    claim("HF linear-acceleration ADEV at τ = 1 s", "Sec. 5, Fig. 11", "~1e-5", 1e-5, "m/s²", Ours::Adev1s(Pred::Hf, true), CALIBRATED),
+    claim("HF angular-velocity ADEV at τ = 1 s", "Sec. 5, Fig. 11", "~5e-4", 5e-4, "rad/s", Ours::Adev1s(Pred::Hf, false),
+        "Calibrated as above; no single power law reaches the paper's ratio of 50 between the two deviations (at most ≈40, near PSD exponent −2.4), so one of the pair is off by ~15 %."),
+    claim("LF linear-acceleration ADEV at τ = 1 s", "Sec. 5, Fig. 11", "~1e-7", 1e-7, "m/s²", Ours::Adev1s(Pred::Lf, true), CALIBRATED),
+    claim("LF angular-velocity ADEV at τ = 1 s", "Sec. 5, Fig. 11", "~1e-5", 1e-5, "rad/s", Ours::Adev1s(Pred::Lf, false), CALIBRATED),
+    claim("LF model ASD / thermal-limit ASD at 1 Hz", "Sec. 2", "1000", 1000.0, "1", Ours::LfOverThermalAsd,
+        "By construction: the LF model is 5e-8/f against the thermal 5e-11/√f."),
+    claim("Thermal-limit single-accelerometer ADEV (flat), at τ = 100 s", "Sec. 5", "≃5e-11", 5e-11, "m/s²", Ours::ThermalSingleAdev100s,
+        "A 1/f PSD h/f has the flat Allan variance 2 ln2·h: √(2 ln 2)·5e-11 = 5.9e-11; the paper rounds it. (At τ = 1 s the fs/2 = 0.5 Hz band edge of the 1 Hz record lowers it to 5.4e-11.)"),
+    claim("Thermal-limit GF-INS linear ADEV, σ(1000 s)/σ(1 s)", "Sec. 5, Fig. 11 (flat blue trace)", "1 (flat, no leakage)", 1.0, "1", Ours::ThermalFlatness,
+        "Leakage is negligible at the thermal limit; the deviation stays flat (the 1/T lowest frequency bends it slightly at τ approaching T/4)."),
+    claim("LF leakage crossover (finite record, default)", "Sec. 3.1, Fig. 4", "~6 mHz", 6e-3, "Hz", Ours::Crossover(Pred::Lf),
+        "Our default treats the angular-velocity error as integrated from zero over the finite record (the exact expected Hann periodogram); docs/theory.md shows that the paper's hard 1/T cut underestimates the simulated leakage ~10× near 5/T. The crossover lies below the paper's because our calibrated single power law is not Figure 2's measured curve."),
+    claim("LF leakage crossover (stationary, 1/T cut)", "Sec. 3.1, Fig. 4", "~6 mHz", 6e-3, "Hz", Ours::Crossover(Pred::LfStationary),
+        "The paper's own treatment (Eqs. 9–10, hard cut at 1/T): lower still, as expected; both depend on the unpublished low-frequency shape of the LF curve."),
+    claim("HF: 95 % position error reaches 1 m (simulated)", "Sec. 4.1, Fig. 9", "~100 s", 100.0, "s", Ours::SimulatedCrossing(Sim::Hf, Level::Position1m), SHAPE),
+    claim("HF: 95 % position error reaches 1 m (engine, Gaussian part)", "Sec. 4.1, Fig. 9", "~100 s", 100.0, "s", Ours::EngineReaches1m(Pred::Hf),
+        "The engine's analytic bound covers the direct (Gaussian) term only; where leakage matters the simulation is the reference."),
+    claim("HF: 95 % orientation error reaches 2π rad (simulated)", "Sec. 4.1, Fig. 9", "~200 s", 200.0, "s", Ours::SimulatedCrossing(Sim::Hf, Level::Orientation2pi), SHAPE),
+    claim("LF: 95 % position error reaches 1 m (simulated)", "Sec. 4.1, Fig. 9", "~1000 s", 1000.0, "s", Ours::SimulatedCrossing(Sim::Lf, Level::Position1m), SHAPE),
+    claim("LF: 95 % position error reaches 1 m (engine, Gaussian part)", "Sec. 4.1, Fig. 9", "~1000 s", 1000.0, "s", Ours::EngineReaches1m(Pred::Lf),
+        "As for HF: Gaussian part only."),
+    claim("LF: 95 % orientation error reaches 2π rad (simulated)", "Sec. 4.1, Fig. 9", "~2000 s", 2000.0, "s", Ours::SimulatedCrossing(Sim::Lf, Level::Orientation2pi), SHAPE),
+    claim("HF: position-error growth exponent after 1 m", "Sec. 4.1", "t⁵", 5.0, "1", Ours::GrowthExponent(Sim::Hf),
+        "Log-log slope of the simulated 95 % bound from the 1 m crossing to the end of the record; the exponent follows the low-frequency slope of the noise model."),
+    claim("LF: position-error growth exponent after 1 m", "Sec. 4.1", "t⁴", 4.0, "1", Ours::GrowthExponent(Sim::Lf),
+        "As for HF: the slope follows the model's low-frequency exponent, not the paper's measured curve."),
+    claim("HF: position distribution turns Cauchy-like", "Sec. 4.1, Fig. 7", "t > 500 s", 500.0, "s", Ours::CauchyOnset(Sim::Hf),
+        "First histogram time (of 50, 100, 200, 300, 400, 500 s) at which two of three axes fit a Cauchy better than a Gaussian (KS distance). Leakage, hence the heavy tail, sets in earlier with our HF model."),
+    claim("LF: position distribution turns Cauchy-like", "Sec. 4.1, Fig. 8", "~2000 s", 2000.0, "s", Ours::CauchyOnset(Sim::Lf),
+        "First of 500, 1000, 2000, 4000, 6000, 10000 s; a coarse grid, so the ratio is within a factor of the grid step."),
+    claim("Fig. 10: x-axis line (20 mHz)", "Sec. 4.2, Fig. 10", "20 mHz", 0.02, "Hz", Ours::MotionLine(0, 0.02), PEAK),
+    claim("Fig. 10: y-axis line at 10 mHz", "Sec. 4.2, Fig. 10", "10 mHz", 0.01, "Hz", Ours::MotionLine(1, 0.01), PEAK),
+    claim("Fig. 10: y-axis line at 20 mHz", "Sec. 4.2, Fig. 10", "20 mHz", 0.02, "Hz", Ours::MotionLine(1, 0.02), PEAK),
+    claim("Fig. 10: z-axis line (10 mHz)", "Sec. 4.2, Fig. 10", "10 mHz", 0.01, "Hz", Ours::MotionLine(2, 0.01), PEAK),
+    claim("HF beats the MEMS accelerometer from", "Sec. 5, Fig. 11", "a few 10 ms (~0.03 s)", 0.03, "s", Ours::HfBeatsMemsFrom,
+        "τ where the GF-INS linear-acceleration ADEV crosses the ADIS16490 accelerometer's (IEEE 952 terms from its data sheet; rate random walk not stated, so the MEMS curve stays flat at long τ). Our HF model has no high-frequency floor, so it is better already at the shortest τ of the record (1/fs = 0.01 s); the paper's measured curve flattens above ~10 Hz."),
+    claim("HF beats the MEMS accelerometer up to", "Sec. 5, Fig. 11", "a few s (~3 s)", 3.0, "s", Ours::HfBeatsMemsTo, MEMS),
+    claim("LF beats the MEMS accelerometer up to", "Sec. 5, Fig. 11", "hundreds of s (~300 s)", 300.0, "s", Ours::LfBeatsMemsTo, MEMS),
+    claim("Thermal-limit GF-INS angular velocity comparable to the FOG up to", "Sec. 5, Fig. 11", "~1000 s", 1000.0, "s", Ours::ThermalFogTo,
+        "τ where the thermal-limit GF-INS angular-velocity ADEV rises through the Astrix gyro's. The Astrix NS values are stand-ins (Astrix 120 data sheet; flagged in models/astrix-ns.toml)."),
+];
+
+/// The report's rows: every claim with ours measured.
+pub(super) fn rows(n: &Numbers<'_>) -> Vec<ReportRow> {
+    CLAIMS
+        .iter()
+        .map(|c| ReportRow {
+            quantity: c.quantity,
+            source: c.source,
+            paper_text: c.paper_text,
+            paper: c.paper,
+            ours: measure(c.ours, n),
+            unit: c.unit,
+            note: c.note,
+        })
+        .collect()
+}
+
+/// Ours for one claim (NaN when not reached).
+pub(super) fn measure(what: Ours, n: &Numbers<'_>) -> f64 {
+    let pred = |p: Pred| match p {
+        Pred::Hf => n.p_hf,
+        Pred::Lf => n.p_lf,
+        Pred::LfStationary => n.p_lf_stat,
+    };
+    let sim = |s: Sim| match s {
+        Sim::Hf => n.s_hf,
+        Sim::Lf => n.s_lf,
+    };
+    let mems = |b: &NoiseBudget| device_adev(n.adis, Quantity::LinearAcceleration, &b.tau_s);
+    match what {
+        Ours::AngularGain => n.p_hf.inputs.gain_matrix[3][3],
+        Ours::Adev1s(p, linear) => {
+            let b = pred(p);
+            let v = if linear {
+                &b.linear_acceleration_adev.x
+            } else {
+                &b.angular_velocity_adev.x
+            };
+            at(&b.tau_s, v, 1.0)
+        }
+        Ours::LfOverThermalAsd => asd_at_1hz(n.lf) / asd_at_1hz(n.lft),
+        Ours::ThermalSingleAdev100s => single_adev(n.lft, 100.0),
+        Ours::ThermalFlatness => {
+            let (t, v) = (&n.p_lft.tau_s, &n.p_lft.linear_acceleration_adev.x);
+            at(t, v, 1000.0) / at(t, v, 1.0)
+        }
+        Ours::Crossover(p) => mean_axes(&pred(p).leakage_crossover_hz),
+        Ours::SimulatedCrossing(s, level) => crossing(sim(s), level),
+        Ours::EngineReaches1m(p) => pred(p)
+            .position_error_p95_reaches_1m_s
+            .x
+            .unwrap_or(f64::NAN),
+        Ours::GrowthExponent(s) => {
+            let s = sim(s);
+            let t1 = crossing(s, Level::Position1m);
+            loglog_slope(
+                &s.time_s,
+                &s.position_error_p95_m.x,
+                t1,
+                s.inputs.settings.record.duration_s(),
+            )
+        }
+        Ours::CauchyOnset(s) => cauchy_onset_s(sim(s)),
+        Ours::MotionLine(axis, f0) => peak_near(n.s_lf_motion, axis, f0),
+        Ours::HfBeatsMemsFrom => {
+            better_interval(
+                &n.p_hf.tau_s,
+                &n.p_hf.linear_acceleration_adev.x,
+                &mems(n.p_hf),
+            )
+            .0
+        }
+        Ours::HfBeatsMemsTo => {
+            better_interval(
+                &n.p_hf.tau_s,
+                &n.p_hf.linear_acceleration_adev.x,
+                &mems(n.p_hf),
+            )
+            .1
+        }
+        Ours::LfBeatsMemsTo => last(crossings(
+            &n.p_lf.tau_s,
+            &n.p_lf.linear_acceleration_adev.x,
+            &mems(n.p_lf),
+        )),
+        Ours::ThermalFogTo => last(crossings(
+            &n.p_lft.tau_s,
+            &n.p_lft.angular_velocity_adev.x,
+            &device_adev(n.astrix, Quantity::AngularVelocity, &n.p_lft.tau_s),
+        )),
+    }
+}
+
+fn last(v: Vec<f64>) -> f64 {
+    v.last().copied().unwrap_or(f64::NAN)
+}
+
+/// A model's ASD at 1 Hz (on a 10 Hz record, so that 1 Hz is in band).
+fn asd_at_1hz(m: &AccelerometerModel) -> f64 {
+    m.band_limited(&Record::new(10.0, 100.0).expect("valid"))
+        .map_or(f64::NAN, |b| b.asd(1.0))
+}
+
+/// A single accelerometer's ADEV at `tau_s` on its model's own record.
+fn single_adev(m: &AccelerometerModel, tau_s: f64) -> f64 {
+    let r = m.record().expect("bundled models have a [record]");
+    super::figures::single_adev(m, r, &[tau_s]).map_or(f64::NAN, |v| v[0])
+}
+
+/// A device's IEEE 952 ADEV at each τ (NaN when it does not measure `q`).
+pub(super) fn device_adev(d: &Device, q: Quantity, taus: &[f64]) -> Vec<f64> {
+    d.terms(q).map_or(vec![f64::NAN; taus.len()], |m| {
+        taus.iter().map(|&t| m.adev(t)).collect()
+    })
+}
+
+/// The value at τ = `t` (NaN when `t` is not one of the τ).
+fn at(tau: &[f64], v: &[f64], t: f64) -> f64 {
+    tau.iter()
+        .position(|&x| (x - t).abs() < 1e-9 * t)
+        .map_or(f64::NAN, |i| v[i])
+}
+
+/// When the simulated 95 % bound (x) crosses `level`.
+fn crossing(s: &SimulationReport, level: Level) -> f64 {
+    let (v, l) = match level {
+        Level::Position1m => (&s.position_error_p95_m.x, 1.0),
+        Level::Orientation2pi => (&s.orientation_error_p95_rad.x, 2.0 * std::f64::consts::PI),
+    };
+    crossing_time_s(&s.time_s, v, l).unwrap_or(f64::NAN)
+}
+
+/// τ where `a` and `b` cross (log-log interpolation), in increasing τ.
+fn crossings(tau: &[f64], a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for i in 1..tau.len() {
+        let d0 = (a[i - 1] / b[i - 1]).ln();
+        let d1 = (a[i] / b[i]).ln();
+        if d0.is_finite() && d1.is_finite() && d0.signum() != d1.signum() {
+            let s = d0 / (d0 - d1);
+            out.push((tau[i - 1].ln() + s * (tau[i].ln() - tau[i - 1].ln())).exp());
+        }
+    }
+    out
+}
+
+/// The τ interval in which `a < b`: from its first τ (or the crossing into it) to the
+/// crossing out of it (NaN when it never ends within the τ range).
+fn better_interval(tau: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
+    let x = crossings(tau, a, b);
+    let starts_better = a.first().zip(b.first()).is_some_and(|(a, b)| a < b);
+    if starts_better {
+        (tau[0], x.first().copied().unwrap_or(f64::NAN))
+    } else {
+        (
+            x.first().copied().unwrap_or(f64::NAN),
+            x.get(1).copied().unwrap_or(f64::NAN),
+        )
+    }
+}
+
+/// Least-squares log-log slope of `y(t)` for `t` in `[t0, t1]`.
+fn loglog_slope(t: &[f64], y: &[f64], t0: f64, t1: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(y)
+        .filter(|(&t, &y)| t >= t0 && t <= t1 && t > 0.0 && y > 0.0)
+        .map(|(&t, &y)| (t.ln(), y.ln()))
+        .collect();
+    let n = pts.len() as f64;
+    if n < 3.0 {
+        return f64::NAN;
+    }
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// First histogram time at which at least two of the three position axes fit a Cauchy
+/// distribution better (KS distance) than a Gaussian; NaN when none does.
+fn cauchy_onset_s(sim: &SimulationReport) -> f64 {
+    sim.histograms
+        .iter()
+        .find(|h| {
+            [
+                &h.position_error_m.x,
+                &h.position_error_m.y,
+                &h.position_error_m.z,
+            ]
+            .iter()
+            .filter(|f| f.better_fit == gfins::stats::Fit::Cauchy)
+            .count()
+                >= 2
+        })
+        .map_or(f64::NAN, |h| h.time_s)
+}
+
+fn mean_axes(a: &Axes<Option<f64>>) -> f64 {
+    let v: Vec<f64> = [a.x, a.y, a.z].into_iter().flatten().collect();
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// Frequency of the largest simulated linear-acceleration ASD bin of `axis` within ±25 % of
+/// `f0`.
+fn peak_near(s: &SimulationReport, axis: usize, f0: f64) -> f64 {
+    let v = s.linear_acceleration_asd.get(axis);
+    s.frequency_hz
+        .iter()
+        .zip(v)
+        .filter(|(&f, _)| f > 0.75 * f0 && f < 1.25 * f0)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(f64::NAN, |(&f, _)| f)
+}

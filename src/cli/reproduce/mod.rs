@@ -1,0 +1,309 @@
+//! `gfins reproduce`: the paper's figures regenerated from the bundled models, and a report
+//! comparing every number the paper states with ours.
+//!
+//! This module orchestrates (predictions, simulations, figures, report, in that order);
+//! `figures` builds the figures the library does not have, `claims` holds the paper's
+//! numbers as data with how ours is measured, and `report` writes `report.md`.
+//!
+//! Inputs: `models/hf.toml`, `models/lf.toml`, `models/lf-thermal.toml` (cube, ℓ = 0.25 m,
+//! each model's own record), `models/motion-paper.toml` (Eqs. 12–14) and the comparison devices
+//! `models/adis16490.toml`, `models/astrix-ns.toml`. Three Monte Carlo runs (HF and LF at rest,
+//! LF with the paper's motion) of `runs` realizations each, seeds `seed`, `seed + 1`,
+//! `seed + 2`. Outputs in the directory: one PNG per figure, `validation-hf.png` and
+//! `validation-lf.png` (analytic versus simulated), and `report.md`.
+
+use std::path::{Path, PathBuf};
+
+mod claims;
+mod figures;
+mod report;
+
+use gfins::error::{Error, Result};
+use gfins::figures::Entry;
+use gfins::io::{load_device, load_model, Device};
+use gfins::motion::Motion;
+use gfins::plot::{self, colors, Figure};
+use gfins::propagation::{predict, LeakageModel, NoiseBudget, Settings};
+use gfins::psd::AccelerometerModel;
+use gfins::record::Record;
+use gfins::simulate::{simulate, SimulationReport, SimulationSettings};
+use gfins::SensorArray;
+
+use claims::{rows, Numbers};
+use figures::{fig10, fig2, fig4, fig5, fig6, fig9};
+use report::report_markdown;
+
+/// What to reproduce.
+#[derive(Debug, Clone)]
+pub struct ReproduceSettings {
+    /// Output directory (created if missing).
+    pub out_dir: PathBuf,
+    /// Realizations per Monte Carlo run (the paper: 1000).
+    pub runs: usize,
+    /// Seed of the first Monte Carlo run.
+    pub seed: u64,
+}
+
+/// What was written.
+#[derive(Debug, Clone)]
+pub struct ReproduceOutput {
+    /// Figure files, in order.
+    pub figures: Vec<PathBuf>,
+    /// The report.
+    pub report: PathBuf,
+}
+
+fn model(name: &str) -> Result<AccelerometerModel> {
+    load_model(Path::new(name))
+}
+
+/// The bundled inputs: models, comparison devices, the paper's motion and the cube.
+struct Bundled {
+    hf: AccelerometerModel,
+    lf: AccelerometerModel,
+    lft: AccelerometerModel,
+    adis: Device,
+    astrix: Device,
+    motion: Motion,
+    cube: SensorArray,
+}
+
+impl Bundled {
+    fn load() -> Result<Self> {
+        Ok(Bundled {
+            hf: model("hf")?,
+            lf: model("lf")?,
+            lft: model("lf-thermal")?,
+            adis: load_device(Path::new("adis16490"))?,
+            astrix: load_device(Path::new("astrix-ns"))?,
+            motion: gfins::io::parse_motion(
+                include_str!("../../../models/motion-paper.toml"),
+                "models/motion-paper.toml",
+            )?,
+            cube: SensorArray::cube(0.25)?,
+        })
+    }
+}
+
+/// A bundled model's own record.
+fn rec(m: &AccelerometerModel) -> Record {
+    m.record().expect("bundled models have a [record]")
+}
+
+/// The five predictions: HF, LF, LF thermal limit (finite record), LF stationary, LF with
+/// the paper's motion.
+struct Predictions {
+    hf: NoiseBudget,
+    lf: NoiseBudget,
+    lf_stationary: NoiseBudget,
+    lft: NoiseBudget,
+    lf_motion: NoiseBudget,
+}
+
+fn predict_all(b: &Bundled) -> Result<Predictions> {
+    let run = |m: &AccelerometerModel, leak: LeakageModel, motion: Option<Motion>| {
+        let mut st = Settings::new(rec(m));
+        st.leakage = leak;
+        st.motion = motion;
+        predict(m, &b.cube, &st)
+    };
+    Ok(Predictions {
+        hf: run(&b.hf, LeakageModel::FiniteRecord, None)?,
+        lf: run(&b.lf, LeakageModel::FiniteRecord, None)?,
+        lf_stationary: run(&b.lf, LeakageModel::Stationary, None)?,
+        lft: run(&b.lft, LeakageModel::FiniteRecord, None)?,
+        lf_motion: run(&b.lf, LeakageModel::FiniteRecord, Some(b.motion.clone()))?,
+    })
+}
+
+/// One Monte Carlo run of `reproduce`: histograms at `hist`; traces of 20 realizations
+/// (decimated, Figure 5), or with a motion of one, every sample (Figure 10 draws its first
+/// 150 s).
+fn simulate_one(
+    b: &Bundled,
+    m: &AccelerometerModel,
+    runs: usize,
+    seed: u64,
+    hist: Vec<f64>,
+    motion: Option<Motion>,
+) -> Result<SimulationReport> {
+    let r = rec(m);
+    let mut st = SimulationSettings::new(r);
+    st.runs = runs;
+    st.seed = seed;
+    st.histogram_times_s = Some(hist);
+    st.trace_runs = if motion.is_some() { 1 } else { 20.min(runs) };
+    st.trace_points = if motion.is_some() {
+        r.samples() as usize
+    } else {
+        1500
+    };
+    st.motion = motion;
+    simulate(m, &b.cube, &st, &|_| {})
+}
+
+/// The last sample time of a model's record.
+fn last_sample_s(m: &AccelerometerModel) -> f64 {
+    let r = rec(m);
+    r.duration_s() - 1.0 / r.sample_rate_hz()
+}
+
+/// Runs everything; `progress` gets one line per step.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for `runs` = 0; I/O errors of the output directory; errors of
+/// the engine and simulator (none expected on the bundled inputs).
+pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<ReproduceOutput> {
+    if s.runs == 0 {
+        return Err(Error::invalid("--runs", "need at least 1 realization"));
+    }
+    std::fs::create_dir_all(&s.out_dir).map_err(|source| Error::Io {
+        path: s.out_dir.clone(),
+        source,
+    })?;
+    let steps = 14;
+    let mut step = 0;
+    let mut say = |m: &str| {
+        step += 1;
+        progress(&format!("[{step}/{steps}] {m}"));
+    };
+    let b = Bundled::load()?;
+    say("predicting HF, LF, LF thermal limit (finite record) and LF (stationary leakage)");
+    let p = predict_all(&b)?;
+
+    let mut figs = Vec::new();
+    let mut save = |name: &str, fig: &Figure| -> Result<()> {
+        let path = s.out_dir.join(name);
+        plot::save(fig, &path)?;
+        figs.push(path);
+        Ok(())
+    };
+    say("Figure 2: single-accelerometer noise");
+    save(
+        "fig02-accelerometers.png",
+        &fig2(&[
+            (&b.hf, "HF", colors::HF, rec(&b.hf)),
+            (&b.lf, "LF", colors::LF, rec(&b.lf)),
+            (&b.lft, "LF thermal limit", colors::LF_THERMAL, rec(&b.lft)),
+        ])?,
+    )?;
+    say("Figure 4: predicted linear-acceleration noise and leakage");
+    save("fig04-leakage.png", &fig4(&p.hf, &p.lf, &p.lf_stationary)?)?;
+
+    say(&format!(
+        "simulating HF at rest ({} runs, seed {})",
+        s.runs, s.seed
+    ));
+    let hf_hist = vec![50.0, 100.0, 200.0, 300.0, 400.0, last_sample_s(&b.hf)];
+    let s_hf = simulate_one(&b, &b.hf, s.runs, s.seed, hf_hist, None)?;
+    say(&format!(
+        "simulating LF at rest ({} runs, seed {})",
+        s.runs,
+        s.seed + 1
+    ));
+    let lf_end = last_sample_s(&b.lf);
+    let lf_hist = vec![500.0, 1000.0, 2000.0, 4000.0, 6000.0, lf_end];
+    let s_lf = simulate_one(&b, &b.lf, s.runs, s.seed + 1, lf_hist, None)?;
+    say(&format!(
+        "simulating LF with the paper's motion ({} runs, seed {})",
+        s.runs,
+        s.seed + 2
+    ));
+    let motion = Some(b.motion.clone());
+    let s_lf_motion = simulate_one(&b, &b.lf, s.runs, s.seed + 2, vec![lf_end], motion)?;
+
+    let e_hf = Entry {
+        label: "HF".into(),
+        color: colors::HF,
+        output: &s_hf,
+    };
+    let e_lf = Entry {
+        label: "LF".into(),
+        color: colors::LF,
+        output: &s_lf,
+    };
+    say("Figure 5: time-domain errors of 20 realizations");
+    save("fig05-time-domain.png", &fig5(&e_hf, &e_lf)?)?;
+    let pairs = [
+        (&s_hf, &p.hf, "HF", colors::HF),
+        (&s_lf, &p.lf, "LF", colors::LF),
+    ];
+    say("Figure 6: simulated spectra against the prediction");
+    save("fig06-spectra.png", &fig6(&pairs)?)?;
+    say("Figures 7-8: position and orientation error distributions");
+    save(
+        "fig07-histograms-hf.png",
+        &gfins::figures::histogram_figure(
+            "Figure 7 analogue: HF position (top) and orientation (bottom) errors",
+            &s_hf,
+        )?,
+    )?;
+    save(
+        "fig08-histograms-lf.png",
+        &gfins::figures::histogram_figure(
+            "Figure 8 analogue: LF position (top) and orientation (bottom) errors",
+            &s_lf,
+        )?,
+    )?;
+    say("Figure 9: 95 % position and orientation bounds");
+    save("fig09-uncertainty.png", &fig9(&pairs)?)?;
+    say("Figure 10: motion-induced up-conversion");
+    save(
+        "fig10-motion.png",
+        &fig10(&s_lf_motion, &p.lf_motion, &b.motion)?,
+    )?;
+    say("Figure 11: comparison with a MEMS IMU and a fibre-optic gyro");
+    save("fig11-comparison.png", &fig11(&b, &p)?)?;
+    say("validation charts: analytic against simulated");
+    save(
+        "validation-hf.png",
+        &gfins::figures::simulation_figure("HF: simulated against predicted", &e_hf, Some(&p.hf))?,
+    )?;
+    save(
+        "validation-lf.png",
+        &gfins::figures::simulation_figure("LF: simulated against predicted", &e_lf, Some(&p.lf))?,
+    )?;
+
+    say("report");
+    let rows = rows(&Numbers {
+        p_hf: &p.hf,
+        p_lf: &p.lf,
+        p_lf_stat: &p.lf_stationary,
+        p_lft: &p.lft,
+        s_hf: &s_hf,
+        s_lf: &s_lf,
+        s_lf_motion: &s_lf_motion,
+        lf: &b.lf,
+        lft: &b.lft,
+        adis: &b.adis,
+        astrix: &b.astrix,
+    });
+    let report = s.out_dir.join("report.md");
+    let text = report_markdown(s, &rows, &figs);
+    gfins::io::write_atomic(&report, text.as_bytes())?;
+    Ok(ReproduceOutput {
+        figures: figs,
+        report,
+    })
+}
+
+/// Figure 11: HF, LF and the LF thermal limit against the MEMS IMU and the FOG.
+fn fig11(b: &Bundled, p: &Predictions) -> Result<Figure> {
+    let entry = |label: &str, color, output| Entry {
+        label: label.into(),
+        color,
+        output,
+    };
+    gfins::figures::compare_figure(
+        "Figure 11 analogue: Allan deviations against conventional sensors",
+        &[
+            entry("HF", colors::HF, &p.hf),
+            entry("LF", colors::LF, &p.lf),
+            entry("LF thermal limit", colors::LF_THERMAL, &p.lft),
+        ],
+        &[
+            (b.adis.clone(), colors::MEMS),
+            (b.astrix.clone(), colors::FOG),
+        ],
+    )
+}
