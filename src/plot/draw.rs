@@ -4,6 +4,7 @@ use super::*;
 use std::sync::Once;
 
 use plotters::chart::SeriesAnno;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -28,21 +29,11 @@ pub(super) fn plot_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKi
     Error::Plot(e.to_string())
 }
 
-/// Draws one chart on `area`.
-///
-/// # Errors
-/// [`Error::Plot`] when the backend fails or no series has a point the axes can show;
-/// [`Error::InvalidParameter`] for a fixed range that is empty or not positive on a log axis.
-pub fn draw_chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &Chart,
-) -> Result<PanelSummary>
-where
-    DB::ErrorType: 'static,
-{
-    register_font();
+/// The extents of the chart's data (and reference lines) in mapped coordinates.
+type Extent = Option<(f64, f64)>;
+
+fn data_extents(chart: &Chart) -> (Extent, Extent) {
     let (xs, ys) = (chart.x_scale, chart.y_scale);
-    // Data extents in mapped coordinates.
     let mut xe = None;
     let mut ye = None;
     for s in &chart.series {
@@ -78,6 +69,64 @@ where
             extend(&mut ye, v);
         }
     }
+    (xe, ye)
+}
+
+/// Positions of the light grid lines at 2..9 × 10^k inside `(lo, hi)` (log axes, mapped).
+fn minor_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut v = Vec::new();
+    let mut k = lo.floor();
+    while k < hi {
+        for m in 2..=9 {
+            let t = k + (m as f64).log10();
+            if t > lo && t < hi {
+                v.push(t);
+            }
+        }
+        k += 1.0;
+    }
+    v
+}
+
+/// The runs of line segments of `pts` clipped to the axes `xr × yr`; a point the scale cannot
+/// show (`None`: ≤ 0 on a log axis, NaN) ends a run.
+fn line_runs(pts: &[Option<(f64, f64)>], xr: (f64, f64), yr: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false; // the last run ends at the previous (unclipped) point
+    for w in pts.windows(2) {
+        let seg = match (w[0], w[1]) {
+            (Some(a), Some(b)) => clip_segment(a, b, xr, yr),
+            _ => None,
+        };
+        match seg {
+            Some((c, d, whole_start, whole_end)) => {
+                match runs.last_mut() {
+                    Some(r) if open && whole_start => r.push(d),
+                    _ => runs.push(vec![c, d]),
+                }
+                open = whole_end;
+            }
+            None => open = false,
+        }
+    }
+    runs
+}
+
+/// Draws one chart on `area`.
+///
+/// # Errors
+/// [`Error::Plot`] when the backend fails or no series has a point the axes can show;
+/// [`Error::InvalidParameter`] for a fixed range that is empty or not positive on a log axis.
+pub fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+) -> Result<PanelSummary>
+where
+    DB::ErrorType: 'static,
+{
+    register_font();
+    let (xs, ys) = (chart.x_scale, chart.y_scale);
+    let (xe, mut ye) = data_extents(chart);
     let (x0, x1) = axis_range(xs, xe, chart.x_range)?;
     if ys == Scale::Log && chart.y_range.is_none() {
         if let Some((lo, hi)) = ye {
@@ -99,6 +148,65 @@ where
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(plot_err)?;
 
+    draw_mesh(&mut ctx, chart, (x0, x1), (y0, y1))?;
+
+    let mut summary = Vec::with_capacity(chart.series.len() + chart.reference_lines.len());
+    for s in &chart.series {
+        let drawn = draw_one_series(&mut ctx, s, (xs, ys), (x0, x1), (y0, y1))?;
+        summary.push((s.label.clone(), drawn));
+    }
+    for r in &chart.reference_lines {
+        let color = colors::REFERENCE.color();
+        let style = color.stroke_width(2);
+        let drawn = match ys.map(r.y) {
+            Some(v) if v >= y0 && v <= y1 => {
+                let anno = ctx
+                    .draw_series(DashedLineSeries::new(vec![(x0, v), (x1, v)], 8, 5, style))
+                    .map_err(plot_err)?;
+                anno.label(&r.label).legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
+                });
+                2
+            }
+            _ => 0,
+        };
+        summary.push((r.label.clone(), drawn));
+    }
+    let position = legend_position(chart.legend);
+    let has_labels =
+        chart.series.iter().any(|s| !s.label.is_empty()) || !chart.reference_lines.is_empty();
+    if let (Some(p), true) = (position, has_labels) {
+        ctx.configure_series_labels()
+            .position(p)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font(font(14))
+            .draw()
+            .map_err(plot_err)?;
+    }
+    Ok(PanelSummary {
+        title: chart.title.clone(),
+        series: summary,
+        x_range: (xs.unmap(x0), xs.unmap(x1)),
+        y_range: (ys.unmap(y0), ys.unmap(y1)),
+    })
+}
+
+/// The cartesian context of one chart, in mapped coordinates.
+type Ctx<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Axes, labels, the bold grid and, on log axes, the light grid at 2..9 × 10^k.
+fn draw_mesh<DB: DrawingBackend>(
+    ctx: &mut Ctx<'_, DB>,
+    chart: &Chart,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (xs, ys) = (chart.x_scale, chart.y_scale);
+    let font = |size: u32| (FAMILY, size).into_font();
     let labels = |scale: Scale, lo: f64, hi: f64| match scale {
         Scale::Log => {
             let span = (hi - lo).round() as usize;
@@ -136,22 +244,8 @@ where
 
     // Light grid at 2..9 × 10^k on log axes.
     let minor = RGBColor(238, 238, 238);
-    let minors = |lo: f64, hi: f64| -> Vec<f64> {
-        let mut v = Vec::new();
-        let mut k = lo.floor();
-        while k < hi {
-            for m in 2..=9 {
-                let t = k + (m as f64).log10();
-                if t > lo && t < hi {
-                    v.push(t);
-                }
-            }
-            k += 1.0;
-        }
-        v
-    };
     if xs == Scale::Log {
-        for t in minors(x0, x1) {
+        for t in minor_ticks(x0, x1) {
             ctx.draw_series(std::iter::once(PathElement::new(
                 vec![(t, y0), (t, y1)],
                 minor,
@@ -160,7 +254,7 @@ where
         }
     }
     if ys == Scale::Log {
-        for t in minors(y0, y1) {
+        for t in minor_ticks(y0, y1) {
             ctx.draw_series(std::iter::once(PathElement::new(
                 vec![(x0, t), (x1, t)],
                 minor,
@@ -168,43 +262,53 @@ where
             .map_err(plot_err)?;
         }
     }
+    Ok(())
+}
 
+/// Draws one series; returns how many of its points (bars) lie inside the axes.
+fn draw_one_series<DB: DrawingBackend>(
+    ctx: &mut Ctx<'_, DB>,
+    s: &Series,
+    (xs, ys): (Scale, Scale),
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<usize>
+where
+    DB::ErrorType: 'static,
+{
     let inside = |x: f64, y: f64| x >= x0 && x <= x1 && y >= y0 - 1e-12 && y <= y1 + 1e-12;
-    let mut summary = Vec::with_capacity(chart.series.len() + chart.reference_lines.len());
-    for s in &chart.series {
-        let color = s.color.color();
-        let drawn;
-        let mut labelled = false;
-        let legend_style = match s.style {
-            Style::Bars => color.mix(0.45).filled(),
-            _ => color.stroke_width(2),
-        };
-        let add_label = |anno: &mut SeriesAnno<'_, DB>, labelled: &mut bool| {
-            if !s.label.is_empty() && !*labelled {
-                let style = legend_style;
-                match s.style {
-                    Style::Bars => anno
-                        .label(&s.label)
-                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], style)),
-                    Style::Markers => anno
-                        .label(&s.label)
-                        .legend(move |(x, y)| Circle::new((x + 9, y), 3, style)),
-                    Style::Dashed => anno.label(&s.label).legend(move |(x, y)| {
-                        DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
-                    }),
-                    Style::Line => anno
-                        .label(&s.label)
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)),
-                };
-                *labelled = true;
-            }
-        };
-        match s.style {
-            Style::Bars => {
-                let base = y0.max(if ys == Scale::Linear { 0.0 } else { y0 });
-                let rects: Vec<_> = s
-                    .y
-                    .iter()
+    let color = s.color.color();
+    let drawn;
+    let mut labelled = false;
+    let legend_style = match s.style {
+        Style::Bars => color.mix(0.45).filled(),
+        _ => color.stroke_width(2),
+    };
+    let add_label = |anno: &mut SeriesAnno<'_, DB>, labelled: &mut bool| {
+        if !s.label.is_empty() && !*labelled {
+            let style = legend_style;
+            match s.style {
+                Style::Bars => anno
+                    .label(&s.label)
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], style)),
+                Style::Markers => anno
+                    .label(&s.label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 3, style)),
+                Style::Dashed => anno.label(&s.label).legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
+                }),
+                Style::Line => anno
+                    .label(&s.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)),
+            };
+            *labelled = true;
+        }
+    };
+    match s.style {
+        Style::Bars => {
+            let base = y0.max(if ys == Scale::Linear { 0.0 } else { y0 });
+            let rects: Vec<_> =
+                s.y.iter()
                     .enumerate()
                     .filter_map(|(i, &h)| {
                         let a = xs.map(*s.x.get(i)?)?;
@@ -214,106 +318,57 @@ where
                             .then(|| Rectangle::new([(a, base), (b, v)], color.mix(0.45).filled()))
                     })
                     .collect();
-                drawn = rects.len();
-                let anno = ctx.draw_series(rects).map_err(plot_err)?;
+            drawn = rects.len();
+            let anno = ctx.draw_series(rects).map_err(plot_err)?;
+            add_label(anno, &mut labelled);
+        }
+        Style::Markers => {
+            let pts: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter_map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
+                    .filter(|&(x, y)| inside(x, y))
+                    .collect();
+            drawn = pts.len();
+            let anno = ctx
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                .map_err(plot_err)?;
+            add_label(anno, &mut labelled);
+        }
+        Style::Line | Style::Dashed => {
+            // Runs of segments clipped to the axes; a point the scale cannot show
+            // (≤ 0 on a log axis, NaN) ends a run.
+            let pts: Vec<Option<(f64, f64)>> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
+                    .collect();
+            drawn = pts.iter().flatten().filter(|&&(x, y)| inside(x, y)).count();
+            let runs = line_runs(&pts, (x0, x1), (y0, y1));
+            for r in runs {
+                let style = color.stroke_width(2);
+                let anno = if s.style == Style::Dashed {
+                    ctx.draw_series(DashedLineSeries::new(r, 8, 5, style))
+                        .map_err(plot_err)?
+                } else {
+                    ctx.draw_series(LineSeries::new(r, style))
+                        .map_err(plot_err)?
+                };
                 add_label(anno, &mut labelled);
-            }
-            Style::Markers => {
-                let pts: Vec<(f64, f64)> =
-                    s.x.iter()
-                        .zip(&s.y)
-                        .filter_map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
-                        .filter(|&(x, y)| inside(x, y))
-                        .collect();
-                drawn = pts.len();
-                let anno = ctx
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                    .map_err(plot_err)?;
-                add_label(anno, &mut labelled);
-            }
-            Style::Line | Style::Dashed => {
-                // Runs of segments clipped to the axes; a point the scale cannot show
-                // (≤ 0 on a log axis, NaN) ends a run.
-                let pts: Vec<Option<(f64, f64)>> =
-                    s.x.iter()
-                        .zip(&s.y)
-                        .map(|(&x, &y)| Some((xs.map(x)?, ys.map(y)?)))
-                        .collect();
-                drawn = pts.iter().flatten().filter(|&&(x, y)| inside(x, y)).count();
-                let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
-                let mut open = false; // the last run ends at the previous (unclipped) point
-                for w in pts.windows(2) {
-                    let seg = match (w[0], w[1]) {
-                        (Some(a), Some(b)) => clip_segment(a, b, (x0, x1), (y0, y1)),
-                        _ => None,
-                    };
-                    match seg {
-                        Some((c, d, whole_start, whole_end)) => {
-                            match runs.last_mut() {
-                                Some(r) if open && whole_start => r.push(d),
-                                _ => runs.push(vec![c, d]),
-                            }
-                            open = whole_end;
-                        }
-                        None => open = false,
-                    }
-                }
-                for r in runs {
-                    let style = color.stroke_width(2);
-                    let anno = if s.style == Style::Dashed {
-                        ctx.draw_series(DashedLineSeries::new(r, 8, 5, style))
-                            .map_err(plot_err)?
-                    } else {
-                        ctx.draw_series(LineSeries::new(r, style))
-                            .map_err(plot_err)?
-                    };
-                    add_label(anno, &mut labelled);
-                }
             }
         }
-        summary.push((s.label.clone(), drawn));
     }
-    for r in &chart.reference_lines {
-        let color = colors::REFERENCE.color();
-        let style = color.stroke_width(2);
-        let drawn = match ys.map(r.y) {
-            Some(v) if v >= y0 && v <= y1 => {
-                let anno = ctx
-                    .draw_series(DashedLineSeries::new(vec![(x0, v), (x1, v)], 8, 5, style))
-                    .map_err(plot_err)?;
-                anno.label(&r.label).legend(move |(x, y)| {
-                    DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
-                });
-                2
-            }
-            _ => 0,
-        };
-        summary.push((r.label.clone(), drawn));
-    }
-    let position = match chart.legend {
+    Ok(drawn)
+}
+
+fn legend_position(l: Legend) -> Option<SeriesLabelPosition> {
+    match l {
         Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
         Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
         Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
         Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
         Legend::Hidden => None,
-    };
-    let has_labels =
-        chart.series.iter().any(|s| !s.label.is_empty()) || !chart.reference_lines.is_empty();
-    if let (Some(p), true) = (position, has_labels) {
-        ctx.configure_series_labels()
-            .position(p)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font(font(14))
-            .draw()
-            .map_err(plot_err)?;
     }
-    Ok(PanelSummary {
-        title: chart.title.clone(),
-        series: summary,
-        x_range: (xs.unmap(x0), xs.unmap(x1)),
-        y_range: (ys.unmap(y0), ys.unmap(y1)),
-    })
 }
 
 /// Draws a figure on `root` (cleared to white first).
@@ -347,4 +402,33 @@ where
     }
     root.present().map_err(plot_err)?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_runs_break_at_unshowable_points_and_clip_at_the_axes() {
+        let p = |x: f64, y: f64| Some((x, y));
+        // A gap (None) splits the line; a segment leaving the box is cut at its edge and the
+        // next one re-enters as a new run.
+        let pts = [
+            p(0.0, 0.0),
+            p(1.0, 1.0),
+            None,
+            p(2.0, 1.0),
+            p(3.0, 1.0),
+            p(4.0, 3.0),
+            p(5.0, 1.0),
+        ];
+        let runs = line_runs(&pts, (0.0, 5.0), (0.0, 2.0));
+        assert_eq!(runs.len(), 3, "{runs:?}");
+        assert_eq!(runs[0], vec![(0.0, 0.0), (1.0, 1.0)]);
+        assert_eq!(runs[1][..2], [(2.0, 1.0), (3.0, 1.0)]);
+        // 1 → 3 between x = 3 and 4 crosses y = 2 at x = 3.5.
+        assert!((runs[1][2].0 - 3.5).abs() < 1e-12 && (runs[1][2].1 - 2.0).abs() < 1e-12);
+        assert!((runs[2][0].0 - 4.5).abs() < 1e-12, "{:?}", runs[2]);
+        assert_eq!(minor_ticks(0.0, 1.0).len(), 8);
+    }
 }
