@@ -49,12 +49,14 @@ pub enum Error {
     #[error("chart: {0}")]
     Plot(String),
     /// A frequency grid or data set too large to hold in memory; refused before allocating.
-    #[error("{what} needs {needed} points, more than the limit of {limit}: {hint}")]
+    #[error("{what} needs {needed} {unit}, more than the limit of {limit}: {hint}")]
     TooLarge {
         /// What would have been allocated.
         what: String,
-        /// How many points it would need.
+        /// How many it would need.
         needed: u64,
+        /// Of what: `points`, `samples`, `bytes of memory`.
+        unit: &'static str,
         /// The limit.
         limit: u64,
         /// How to get below the limit.

@@ -104,6 +104,7 @@ impl Record {
         let k = (0.5 * self.sample_rate_hz * self.duration_s + 1e-9).floor();
         if k > MAX_BINS as f64 {
             return Err(Error::TooLarge {
+                unit: "points",
                 what: format!(
                     "the frequency grid of a {} s record at {} Hz",
                     self.duration_s, self.sample_rate_hz

@@ -40,6 +40,7 @@ pub(super) struct AdevArgs {
 }
 
 pub(super) fn cmd_psd(a: PsdArgs) -> Result<()> {
+    a.out.check_inputs(&[&a.data])?;
     let y = read_series(&a.data, a.column.as_deref())?;
     check_sample_rate(a.sample_rate_hz)?;
     let seg = match a.segment_s {
@@ -94,6 +95,7 @@ pub(super) fn check_sample_rate(fs: f64) -> Result<()> {
 }
 
 pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
+    a.out.check_inputs(&[&a.data])?;
     let y = read_series(&a.data, a.column.as_deref())?;
     check_sample_rate(a.sample_rate_hz)?;
     let taus = match &a.tau_s {

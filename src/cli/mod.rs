@@ -153,7 +153,8 @@ impl RecordArgs {
 /// The accelerometer model, array and record shared by predict, simulate and check.
 #[derive(Args, Debug)]
 struct ScenarioArgs {
-    /// Accelerometer model (TOML file), or a bundled model's name: lf, hf, lf-thermal.
+    /// Accelerometer model: a bundled model's name (lf, hf, lf-thermal; always the bundled
+    /// one) or a TOML file (a path: ./lf or lf.toml reads the file).
     model: PathBuf,
     #[command(flatten)]
     array: ArrayArgs,
@@ -231,14 +232,38 @@ impl MonteCarloArgs {
     fn pool(&self) -> Result<rayon::ThreadPool> {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = self.threads {
-            if n == 0 {
-                return Err(anyhow!("invalid --threads: must be at least 1"));
+            if n == 0 || n > MAX_THREADS {
+                return Err(anyhow!(
+                    "invalid --threads: must be 1..={MAX_THREADS}, got {n}"
+                ));
             }
             b = b.num_threads(n);
         }
-        Ok(b.build()?)
+        b.build()
+            .map_err(|e| anyhow!("invalid --threads: cannot start the worker threads: {e}"))
     }
 }
+
+/// A library error with the simulator's setting names turned into the flags that set them.
+fn with_flag_names(e: gfins::Error) -> anyhow::Error {
+    match e {
+        gfins::Error::InvalidParameter { field, message } => {
+            let flag = match field.as_str() {
+                "runs" => "--runs",
+                "segment_len" => "--segment-s",
+                "histogram_times_s" => "--histogram-times-s",
+                "tau_s" => "--tau-s",
+                "noise_scale" => "--noise-scale",
+                other => other,
+            };
+            anyhow!("invalid {flag}: {message}")
+        }
+        other => other.into(),
+    }
+}
+
+/// Most worker threads accepted: beyond a few per core they only cost memory and start-up.
+const MAX_THREADS: usize = 256;
 
 /// A progress bar on standard error when it is a terminal; silent otherwise.
 fn progress_bar(runs: usize) -> indicatif::ProgressBar {
@@ -259,6 +284,12 @@ fn progress_bar(runs: usize) -> indicatif::ProgressBar {
 
 /// Parses the arguments and runs; returns the exit code.
 pub fn run() -> i32 {
+    // An interrupted run removes its temporary files and directories, then exits 130.
+    let _ = ctrlc::set_handler(|| {
+        gfins::io::export::remove_in_flight();
+        eprintln!("error: interrupted; partial outputs removed");
+        std::process::exit(130);
+    });
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -284,6 +315,7 @@ pub fn run() -> i32 {
     };
     match dispatch(cli.command) {
         Ok(()) => 0,
+        Err(e) if e.downcast_ref::<BrokenPipe>().is_some() => 141,
         Err(e) => {
             // The context chain, each cause once (a gfins I/O error already names its cause).
             let mut msg = e.to_string();
@@ -316,16 +348,90 @@ fn dispatch(cmd: Command) -> Result<()> {
     }
 }
 
+/// Standard output was closed by its reader (`| head`): the run stops quietly with the
+/// conventional status 141 (128 + SIGPIPE).
+#[derive(Debug)]
+struct BrokenPipe;
+
+impl std::fmt::Display for BrokenPipe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output closed")
+    }
+}
+
+impl std::error::Error for BrokenPipe {}
+
+/// Writes `text` to standard output and flushes it; every failure is an error (a full disk,
+/// `/dev/full`), a closed pipe is [`BrokenPipe`].
+fn write_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(BrokenPipe.into()),
+        Err(e) => Err(anyhow!("standard output: {e}")),
+    }
+}
+
+/// Whether two paths name the same existing file (device and inode; hard links and links
+/// included).
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Refuses an output (`flag` names it) that is one of the inputs.
+fn refuse_inputs(flag: &str, output: &Path, inputs: &[&Path]) -> Result<()> {
+    match inputs.iter().find(|i| same_file(output, i)) {
+        Some(i) => Err(anyhow!(
+            "invalid {flag} {}: it is the input {}; choose another output file",
+            output.display(),
+            i.display()
+        )),
+        None => Ok(()),
+    }
+}
+
+impl OutputArgs {
+    /// Refuses an `--output` that names one of `inputs` (checked before any work is done).
+    fn check_inputs(&self, inputs: &[&Path]) -> Result<()> {
+        match &self.output {
+            Some(o) => refuse_inputs("--output", o, inputs),
+            None => Ok(()),
+        }
+    }
+}
+
+impl ScenarioArgs {
+    /// The files the scenario reads.
+    fn inputs(&self) -> Vec<&Path> {
+        let mut v = vec![self.model.as_path()];
+        v.extend(self.array.array.as_deref());
+        v
+    }
+}
+
 fn emit<R: Report>(report: &R, out: &OutputArgs) -> Result<()> {
     let text = render(report, out.format)?;
     match &out.output {
         Some(p) => write_atomic(p, text.as_bytes())?,
-        None => {
-            use std::io::Write;
-            let mut stdout = std::io::stdout().lock();
-            // A closed pipe (e.g. `| head`) is not an error worth a message.
-            let _ = stdout.write_all(text.as_bytes());
-        }
+        None => write_stdout(&text)?,
     }
     Ok(())
 }

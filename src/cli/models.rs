@@ -3,16 +3,18 @@
 use super::*;
 
 pub(super) fn cmd_models() -> Result<()> {
-    println!("{:<12} {:<24} {:<22} name", "model", "file", "record");
+    let mut out = format!("{:<12} {:<24} {:<22} name\n", "model", "file", "record");
     for b in bundled_models() {
         let m = parse_model(b.text, b.path, Some(Path::new("models")))?;
         let rec = m.record().map_or("-".to_string(), |r| {
             format!("{} Hz, {} s", r.sample_rate_hz(), r.duration_s())
         });
-        println!("{:<12} {:<24} {:<22} {}", b.name, b.path, rec, m.name());
+        out += &format!("{:<12} {:<24} {:<22} {}\n", b.name, b.path, rec, m.name());
     }
-    println!();
-    println!("{:<12} {:<24} {:<22} name", "device", "file", "measures");
+    out += &format!(
+        "\n{:<12} {:<24} {:<22} name\n",
+        "device", "file", "measures"
+    );
     for b in gfins::io::bundled_devices() {
         let d = gfins::io::parse_device(b.text, b.path)?;
         let what = match (&d.accelerometer, &d.gyro) {
@@ -20,7 +22,7 @@ pub(super) fn cmd_models() -> Result<()> {
             (Some(_), None) => "accelerometer",
             _ => "gyro",
         };
-        println!("{:<12} {:<24} {:<22} {}", b.name, b.path, what, d.name);
+        out += &format!("{:<12} {:<24} {:<22} {}\n", b.name, b.path, what, d.name);
     }
-    Ok(())
+    write_stdout(&out)
 }

@@ -17,7 +17,9 @@ pub(super) struct ChartArgs {
 }
 
 impl ChartArgs {
-    fn check(&self) -> Result<()> {
+    /// The extension chooses the format, and the chart may not replace an input.
+    fn check(&self, inputs: &[&Path]) -> Result<()> {
+        refuse_inputs("--output", &self.output, inputs)?;
         let ok = self
             .output
             .extension()
@@ -94,7 +96,10 @@ pub(super) enum SimFigure {
 
 /// Predicts every model of a plot command, each on its own record unless overridden.
 pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::NoiseBudget)>> {
-    a.chart.check()?;
+    let mut inputs: Vec<&Path> = a.models.iter().map(PathBuf::as_path).collect();
+    inputs.extend(a.array.array.as_deref());
+    inputs.extend(a.motion.as_deref());
+    a.chart.check(&inputs)?;
     let array = a.array.resolve()?;
     let mut out = Vec::new();
     for path in &a.models {
@@ -165,7 +170,8 @@ pub(super) fn cmd_plot_predict(a: PlotPredictArgs) -> Result<()> {
 }
 
 pub(super) fn cmd_plot_compare(a: PlotCompareArgs) -> Result<()> {
-    a.predict.chart.check()?;
+    let devices: Vec<&Path> = a.devices.iter().map(PathBuf::as_path).collect();
+    a.predict.chart.check(&devices)?;
     let devices = a
         .devices
         .iter()
@@ -205,7 +211,8 @@ fn simulation_and_prediction(
 
 pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
     use gfins::figures;
-    a.chart.check()?;
+    let files: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
+    a.chart.check(&files)?;
     let outputs = a
         .files
         .iter()

@@ -65,6 +65,9 @@ impl FrequencyPoints {
 }
 
 pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
+    let mut inputs = a.scenario.inputs();
+    inputs.extend(a.motion.as_deref());
+    a.out.check_inputs(&inputs)?;
     let (model, array, record) = a.scenario.resolve()?;
     let tau_s = match (&a.tau_s, a.out.format) {
         (Some(t), _) => Some(t.clone()),

@@ -34,14 +34,20 @@ pub(super) struct CheckArgs {
 }
 
 pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
+    let mut inputs = a.scenario.inputs();
+    inputs.extend(a.mc.motion.as_deref());
+    a.out.check_inputs(&inputs)?;
     let (model, array, record) = a.scenario.resolve()?;
     let settings = a.mc.settings(record)?;
     let pb = progress_bar(settings.runs);
-    let mut report = a.mc.pool()?.install(|| {
-        simulate(&model, &array, &settings, &|done| {
-            pb.set_position(done as u64)
-        })
-    })?;
+    let mut report =
+        a.mc.pool()?
+            .install(|| {
+                simulate(&model, &array, &settings, &|done| {
+                    pb.set_position(done as u64)
+                })
+            })
+            .map_err(with_flag_names)?;
     pb.finish_and_clear();
     report.inputs.model_file = Some(a.scenario.model.display().to_string());
     report.inputs.array_file = a
@@ -55,6 +61,9 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
 }
 
 pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
+    let mut inputs = a.scenario.inputs();
+    inputs.extend(a.mc.motion.as_deref());
+    a.out.check_inputs(&inputs)?;
     let (model, array, record) = a.scenario.resolve()?;
     let settings = a.mc.settings(record)?;
     for (flag, v) in [
@@ -68,17 +77,20 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
         }
     }
     let pb = progress_bar(settings.runs);
-    let report = a.mc.pool()?.install(|| {
-        gfins::check::check(
-            &model,
-            &array,
-            &settings,
-            a.leakage,
-            a.tolerance,
-            a.adev_tolerance,
-            &|done| pb.set_position(done as u64),
-        )
-    })?;
+    let report =
+        a.mc.pool()?
+            .install(|| {
+                gfins::check::check(
+                    &model,
+                    &array,
+                    &settings,
+                    a.leakage,
+                    a.tolerance,
+                    a.adev_tolerance,
+                    &|done| pb.set_position(done as u64),
+                )
+            })
+            .map_err(with_flag_names)?;
     pb.finish_and_clear();
     emit(&report, &a.out)?;
     if report.pass {

@@ -246,6 +246,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         .suffix(".tmp")
         .tempfile_in(&dir)
         .map_err(io)?;
+    let _registered = InFlight::new(tmp.path());
     tmp.write_all(contents).map_err(io)?;
     if let Some(m) = &existing {
         tmp.as_file().set_permissions(m.permissions()).map_err(io)?;
@@ -256,6 +257,78 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     }
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// Temporary files and directories being written, removed by [`remove_in_flight`] when the
+/// process is interrupted (the CLI's SIGINT/SIGTERM handler) so that no partial output is
+/// left behind.
+fn in_flight() -> &'static std::sync::Mutex<Vec<std::path::PathBuf>> {
+    static PATHS: std::sync::OnceLock<std::sync::Mutex<Vec<std::path::PathBuf>>> =
+        std::sync::OnceLock::new();
+    PATHS.get_or_init(Default::default)
+}
+
+/// Registers a temporary path for the lifetime of the guard.
+#[derive(Debug)]
+pub struct InFlight(std::path::PathBuf);
+
+impl InFlight {
+    /// Registers `path` (a temporary file or directory) until the guard is dropped.
+    pub fn new(path: &Path) -> Self {
+        let p = path.to_path_buf();
+        in_flight()
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(p.clone());
+        InFlight(p)
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        let mut v = in_flight().lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(i) = v.iter().position(|p| *p == self.0) {
+            v.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every registered temporary file and directory (for a signal handler; the process
+/// exits after it).
+pub fn remove_in_flight() {
+    let v = in_flight().lock().unwrap_or_else(|e| e.into_inner());
+    for p in v.iter() {
+        match std::fs::symlink_metadata(p) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir_all(p);
+            }
+            Ok(_) => {
+                let _ = std::fs::remove_file(p);
+            }
+            Err(_) => {}
+        }
+    }
+}
+
+/// Gives a directory the usual mode of a created directory (0777 less the umask), e.g. a
+/// temporary directory (0700) about to be renamed into place.
+///
+/// # Errors
+/// [`Error::Io`] naming `path`.
+pub fn set_default_dir_mode(path: &Path) -> Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o777 & !umask())).map_err(
+            |source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+        )?;
+    }
+    #[cfg(not(unix))]
+    let _ = path;
     Ok(())
 }
 

@@ -29,18 +29,21 @@ pub struct BundledFile {
     pub text: &'static str,
 }
 
-/// The bundled file that a path which does not exist names, by short name or by its
-/// repository path.
+/// The bundled file a name means. The rule: a bundled short name (`lf`, `adis16490`, exactly,
+/// without a directory or an extension) always means the bundled file, whatever the current
+/// directory holds; anything else is a path, read from disk (`./lf`, `lf.toml`). A repository
+/// path (`models/lf.toml`) that does not exist also means the bundled copy of that file.
 pub(crate) fn bundled_in(
     files: &'static [BundledFile],
     path: &Path,
 ) -> Option<&'static BundledFile> {
+    if let Some(b) = files.iter().find(|b| path.as_os_str() == b.name) {
+        return Some(b);
+    }
     if path.exists() {
         return None;
     }
-    files
-        .iter()
-        .find(|b| Path::new(b.name) == path || Path::new(b.path) == path)
+    files.iter().find(|b| Path::new(b.path) == path)
 }
 
 /// One-line message from a TOML error, with the 1-based line and column of its span.

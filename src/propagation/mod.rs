@@ -358,6 +358,7 @@ impl Predictor {
             check_motion(m, &record)?;
             if m.sampled.is_some() && record.samples() > EXACT_MAX_SAMPLES {
                 return Err(Error::TooLarge {
+                    unit: "samples",
                     what: "a sampled motion's exact periodogram".into(),
                     needed: record.samples(),
                     limit: EXACT_MAX_SAMPLES,

@@ -49,6 +49,31 @@ pub const WAVE: usize = 16;
 /// Largest number of samples per realization accepted (2^25).
 pub const MAX_SAMPLES: u64 = 1 << 25;
 
+/// Largest memory a simulation may plan for, bytes (8 GiB): [`memory_estimate_bytes`] is
+/// checked against it before anything is allocated.
+pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
+
+/// The memory a simulation needs, bytes, within ~20 %: the ideal readings and truth
+/// (`8N(sensors + 9)`), per worker thread the noise and output series (`8N(sensors + 24)`),
+/// and per realization the kept errors at the output and histogram times (48 bytes a time)
+/// and the traces. Computed in f64 so that no input overflows it.
+pub fn memory_estimate_bytes(
+    samples: u64,
+    sensors: usize,
+    threads: usize,
+    runs: usize,
+    kept_times: usize,
+    trace_runs: usize,
+    trace_points: usize,
+) -> f64 {
+    let n = samples as f64;
+    let sensors = sensors as f64;
+    8.0 * n * (sensors + 9.0)
+        + threads as f64 * 8.0 * n * (sensors + 24.0)
+        + runs as f64 * 48.0 * kept_times as f64
+        + trace_runs.min(runs) as f64 * 48.0 * (trace_points as f64).min(n)
+}
+
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimulationSettings {
@@ -460,12 +485,20 @@ fn make_plan(
     s: &SimulationSettings,
 ) -> Result<Plan> {
     let record = s.record;
-    if s.runs == 0 {
-        return Err(Error::invalid("runs", "need at least 1 realization"));
+    if s.runs < 2 {
+        return Err(Error::invalid(
+            "runs",
+            format!(
+                "need at least 2 realizations (spreads, standard errors and the error \
+                 distributions' fits need two), got {}",
+                s.runs
+            ),
+        ));
     }
     let n64 = record.samples();
     if n64 > MAX_SAMPLES {
         return Err(Error::TooLarge {
+            unit: "samples",
             what: format!(
                 "a simulated record of {} s at {} Hz",
                 record.duration_s(),
@@ -507,9 +540,16 @@ fn make_plan(
         }
         ms.push(m as usize);
     }
+    // Default times T/8, T/4, T/2 and the last sample, each at least one sample in (a short
+    // record gets fewer, distinct times).
     let hist_times = s.histogram_times_s.clone().unwrap_or_else(|| {
         let t = record.duration_s();
-        vec![t / 8.0, t / 4.0, t / 2.0, (n - 1) as f64 * dt]
+        let mut v: Vec<f64> = [t / 8.0, t / 4.0, t / 2.0, (n - 1) as f64 * dt]
+            .iter()
+            .map(|&x| ((x * fs).round().max(1.0)) * dt)
+            .collect();
+        v.dedup();
+        v
     });
     let mut hist_idx = Vec::new();
     for &t in &hist_times {
@@ -526,6 +566,28 @@ fn make_plan(
         hist_idx.push((i as usize).min(n - 1));
     }
     let out_idx = record.output_indices();
+    let need = memory_estimate_bytes(
+        n64,
+        array.sensors().len(),
+        rayon::current_num_threads(),
+        s.runs,
+        out_idx.len() + hist_idx.len(),
+        s.trace_runs,
+        s.trace_points,
+    );
+    if need > MAX_MEMORY_BYTES as f64 {
+        return Err(Error::TooLarge {
+            unit: "bytes of memory",
+            what: format!(
+                "a simulation of {} runs of {n} samples on {} sensors",
+                s.runs,
+                array.sensors().len()
+            ),
+            needed: need.min(u64::MAX as f64) as u64,
+            limit: MAX_MEMORY_BYTES,
+            hint: "lower --runs, --duration-s, --sample-rate-hz or --threads".into(),
+        });
+    }
     // PSD bands: 3 per decade from the first non-zero bin to Nyquist.
     let df = fs / segment as f64;
     let bins = segment / 2 + 1;

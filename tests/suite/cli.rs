@@ -631,7 +631,7 @@ fn simulate_with_the_paper_motion_and_bad_inputs() {
             "--histogram-times-s",
             "1e6",
         ],
-        &["histogram_times_s"],
+        &["--histogram-times-s"],
     );
     fails(
         &["simulate", "lf", "--runs", "2", "--tau-s", "1e5"],

@@ -171,7 +171,7 @@ fn noise_free_motion_is_recovered_to_the_integration_order() {
     .unwrap();
     let worst = |fs: f64| {
         let mut s = SimulationSettings::new(Record::new(fs, 400.0).unwrap());
-        s.runs = 1;
+        s.runs = 2;
         s.tau_s = Some(vec![4.0]);
         s.motion = Some(motion.clone());
         let r = simulate(&m, &SensorArray::cube(0.25).unwrap(), &s, &quiet).unwrap();

@@ -148,6 +148,82 @@ fn last_sample_s(m: &AccelerometerModel) -> f64 {
     r.duration_s() - 1.0 / r.sample_rate_hz()
 }
 
+/// The output is built in a temporary directory beside `out_dir` and moved into place only
+/// when complete: a failed or interrupted run leaves `out_dir` as it was.
+struct Staging {
+    out_dir: PathBuf,
+    tmp: tempfile::TempDir,
+    _registered: gfins::io::export::InFlight,
+}
+
+impl Staging {
+    fn new(out_dir: &Path) -> Result<Self> {
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| Error::Io { path, source }
+        };
+        match std::fs::symlink_metadata(out_dir) {
+            Ok(m) if m.file_type().is_symlink() || !m.is_dir() => {
+                return Err(Error::invalid(
+                    "--out",
+                    format!(
+                        "{} is not a directory (or is a symbolic link); name a directory",
+                        out_dir.display()
+                    ),
+                ))
+            }
+            _ => {}
+        }
+        let parent = match out_dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".gfins-reproduce-")
+            .tempdir_in(&parent)
+            .map_err(io(&parent))?;
+        let registered = gfins::io::export::InFlight::new(tmp.path());
+        Ok(Staging {
+            out_dir: out_dir.to_path_buf(),
+            tmp,
+            _registered: registered,
+        })
+    }
+
+    fn dir(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// A new `out_dir` is the staging directory renamed; into an existing one every file is
+    /// written atomically (keeping the rules of `write_atomic`).
+    fn finish(self) -> Result<()> {
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| Error::Io { path, source }
+        };
+        if !self.out_dir.exists() {
+            gfins::io::export::set_default_dir_mode(self.tmp.path())?;
+            let tmp = self.tmp.keep();
+            return std::fs::rename(&tmp, &self.out_dir).map_err(|e| {
+                let _ = std::fs::remove_dir_all(&tmp);
+                io(&self.out_dir)(e)
+            });
+        }
+        let mut names: Vec<PathBuf> = std::fs::read_dir(self.tmp.path())
+            .map_err(io(self.tmp.path()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        names.sort();
+        for p in names {
+            let bytes = std::fs::read(&p).map_err(io(&p))?;
+            let name = p.file_name().expect("a file in the staging directory");
+            gfins::io::write_atomic(&self.out_dir.join(name), &bytes)?;
+        }
+        Ok(())
+    }
+}
+
 /// Runs everything; `progress` gets one line per step.
 ///
 /// # Errors
@@ -157,10 +233,16 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     if s.runs == 0 {
         return Err(Error::invalid("--runs", "need at least 1 realization"));
     }
-    std::fs::create_dir_all(&s.out_dir).map_err(|source| Error::Io {
-        path: s.out_dir.clone(),
-        source,
-    })?;
+    if s.seed.checked_add(2).is_none() {
+        return Err(Error::invalid(
+            "--seed",
+            format!(
+                "the three runs use seeds S, S+1, S+2: at most {}",
+                u64::MAX - 2
+            ),
+        ));
+    }
+    let staging = Staging::new(&s.out_dir)?;
     let steps = 14;
     let mut step = 0;
     let mut say = |m: &str| {
@@ -173,9 +255,8 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
 
     let mut figs = Vec::new();
     let mut save = |name: &str, fig: &Figure| -> Result<()> {
-        let path = s.out_dir.join(name);
-        plot::save(fig, &path)?;
-        figs.push(path);
+        plot::save(fig, &staging.dir().join(name))?;
+        figs.push(s.out_dir.join(name));
         Ok(())
     };
     say("Figure 2: single-accelerometer noise");
@@ -280,7 +361,8 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     });
     let report = s.out_dir.join("report.md");
     let text = report_markdown(s, &rows, &figs);
-    gfins::io::write_atomic(&report, text.as_bytes())?;
+    gfins::io::write_atomic(&staging.dir().join("report.md"), text.as_bytes())?;
+    staging.finish()?;
     Ok(ReproduceOutput {
         figures: figs,
         report,
