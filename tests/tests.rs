@@ -17,6 +17,9 @@ mod convolution;
 mod engine;
 #[path = "suite/geometry.rs"]
 mod geometry;
+#[cfg(feature = "cli")]
+#[path = "suite/hardening.rs"]
+mod hardening;
 #[path = "suite/models.rs"]
 mod models;
 #[path = "suite/outputs.rs"]
