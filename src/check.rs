@@ -110,6 +110,17 @@ pub struct CheckReport {
     pub simulation: SimulationReport,
 }
 
+fn zero_prediction(quantity: Checked, axis: Axis, model: &AccelerometerModel) -> Error {
+    Error::invalid(
+        "model",
+        format!(
+            "{}: the prediction of {quantity} ({axis}) is zero (a noise-free model): there is \
+             nothing to compare a simulation with",
+            model.name()
+        ),
+    )
+}
+
 fn interp_loglog(x: &[f64], y: &[f64], at: f64) -> f64 {
     let i = x.partition_point(|&v| v < at);
     if i == 0 {
@@ -191,6 +202,9 @@ pub fn check(
                     .map(|&f| interp_loglog(&budget.frequency_hz, &pred, f))
                     .sum::<f64>()
                     / bins.len() as f64;
+                if !(p > 0.0) {
+                    return Err(zero_prediction(quantity, axis, model));
+                }
                 let ratio = ms.mean / p;
                 comparisons.push(Comparison {
                     quantity,
@@ -227,6 +241,9 @@ pub fn check(
                 let ms = sim_avar.get(a)[i];
                 let s = ms.mean.sqrt();
                 let p = pred_adev.get(a)[i];
+                if !(p > 0.0) {
+                    return Err(zero_prediction(quantity, axis, model));
+                }
                 let ratio = s / p;
                 comparisons.push(Comparison {
                     quantity,

@@ -48,6 +48,16 @@ pub enum Error {
     /// A chart could not be drawn or encoded.
     #[error("chart: {0}")]
     Plot(String),
+    /// A result that is not a finite number (an overflow, or 0/0): refused rather than written.
+    #[error("{quantity} is not finite ({value}) at {at}: the inputs lead outside f64's range; nothing was written (check the model's level, --noise-scale, the motion's amplitudes and the record)")]
+    NonFinite {
+        /// The output quantity (`linear_acceleration_adev (x)`).
+        quantity: String,
+        /// Where (`tau_s = 1`).
+        at: String,
+        /// The value (NaN, inf).
+        value: f64,
+    },
     /// A frequency grid or data set too large to hold in memory; refused before allocating.
     #[error("{what} needs {needed} {unit}, more than the limit of {limit}: {hint}")]
     TooLarge {
@@ -79,6 +89,17 @@ impl Error {
             location: location.into(),
             message: message.into(),
         }
+    }
+}
+
+/// A number as messages print it: as Rust's `{}` when that is short (`0.25`, `1000`), in
+/// exponent form otherwise (`1e300`, not three hundred digits).
+pub fn num(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() <= 12 {
+        plain
+    } else {
+        format!("{v:e}")
     }
 }
 

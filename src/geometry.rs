@@ -42,10 +42,25 @@ fn cross(a: Vec3, b: Vec3) -> Vec3 {
 #[serde(deny_unknown_fields)]
 pub struct Sensor {
     /// Position from the centre of mass in m.
+    #[serde(deserialize_with = "three")]
     pub position_m: Vec3,
     /// Sensitive axis (normalised on construction of the array).
+    #[serde(deserialize_with = "three")]
     pub axis: Vec3,
 }
+
+/// A vector of exactly three numbers (a longer or shorter list is an error, not truncated).
+fn three<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    let v: Vec<f64> = Deserialize::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!("expected 3 components [x, y, z], got {}", v.len()))
+    })
+}
+
+/// Largest distance of a sensor from the centre of mass accepted, m (1000 km): beyond it the
+/// design matrix's condition number (∝ the array's size) leaves any useful range, and its
+/// products leave f64's.
+pub const MAX_POSITION_M: f64 = 1e6;
 
 /// Largest condition number of `H` accepted: beyond it an estimate loses more than 7 of f64's
 /// 16 digits to the array's geometry, which no trade study should rely on.
@@ -82,10 +97,13 @@ impl SensorArray {
     /// # Errors
     /// [`Error::InvalidParameter`] naming `half_size_m` unless ℓ is finite and > 0.
     pub fn cube(half_size_m: f64) -> Result<Self> {
-        if !(half_size_m.is_finite() && half_size_m > 0.0) {
+        if !(half_size_m.is_finite() && half_size_m > 0.0 && half_size_m <= MAX_POSITION_M) {
             return Err(Error::invalid(
                 "half_size_m",
-                format!("must be a finite length > 0 m, got {half_size_m}"),
+                format!(
+                    "must be a finite length > 0 m and at most 1e6 m, got {}",
+                    crate::error::num(half_size_m)
+                ),
             ));
         }
         let l = half_size_m;
@@ -104,7 +122,10 @@ impl SensorArray {
                 axis: *u,
             })
             .collect();
-        SensorArray::new(format!("cube (half-size {l} m)"), sensors)
+        SensorArray::new(
+            format!("cube (half-size {} m)", crate::error::num(l)),
+            sensors,
+        )
     }
 
     /// An array from its sensors; axes are normalised.
@@ -124,6 +145,17 @@ impl SensorArray {
             ));
         }
         for (i, s) in sensors.iter_mut().enumerate() {
+            if let Some(r) = s.position_m.iter().find(|v| v.abs() > MAX_POSITION_M) {
+                return Err(Error::invalid(
+                    format!("sensor {}", i + 1),
+                    format!(
+                        "array {name}: position_m component {} m is beyond {} m of the centre \
+                         of mass",
+                        crate::error::num(*r),
+                        crate::error::num(MAX_POSITION_M)
+                    ),
+                ));
+            }
             if !s.position_m.iter().chain(&s.axis).all(|v| v.is_finite()) {
                 return Err(Error::invalid(
                     format!("sensor {}", i + 1),

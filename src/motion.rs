@@ -26,6 +26,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::Vec3;
 
+/// Largest motion amplitude accepted from a file (rad/s² or m/s²): the engine squares
+/// amplitudes and multiplies them with noise spectra, which must stay inside f64.
+pub const MAX_AMPLITUDE: f64 = 1e100;
+
 /// One sinusoid on one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sinusoid {

@@ -46,22 +46,30 @@ impl Record {
         if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
             return Err(Error::invalid(
                 "sample_rate_hz",
-                format!("must be a finite number > 0 Hz, got {sample_rate_hz}"),
+                format!(
+                    "must be a finite number > 0 Hz, got {}",
+                    crate::error::num(sample_rate_hz)
+                ),
             ));
         }
         if !(duration_s.is_finite() && duration_s > 0.0) {
             return Err(Error::invalid(
                 "duration_s",
-                format!("must be a finite number > 0 s, got {duration_s}"),
+                format!(
+                    "must be a finite number > 0 s, got {}",
+                    crate::error::num(duration_s)
+                ),
             ));
         }
         if duration_s * sample_rate_hz < 2.0 * (1.0 - 1e-12) {
             return Err(Error::invalid(
                 "duration_s",
                 format!(
-                    "record of {duration_s} s at {sample_rate_hz} Hz holds fewer than 2 samples \
-                     (need duration_s >= 2/sample_rate_hz = {} s)",
-                    2.0 / sample_rate_hz
+                    "record of {} s at {} Hz holds fewer than 2 samples (need duration_s >= \
+                     2/sample_rate_hz = {} s)",
+                    crate::error::num(duration_s),
+                    crate::error::num(sample_rate_hz),
+                    crate::error::num(2.0 / sample_rate_hz)
                 ),
             ));
         }
@@ -128,7 +136,10 @@ impl Record {
             return Err(Error::invalid(
                 "tau_s",
                 format!(
-                    "tau {tau_s} s is outside what the record supports: [1/fs, T/2] = [{lo}, {hi}] s"
+                    "tau {} s is outside what the record supports: [1/fs, T/2] = [{}, {}] s",
+                    crate::error::num(tau_s),
+                    crate::error::num(lo),
+                    crate::error::num(hi)
                 ),
             ));
         }

@@ -282,6 +282,42 @@ impl Report for crate::simulate::SimulationReport {
         s
     }
 
+    fn check_finite(&self) -> crate::Result<()> {
+        for f in self.fields() {
+            f.check_finite()?;
+        }
+        for h in &self.histograms {
+            for (name, axes) in [
+                ("position_error_m", &h.position_error_m),
+                ("orientation_error_rad", &h.orientation_error_rad),
+            ] {
+                for (axis, fit) in [("x", &axes.x), ("y", &axes.y), ("z", &axes.z)] {
+                    let values = [
+                        fit.gaussian_mean,
+                        fit.gaussian_sigma,
+                        fit.cauchy_location,
+                        fit.cauchy_scale,
+                        fit.gaussian_ks,
+                        fit.cauchy_ks,
+                    ];
+                    if let Some(v) = values
+                        .into_iter()
+                        .chain(fit.edges.iter().copied())
+                        .chain(fit.density.iter().copied())
+                        .find(|v| !v.is_finite())
+                    {
+                        return Err(crate::Error::NonFinite {
+                            quantity: format!("histogram of {name} ({axis})"),
+                            at: format!("time_s = {}", h.time_s),
+                            value: v,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn fields(&self) -> Vec<Field<'_>> {
         let f = &self.frequency_hz[..];
         let tau = &self.tau_s[..];
@@ -376,6 +412,27 @@ impl Report for crate::check::CheckReport {
             );
         }
         s
+    }
+
+    fn check_finite(&self) -> crate::Result<()> {
+        for c in &self.comparisons {
+            for (v, what) in [
+                (c.simulated, "simulated"),
+                (c.predicted, "predicted"),
+                (c.ratio, "ratio"),
+                (c.ratio_sigma, "ratio_sigma"),
+            ] {
+                if !v.is_finite() {
+                    return Err(crate::Error::NonFinite {
+                        quantity: format!("{} ({}) {what}", c.quantity, c.axis),
+                        at: format!("{}", c.lo),
+                        value: v,
+                    });
+                }
+            }
+        }
+        self.budget.check_finite()?;
+        self.simulation.check_finite()
     }
 
     /// A check has no series of its own: its CSV is one row per comparison (the ratio).

@@ -25,7 +25,10 @@ pub fn overlapping_adev(y: &[f64], fs_hz: f64, tau_s: &[f64]) -> Result<AllanDev
     if !(fs_hz.is_finite() && fs_hz > 0.0) {
         return Err(Error::invalid(
             "sample_rate_hz",
-            format!("must be finite and > 0 Hz, got {fs_hz}"),
+            format!(
+                "must be finite and > 0 Hz, got {}",
+                crate::error::num(fs_hz)
+            ),
         ));
     }
     let n = y.len();
@@ -57,16 +60,43 @@ pub fn overlapping_adev(y: &[f64], fs_hz: f64, tau_s: &[f64]) -> Result<AllanDev
         }
         ms.push(m as usize);
     }
+    // Data of extreme magnitude (beyond 1e±100) are scaled to unit size first, so that the
+    // squared differences neither overflow nor underflow: σ(k·y) = k·σ(y), exactly for a power
+    // of two. Ordinary data are used as they are (bit for bit the unscaled result).
+    let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = if peak > 1e100 || (peak > 0.0 && peak < 1e-100) {
+        2f64.powi(peak.log2().round() as i32)
+    } else {
+        1.0
+    };
+    let scaled: Vec<f64>;
+    let y = if scale == 1.0 {
+        y
+    } else {
+        scaled = y.iter().map(|v| v / scale).collect();
+        &scaled
+    };
     let phase = phase_from_rate(y, fs_hz);
     let sums = second_difference_sums(&phase, &ms);
-    let adev = ms
+    let adev: Vec<f64> = ms
         .iter()
         .zip(&sums)
         .map(|(&m, &s)| {
             let tau = m as f64 / fs_hz;
-            (s / (2.0 * (phase.len() - 2 * m) as f64 * tau * tau)).sqrt()
+            scale * (s / (2.0 * (phase.len() - 2 * m) as f64 * tau * tau)).sqrt()
         })
         .collect();
+    if let Some(i) = adev.iter().position(|v| !v.is_finite()) {
+        return Err(Error::invalid(
+            "sample_rate_hz",
+            format!(
+                "the Allan deviation at tau {} s is not finite with fs = {} Hz: the phase \
+                 (rate / fs) leaves f64's range",
+                crate::error::num(ms[i] as f64 / fs_hz),
+                crate::error::num(fs_hz)
+            ),
+        ));
+    }
     Ok(AllanDeviation {
         tau_s: ms.iter().map(|&m| m as f64 / fs_hz).collect(),
         adev,

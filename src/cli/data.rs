@@ -111,7 +111,7 @@ pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
         }
     };
     let dev = gfins::allan::overlapping_adev(&y, a.sample_rate_hz, &taus)
-        .with_context(|| a.data.display().to_string())?;
+        .map_err(|e| with_flag_names(e).context(a.data.display().to_string()))?;
     let report = AdevReport {
         tau_s: dev.tau_s,
         adev: dev.adev,

@@ -253,6 +253,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "segment_len" => "--segment-s",
                 "histogram_times_s" => "--histogram-times-s",
                 "tau_s" => "--tau-s",
+                "sample_rate_hz" => "--sample-rate-hz",
                 "noise_scale" => "--noise-scale",
                 other => other,
             };
@@ -282,6 +283,24 @@ fn progress_bar(runs: usize) -> indicatif::ProgressBar {
     }
 }
 
+/// A clap error as one line. Clap puts what is missing on the lines after the first
+/// ("the following required arguments were not provided:" then "  <MODEL>"); they are joined.
+fn usage_error_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut lines = text.lines();
+    let first = lines
+        .next()
+        .unwrap_or("error: invalid arguments")
+        .trim_end();
+    if first.ends_with(':') {
+        let items: Vec<&str> = lines.map(str::trim).take_while(|l| !l.is_empty()).collect();
+        if !items.is_empty() {
+            return format!("{first} {}", items.join(", "));
+        }
+    }
+    first.to_string()
+}
+
 /// Parses the arguments and runs; returns the exit code.
 pub fn run() -> i32 {
     // An interrupted run removes its temporary files and directories, then exits 130.
@@ -307,9 +326,7 @@ pub fn run() -> i32 {
                     0
                 };
             }
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("error: invalid arguments");
-            eprintln!("{first} (see gfins --help)");
+            eprintln!("{} (see gfins --help)", usage_error_line(&e));
             return 2;
         }
     };

@@ -69,9 +69,19 @@ pub(super) struct PlotCompareArgs {
         long,
         value_name = "DEV.toml,...",
         value_delimiter = ',',
-        required = true
+        required = true,
+        value_parser = device_name
     )]
     devices: Vec<PathBuf>,
+}
+
+/// A device name or file of `--devices` (an empty one is a stray comma).
+fn device_name(s: &str) -> std::result::Result<PathBuf, String> {
+    if s.trim().is_empty() {
+        Err("an empty device name: a trailing or doubled comma?".into())
+    } else {
+        Ok(PathBuf::from(s))
+    }
 }
 
 #[derive(Args, Debug)]

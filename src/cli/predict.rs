@@ -91,7 +91,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         tau_s,
         motion,
     };
-    let mut budget = predict(&model, &array, &settings)?;
+    let mut budget = predict(&model, &array, &settings).map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }

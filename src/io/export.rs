@@ -117,6 +117,29 @@ impl<'a> Field<'a> {
         }
     }
 
+    /// Every value and abscissa is finite.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the first that is not.
+    pub fn check_finite(&self) -> Result<()> {
+        self.each_row(&mut |r| {
+            for (v, what) in [(r.value, r.quantity), (r.x, r.x_name)] {
+                if !v.is_finite() {
+                    return Err(Error::NonFinite {
+                        quantity: if r.axis.is_empty() {
+                            what.to_string()
+                        } else {
+                            format!("{what} ({})", r.axis)
+                        },
+                        at: format!("{} = {}", r.x_name, r.x),
+                        value: v,
+                    });
+                }
+            }
+            Ok(())
+        })
+    }
+
     /// Calls `f` with each long-form row of the field, axis by axis.
     fn each_row(&self, f: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
         let series: Vec<(&'static str, &[f64])> = match self.values {
@@ -159,6 +182,17 @@ pub trait Report: Serialize {
         Ok(())
     }
 
+    /// Every number of the output is finite (checked before anything is written).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the first quantity, axis and abscissa that is not.
+    fn check_finite(&self) -> Result<()> {
+        for f in self.fields() {
+            f.check_finite()?;
+        }
+        Ok(())
+    }
+
     /// The long-form rows, collected.
     fn rows(&self) -> Vec<Row> {
         let mut rows = Vec::new();
@@ -174,8 +208,10 @@ pub trait Report: Serialize {
 /// Renders a report.
 ///
 /// # Errors
+/// [`Error::NonFinite`] when a number of the report is not finite ([`Report::check_finite`]);
 /// [`Error::InvalidParameter`] if serialisation fails (it does not for gfins types).
 pub fn render<R: Report>(report: &R, format: Format) -> Result<String> {
+    report.check_finite()?;
     match format {
         Format::Table => Ok(report.table()),
         Format::Json => serde_json::to_string_pretty(report)

@@ -10,7 +10,7 @@
 //! kind = "power_law"       # G(f) = psd_at_1hz * f^exponent
 //! asd_at_1hz = 5e-11       # or psd_at_1hz; exactly one of the two
 //! exponent = -1.0          # PSD exponent
-//! f_min_hz = 0.0           # optional band limits
+//! f_min_hz = 1e-5          # optional band limits (> 0 for PSD exponents <= -1)
 //! f_max_hz = 1e9
 //! [[term]]
 //! kind = "measured"        # CSV with a header: frequency_hz and either asd or psd

@@ -87,10 +87,14 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
                     ))
                 }
             };
-            if !amp.is_finite() {
+            if !(amp.is_finite() && amp.abs() <= crate::motion::MAX_AMPLITUDE) {
                 return Err(Error::parse(
                     at,
-                    format!("amplitude must be finite, got {amp}"),
+                    format!(
+                        "amplitude must be finite and at most {:e} in size (its square enters \
+                         the spectra), got {amp}",
+                        crate::motion::MAX_AMPLITUDE
+                    ),
                 ));
             }
             if !(f.is_finite() && f > 0.0) {

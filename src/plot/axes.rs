@@ -52,7 +52,7 @@ pub(super) fn axis_range(
         };
     }
     let (lo, hi) = data.ok_or_else(|| Error::Plot("nothing to plot: no finite data".into()))?;
-    Ok(match scale {
+    let range = match scale {
         Scale::Log => {
             let (mut a, mut b) = ((lo + 1e-9).floor(), (hi - 1e-9).ceil());
             if b <= a {
@@ -72,7 +72,16 @@ pub(super) fn axis_range(
                 (lo - d, hi + d)
             }
         }
-    })
+    };
+    // Data near ±f64::MAX make the padded span overflow: no axis can show it.
+    if !(range.0.is_finite() && range.1.is_finite() && range.1 - range.0 > 0.0)
+        || !(range.1 - range.0).is_finite()
+    {
+        return Err(Error::Plot(format!(
+            "the data span [{lo:e}, {hi:e}] is too wide for a linear axis"
+        )));
+    }
+    Ok(range)
 }
 
 pub(super) fn extend(r: &mut Option<(f64, f64)>, v: f64) {
@@ -120,7 +129,15 @@ pub(super) fn clip_segment(
 
 #[cfg(test)]
 mod tests {
-    use super::clip_segment;
+    use super::{axis_range, clip_segment, Scale};
+
+    #[test]
+    fn an_overflowing_span_is_an_error_not_an_endless_axis() {
+        let e = axis_range(Scale::Linear, Some((-1e308, 1e308)), None).unwrap_err();
+        assert!(e.to_string().contains("too wide"), "{e}");
+        assert!(axis_range(Scale::Linear, Some((-1e300, 1e300)), None).is_ok());
+        assert!(axis_range(Scale::Linear, Some((f64::MAX, f64::MAX)), None).is_err());
+    }
 
     #[test]
     fn segments_are_clipped_to_the_box_exactly() {

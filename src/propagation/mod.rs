@@ -372,7 +372,20 @@ impl Predictor {
         if let Some(i) = gn.iter().position(|v| !v.is_finite()) {
             return Err(Error::invalid(
                 "model",
-                format!("PSD is not finite at {} Hz ({})", freq[i], gn[i]),
+                format!(
+                    "{}: PSD is not finite at {:e} Hz ({}): its level{} exceeds f64's range",
+                    model.name(),
+                    freq[i],
+                    gn[i],
+                    if model.asd_scale() == 1.0 {
+                        String::new()
+                    } else {
+                        format!(
+                            " times the noise scale² ({:e}², --noise-scale)",
+                            model.asd_scale()
+                        )
+                    }
+                ),
             ));
         }
         // Unit angular-velocity spectrum on the grid (bin averages), computed for the PSD

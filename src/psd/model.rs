@@ -244,17 +244,30 @@ impl AccelerometerModel {
     ///
     /// # Errors
     /// [`Error::Parse`] naming the measured file when the resolved band leaves its data and
-    /// `extrapolate` is not `power_law`.
+    /// `extrapolate` is not `power_law`; [`Error::InvalidParameter`] naming the term when an
+    /// explicit `f_min_hz = 0` is given to a term that is not integrable at f → 0 (PSD
+    /// exponent ≤ −1: the angular velocity's variance and the position error diverge), and
+    /// naming `model` when no term reaches into the record's band.
     pub fn band_limited(&self, record: &Record) -> Result<BandLimitedModel> {
         let mut terms = Vec::with_capacity(self.terms.len());
         let scale = self.asd_scale * self.asd_scale;
+        let mut has_power = false;
         for (i, t) in self.terms.iter().enumerate() {
             let lo = t.f_min_hz.unwrap_or(if t.shape.integrable_at_zero() {
                 0.0
             } else {
                 record.resolution_hz()
             });
+            if lo == 0.0 && !t.shape.integrable_at_zero() {
+                return Err(Error::invalid(
+                    format!("term {} f_min_hz", i + 1),
+                    "this term's PSD falls as 1/f or faster at low frequency, so its variance \
+                     (and the angular velocity's and the position error's) diverges down to \
+                     f = 0: give f_min_hz > 0, or leave it out for the default 1/T",
+                ));
+            }
             let hi = t.f_max_hz.unwrap_or(f64::INFINITY).min(record.nyquist_hz());
+            has_power |= lo < hi;
             if let Shape::Measured(m) = &t.shape {
                 if m.extrapolate() == Extrapolation::None && lo < hi {
                     let tol = 1e-9;
@@ -281,6 +294,18 @@ impl AccelerometerModel {
                 scale,
                 tables: Default::default(),
             });
+        }
+        if !has_power {
+            return Err(Error::invalid(
+                "model",
+                format!(
+                    "{}: no term reaches into the record's band (1/T = {:e} Hz to fs/2 = \
+                     {:e} Hz): every term's f_min_hz..f_max_hz lies outside it",
+                    self.name,
+                    record.resolution_hz(),
+                    record.nyquist_hz()
+                ),
+            ));
         }
         Ok(BandLimitedModel { terms })
     }

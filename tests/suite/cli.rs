@@ -223,8 +223,11 @@ fn bad_numbers_on_the_command_line() {
         &["predict", "lf", "--duration-s", "1"],
         &["duration_s", "2/sample_rate_hz"],
     );
-    fails(&["predict", "lf", "--tau-s", "20000"], &["tau_s", "record"]);
-    fails(&["predict", "lf", "--tau-s", "0.1"], &["tau_s"]);
+    fails(
+        &["predict", "lf", "--tau-s", "20000"],
+        &["--tau-s", "record"],
+    );
+    fails(&["predict", "lf", "--tau-s", "0.1"], &["--tau-s"]);
     fails(&["predict", "lf", "--tau-s", "1,x"], &["--tau-s"]);
     fails(&["predict", "lf", "--noise-scale", "0"], &["noise_scale"]);
     fails(&["predict", "lf", "--leakage", "sometimes"], &["sometimes"]);
@@ -348,7 +351,7 @@ fn errors_leave_no_output_file() {
             "-o",
             out.to_str().unwrap(),
         ],
-        &["tau_s"],
+        &["--tau-s"],
     );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep");
     // Unwritable destination: error names it, no temporary left behind.

@@ -232,3 +232,252 @@ fn bundled_names_resolve_to_the_bundled_files() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("./lf") && err.lines().count() == 1, "{err}");
 }
+
+fn model_with(dir: &Path, name: &str, term: &str) -> PathBuf {
+    write(
+        dir,
+        name,
+        &format!(
+            "name = \"m\"\nprovenance = \"t\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 256.0\n\
+             [[term]]\n{term}\n"
+        ),
+    )
+}
+
+/// Results that would be NaN, inf or meaningless are refused with a one-line error; none is
+/// written with exit status 0.
+#[test]
+fn no_non_finite_or_meaningless_result_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("out.json");
+    let o = out.to_str().unwrap();
+    let huge_motion = write(
+        d,
+        "motion.toml",
+        "name = \"m\"\n[[angular_acceleration]]\naxis = \"x\"\namplitude_rad_s2 = 3e160\nfrequency_hz = 0.01\n",
+    );
+    let white = model_with(
+        d,
+        "w.toml",
+        "kind = \"power_law\"\nasd_at_1hz = 1e-3\nexponent = 0.0",
+    );
+    let (w, hm) = (white.to_str().unwrap(), huge_motion.to_str().unwrap());
+    fails(
+        &["predict", w, "--motion", hm, "-o", o],
+        &["motion.toml:", "amplitude"],
+    );
+    fails(
+        &["simulate", w, "--runs", "4", "--motion", hm, "-o", o],
+        &["motion.toml:", "amplitude"],
+    );
+    // A level whose spectra overflow: refused by predict, and by simulate's output guard.
+    let loud = model_with(
+        d,
+        "loud.toml",
+        "kind = \"power_law\"\npsd_at_1hz = 1e307\nexponent = 0.0",
+    );
+    let l = loud.to_str().unwrap();
+    fails(&["predict", l, "-o", o], &["model"]);
+    fails(&["simulate", l, "--runs", "4", "-o", o], &["not finite"]);
+    // A noise-free model has nothing to check against.
+    let silent = model_with(
+        d,
+        "zero.toml",
+        "kind = \"power_law\"\npsd_at_1hz = 0.0\nexponent = 0.0",
+    );
+    fails(
+        &["check", silent.to_str().unwrap(), "--runs", "8", "-o", o],
+        &["model", "noise-free"],
+    );
+    // Data of extreme magnitude: the deviation scales exactly instead of overflowing.
+    let small: Vec<f64> = (0..64).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+    let text = |k: f64| {
+        small
+            .iter()
+            .map(|v| format!("{:e}\n", v * k))
+            .collect::<String>()
+    };
+    let adev = |name: &str, k: f64| -> f64 {
+        let p = write(d, name, &text(k));
+        let run = gfins()
+            .args([
+                "adev",
+                p.to_str().unwrap(),
+                "--sample-rate-hz",
+                "1",
+                "--tau-s",
+                "2",
+                "--format",
+                "csv",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let csv = String::from_utf8(run.stdout).unwrap();
+        csv.lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .nth(4)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (a1, a2) = (adev("unit.txt", 1.0), adev("huge.txt", 1e200));
+    assert!((a2 / a1 / 1e200 - 1.0).abs() < 1e-12, "{a1:e} {a2:e}");
+    let p = write(d, "s.txt", &text(1.0));
+    fails(
+        &[
+            "adev",
+            p.to_str().unwrap(),
+            "--sample-rate-hz",
+            "1e300",
+            "-o",
+            o,
+        ],
+        &["--sample-rate-hz", "not finite"],
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn non_integrable_spectra_and_dropped_input_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = d.join("o.json");
+    let o = o.to_str().unwrap();
+    for (name, term, needles) in [
+        (
+            "steep.toml",
+            "kind = \"power_law\"\nasd_at_1hz = 1e-6\nexponent = -3.0\nf_min_hz = 0.0",
+            vec!["term 1 f_min_hz", "diverges"],
+        ),
+        (
+            "flicker.toml",
+            "kind = \"power_law\"\nasd_at_1hz = 1e-6\nexponent = -1.0\nf_min_hz = 0.0",
+            vec!["term 1 f_min_hz"],
+        ),
+        (
+            "rrw.toml",
+            "kind = \"ieee952\"\nrate_random_walk = \"1 ug/sqrt(s)\"\nf_min_hz = 0.0",
+            vec!["f_min_hz", "diverges"],
+        ),
+        (
+            "outside.toml",
+            "kind = \"power_law\"\nasd_at_1hz = 1e-6\nexponent = 0.0\nf_min_hz = 10.0\nf_max_hz = 20.0",
+            vec!["no term reaches", "band"],
+        ),
+    ] {
+        let m = model_with(d, name, term);
+        fails(&["predict", m.to_str().unwrap(), "-o", o], &needles);
+        fails(&["simulate", m.to_str().unwrap(), "--runs", "4", "-o", o], &needles);
+    }
+    let mut array = String::from("name = \"a\"\n");
+    for (i, (r, u)) in [
+        ("[0, 0, -0.25, 99]", "[1, 1, 0]"),
+        ("[0, -0.25, 0]", "[1, 0, 1]"),
+        ("[-0.25, 0, 0]", "[0, 1, 1]"),
+        ("[0.25, 0, 0]", "[0, -1, 1]"),
+        ("[0, 0.25, 0]", "[-1, 0, 1]"),
+        ("[0, 0, 0.25]", "[-1, 1]"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let _ = i;
+        array += &format!("[[sensor]]\nposition_m = {r}\naxis = {u}\n");
+    }
+    let a = write(d, "a.toml", &array);
+    fails(
+        &["predict", "lf", "--array", a.to_str().unwrap(), "-o", o],
+        &["a.toml:", "expected 3 components", "got 4"],
+    );
+    assert!(!Path::new(o).exists());
+}
+
+/// A saved simulation whose traces span ±1e308 (a linear axis cannot show it) fails at once
+/// instead of looping.
+#[test]
+fn charts_of_unplottable_data_fail_promptly() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("sim.json");
+    let model = write(dir.path(), "w.toml", WHITE);
+    gfins()
+        .arg("simulate")
+        .arg(&model)
+        .args(["--runs", "4", "--traces", "2", "--format", "json", "-o"])
+        .arg(&sim)
+        .assert()
+        .success();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sim).unwrap()).unwrap();
+    let x = &mut v["traces"][0]["linear_acceleration_m_s2"]["x"];
+    x[0] = serde_json::json!(-1.7e308);
+    x[1] = serde_json::json!(1.7e308);
+    let wide = write(dir.path(), "wide.json", &v.to_string());
+    let png = dir.path().join("t.png");
+    let out = gfins()
+        .timeout(Duration::from_secs(30))
+        .args(["plot", "json"])
+        .arg(&wide)
+        .args(["--figure", "traces", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("too wide") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(!png.exists());
+}
+
+/// Errors name what the user typed (the argument, the flag), with numbers in a short form.
+#[test]
+fn errors_name_the_argument_or_flag_at_fault() {
+    fails(&["predict"], &["required", "<MODEL>"]);
+    fails(
+        &["plot", "predict", "-o", "x.png"],
+        &["required", "<MODELS>"],
+    );
+    fails(&["adev", "--sample-rate-hz", "1"], &["required", "<DATA>"]);
+    fails(
+        &[
+            "plot",
+            "compare",
+            "lf",
+            "--devices",
+            "adis16490,",
+            "-o",
+            "x.png",
+        ],
+        &["--devices", "empty device name"],
+    );
+    fails(
+        &["predict", "lf", "--noise-scale", "1e200"],
+        &["--noise-scale", "1e200"],
+    );
+    fails(
+        &["predict", "lf", "--half-size-m", "1e300"],
+        &["--half-size-m", "1e300"],
+    );
+    fails(
+        &["predict", "lf", "--sample-rate-hz", "1e-300"],
+        &["1e-300"],
+    );
+    for args in [
+        vec!["predict", "lf", "--half-size-m", "1e300"],
+        vec!["predict", "lf", "--tau-s", "1e300"],
+        vec!["predict", "lf", "--duration-s", "1e-300"],
+    ] {
+        let out = gfins().args(&args).output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(!err.contains("00000000000000"), "{args:?}: {err}");
+    }
+}

@@ -32,7 +32,7 @@ duration_s = 10000.0
 kind = "power_law"       # G(f) = psd_at_1hz * f^exponent
 asd_at_1hz = 5e-11       # or psd_at_1hz; exactly one of the two
 exponent = -1.0          # PSD exponent
-f_min_hz = 0.0           # optional band limits
+f_min_hz = 1e-5          # optional band limits (> 0 for PSD exponents <= -1)
 f_max_hz = 1e9
 [[term]]
 kind = "measured"        # CSV with a header: frequency_hz and either asd or psd
@@ -42,8 +42,8 @@ file = "hf-measured.csv" # relative to the model file
     assert_eq!(m.terms().len(), 2);
     assert_eq!(m.record(), Some(Record::new(1.0, 10_000.0).unwrap()));
     let band = m.band_limited(&m.record().unwrap()).unwrap();
-    // f_min_hz = 0 given explicitly: the flicker term starts at 0; measured defaults to 1/T.
-    assert_eq!(band.terms[0].lo_hz, 0.0);
+    // f_min_hz given explicitly: the flicker term starts there; measured defaults to 1/T.
+    assert_eq!(band.terms[0].lo_hz, 1e-5);
     assert_rel("measured lo", band.terms[1].lo_hz, 1e-4, 1e-12);
     assert_rel("nyquist", band.terms[0].hi_hz, 0.5, 1e-12);
     // At 1 Hz: 2.5e-21 + 1e-10.
