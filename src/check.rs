@@ -202,7 +202,7 @@ pub fn check(
                     .map(|&f| interp_loglog(&budget.frequency_hz, &pred, f))
                     .sum::<f64>()
                     / bins.len() as f64;
-                if !(p > 0.0) {
+                if p.is_nan() || p <= 0.0 {
                     return Err(zero_prediction(quantity, axis, model));
                 }
                 let ratio = ms.mean / p;
@@ -241,7 +241,7 @@ pub fn check(
                 let ms = sim_avar.get(a)[i];
                 let s = ms.mean.sqrt();
                 let p = pred_adev.get(a)[i];
-                if !(p > 0.0) {
+                if p.is_nan() || p <= 0.0 {
                     return Err(zero_prediction(quantity, axis, model));
                 }
                 let ratio = s / p;

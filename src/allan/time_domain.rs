@@ -64,17 +64,16 @@ pub fn overlapping_adev(y: &[f64], fs_hz: f64, tau_s: &[f64]) -> Result<AllanDev
     // squared differences neither overflow nor underflow: σ(k·y) = k·σ(y), exactly for a power
     // of two. Ordinary data are used as they are (bit for bit the unscaled result).
     let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let scale = if peak > 1e100 || (peak > 0.0 && peak < 1e-100) {
-        2f64.powi(peak.log2().round() as i32)
-    } else {
-        1.0
-    };
+    let rescale = (peak > 1e100 || (peak > 0.0 && peak < 1e-100))
+        .then(|| 2f64.powi(peak.log2().round() as i32));
+    let scale = rescale.unwrap_or(1.0);
     let scaled: Vec<f64>;
-    let y = if scale == 1.0 {
-        y
-    } else {
-        scaled = y.iter().map(|v| v / scale).collect();
-        &scaled
+    let y = match rescale {
+        None => y,
+        Some(k) => {
+            scaled = y.iter().map(|v| v / k).collect();
+            &scaled
+        }
     };
     let phase = phase_from_rate(y, fs_hz);
     let sums = second_difference_sums(&phase, &ms);
