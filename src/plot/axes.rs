@@ -74,9 +74,8 @@ pub(super) fn axis_range(
         }
     };
     // Data near ±f64::MAX make the padded span overflow: no axis can show it.
-    if !(range.0.is_finite() && range.1.is_finite() && range.1 - range.0 > 0.0)
-        || !(range.1 - range.0).is_finite()
-    {
+    let span = range.1 - range.0;
+    if !(span.is_finite() && span > 0.0) {
         return Err(Error::Plot(format!(
             "the data span [{lo:e}, {hi:e}] is too wide for a linear axis"
         )));

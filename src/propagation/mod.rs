@@ -377,7 +377,7 @@ impl Predictor {
                     model.name(),
                     freq[i],
                     gn[i],
-                    if model.asd_scale() == 1.0 {
+                    if (model.asd_scale() - 1.0).abs() < f64::EPSILON {
                         String::new()
                     } else {
                         format!(
