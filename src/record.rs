@@ -33,8 +33,10 @@ impl TryFrom<RecordFields> for Record {
     }
 }
 
-/// The largest number of positive-frequency bins a prediction may use (2^23). The convolution
-/// engine needs about 40 bytes per bin, so this bounds memory near 350 MB.
+/// The largest number of positive-frequency bins a prediction may use (2^23). A prediction
+/// peaks near 360 bytes per bin (the convolution's zero-padded transforms, the spectra of every
+/// output, the quadrature grids), so this bounds memory near 3 GB: measured 3.0 GB peak
+/// resident for `gfins predict` of a white model at fs = 1 Hz, T = 2^24 s (docs/limits.md).
 pub const MAX_BINS: u64 = 1 << 23;
 
 impl Record {

@@ -128,6 +128,14 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
         };
         let budget =
             predict(&model, &array, &settings).with_context(|| path.display().to_string())?;
+        // A chart cannot show more points than it has pixels: long records are drawn as band
+        // averages (as `predict --frequency-points auto` writes them).
+        let bins = budget.frequency_hz.len();
+        let budget = if bins > gfins::propagation::bands::AUTO_BANDS_ABOVE_BINS {
+            budget.banded(gfins::propagation::bands::AUTO_BANDS)
+        } else {
+            budget
+        };
         out.push((label_of(path, "model").to_uppercase(), budget));
     }
     Ok(out)

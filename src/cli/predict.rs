@@ -64,11 +64,55 @@ impl FrequencyPoints {
     }
 }
 
+/// Largest JSON or CSV output `predict` writes, bytes (2 GiB).
+pub(super) const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
+
+/// Refuses, before predicting, a JSON or CSV output whose spectra would exceed
+/// [`MAX_OUTPUT_BYTES`]: up to 21 series per frequency point (the accelerometer, five spectra
+/// per axis, the motion term and band edges), ~30 bytes a value in JSON, ~64 a CSV row.
+fn check_output_size(
+    record: &Record,
+    points: FrequencyPoints,
+    format: Format,
+    motion: bool,
+) -> Result<()> {
+    let bytes_per_value = match format {
+        Format::Table => return Ok(()),
+        Format::Json => 30.0,
+        Format::Csv => 64.0,
+    };
+    let bins = record.bins()?;
+    let n = points.bands(bins).map_or(bins, |b| b.min(bins)) as f64;
+    let series = 16.0 + if motion { 3.0 } else { 0.0 } + 2.0;
+    let bytes = n * series * bytes_per_value;
+    if bytes > MAX_OUTPUT_BYTES {
+        return Err(anyhow!(
+            "invalid --frequency-points: {} spectra of {} points would write ~{:.1} GB of {}, \
+             more than the limit of {:.0} GiB; give --frequency-points N (e.g. 4096) or auto",
+            series,
+            n,
+            bytes / 1e9,
+            match format {
+                Format::Csv => "CSV",
+                _ => "JSON",
+            },
+            MAX_OUTPUT_BYTES / (1u64 << 30) as f64
+        ));
+    }
+    Ok(())
+}
+
 pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.motion.as_deref());
     a.out.check_inputs(&inputs)?;
     let (model, array, record) = a.scenario.resolve()?;
+    check_output_size(
+        &record,
+        a.frequency_points,
+        a.out.format,
+        a.motion.is_some(),
+    )?;
     let tau_s = match (&a.tau_s, a.out.format) {
         (Some(t), _) => Some(t.clone()),
         (None, Format::Table) => {

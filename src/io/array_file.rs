@@ -30,7 +30,7 @@ struct ArrayFile {
 /// errors, `file:line: sensor N` for a bad sensor, fewer than 6 sensors.
 pub fn load_array(path: &Path) -> Result<SensorArray> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

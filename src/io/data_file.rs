@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 /// a missing column, or an empty series.
 pub fn read_series(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

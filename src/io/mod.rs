@@ -18,6 +18,19 @@ pub use saved::{parse_output, read_output, Output};
 
 use std::path::Path;
 
+/// Reads a text file, without the UTF-8 byte-order mark that some editors put first (it would
+/// otherwise be an invisible part of the first key, number or header).
+///
+/// # Errors
+/// The I/O error of reading it.
+pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
+    let text = std::fs::read_to_string(path)?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
+}
+
 /// A file shipped inside the binary (the model and device files of `models/`).
 #[derive(Debug, Clone, Copy)]
 pub struct BundledFile {

@@ -114,7 +114,7 @@ pub fn load_model(path: &Path) -> Result<AccelerometerModel> {
     if let Some(b) = super::bundled_in(bundled_models(), path) {
         return parse_model(b.text, b.path, None);
     }
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -231,7 +231,11 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
         ),
         None => None,
     };
-    Ok(AccelerometerModel::new(raw.name, terms)?
-        .with_provenance(raw.provenance)
-        .with_record(record))
+    let model = AccelerometerModel::new(raw.name, terms).map_err(|e| match e {
+        Error::InvalidParameter { field, message } => {
+            Error::parse(file.to_string(), format!("{field}: {message}"))
+        }
+        other => other,
+    })?;
+    Ok(model.with_provenance(raw.provenance).with_record(record))
 }

@@ -59,7 +59,7 @@ pub fn load_motion(path: &Path) -> Result<Motion> {
         ));
     }
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

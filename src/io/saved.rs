@@ -107,7 +107,7 @@ pub fn parse_output(text: &str, source: &str) -> Result<Output> {
 /// # Errors
 /// [`Error::Io`] when it cannot be read; otherwise as [`parse_output`].
 pub fn read_output(path: &Path) -> Result<Output> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -152,7 +152,7 @@ impl MeasuredSpectrum {
     /// [`Error::Io`] if unreadable; [`Error::Parse`] naming `file:line` for a bad header, a
     /// cell that is not a number, or a value rejected by [`MeasuredSpectrum::new`].
     pub fn from_csv(path: &Path, extrapolate: Extrapolation) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = crate::io::read_text(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;

@@ -112,6 +112,9 @@ impl Term {
     }
 }
 
+/// Most terms a model may have (see docs/limits.md).
+pub const MAX_TERMS: usize = 256;
+
 /// A uniaxial accelerometer noise model: a sum of one-sided PSD terms in (m/s²)²/Hz.
 ///
 /// Fields are private: a model always has at least one term and a finite, positive scale
@@ -193,12 +196,23 @@ impl AccelerometerModel {
     /// A model from its terms.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `term` when there is none.
+    /// [`Error::InvalidParameter`] naming `term` when there is none, or more than
+    /// [`MAX_TERMS`].
     pub fn new(name: impl Into<String>, terms: Vec<Term>) -> Result<Self> {
         if terms.is_empty() {
             return Err(Error::invalid(
                 "term",
                 "a model needs at least one [[term]]",
+            ));
+        }
+        if terms.len() > MAX_TERMS {
+            return Err(Error::invalid(
+                "term",
+                format!(
+                    "a model may have at most {MAX_TERMS} terms, got {} (each term has its own \
+                     quadrature tables: ~5 ms a term even on a short record)",
+                    terms.len()
+                ),
             ));
         }
         Ok(AccelerometerModel {

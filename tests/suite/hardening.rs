@@ -481,3 +481,64 @@ fn errors_name_the_argument_or_flag_at_fault() {
         assert!(!err.contains("00000000000000"), "{args:?}: {err}");
     }
 }
+
+/// A byte-order mark is not part of the first key or number; a model of too many terms and
+/// an output of gigabytes are refused before any work.
+#[test]
+fn boms_term_counts_and_output_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bom = "\u{feff}";
+    let series = write(d, "s.txt", &format!("{bom}1\n2\n3\n5\n4\n2\n1\n0\n"));
+    gfins()
+        .args(["adev", series.to_str().unwrap(), "--sample-rate-hz", "1"])
+        .assert()
+        .success();
+    let model = write(d, "m.toml", &format!("{bom}{WHITE}"));
+    let json = d.join("p.json");
+    gfins()
+        .arg("predict")
+        .arg(&model)
+        .args(["--format", "json", "-o"])
+        .arg(&json)
+        .assert()
+        .success();
+    let with_bom = write(
+        d,
+        "b.json",
+        &format!("{bom}{}", std::fs::read_to_string(&json).unwrap()),
+    );
+    gfins()
+        .args(["plot", "json"])
+        .arg(&with_bom)
+        .arg("-o")
+        .arg(d.join("b.svg"))
+        .assert()
+        .success();
+    let mut many = String::from("name = \"many\"\nprovenance = \"t\"\n");
+    for _ in 0..300 {
+        many += "[[term]]\nkind = \"power_law\"\nasd_at_1hz = 1e-6\nexponent = 0.0\n";
+    }
+    let many = write(d, "many.toml", &many);
+    fails(
+        &["predict", many.to_str().unwrap()],
+        &["many.toml", "at most 256 terms", "300"],
+    );
+    for format in ["csv", "json"] {
+        fails(
+            &[
+                "predict",
+                "lf",
+                "--sample-rate-hz",
+                "1",
+                "--duration-s",
+                "16777216",
+                "--frequency-points",
+                "all",
+                "--format",
+                format,
+            ],
+            &["--frequency-points", "GB", "limit"],
+        );
+    }
+}
