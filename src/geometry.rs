@@ -162,6 +162,12 @@ impl SensorArray {
                     format!("array {name}: position_m and axis must be finite numbers"),
                 ));
             }
+            // Axes of huge components are brought to unit size first, so that |u|² does not
+            // overflow (the direction is all that matters).
+            let big = s.axis.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if big > 1e150 {
+                s.axis = [s.axis[0] / big, s.axis[1] / big, s.axis[2] / big];
+            }
             let n = dot(s.axis, s.axis).sqrt();
             if n < 1e-12 {
                 return Err(Error::invalid(

@@ -209,10 +209,29 @@ pub(super) fn cmd_plot_compare(a: PlotCompareArgs) -> Result<()> {
         .title
         .clone()
         .unwrap_or_else(|| "Allan deviations: GF-INS against conventional sensors".into());
-    save_chart(
-        &gfins::figures::compare_figure(&title, &e, &devices)?,
-        &a.predict.chart,
-    )
+    let fig = gfins::figures::compare_figure(&title, &e, &devices)?;
+    // A device whose curve lies wholly outside the axes (coefficients of 1e300 or 1e-300)
+    // would vanish from the chart and its legend without a word.
+    let names: Vec<String> = devices.iter().map(|(d, _)| d.name.clone()).collect();
+    gfins::plot::save_checked(&fig, &a.predict.chart.output, |panels| {
+        for n in &names {
+            let drawn: usize = panels
+                .iter()
+                .flat_map(|p| &p.series)
+                .filter(|(label, _)| label == n)
+                .map(|(_, k)| k)
+                .sum();
+            if drawn == 0 {
+                return Err(gfins::Error::Plot(format!(
+                    "device {n}: its Allan deviation lies outside the range the chart shows \
+                     (check its coefficients)"
+                )));
+            }
+        }
+        Ok(())
+    })?;
+    eprintln!("wrote {}", a.predict.chart.output.display());
+    Ok(())
 }
 
 /// The one simulation of a `plot json` call and the prediction drawn with it, if any.

@@ -22,7 +22,7 @@ mod render;
 
 use axes::*;
 pub use draw::{draw_chart, draw_figure};
-pub use render::{render_png, render_svg, save};
+pub use render::{render_png, render_svg, save, save_checked};
 
 use plotters::prelude::*;
 

@@ -47,6 +47,19 @@ pub fn render_png(fig: &Figure) -> Result<(Vec<u8>, Vec<PanelSummary>)> {
 /// [`Error::InvalidParameter`] naming `output` for another extension; as [`render_png`] /
 /// [`render_svg`]; [`Error::Io`] when the file cannot be written.
 pub fn save(fig: &Figure, path: &Path) -> Result<Vec<PanelSummary>> {
+    save_checked(fig, path, |_| Ok(()))
+}
+
+/// As [`save`], with `check` run on what was drawn before anything is written (a chart that
+/// fails it leaves `path` untouched).
+///
+/// # Errors
+/// As [`save`], and whatever `check` returns.
+pub fn save_checked(
+    fig: &Figure,
+    path: &Path,
+    check: impl FnOnce(&[PanelSummary]) -> Result<()>,
+) -> Result<Vec<PanelSummary>> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -67,6 +80,7 @@ pub fn save(fig: &Figure, path: &Path) -> Result<Vec<PanelSummary>> {
             ))
         }
     };
+    check(&summary)?;
     crate::io::write_atomic(path, &bytes)?;
     Ok(summary)
 }

@@ -260,12 +260,33 @@ impl Ieee952 {
                  rate_random_walk",
             ));
         }
-        Ok(Ieee952 {
+        let term = Ieee952 {
             quantity,
             random_walk: n,
             bias_instability: b,
             rate_random_walk: k,
-        })
+        };
+        // A coefficient whose one-sided PSD level (2N², B²/π, K²/2π²) leaves f64's range
+        // would silently vanish from the model or overflow it.
+        for ((name, v), (level, _)) in [
+            ("random_walk", n),
+            ("bias_instability", b),
+            ("rate_random_walk", k),
+        ]
+        .into_iter()
+        .zip(term.one_sided())
+        {
+            if v > 0.0 && !(level > 0.0 && level.is_finite()) {
+                return Err(Error::invalid(
+                    name,
+                    format!(
+                        "{} is outside what a PSD level can hold (its square leaves f64's range)",
+                        crate::error::num(v)
+                    ),
+                ));
+            }
+        }
+        Ok(term)
     }
 
     /// What is measured.

@@ -156,6 +156,7 @@ fn saved_budget() -> &'static str {
 
 /// Every number in a JSON value is finite (serde_json writes NaN and inf as null, so a null
 /// inside an array of numbers counts as not finite).
+#[cfg(feature = "cli")]
 fn all_finite(v: &serde_json::Value) -> bool {
     match v {
         serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),

@@ -542,3 +542,70 @@ fn boms_term_counts_and_output_sizes() {
         );
     }
 }
+
+/// Coefficients whose PSD level leaves f64 are refused where they are read; an axis of huge
+/// components keeps its direction.
+#[test]
+fn extreme_coefficients_and_axes() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("c.png");
+    let p = png.to_str().unwrap();
+    for (name, value) in [("huge.toml", "1e200"), ("tiny.toml", "1e-200")] {
+        let dev = write(
+            dir.path(),
+            name,
+            &format!(
+                "name = \"D\"\nsource = \"t\"\n[accelerometer]\nkind = \"ieee952\"\nrandom_walk = \"{value} ug/sqrt(Hz)\"\n"
+            ),
+        );
+        fails(
+            &[
+                "plot",
+                "compare",
+                "lf",
+                "--devices",
+                dev.to_str().unwrap(),
+                "-o",
+                p,
+            ],
+            &[name, "random_walk", "outside what a PSD level can hold"],
+        );
+    }
+    // Valid, but 140 decades below the GF-INS curves: it would vanish from the chart.
+    let faint = write(
+        dir.path(),
+        "faint.toml",
+        "name = \"Faint\"\nsource = \"t\"\n[accelerometer]\nkind = \"ieee952\"\nrandom_walk = \"1e-140 ug/sqrt(Hz)\"\n",
+    );
+    fails(
+        &[
+            "plot",
+            "compare",
+            "lf",
+            "--devices",
+            faint.to_str().unwrap(),
+            "-o",
+            p,
+        ],
+        &["device Faint", "outside the range the chart shows"],
+    );
+    assert!(!png.exists());
+    let mut array = String::from("name = \"a\"\n");
+    for (r, u) in [
+        ("[0, 0, -0.25]", "[1e300, 1e300, 0]"),
+        ("[0, -0.25, 0]", "[1, 0, 1]"),
+        ("[-0.25, 0, 0]", "[0, 1, 1]"),
+        ("[0.25, 0, 0]", "[0, -1, 1]"),
+        ("[0, 0.25, 0]", "[-1, 0, 1]"),
+        ("[0, 0, 0.25]", "[-1, 1, 0]"),
+    ] {
+        array += &format!("[[sensor]]\nposition_m = {r}\naxis = {u}\n");
+    }
+    let a = write(dir.path(), "a.toml", &array);
+    // The same directions as the cube: condition number 1/ℓ = 4.
+    gfins()
+        .args(["predict", "lf", "--array", a.to_str().unwrap()])
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("condition number 4.000"));
+}
