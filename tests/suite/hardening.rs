@@ -609,3 +609,50 @@ fn extreme_coefficients_and_axes() {
         .success()
         .stdout(predicates::str::contains("condition number 4.000"));
 }
+
+/// Under a 2 GB address-space cap, every limit refuses with a one-line error (it is checked
+/// before allocating), instead of aborting when an allocation fails.
+#[cfg(target_os = "linux")]
+#[test]
+fn limits_hold_under_a_memory_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = assert_cmd::cargo::cargo_bin("gfins");
+    // 1000 sensors on a sphere-like spiral, for the simulation memory estimate.
+    let mut array = String::from("name = \"many\"\n");
+    for i in 0..1000 {
+        let t = i as f64 * 0.61;
+        let z = -1.0 + 2.0 * (i as f64 + 0.5) / 1000.0;
+        let r = (1.0 - z * z).sqrt();
+        array += &format!(
+            "[[sensor]]\nposition_m = [{}, {}, {}]\naxis = [{}, {}, {}]\n",
+            0.3 * r * t.cos(),
+            0.3 * r * t.sin(),
+            0.3 * z,
+            (t * 1.7).cos(),
+            (t * 1.3).sin(),
+            (t * 0.7).cos() + 0.1
+        );
+    }
+    let many = write(dir.path(), "many.toml", &array);
+    let cases: [(String, &str); 4] = [
+        ("simulate lf --runs 1000000000".into(), "bytes of memory"),
+        (format!("simulate lf --array {} --duration-s 1000000", many.display()), "bytes of memory"),
+        (
+            "predict lf --sample-rate-hz 1 --duration-s 16777216 --frequency-points all --format csv"
+                .into(),
+            "--frequency-points",
+        ),
+        ("predict lf --sample-rate-hz 1 --duration-s 1e9".into(), "points"),
+    ];
+    for (args, needle) in cases {
+        let out = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v 2000000; exec {} {args}", bin.display()))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args}: {err}");
+        assert!(err.contains(needle), "{args}: {err}");
+    }
+}
