@@ -92,6 +92,15 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
             })
             .map_err(with_flag_names)?;
     pb.finish_and_clear();
+    // The prediction in the output: band averages for long records, as predict's default.
+    let mut report = report;
+    let bins = report.budget.frequency_hz.len();
+    if bins > gfins::propagation::bands::AUTO_BANDS_ABOVE_BINS {
+        report.budget = report
+            .budget
+            .clone()
+            .banded(gfins::propagation::bands::AUTO_BANDS);
+    }
     emit(&report, &a.out)?;
     if report.pass {
         Ok(())
