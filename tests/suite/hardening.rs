@@ -147,8 +147,9 @@ fn an_interrupted_run_leaves_no_partial_output() {
             .unwrap();
         std::thread::sleep(Duration::from_millis(400));
         let pid = child.id().to_string();
-        let killed = std::process::Command::new("kill")
-            .args(["-TERM", &pid])
+        // The shell's builtin `kill`: no procps package needed.
+        let killed = std::process::Command::new("sh")
+            .args(["-c", &format!("kill -TERM {pid}")])
             .status()
             .unwrap();
         assert!(killed.success());
