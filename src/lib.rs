@@ -14,7 +14,9 @@
 //! * **Lowest frequency.** A model term's `f_min_hz` if it has one; otherwise 0 when the
 //!   term's PSD is integrable at f → 0 (power-law exponent > −1), else `1/T`: within a record,
 //!   noise below 1/T is indistinguishable from a bias, a systematic error left out here, as in
-//!   the paper. Results for such red terms depend on T, never on any grid resolution.
+//!   the paper. Results for such red terms depend on T, never on any grid resolution. An
+//!   explicit `f_min_hz = 0` on such a term is refused: its angular velocity and position error
+//!   diverge at f = 0.
 //! * **Axes and outputs**: estimator outputs are ordered `[a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z]`.
 //!
 //! See `docs/theory.md` for the equations as implemented, and where they depart from the
