@@ -73,8 +73,8 @@ enum PlotCommand {
     /// against conventional accelerometers and gyros (IEEE 952 device files).
     Compare(PlotCompareArgs),
     /// Chart saved `--format json` outputs: predict files (one budget chart), or a simulate
-    /// file with an optional predict file of the same inputs (simulated against predicted),
-    /// or an adev / psd file.
+    /// file with an optional predict file of the same inputs (simulated against predicted), or
+    /// a check file (its simulation against its prediction), or an adev / psd file.
     Json(PlotJsonArgs),
 }
 

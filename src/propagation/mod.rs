@@ -208,10 +208,10 @@ pub struct NoiseBudget {
     /// of each band's bins.
     pub frequency_hz: Vec<f64>,
     /// Lower edge of each band, Hz (banded budgets only).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frequency_band_lower_hz: Option<Vec<f64>>,
     /// Upper edge of each band, Hz (banded budgets only).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frequency_band_upper_hz: Option<Vec<f64>>,
     /// Single-accelerometer ASD, m/s²/√Hz.
     pub accelerometer_asd: Vec<f64>,
@@ -226,7 +226,7 @@ pub struct NoiseBudget {
     /// Leakage (centripetal-correction) part, m/s²/√Hz.
     pub linear_acceleration_leakage_asd: Axes<Vec<f64>>,
     /// Motion up-conversion part (present with a motion), m/s²/√Hz.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear_acceleration_motion_asd: Option<Axes<Vec<f64>>>,
     /// Averaging times in s.
     pub tau_s: Vec<f64>,

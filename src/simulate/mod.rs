@@ -241,10 +241,10 @@ pub struct SimulationReport {
     /// Number of realizations.
     pub runs: usize,
     /// Times of the trace samples, s.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub trace_time_s: Vec<f64>,
     /// Time series of the first `trace_runs` realizations.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub traces: Vec<Trace>,
     /// Everything the simulation used.
     pub inputs: SimulationInputs,

@@ -80,6 +80,8 @@ fn simulate_and_check_outputs_read_back_equal() {
         Output::Simulate(r) => assert!(*r == sim, "simulate read back differs"),
         o => panic!("read back as {}", o.command()),
     }
+    // Without traces (their keys are then left out of the JSON) for the check.
+    s.trace_runs = 0;
     let c = check(
         &m,
         &SensorArray::cube(0.25).unwrap(),
@@ -91,7 +93,10 @@ fn simulate_and_check_outputs_read_back_equal() {
     )
     .unwrap();
     match round_trip(&serde_json::to_string(&c).unwrap()) {
-        Output::Check(r) => assert!(*r == c, "check read back differs"),
+        Output::Check(r) => {
+            assert!(c.simulation.traces.is_empty());
+            assert!(*r == c, "check read back differs")
+        }
         o => panic!("read back as {}", o.command()),
     }
 }

@@ -764,3 +764,34 @@ fn lines_leaving_a_fixed_range_are_clipped_at_its_edge() {
         "one run plus the legend swatch"
     );
 }
+
+/// A saved check file draws its simulation against its prediction.
+#[test]
+fn plot_json_draws_a_check_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = crate::cli::write(
+        dir.path(),
+        "w.toml",
+        "name = \"w\"\nprovenance = \"t\"\n[record]\nsample_rate_hz = 4.0\nduration_s = 256.0\n\
+         [[term]]\nkind = \"power_law\"\nasd_at_1hz = 1e-5\nexponent = 0.0\n",
+    );
+    let json = dir.path().join("c.json");
+    // The comparison may pass or fail at this run count; either way the file is written.
+    let _ = crate::cli::gfins()
+        .arg("check")
+        .arg(&model)
+        .args(["--runs", "40", "--format", "json", "-o"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let svg = dir.path().join("c.svg");
+    crate::cli::gfins()
+        .args(["plot", "json"])
+        .arg(&json)
+        .arg("-o")
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("simulated (40 runs)") && text.contains("predicted"));
+}
