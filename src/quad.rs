@@ -18,7 +18,7 @@
 //! 16-point Gauss–Legendre, exact to ~1e-12 for power laws.
 
 use std::f64::consts::PI;
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Kernels `K(f)` of the spectral integrals used by the engine.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -199,7 +199,7 @@ impl Kernel {
 /// at s = 1. For such a kernel the panels `[m/(2s), (m+1)/(2s)]` of a power law
 /// `c f^α` integrate to `c·s^{q−α−1}·∫_{m/2}^{(m+1)/2} y^α K_1(y) dy`: one table of those
 /// integrals (per term and kernel family) serves every τ and t ([`PowerLawTables`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) enum Family {
     Allan,
     AllanIntegrated,
@@ -260,11 +260,27 @@ const HALF_PERIODS: usize = 2 * EXACT_PERIODS as usize;
 
 /// Per power-law term, the panel integrals `T_F[m] = ∫_{m/2}^{(m+1)/2} y^α K_1(y) dy`,
 /// m = 1 … 799, of each kernel family F, built on first use (16-point Gauss–Legendre per
-/// panel: exact to rounding, and built once for every τ and t). A kernel's aligned panels are a window of them, summed directly (a
-/// prefix-sum difference would cancel: the panels of a red law fall by decades).
+/// panel: exact to rounding, and built once for every τ and t). A kernel's aligned panels are
+/// a window of them, summed directly (a prefix-sum difference would cancel: the panels of a
+/// red law fall by decades).
+///
+/// A table depends only on the family and the exponent α, so built tables are also kept in
+/// one process-wide cache ([`TABLE_CACHE_MAX`] entries of 6.4 kB): a trade study that prepares
+/// a new engine for each record or noise level pays for them once (building the five costs
+/// ~4.7 ms, half of an LF prediction).
 #[derive(Debug, Default)]
 pub(crate) struct PowerLawTables {
-    tables: [OnceLock<Vec<f64>>; FAMILIES],
+    tables: [OnceLock<Arc<[f64]>>; FAMILIES],
+}
+
+/// Most tables kept in the process-wide cache; it starts afresh beyond that.
+pub const TABLE_CACHE_MAX: usize = 256;
+
+type TableCache = std::collections::HashMap<(Family, u64), Arc<[f64]>>;
+
+fn table_cache() -> &'static Mutex<TableCache> {
+    static CACHE: OnceLock<Mutex<TableCache>> = OnceLock::new();
+    CACHE.get_or_init(Default::default)
 }
 
 impl Clone for PowerLawTables {
@@ -276,13 +292,25 @@ impl Clone for PowerLawTables {
 impl PowerLawTables {
     fn panels(&self, family: Family, alpha: f64) -> &[f64] {
         self.tables[family as usize].get_or_init(|| {
+            let key = (family, alpha.to_bits());
+            // A panic elsewhere cannot leave a map of finished tables inconsistent.
+            let lock = || table_cache().lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(t) = lock().get(&key) {
+                return t.clone();
+            }
             let unit = family.unit();
             let g = |y: f64| y.powf(alpha) * unit.eval(y);
             let mut panels = vec![0.0; HALF_PERIODS];
             for (m, t) in panels.iter_mut().enumerate().skip(1) {
                 *t = gauss_legendre(&g, 0.5 * m as f64, 0.5 * (m + 1) as f64);
             }
-            panels
+            let table: Arc<[f64]> = panels.into();
+            let mut cache = lock();
+            if cache.len() >= TABLE_CACHE_MAX {
+                cache.clear();
+            }
+            cache.insert(key, table.clone());
+            table
         })
     }
 }

@@ -112,8 +112,7 @@ impl Convolver {
         let interior = (2 * jl + 1) as usize..=(k as isize - jl).max(0) as usize;
         for m in interior.clone() {
             let window = &h[m - jl as usize..=m + jl as usize];
-            let dot: f64 = coef.iter().zip(window).map(|(c, x)| c * x).sum();
-            out[m] = 2.0 * dot;
+            out[m] = 2.0 * dot8(&coef, window);
         }
         for (m, o) in out.iter_mut().enumerate() {
             if interior.contains(&m) {
@@ -151,6 +150,21 @@ impl Convolver {
         out.iter_mut().for_each(|v| *v *= df);
         out
     }
+}
+
+/// `Σ a_i b_i` with eight partial sums (the compiler vectorises it; a single running sum is
+/// a chain of dependent additions).
+fn dot8(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..8 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    acc.iter().sum::<f64>() + tail
 }
 
 /// Reference O(N·M) linear convolution, for tests and as the obviously-correct definition.

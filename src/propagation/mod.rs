@@ -28,6 +28,7 @@
 pub mod bands;
 pub mod convolution;
 mod motion;
+mod structure;
 mod windowed;
 
 use std::f64::consts::PI;
@@ -394,13 +395,14 @@ impl Predictor {
         let scale = gn.iter().fold(0.0f64, |a, &v| a.max(v));
         let scale = if scale > 0.0 { scale } else { 1.0 };
         let finite = settings.leakage == LeakageModel::FiniteRecord;
-        // The exact part needs ~40·N values of memory (a 16N line grid); beyond
-        // EXACT_MAX_SAMPLES the local form alone is used (it differs only in the lowest ~20
+        // The exact part needs ~20·N values of memory (a 2N–4N line grid and the running
+        // sums of the periodogram); beyond EXACT_MAX_SAMPLES the local form alone is used (it
+        // differs only in the lowest ~20
         // bins).
         let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
         // Three independent stages, run concurrently: the grid spectra and their convolution,
         // the finite-record structure function and its periodogram, and the quadratures.
-        let ((h, in_band, conv_c), ((structure, periodogram), quads)) = rayon::join(
+        let ((h, in_band, conv_c), ((structure, periodogram, exact_avar), quads)) = rayon::join(
             || {
                 let (h, in_band) =
                     unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
@@ -410,12 +412,18 @@ impl Predictor {
             || {
                 rayon::join(
                     || {
-                        let d = (finite && exact_fits)
-                            .then(|| windowed::structure_function(&band, &record, scale));
-                        let periodogram = d.as_ref().map(|d| {
-                            windowed::hann_periodogram_of_square(d, record.sample_rate_hz())
-                        });
-                        (d, periodogram)
+                        let Some(d) = (finite && exact_fits)
+                            .then(|| structure::structure_function(&band, &record, scale))
+                        else {
+                            return (None, None, None);
+                        };
+                        let fs = record.sample_rate_hz();
+                        // The periodogram and the Allan variances both need only D.
+                        let (periodogram, avar) = rayon::join(
+                            || windowed::hann_periodogram_of_square(&d, fs),
+                            || exact_leak_avar(&d, fs, &taus),
+                        );
+                        (Some(d), Some(periodogram), Some(avar))
                     },
                     || model_quadratures(&band, &record, &taus, finite, !exact_fits),
                 )
@@ -462,15 +470,8 @@ impl Predictor {
         // With the structure function at hand the leakage's Allan variance is exact (the
         // overlapping estimator's expectation over the record, at the nearest lag m = τ·fs);
         // otherwise the local form with the windows' coverage weight.
-        let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match &structure {
-            Some(d) => taus
-                .iter()
-                .map(|&t| {
-                    let m = ((t * record.sample_rate_hz()).round() as usize).clamp(1, d.len() / 2);
-                    let (fl, mean) = windowed::allan_of_square(d, record.sample_rate_hz(), m);
-                    (2.0 * fl, mean)
-                })
-                .unzip(),
+        let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match exact_avar {
+            Some(avar) => avar,
             None => {
                 let (a_c, a_g) = grid_avar_pair(&freq, &conv_c[1..], &h[1..], &taus)?;
                 let v0_tau = v0_tau
@@ -617,8 +618,9 @@ impl Predictor {
         let direct =
             |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
         let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
+        let mut leakage = leakage;
         let linear_leakage: [Vec<f64>; 3] =
-            std::array::from_fn(|k| leakage[k].clone().unwrap_or_else(|| vec![0.0; k_bins]));
+            std::array::from_fn(|k| leakage[k].take().unwrap_or_else(|| vec![0.0; k_bins]));
         let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
             (0..k_bins)
                 .map(|i| {
@@ -744,21 +746,35 @@ impl Predictor {
             gain_matrix: g.p,
             leakage_exact_below_hz: self.exact_below_hz,
         };
-        let sqrt_all = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x.sqrt()).collect() };
+        // PSD → ASD in place: the spectra are not needed after this (half the allocations).
+        let sqrt_all = |mut v: Vec<f64>| -> Vec<f64> {
+            v.iter_mut().for_each(|x| *x = x.sqrt());
+            v
+        };
+        let Spectra {
+            accelerometer,
+            linear_direct,
+            linear_leakage,
+            motion,
+            linear_total,
+            angular_acceleration,
+            angular_velocity,
+        } = s;
+        let axes = |v: [Vec<f64>; 3]| {
+            let [x, y, z] = v.map(sqrt_all);
+            Axes { x, y, z }
+        };
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         let [aa, ab, ac] = allan.angular_acceleration;
         NoiseBudget {
-            accelerometer_asd: sqrt_all(&s.accelerometer),
-            angular_acceleration_asd: Axes::from_fn(|a| sqrt_all(&s.angular_acceleration[a])),
-            angular_velocity_asd: Axes::from_fn(|a| sqrt_all(&s.angular_velocity[a])),
-            linear_acceleration_asd: Axes::from_fn(|a| sqrt_all(&s.linear_total[a])),
-            linear_acceleration_direct_asd: Axes::from_fn(|a| sqrt_all(&s.linear_direct[a])),
-            linear_acceleration_leakage_asd: Axes::from_fn(|a| sqrt_all(&s.linear_leakage[a])),
-            linear_acceleration_motion_asd: s
-                .motion
-                .as_ref()
-                .map(|m| Axes::from_fn(|a| sqrt_all(&m[a]))),
+            accelerometer_asd: sqrt_all(accelerometer),
+            angular_acceleration_asd: axes(angular_acceleration),
+            angular_velocity_asd: axes(angular_velocity),
+            linear_acceleration_asd: axes(linear_total),
+            linear_acceleration_direct_asd: axes(linear_direct),
+            linear_acceleration_leakage_asd: axes(linear_leakage),
+            linear_acceleration_motion_asd: motion.map(axes),
             linear_acceleration_adev: Axes {
                 x: la,
                 y: lb,
@@ -901,6 +917,19 @@ fn p95_bound(unit_var: &[f64], gain: f64) -> Vec<f64> {
         .iter()
         .map(|v| P95_FACTOR * (gain * v).sqrt())
         .collect()
+}
+
+/// With the structure function at hand the leakage's Allan variance is exact: the overlapping
+/// estimator's expectation over the record at the nearest lag m = τ·fs, (fluctuation, mean
+/// drift) per τ.
+fn exact_leak_avar(d: &[f64], fs: f64, taus: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    taus.par_iter()
+        .map(|&t| {
+            let m = ((t * fs).round() as usize).clamp(1, d.len() / 2);
+            let (fl, mean) = windowed::allan_of_square(d, fs, m);
+            (2.0 * fl, mean)
+        })
+        .unzip()
 }
 
 /// The spectral integrals of the model (absolute, unit gain) that the engine needs.

@@ -10,62 +10,17 @@
 //! (D_t + D_s − D_τ)² = D_t² + D_s² + 2D_tD_s + D_τ² − 2(D_t + D_s)D_τ,   τ = t − s,
 //! ```
 //!
-//! every term is a product of a function of t, of s and of τ, so the double sum is a few FFTs
-//! of length 2N: `2Re(B·Ū) + 2|A|²` with `A = F[wD]`, `B = F[wD²]`, `U = F[w]`, plus the
-//! transform over τ of `D_τ²·r_ww(τ) − 2D_τ·(r_aw(τ) + r_aw(−τ))`, with `a = wD` and `r` the
-//! cross-correlations. O(N log N), exact for the time-varying variance — and as accurate as f64
+//! every term is a product of a function of t, of s and of τ, so the double sum is
+//! `2Re(B·Ū) + 2|A|²` with `A = F[wD]`, `B = F[wD²]`, `U = F[w]`, plus the transform over τ of
+//! `D_τ²·r_ww(τ) − 2D_τ·(r_aw(τ) + r_aw(−τ))`, with `a = wD` and `r` the cross-correlations:
+//! three real FFTs of length N (see [`hann_periodogram_of_square`]). O(N log N), exact for the
+//! time-varying variance — and as accurate as f64
 //! allows, which at high frequency (where the result has fallen by many decades) is not enough:
 //! the engine uses it up to the frequency where it meets the local form `4V̄_w·g(f)`.
 
 use std::f64::consts::PI;
 
 use realfft::num_complex::Complex;
-
-use crate::psd::BandLimitedModel;
-use crate::record::Record;
-
-/// Unit structure function `D(τ)`, τ = 0 … N−1 samples, for the PSD divided by `scale`.
-///
-/// `D(τ) = ½ Σ_j s_j·sin²(πf_jτΔt)/(πf_j)²` over a line grid `δ = fs/M`, `M ≥ 16N`, with
-/// `s_j` the model's variance in each bin (Gauss–Legendre split at band edges); the half bin at
-/// f = 0 contributes `½·s_0·τ²Δt²`. One inverse FFT of length M.
-pub(crate) fn structure_function(band: &BandLimitedModel, record: &Record, scale: f64) -> Vec<f64> {
-    let n = record.samples() as usize;
-    let fs = record.sample_rate_hz();
-    let dt = 1.0 / fs;
-    let m = (16 * n).next_power_of_two().max(4);
-    let delta = fs / m as f64;
-    let half = m / 2;
-    let bins = band.uniform_bins(delta, half, 0, 0.0, record.nyquist_hz());
-    let s0 = bins[0] / scale;
-    // w_j = s_j / (2π² f_j²); D(τ) = ½ Σ_j w_j (1 − cos(2πjτ/M)) + ½ s_0 τ²Δt², the cosine
-    // sum one inverse real FFT of the half-weighted w (w_0 = 0).
-    let mut total = 0.0;
-    let mut spec: Vec<Complex<f64>> = bins
-        .iter()
-        .enumerate()
-        .map(|(k, &v)| {
-            if k == 0 {
-                return Complex::new(0.0, 0.0);
-            }
-            let f = k as f64 * delta;
-            let w = v / (scale * 2.0 * PI * PI * f * f);
-            total += w;
-            Complex::new(if k == half { w } else { 0.5 * w }, 0.0)
-        })
-        .collect();
-    drop(bins);
-    let inv = crate::fft::inverse(m);
-    let mut cos_sum = inv.make_output_vec();
-    inv.process(&mut spec, &mut cos_sum)
-        .expect("buffer sizes from the plan");
-    (0..n)
-        .map(|tau| {
-            let t = tau as f64 * dt;
-            (0.5 * (total - cos_sum[tau]) + 0.5 * s0 * t * t).max(0.0)
-        })
-        .collect()
-}
 
 /// The Hann window of a record of N samples and the zero-padded FFTs of length 2N used to
 /// evaluate windowed double sums without wrap-around.
@@ -143,35 +98,124 @@ impl HannFft {
 /// `w_t = sin²(πt/N)`, as the one-sided PSD `2·P_k/(fs·Σw²)` of a unit-gain quadratic term;
 /// and the same periodogram of the unit mean `E[Ωᵀ·Ω] = 2D(t)` (for arrays whose quadratic
 /// forms have a trace).
+///
+/// Only frequencies k/N are wanted, so every transform has length N (a lag sum over
+/// `τ ∈ (−N, N)` folds onto τ mod N). The Hann window's own transform has three lines
+/// (`U_0 = N/2`, `U_{±1} = −N/4`), and its correlations with any `a_t` are O(N) from running
+/// sums of `a_t` and `a_t·e^{2πit/N}` (`w_s = ½ − ½cos 2πs/N`): three real FFTs in all.
 pub(crate) fn hann_periodogram_of_square(d: &[f64], fs_hz: f64) -> (Vec<f64>, Vec<f64>) {
     let n = d.len();
-    let h = HannFft::new(n);
-    let size = 2 * n;
-    let wd: Vec<f64> = h.window.iter().zip(d).map(|(a, b)| a * b).collect();
-    let wd2: Vec<f64> = wd.iter().zip(d).map(|(a, b)| a * b).collect();
-    let (fw, fa, fb) = (h.transform(&h.window), h.transform(&wd), h.transform(&wd2));
-    let r_ww = h.correlate(&fw, &fw);
-    let r_aw = h.correlate(&fa, &fw);
-    // F(τ) = D_τ²·r_ww(τ) − 2D_τ·(r_aw(τ) + r_aw(−τ)), even in τ.
+    let (cos_t, sin_t) = twiddles(n);
+    let window: Vec<f64> = cos_t.iter().map(|c| 0.5 - 0.5 * c).collect();
+    let w2: f64 = window.iter().map(|v| v * v).sum();
+    let a: Vec<f64> = window.iter().zip(d).map(|(w, v)| w * v).collect();
+    let b: Vec<f64> = a.iter().zip(d).map(|(x, v)| x * v).collect();
+    let (r_ww, _) = hann_correlations(&window, &cos_t, &sin_t);
+    let (r_aw_pos, r_aw_neg) = hann_correlations(&a, &cos_t, &sin_t);
+    // F(τ) = D_τ²·r_ww(τ) − 2D_τ·(r_aw(τ) + r_aw(−τ)), even in τ, folded mod N.
     let f = |tau: usize| {
         let dt = d[tau];
-        let neg = (size - tau) % size;
-        dt * dt * r_ww[tau] - 2.0 * dt * (r_aw[tau] + r_aw[neg])
+        dt * dt * r_ww[tau] - 2.0 * dt * (r_aw_pos[tau] + r_aw_neg[tau])
     };
-    let f_tau = h.even_lags(f, f);
-    let ft = h.transform(&f_tau);
-    let norm = 2.0 / (fs_hz * h.w2);
+    let folded: Vec<f64> = (0..n)
+        .map(|tau| if tau == 0 { f(0) } else { f(tau) + f(n - tau) })
+        .collect();
+    let fwd = crate::fft::forward(n);
+    let transform = |x: Vec<f64>| {
+        let mut buf = x;
+        let mut out = fwd.make_output_vec();
+        fwd.process(&mut buf, &mut out)
+            .expect("buffer sizes from the plan");
+        out
+    };
+    let (fa, fb, ft) = (transform(a), transform(b), transform(folded));
+    let norm = 2.0 / (fs_hz * w2);
+    let u = |k: usize| match k {
+        0 => 0.5 * n as f64,
+        1 => -0.25 * n as f64,
+        _ => 0.0,
+    };
     let fluctuation = (0..=n / 2)
-        .map(|k| {
-            let j = 2 * k; // frequency k/N on the 2N grid
-            let p = 2.0 * (fb[j] * fw[j].conj()).re + 2.0 * fa[j].norm_sqr() + ft[j].re;
-            norm * p
-        })
+        .map(|k| norm * (2.0 * fb[k].re * u(k) + 2.0 * fa[k].norm_sqr() + ft[k].re))
         .collect();
-    let mean = (0..=n / 2)
-        .map(|k| norm * 4.0 * fa[2 * k].norm_sqr())
-        .collect();
+    let mean = (0..=n / 2).map(|k| norm * 4.0 * fa[k].norm_sqr()).collect();
     (fluctuation, mean)
+}
+
+/// `(cos 2πt/N, sin 2πt/N)`, t = 0 … N−1, by rotation re-anchored every 64 points.
+fn twiddles(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let theta = 2.0 * PI / n as f64;
+    let rot = Complex::from_polar(1.0, theta);
+    let mut z = Complex::new(1.0, 0.0);
+    let (mut c, mut s) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for t in 0..n {
+        if t % 64 == 0 {
+            let (st, ct) = (t as f64 * theta).sin_cos();
+            z = Complex::new(ct, st);
+        } else {
+            z *= rot;
+        }
+        c.push(z.re);
+        s.push(z.im);
+    }
+    (c, s)
+}
+
+/// Hann-window correlations of `a`: `r(τ) = Σ_s a_{s+τ} w_s` and `r(−τ) = Σ_s a_s w_{s+τ}`,
+/// τ = 0 … N−1, with `w_s = ½ − ½cos θs`, θ = 2π/N:
+/// `r(τ) = ½·Σ_{t≥τ} a_t − ½·Re[e^{−iθτ}·Σ_{t≥τ} a_t e^{iθt}]` and
+/// `r(−τ) = ½·Σ_{s<N−τ} a_s − ½·Re[e^{iθτ}·Σ_{s<N−τ} a_s e^{iθs}]`, the running sums
+/// compensated (Neumaier).
+fn hann_correlations(a: &[f64], cos_t: &[f64], sin_t: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = a.len();
+    // prefix[L] = Σ_{s<L} (a_s, a_s cos θs, a_s sin θs).
+    let mut prefix = vec![[0.0f64; 3]; n + 1];
+    let mut acc = [
+        Neumaier::default(),
+        Neumaier::default(),
+        Neumaier::default(),
+    ];
+    for t in 0..n {
+        acc[0].add(a[t]);
+        acc[1].add(a[t] * cos_t[t]);
+        acc[2].add(a[t] * sin_t[t]);
+        prefix[t + 1] = [acc[0].value(), acc[1].value(), acc[2].value()];
+    }
+    let total = prefix[n];
+    let mut pos = vec![0.0; n];
+    let mut neg = vec![0.0; n];
+    for tau in 0..n {
+        // Suffix from τ: total − prefix[τ]; e^{−iθτ} = (cos θτ, −sin θτ).
+        let (c, s) = (cos_t[tau], sin_t[tau]);
+        let p = prefix[tau];
+        let (s0, sc, ss) = (total[0] - p[0], total[1] - p[1], total[2] - p[2]);
+        pos[tau] = 0.5 * s0 - 0.5 * (c * sc + s * ss);
+        let q = prefix[n - tau];
+        neg[tau] = 0.5 * q[0] - 0.5 * (c * q[1] - s * q[2]);
+    }
+    (pos, neg)
+}
+
+/// Compensated running sum.
+#[derive(Default, Clone, Copy)]
+struct Neumaier {
+    sum: f64,
+    comp: f64,
+}
+
+impl Neumaier {
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.comp += (self.sum - t) + x;
+        } else {
+            self.comp += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+    fn value(&self) -> f64 {
+        self.sum + self.comp
+    }
 }
 
 #[cfg(test)]
