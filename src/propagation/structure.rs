@@ -81,8 +81,10 @@ fn grid_part(
     if j0 > half {
         return vec![0.0; n];
     }
-    let b2 = band.uniform_bins(delta, half, -2, f_split, f_nyq);
-    let b1 = band.uniform_bins(delta, half, -1, f_split, f_nyq);
+    let (b2, b1) = rayon::join(
+        || band.uniform_bins(delta, half, -2, f_split, f_nyq),
+        || band.uniform_bins(delta, half, -1, f_split, f_nyq),
+    );
     // X_k = (m0 − i·m1)/2, so that the inverse real FFT is x_n = Σ m0 cos θ + m1 sin θ and
     // x_{M−n} = Σ m0 cos θ − m1 sin θ. The half bin at fs/2 has sin θ = 0 for every n.
     let mut total = 0.0;
