@@ -104,25 +104,18 @@ fn grid_part(
     let mut x = inv.make_output_vec();
     inv.process(&mut spec, &mut x)
         .expect("buffer sizes from the plan");
-    // e^{iπk/M} by rotation, re-anchored every 256 lags.
+    // e^{ix}, x = πk/M = πδτ.
     let step = PI / m as f64;
-    let rot = Complex::from_polar(1.0, step);
-    let mut z = Complex::new(1.0, 0.0);
-    (0..n)
-        .map(|k| {
-            if k % 256 == 0 {
-                let (s, c) = (k as f64 * step).sin_cos();
-                z = Complex::new(c, s);
-            } else {
-                z *= rot;
-            }
+    super::windowed::phasors(n, step)
+        .iter()
+        .enumerate()
+        .map(|(k, z)| {
             let (c_sum, s_sum) = if k == 0 {
                 (x[0], 0.0)
             } else {
                 (0.5 * (x[k] + x[m - k]), 0.5 * (x[k] - x[m - k]))
             };
-            let xk = k as f64 * step;
-            let (a0, a1) = filon_factors(xk, z.im, z.re, delta);
+            let (a0, a1) = filon_factors(k as f64 * step, z.im, z.re, delta);
             total - (a0 * c_sum - a1 * s_sum)
         })
         .collect()
@@ -202,6 +195,14 @@ fn low_part(band: &BandLimitedModel, record: &Record, f_split: f64, norm: f64, d
     let cheb_x: Vec<f64> = (0..=p)
         .map(|i| (PI * (i as f64 + 0.5) / (p + 1) as f64).cos())
         .collect();
+    // c_k = (2/(p+1))·Σ_i y_i·cos(πk(i + ½)/(p + 1)): the same matrix for every piece.
+    let dct: Vec<Vec<f64>> = (0..=p)
+        .map(|k| {
+            (0..=p)
+                .map(|i| (PI * k as f64 * (i as f64 + 0.5) / (p + 1) as f64).cos())
+                .collect()
+        })
+        .collect();
     let mut coef = vec![0.0; p + 1];
     let mut start = 1usize;
     for c in 0..pieces {
@@ -215,17 +216,12 @@ fn low_part(band: &BandLimitedModel, record: &Record, f_split: f64, norm: f64, d
         if end <= start {
             continue;
         }
-        let ta = (start as f64 / fs).min(t_max * c as f64 / pieces as f64);
-        let tb = tb.max((end - 1) as f64 / fs);
+        // The piece [ta, tb] holds these lags (to rounding at its upper edge).
+        let ta = t_max * c as f64 / pieces as f64;
         let (mid, hw) = (0.5 * (ta + tb), 0.5 * (tb - ta));
         let y: Vec<f64> = cheb_x.iter().map(|&u| over_tau2(mid + hw * u)).collect();
-        for (k, ck) in coef.iter_mut().enumerate() {
-            let s: f64 = y
-                .iter()
-                .enumerate()
-                .map(|(i, yi)| yi * (PI * k as f64 * (i as f64 + 0.5) / (p + 1) as f64).cos())
-                .sum();
-            *ck = s * 2.0 / (p + 1) as f64;
+        for (ck, row) in coef.iter_mut().zip(&dct) {
+            *ck = row.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>() * 2.0 / (p + 1) as f64;
         }
         coef[0] *= 0.5;
         clenshaw_add(&coef, start, end, fs, mid, hw, d);

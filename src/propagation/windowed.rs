@@ -142,23 +142,30 @@ pub(crate) fn hann_periodogram_of_square(d: &[f64], fs_hz: f64) -> (Vec<f64>, Ve
     (fluctuation, mean)
 }
 
-/// `(cos 2πt/N, sin 2πt/N)`, t = 0 … N−1, by rotation re-anchored every 64 points.
+/// `(cos 2πt/N, sin 2πt/N)`, t = 0 … N−1.
 fn twiddles(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let theta = 2.0 * PI / n as f64;
-    let rot = Complex::from_polar(1.0, theta);
+    phasors(n, 2.0 * PI / n as f64)
+        .into_iter()
+        .map(|z| (z.re, z.im))
+        .unzip()
+}
+
+/// `e^{ik·step}`, k = 0 … n−1, by rotation re-anchored on an exact `sin_cos` every 64 points
+/// (rounding grows by ~1 ulp a step between anchors).
+pub(crate) fn phasors(n: usize, step: f64) -> Vec<Complex<f64>> {
+    let rot = Complex::from_polar(1.0, step);
     let mut z = Complex::new(1.0, 0.0);
-    let (mut c, mut s) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    for t in 0..n {
-        if t % 64 == 0 {
-            let (st, ct) = (t as f64 * theta).sin_cos();
-            z = Complex::new(ct, st);
-        } else {
-            z *= rot;
-        }
-        c.push(z.re);
-        s.push(z.im);
-    }
-    (c, s)
+    (0..n)
+        .map(|k| {
+            if k % 64 == 0 {
+                let (s, c) = (k as f64 * step).sin_cos();
+                z = Complex::new(c, s);
+            } else {
+                z *= rot;
+            }
+            z
+        })
+        .collect()
 }
 
 /// Hann-window correlations of `a`: `r(τ) = Σ_s a_{s+τ} w_s` and `r(−τ) = Σ_s a_s w_{s+τ}`,
