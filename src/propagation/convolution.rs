@@ -134,22 +134,66 @@ impl Convolver {
             *o = 2.0 * direct - low_low;
         }
         if k as isize > jl {
-            // High block, two-sided, index j + K.
-            let mut high = vec![0.0; 2 * k + 1];
-            for j in -ki..=ki {
-                if j.abs() > jl {
-                    high[(j + ki) as usize] = two_sided(j);
-                }
-            }
-            let hh = self.auto_linear(&high);
-            // hh index n corresponds to lag n − 2K.
-            for (m, o) in out.iter_mut().enumerate() {
-                *o += hh[m + 2 * k];
+            let hh = even_high_autoconvolution(h, jl as usize);
+            for (o, v) in out.iter_mut().zip(&hh) {
+                *o += v;
             }
         }
         out.iter_mut().for_each(|v| *v *= df);
         out
     }
+}
+
+/// `(a_H * a_H)(m)`, m = 0 … K, of the even sequence `a_H(j) = h[|j|]` for `J < |j| ≤ K`
+/// (0 elsewhere).
+///
+/// A circular convolution of length `L ≥ 3K + 1` has no wrap-around for these m (the linear
+/// result lives on `[−2K, 2K]`), and L is taken 5-smooth rather than the next power of two
+/// above 4K + 1. The sequence is circularly even, so its transform S is real and even and
+/// the inverse transform of S² is the forward one divided by L: one real-FFT plan, used twice
+/// (planning costs about as much as a transform at these lengths).
+fn even_high_autoconvolution(h: &[f64], jl: usize) -> Vec<f64> {
+    let k = h.len() - 1;
+    let l = smooth_even_at_least(3 * k + 1);
+    let fwd = crate::fft::forward(l);
+    let mut buf = vec![0.0; l];
+    for j in jl + 1..=k {
+        buf[j] = h[j];
+        buf[l - j] = h[j];
+    }
+    let mut spec = fwd.make_output_vec();
+    fwd.process(&mut buf, &mut spec)
+        .expect("buffer sizes from the plan");
+    let scale = 1.0 / l as f64;
+    for (q, v) in spec.iter().enumerate() {
+        let s2 = v.re * v.re * scale;
+        buf[q] = s2;
+        if q > 0 && q < l - q {
+            buf[l - q] = s2;
+        }
+    }
+    fwd.process(&mut buf, &mut spec)
+        .expect("buffer sizes from the plan");
+    spec.iter().take(k + 1).map(|v| v.re).collect()
+}
+
+/// The smallest even `2^a·3^b·5^c ≥ n` (fast FFT lengths).
+fn smooth_even_at_least(n: usize) -> usize {
+    let mut best = n.next_power_of_two().max(2);
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut v = p35 * 2;
+            while v < n {
+                v *= 2;
+            }
+            best = best.min(v);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
 }
 
 /// `Σ a_i b_i` with eight partial sums (the compiler vectorises it; a single running sum is

@@ -402,33 +402,40 @@ impl Predictor {
         let exact_fits = record.samples() <= EXACT_MAX_SAMPLES;
         // Three independent stages, run concurrently: the grid spectra and their convolution,
         // the finite-record structure function and its periodogram, and the quadratures.
-        let ((h, in_band, conv_c), ((structure, periodogram, exact_avar), quads)) = rayon::join(
-            || {
-                let (h, in_band) =
-                    unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
-                let conv_c = Convolver::new().even_autoconvolution(&h, df);
-                (h, in_band, conv_c)
-            },
-            || {
-                rayon::join(
-                    || {
-                        let Some(d) = (finite && exact_fits)
-                            .then(|| structure::structure_function(&band, &record, scale))
-                        else {
-                            return (None, None, None);
-                        };
-                        let fs = record.sample_rate_hz();
-                        // The periodogram and the Allan variances both need only D.
-                        let (periodogram, avar) = rayon::join(
-                            || windowed::hann_periodogram_of_square(&d, fs),
-                            || exact_leak_avar(&d, fs, &taus),
-                        );
-                        (Some(d), Some(periodogram), Some(avar))
-                    },
-                    || model_quadratures(&band, &record, &taus, finite, !exact_fits),
-                )
-            },
-        );
+        // Without the structure function the leakage's Allan variance takes the grid Allan
+        // sums of ĝ (here, concurrently with the convolution) and of ĝ*ĝ (after it).
+        let grid_allan = !(finite && exact_fits);
+        let ((h, in_band, conv_c, avar_h), ((structure, periodogram, exact_avar), quads)) =
+            rayon::join(
+                || {
+                    let (h, in_band) =
+                        unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
+                    let (conv_c, avar_h) = rayon::join(
+                        || Convolver::new().even_autoconvolution(&h, df),
+                        || grid_allan.then(|| grid_avar(&freq, &h[1..], &taus)),
+                    );
+                    (h, in_band, conv_c, avar_h)
+                },
+                || {
+                    rayon::join(
+                        || {
+                            let Some(d) = (finite && exact_fits)
+                                .then(|| structure::structure_function(&band, &record, scale))
+                            else {
+                                return (None, None, None);
+                            };
+                            let fs = record.sample_rate_hz();
+                            // The periodogram and the Allan variances both need only D.
+                            let (periodogram, avar) = rayon::join(
+                                || windowed::hann_periodogram_of_square(&d, fs),
+                                || exact_leak_avar(&d, fs, &taus),
+                            );
+                            (Some(d), Some(periodogram), Some(avar))
+                        },
+                        || model_quadratures(&band, &record, &taus, finite, !exact_fits),
+                    )
+                },
+            );
         // Zero-frequency variance V₀ = V̄_W − Σḡ Δf for a time weighting W of the record.
         let v0 = |mean_square: f64| (mean_square / scale - in_band).max(0.0);
         let v_bar = quads.v_bar;
@@ -473,7 +480,8 @@ impl Predictor {
         let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match exact_avar {
             Some(avar) => avar,
             None => {
-                let (a_c, a_g) = grid_avar_pair(&freq, &conv_c[1..], &h[1..], &taus)?;
+                let a_g = avar_h.expect("computed without a structure function")?;
+                let a_c = grid_avar(&freq, &conv_c[1..], &taus)?;
                 let v0_tau = v0_tau
                     .get()
                     .expect("set above without a structure function");
