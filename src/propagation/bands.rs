@@ -27,16 +27,17 @@ fn band_ranges(freq: &[f64], resolution_hz: f64, points: usize) -> Vec<(usize, u
     let lo = 0.5 * resolution_hz;
     let hi = freq[k - 1] + 0.5 * resolution_hz;
     let span = (hi / lo).ln();
+    let band_of =
+        |f: f64| ((points as f64 * (f / lo).ln() / span).floor() as usize).min(points - 1);
+    // The band index is non-decreasing in f: each band's last bin by bisection (~20
+    // logarithms a band instead of one a bin).
     let mut ranges: Vec<(usize, usize)> = Vec::new();
-    let mut current = usize::MAX;
-    for (i, &f) in freq.iter().enumerate() {
-        let b = ((points as f64 * (f / lo).ln() / span).floor() as usize).min(points - 1);
-        if b == current {
-            ranges.last_mut().expect("a band is open").1 = i;
-        } else {
-            ranges.push((i, i));
-            current = b;
-        }
+    let mut i = 0;
+    while i < k {
+        let b = band_of(freq[i]);
+        let end = i + freq[i..].partition_point(|&f| band_of(f) <= b);
+        ranges.push((i, end - 1));
+        i = end;
     }
     ranges
 }

@@ -369,7 +369,7 @@ impl Predictor {
         }
         let df = record.resolution_hz();
         let freq: Vec<f64> = (1..=k_bins).map(|k| k as f64 * df).collect();
-        let gn: Vec<f64> = freq.iter().map(|&f| band.psd(f)).collect();
+        let gn: Vec<f64> = freq.par_iter().map(|&f| band.psd(f)).collect();
         if let Some(i) = gn.iter().position(|v| !v.is_finite()) {
             return Err(Error::invalid(
                 "model",
@@ -625,28 +625,42 @@ impl Predictor {
         let accelerometer: Vec<f64> = self.gn.iter().map(|v| v * g.k2).collect();
         let direct =
             |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
-        let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
-        let mut leakage = leakage;
-        let linear_leakage: [Vec<f64>; 3] =
-            std::array::from_fn(|k| leakage[k].take().unwrap_or_else(|| vec![0.0; k_bins]));
-        let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
-            (0..k_bins)
-                .map(|i| {
-                    linear_direct[k][i]
-                        + linear_leakage[k][i]
-                        + motion.as_ref().map_or(0.0, |m| m[k][i])
-                })
-                .collect()
-        });
-        let angular_acceleration: [Vec<f64>; 3] = std::array::from_fn(|a| {
-            let d = direct(3 + a);
-            match &leakage[3 + a] {
-                Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
-                None => d,
-            }
-        });
-        let angular_velocity: [Vec<f64>; 3] =
-            std::array::from_fn(|a| integrated_psd(&angular_acceleration[a], &self.freq));
+        let mut linear_leak = leakage;
+        let angular_leak = linear_leak.split_off(3);
+        // The linear and the angular outputs are independent: built concurrently.
+        let (
+            (linear_direct, linear_leakage, linear_total),
+            (angular_acceleration, angular_velocity),
+        ) = rayon::join(
+            || {
+                let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
+                let linear_leakage: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                    linear_leak[k].take().unwrap_or_else(|| vec![0.0; k_bins])
+                });
+                let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                    (0..k_bins)
+                        .map(|i| {
+                            linear_direct[k][i]
+                                + linear_leakage[k][i]
+                                + motion.as_ref().map_or(0.0, |m| m[k][i])
+                        })
+                        .collect()
+                });
+                (linear_direct, linear_leakage, linear_total)
+            },
+            || {
+                let angular_acceleration: [Vec<f64>; 3] = std::array::from_fn(|a| {
+                    let d = direct(3 + a);
+                    match &angular_leak[a] {
+                        Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
+                        None => d,
+                    }
+                });
+                let angular_velocity: [Vec<f64>; 3] =
+                    std::array::from_fn(|a| integrated_psd(&angular_acceleration[a], &self.freq));
+                (angular_acceleration, angular_velocity)
+            },
+        );
         Ok(Spectra {
             accelerometer,
             linear_direct,
