@@ -224,3 +224,26 @@ pub fn direct_linear(a: &[f64], b: &[f64]) -> Vec<f64> {
     }
     c
 }
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_even_at_least;
+
+    /// The smallest even 5-smooth number ≥ n, against a brute-force search.
+    #[test]
+    fn smooth_lengths_are_the_smallest_even_5_smooth() {
+        let smooth = |mut v: usize| {
+            for p in [2, 3, 5] {
+                while v % p == 0 {
+                    v /= p;
+                }
+            }
+            v == 1
+        };
+        for n in 1..3000usize {
+            let want = (n..).find(|&v| v % 2 == 0 && smooth(v)).unwrap();
+            assert_eq!(smooth_even_at_least(n), want, "n = {n}");
+        }
+        assert_eq!(smooth_even_at_least(3_000_001), 3_037_500);
+    }
+}
