@@ -98,8 +98,17 @@ pub struct Comparison {
 pub struct CheckReport {
     /// All comparisons.
     pub comparisons: Vec<Comparison>,
-    /// Whether every comparison passed.
+    /// Whether every comparison passed (false outside the analysis' domain).
     pub pass: bool,
+    /// Whether the inputs are inside the first-order analysis' domain: the predicted feedback
+    /// index is at most [`crate::geometry::FEEDBACK_INDEX_LIMIT`] and no realization
+    /// diverged. Outside it the comparisons are listed but say nothing about the engine.
+    #[serde(default = "yes")]
+    pub in_domain: bool,
+    /// The prediction's and the simulation's warnings, and the domain verdict (one line each;
+    /// always present, usually empty).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Seed of the simulation.
     pub seed: u64,
     /// Realizations.
@@ -108,6 +117,10 @@ pub struct CheckReport {
     pub budget: NoiseBudget,
     /// The simulation compared.
     pub simulation: SimulationReport,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn zero_prediction(quantity: Checked, axis: Axis, model: &AccelerometerModel) -> Error {
@@ -270,10 +283,32 @@ pub fn check(
             ),
         ));
     }
-    let pass = comparisons.iter().all(|c| c.pass);
+    let in_domain = budget.feedback_index <= crate::geometry::FEEDBACK_INDEX_LIMIT
+        && sim.diverged_runs == 0;
+    let mut warnings: Vec<String> = budget
+        .warnings
+        .iter()
+        .chain(&sim.warnings)
+        .cloned()
+        .collect();
+    if !in_domain {
+        warnings.push(format!(
+            "the comparison is outside the analysis' domain (feedback index {:.3} predicted, \
+             {:.3} simulated, limit {}; {} of {} realizations diverged): the ratios below do \
+             not test the engine",
+            budget.feedback_index,
+            sim.feedback_index,
+            crate::geometry::FEEDBACK_INDEX_LIMIT,
+            sim.diverged_runs,
+            sim.runs
+        ));
+    }
+    let pass = in_domain && comparisons.iter().all(|c| c.pass);
     Ok(CheckReport {
         comparisons,
         pass,
+        in_domain,
+        warnings,
         seed: sim.seed,
         runs: sim.runs,
         budget,

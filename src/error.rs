@@ -58,6 +58,17 @@ pub enum Error {
         /// The value (NaN, inf).
         value: f64,
     },
+    /// More than half of a simulation's realizations diverged: no statistic over the rest
+    /// would describe the ensemble.
+    #[error("simulation diverged: {diverged} of {runs} realizations' angular-velocity estimates blew up (more than half may not, for statistics over the rest to describe the ensemble): the array's angular rows feed the error back (feedback coefficient {feedback_coefficient:.3}); lower the noise or the record, or use a symmetric array or the tensor estimator")]
+    Diverged {
+        /// Diverged realizations.
+        diverged: usize,
+        /// Realizations run.
+        runs: usize,
+        /// The array's feedback coefficient μ.
+        feedback_coefficient: f64,
+    },
     /// A frequency grid or data set too large to hold in memory; refused before allocating.
     #[error("{what} needs {needed} {unit}, more than the limit of {limit}: {hint}")]
     TooLarge {

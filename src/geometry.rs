@@ -13,7 +13,17 @@
 //! (least-squares) pseudo-inverse `E = (HᵀH)⁻¹Hᵀ`, so `[â; Ω̇̂] = E·(A − c(Ω̂))`: output `k` is
 //! `Σ_i E_ki A_i + Ω̂ᵀ M_k Ω̂` with `M_k = −Σ_i E_ki Q_i` and `Q_i` the symmetric matrix of
 //! `c_i`. For the paper's cube this reproduces Eqs. 4–5, including the correction
-//! `+ℓ(Ω_yΩ_z, Ω_xΩ_z, Ω_xΩ_y)` on the linear rows and none on the angular rows.
+//! `+ℓ(Ω_yΩ_z, Ω_xΩ_z, Ω_xΩ_y)` on the linear rows and none on the angular rows. This is the
+//! **integrating** estimator ([`EstimatorKind::Integrating`], the default).
+//!
+//! The **tensor** estimator ([`EstimatorKind::Tensor`], N ≥ 12) writes the reading as linear
+//! in twelve unknowns, `A_i = u_i·(a + W r_i)` with `W = [Ω̇×] + [Ω×]²`: the N×12 design
+//! matrix has rows `[u_iᵀ, vec(u_i r_iᵀ)ᵀ]` (`W_ab` multiplies `u_a r_b`). Its pseudo-inverse
+//! gives `a` and `W` with no angular-velocity estimate at all — so no quadratic term, no
+//! leakage and no motion up-conversion — and `Ω̇` from the skew part of `W`:
+//! `Ω̇_x = (W_zy − W_yz)/2`, `Ω̇_y = (W_xz − W_zx)/2`, `Ω̇_z = (W_yx − W_xy)/2`. The symmetric
+//! part is `ΩΩᵀ − |Ω|²I`, so `|Ω|² = −tr(W)/2` ([`Estimator::rate_squared_weights`]) and the
+//! rotation axis up to its sign; at rest it carries no rate information.
 
 // Small dense linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -66,7 +76,59 @@ pub const MAX_POSITION_M: f64 = 1e6;
 /// 16 digits to the array's geometry, which no trade study should rely on.
 pub const MAX_CONDITION_NUMBER: f64 = 1e7;
 
-/// An array of N ≥ 6 uniaxial accelerometers on a rigid body.
+/// Which estimator an array's readings go through (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorKind {
+    /// Least squares for `[a; Ω̇]` with the centripetal correction from the integrated
+    /// angular-velocity estimate (N ≥ 6; the paper's estimator).
+    #[default]
+    Integrating,
+    /// Least squares for `a` and the angular-acceleration tensor `W` (N ≥ 12): no
+    /// angular-velocity feedback, no leakage, no motion up-conversion.
+    Tensor,
+}
+
+impl EstimatorKind {
+    /// The name used in files and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EstimatorKind::Integrating => "integrating",
+            EstimatorKind::Tensor => "tensor",
+        }
+    }
+
+    /// Fewest sensors the estimator needs.
+    pub fn min_sensors(self) -> usize {
+        match self {
+            EstimatorKind::Integrating => 6,
+            EstimatorKind::Tensor => 12,
+        }
+    }
+}
+
+impl std::fmt::Display for EstimatorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for EstimatorKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "integrating" => Ok(EstimatorKind::Integrating),
+            "tensor" => Ok(EstimatorKind::Tensor),
+            other => Err(Error::invalid(
+                "estimator",
+                format!("{other:?} is not an estimator; use \"integrating\" or \"tensor\""),
+            )),
+        }
+    }
+}
+
+/// An array of N ≥ 6 uniaxial accelerometers on a rigid body, and the estimator its readings
+/// go through.
 ///
 /// Fields are private: an array always has ≥ 6 finite sensors with unit axes
 /// ([`SensorArray::new`]), also when read back from a saved output.
@@ -75,18 +137,21 @@ pub const MAX_CONDITION_NUMBER: f64 = 1e7;
 pub struct SensorArray {
     name: String,
     sensors: Vec<Sensor>,
+    estimator: EstimatorKind,
 }
 
 #[derive(Deserialize)]
 struct ArrayFields {
     name: String,
     sensors: Vec<Sensor>,
+    #[serde(default)]
+    estimator: EstimatorKind,
 }
 
 impl TryFrom<ArrayFields> for SensorArray {
     type Error = Error;
     fn try_from(a: ArrayFields) -> Result<Self> {
-        SensorArray::new(a.name, a.sensors)
+        Ok(SensorArray::new(a.name, a.sensors)?.with_estimator(a.estimator))
     }
 }
 
@@ -181,7 +246,52 @@ impl SensorArray {
                 s.axis = [s.axis[0] / n, s.axis[1] / n, s.axis[2] / n];
             }
         }
-        Ok(SensorArray { name, sensors })
+        Ok(SensorArray {
+            name,
+            sensors,
+            estimator: EstimatorKind::Integrating,
+        })
+    }
+
+    /// The same array with readings going through estimator `kind`.
+    pub fn with_estimator(mut self, kind: EstimatorKind) -> Self {
+        self.estimator = kind;
+        self
+    }
+
+    /// The estimator the readings go through.
+    pub fn estimator_kind(&self) -> EstimatorKind {
+        self.estimator
+    }
+
+    /// The same array drawn for a size `to_m` instead of `from_m` (every position becomes
+    /// `r·to_m/from_m`, computed as `(r/from_m)·to_m` so that a bundled array rescaled to its
+    /// own size is unchanged bit for bit), axes unchanged, with a new name.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `half_size_m` unless both sizes are finite, > 0 and
+    /// at most [`MAX_POSITION_M`]; as [`SensorArray::new`] for positions beyond it.
+    pub fn rescaled(&self, from_m: f64, to_m: f64, name: impl Into<String>) -> Result<Self> {
+        for v in [from_m, to_m] {
+            if !(v.is_finite() && v > 0.0 && v <= MAX_POSITION_M) {
+                return Err(Error::invalid(
+                    "half_size_m",
+                    format!(
+                        "must be a finite length > 0 m and at most 1e6 m, got {}",
+                        crate::error::num(v)
+                    ),
+                ));
+            }
+        }
+        let sensors = self
+            .sensors
+            .iter()
+            .map(|s| Sensor {
+                position_m: s.position_m.map(|v| v / from_m * to_m),
+                ..*s
+            })
+            .collect();
+        Ok(SensorArray::new(name, sensors)?.with_estimator(self.estimator))
     }
 
     /// Name for messages and the inputs echo.
@@ -224,66 +334,44 @@ impl SensorArray {
             .collect()
     }
 
-    /// The estimator of this array.
+    /// The N×12 design matrix of the tensor estimator, rows `[u_iᵀ, vec(u_i r_iᵀ)ᵀ]`: the
+    /// unknowns are `[a; W_xx, W_xy, W_xz, W_yx, …, W_zz]` (row-major `W`).
+    pub fn tensor_design_matrix(&self) -> Vec<[f64; 12]> {
+        self.sensors
+            .iter()
+            .map(|s| {
+                let (u, r) = (s.axis, s.position_m);
+                let mut row = [0.0; 12];
+                row[..3].copy_from_slice(&u);
+                for a in 0..3 {
+                    for b in 0..3 {
+                        row[3 + 3 * a + b] = u[a] * r[b];
+                    }
+                }
+                row
+            })
+            .collect()
+    }
+
+    /// The estimator of this array ([`SensorArray::estimator_kind`]).
     ///
     /// # Errors
-    /// [`Error::IllConditionedArray`] (with `condition_number`) when `H` is singular or its
-    /// condition number `σ_max/σ_min` exceeds [`MAX_CONDITION_NUMBER`].
+    /// [`Error::IllConditionedArray`] (with `condition_number`) when the design matrix is rank
+    /// deficient (the message names the unobservable combinations of the unknowns) or its
+    /// condition number `σ_max/σ_min` exceeds [`MAX_CONDITION_NUMBER`]; for the tensor
+    /// estimator also with fewer than 12 sensors.
     pub fn estimator(&self) -> Result<Estimator> {
+        match self.estimator {
+            EstimatorKind::Integrating => self.integrating_estimator(),
+            EstimatorKind::Tensor => self.tensor_estimator(),
+        }
+    }
+
+    fn integrating_estimator(&self) -> Result<Estimator> {
         let h = self.design_matrix();
-        let n = h.len();
-        let ill = |cond: f64, why: &str| Error::IllConditionedArray {
-            name: self.name.clone(),
-            condition_number: cond,
-            message: format!(
-                "condition number of the design matrix is {cond:.3e} (limit {:e}){why}: the \
-                 sensors do not determine linear and angular acceleration; change positions or \
-                 axes",
-                MAX_CONDITION_NUMBER
-            ),
-        };
-        if h.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(ill(f64::NAN, " (non-finite entries)"));
-        }
-        // E = H⁺ = V Σ⁻¹ Uᵀ from the SVD of H itself (not the normal equations, which would
-        // square the condition number); the condition number is σ_max/σ_min.
-        let hm = nalgebra::DMatrix::from_fn(n, 6, |i, j| h[i][j]);
-        let svd = hm.svd(true, true);
-        let (smin, smax) = svd
-            .singular_values
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
-        let cond = if smin > 0.0 {
-            smax / smin
-        } else {
-            f64::INFINITY
-        };
-        if cond.is_nan() || cond > MAX_CONDITION_NUMBER {
-            return Err(ill(cond, ""));
-        }
-        let (Some(u), Some(v_t)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
-            return Err(ill(cond, " (no singular vectors)"));
-        };
-        // E = H⁺, 6 × N, stored as e[i][k] = E_ki.
-        let mut e = vec![[0.0; 6]; n];
-        for (i, row) in e.iter_mut().enumerate() {
-            for (k, ek) in row.iter_mut().enumerate() {
-                *ek = (0..6)
-                    .map(|j| v_t[(j, k)] * u[(i, j)] / svd.singular_values[j])
-                    .sum();
-            }
-        }
-        // The SVD leaves rounding residue (~ε·cond relative) where the exact pseudo-inverse
-        // has zeros (the cube's symmetric entries, and through them its M_k): clear it, so that
-        // structural zeros stay exact zeros.
+        const NAMES: [&str; 6] = ["a_x", "a_y", "a_z", "wdot_x", "wdot_y", "wdot_z"];
+        let (e, cond) = self.pseudo_inverse(&h, &NAMES)?;
         let residue = 16.0 * f64::EPSILON * cond;
-        let e_max = e.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-        e.iter_mut()
-            .flatten()
-            .filter(|v| v.abs() <= residue * e_max)
-            .for_each(|v| *v = 0.0);
         // Quadratic forms: output k gets + Ωᵀ M_k Ω.
         let mut m = [[[0.0; 3]; 3]; 6];
         for (i, s) in self.sensors.iter().enumerate() {
@@ -309,11 +397,202 @@ impl SensorArray {
             .filter(|v| v.abs() <= residue * m_max)
             .for_each(|v| *v = 0.0);
         Ok(Estimator {
+            kind: EstimatorKind::Integrating,
             weights: e,
             quadratic: m,
             condition_number: cond,
+            rate_squared_weights: None,
         })
     }
+
+    fn tensor_estimator(&self) -> Result<Estimator> {
+        let n = self.sensors.len();
+        if n < 12 {
+            return Err(Error::IllConditionedArray {
+                name: self.name.clone(),
+                condition_number: f64::INFINITY,
+                message: format!(
+                    "the tensor estimator has 12 unknowns (a and the 9 entries of W) and needs \
+                     at least 12 sensors, got {n}; use estimator = \"integrating\""
+                ),
+            });
+        }
+        const NAMES: [&str; 12] = [
+            "a_x", "a_y", "a_z", "W_xx", "W_xy", "W_xz", "W_yx", "W_yy", "W_yz", "W_zx", "W_zy",
+            "W_zz",
+        ];
+        let h = self.tensor_design_matrix();
+        let (e12, cond) = self.pseudo_inverse(&h, &NAMES)?;
+        // W_ab is unknown 3 + 3a + b.
+        let w = |a: usize, b: usize| 3 + 3 * a + b;
+        let weights = e12
+            .iter()
+            .map(|r| {
+                [
+                    r[0],
+                    r[1],
+                    r[2],
+                    0.5 * (r[w(2, 1)] - r[w(1, 2)]),
+                    0.5 * (r[w(0, 2)] - r[w(2, 0)]),
+                    0.5 * (r[w(1, 0)] - r[w(0, 1)]),
+                ]
+            })
+            .collect();
+        let rate_squared = e12
+            .iter()
+            .map(|r| -0.5 * (r[w(0, 0)] + r[w(1, 1)] + r[w(2, 2)]))
+            .collect();
+        Ok(Estimator {
+            kind: EstimatorKind::Tensor,
+            weights,
+            quadratic: [[[0.0; 3]; 3]; 6],
+            condition_number: cond,
+            rate_squared_weights: Some(rate_squared),
+        })
+    }
+
+    /// The pseudo-inverse `H⁺` of a design matrix with `P` unknowns named `names`, stored as
+    /// `e[i][k]` (weight of sensor i in unknown k), and its condition number.
+    fn pseudo_inverse<const P: usize>(
+        &self,
+        h: &[[f64; P]],
+        names: &[&str; P],
+    ) -> Result<(Vec<[f64; P]>, f64)> {
+        let n = h.len();
+        let ill = |cond: f64, why: String| Error::IllConditionedArray {
+            name: self.name.clone(),
+            condition_number: cond,
+            message: why,
+        };
+        let too_large = |cond: f64, extra: &str| {
+            ill(
+                cond,
+                format!(
+                    "condition number of the design matrix is {cond:.3e} (limit {:e}){extra}: \
+                     the sensors do not determine {}; change positions or axes",
+                    MAX_CONDITION_NUMBER,
+                    if P == 6 {
+                        "linear and angular acceleration"
+                    } else {
+                        "linear acceleration and the angular-acceleration tensor"
+                    }
+                ),
+            )
+        };
+        if h.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(too_large(f64::NAN, " (non-finite entries)"));
+        }
+        // E = H⁺ = V Σ⁻¹ Uᵀ from the SVD of H itself (not the normal equations, which would
+        // square the condition number); the condition number is σ_max/σ_min.
+        let hm = nalgebra::DMatrix::from_fn(n, P, |i, j| h[i][j]);
+        let svd = hm.svd(true, true);
+        let sv = &svd.singular_values;
+        let smax = sv.iter().fold(0.0f64, |a, &v| a.max(v));
+        let smin = sv.iter().fold(f64::INFINITY, |a, &v| a.min(v));
+        let cond = if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        };
+        let (Some(u), Some(v_t)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
+            return Err(too_large(cond, " (no singular vectors)"));
+        };
+        // Rank: singular values above the rounding level of H.
+        let tol = (n.max(P) as f64) * f64::EPSILON * smax * 64.0;
+        let null: Vec<Vec<f64>> = (0..P)
+            .filter(|&j| sv[j] <= tol)
+            .map(|j| (0..P).map(|c| v_t[(j, c)]).collect())
+            .collect();
+        if !null.is_empty() {
+            return Err(ill(
+                f64::INFINITY,
+                format!(
+                    "the design matrix has rank {} of {P} (condition number inf): the readings \
+                     never see {}; change positions or axes{}",
+                    P - null.len(),
+                    describe_null_space(null, names),
+                    if P == 12 {
+                        " (axes out of the face planes, or triaxial clusters)"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+        if cond.is_nan() || cond > MAX_CONDITION_NUMBER {
+            return Err(too_large(cond, ""));
+        }
+        let mut e = vec![[0.0; P]; n];
+        for (i, row) in e.iter_mut().enumerate() {
+            for (k, ek) in row.iter_mut().enumerate() {
+                *ek = (0..P).map(|j| v_t[(j, k)] * u[(i, j)] / sv[j]).sum();
+            }
+        }
+        // The SVD leaves rounding residue (~ε·cond relative) where the exact pseudo-inverse
+        // has zeros (the cube's symmetric entries, and through them its M_k): clear it, so that
+        // structural zeros stay exact zeros.
+        let residue = 16.0 * f64::EPSILON * cond;
+        let e_max = e.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+        e.iter_mut()
+            .flatten()
+            .filter(|v| v.abs() <= residue * e_max)
+            .for_each(|v| *v = 0.0);
+        Ok((e, cond))
+    }
+}
+
+/// The null space of a design matrix (rows: basis vectors over the unknowns) in reduced row
+/// echelon form, so that each combination is as sparse as the space allows, written out:
+/// `W_xx, W_yy, W_zz` or `a_x − 0.25 W_yz`.
+fn describe_null_space(mut rows: Vec<Vec<f64>>, names: &[&str]) -> String {
+    let p = names.len();
+    let mut used = vec![false; p];
+    for r in 0..rows.len() {
+        // Pivot: the largest remaining entry of this row.
+        let Some(col) = (0..p)
+            .filter(|&c| !used[c])
+            .max_by(|&a, &b| rows[r][a].abs().total_cmp(&rows[r][b].abs()))
+        else {
+            break;
+        };
+        used[col] = true;
+        let piv = rows[r][col];
+        rows[r].iter_mut().for_each(|v| *v /= piv);
+        for o in 0..rows.len() {
+            if o != r {
+                let f = rows[o][col];
+                for c in 0..p {
+                    rows[o][c] -= f * rows[r][c];
+                }
+            }
+        }
+    }
+    // In the order of the unknowns (each row's first non-zero entry).
+    let lead = |r: &Vec<f64>| r.iter().position(|v| v.abs() > 1e-9).unwrap_or(p);
+    rows.sort_by_key(lead);
+    let combos: Vec<String> = rows
+        .iter()
+        .map(|row| {
+            let big = row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let mut out = String::new();
+            for (c, &v) in row.iter().enumerate() {
+                let v = v / big;
+                if v.abs() < 1e-9 {
+                    continue;
+                }
+                let mag = format!("{:.3}", v.abs());
+                let mag = mag.trim_end_matches('0').trim_end_matches('.');
+                let coef = if mag == "1" { String::new() } else { format!("{mag} ") };
+                if out.is_empty() {
+                    out = format!("{}{coef}{}", if v < 0.0 { "-" } else { "" }, names[c]);
+                } else {
+                    out += &format!(" {} {coef}{}", if v < 0.0 { "-" } else { "+" }, names[c]);
+                }
+            }
+            out
+        })
+        .collect();
+    combos.join(", ")
 }
 
 /// The linear estimator `E` and the centripetal quadratic forms of an array.
@@ -321,12 +600,18 @@ impl SensorArray {
 /// Output order everywhere: `[a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimator {
+    /// Which estimator this is.
+    pub kind: EstimatorKind,
     /// `weights[i][k] = E_ki`: weight of sensor `i` in output `k`.
     pub weights: Vec<[f64; 6]>,
     /// `quadratic[k]` = `M_k`: output `k` gets `+ Ω̂ᵀ M_k Ω̂`.
     pub quadratic: [[[f64; 3]; 3]; 6],
-    /// Condition number of the design matrix `H`.
+    /// Condition number of the design matrix `H` (N×6, or N×12 for the tensor estimator).
     pub condition_number: f64,
+    /// Tensor estimator: weight of sensor `i` in `|Ω|² = −tr(W)/2` (None for the integrating
+    /// estimator). Its PSD is `Σ_i w_i²·G_n`; at a rate `|Ω|` the rate error is
+    /// `δ|Ω| = δ(|Ω|²)/(2|Ω|)` to first order.
+    pub rate_squared_weights: Option<Vec<f64>>,
 }
 
 impl Estimator {
@@ -351,6 +636,27 @@ impl Estimator {
         let largest = |m: &[[f64; 3]; 3]| m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
         let all = self.quadratic.iter().map(largest).fold(0.0f64, f64::max);
         largest(&self.quadratic[k]) > 1e-12 * all
+    }
+
+    /// Feedback coefficient μ of the angular rows (dimensionless): the quadratic terms the
+    /// integrated angular-velocity error feeds back into the angular-acceleration estimate,
+    /// `δΩ̇_k = e_k + δΩᵀM_kδΩ` (k = Ω̇_x, Ω̇_y, Ω̇_z), are bounded by `μ|δΩ|²` with
+    /// `μ = √(Σ_k ‖M_k‖₂²)` (‖·‖₂ the largest |eigenvalue| of the symmetric `M_k`). Zero for
+    /// the cube and for the tensor estimator. `|δΩ|' ≤ |e| + μ|δΩ|²` blows up from `|δΩ| = x`
+    /// after `1/(μx)`: see [`feedback_index`].
+    pub fn feedback_coefficient(&self) -> f64 {
+        self.quadratic[3..]
+            .iter()
+            .map(|m| {
+                let sym = nalgebra::Matrix3::from_fn(|a, b| 0.5 * (m[a][b] + m[b][a]));
+                let norm = sym
+                    .symmetric_eigenvalues()
+                    .iter()
+                    .fold(0.0f64, |acc, v| acc.max(v.abs()));
+                norm * norm
+            })
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// Noise gain matrix `P = E Eᵀ` (6×6): for uncorrelated sensors of PSD `G_n`, the
@@ -390,6 +696,21 @@ impl Estimator {
         2.0 * (prod[0][0] + prod[1][1] + prod[2][2])
     }
 }
+
+/// The feedback index κ of an integrating estimator over a record of `duration_s`:
+/// `κ = μ·σ_Ω·T`, with μ the [`Estimator::feedback_coefficient`] and `σ_Ω` the record rms of
+/// the first-order angular-velocity error magnitude (rad/s). It is the record length in units
+/// of the blow-up time `1/(μσ_Ω)` of the Riccati-type error equation
+/// `|δΩ|' ≤ |e| + μ|δΩ|²` started from a typical error, and the first-order analysis' relative
+/// error grows like κ. docs/theory.md derives it and justifies the threshold
+/// [`FEEDBACK_INDEX_LIMIT`] with the simulator.
+pub fn feedback_index(mu: f64, omega_rms_rad_s: f64, duration_s: f64) -> f64 {
+    mu * omega_rms_rad_s * duration_s
+}
+
+/// Above this feedback index `predict` warns that its first-order analysis is outside its
+/// domain (docs/theory.md: the threshold from the simulator).
+pub const FEEDBACK_INDEX_LIMIT: f64 = 0.5;
 
 fn quad_form(m: &[[f64; 3]; 3], w: Vec3) -> f64 {
     (0..3)

@@ -37,9 +37,10 @@ impl Report for NoiseBudget {
         let mut s = String::new();
         s += &format!("gfins predict: {}\n", i.model.name());
         s += &format!(
-            "array: {} ({} sensors, condition number {:.3})\n",
+            "array: {} ({} sensors, {} estimator, condition number {:.3})\n",
             i.array.name(),
             i.array.sensors().len(),
+            i.array.estimator_kind(),
             i.condition_number
         );
         let bands = match i.frequency_points {
@@ -81,6 +82,12 @@ impl Report for NoiseBudget {
             }
         }
         s += "\n";
+        if self.feedback_index > 0.0 {
+            s += &format!("feedback index of the angular rows: {:.3e}\n", self.feedback_index);
+        }
+        for w in &self.warnings {
+            s += &format!("warning: {w}\n");
+        }
         s
     }
 
@@ -254,6 +261,20 @@ impl Report for crate::simulate::SimulationReport {
             i.integration,
             i.segment_len
         );
+        if self.diverged_runs > 0 {
+            s += &format!(
+                "diverged: {} of {} realizations (statistics over the other {})\n",
+                self.diverged_runs,
+                self.runs,
+                self.runs - self.diverged_runs
+            );
+        }
+        for w in &self.warnings {
+            s += &format!("warning: {w}\n");
+        }
+        if self.diverged_runs > 0 || !self.warnings.is_empty() {
+            s += "\n";
+        }
         s += &adev_table(
             &self.tau_s,
             &self.linear_acceleration_adev,
@@ -389,8 +410,17 @@ impl Report for crate::check::CheckReport {
             "gfins check: simulated / predicted ({} runs, seed {}): {}\n",
             self.runs,
             self.seed,
-            if self.pass { "PASS" } else { "FAIL" }
+            if !self.in_domain {
+                "OUTSIDE THE ANALYSIS' DOMAIN"
+            } else if self.pass {
+                "PASS"
+            } else {
+                "FAIL"
+            }
         );
+        for w in &self.warnings {
+            s += &format!("warning: {w}\n");
+        }
         s += "quantity                   axis  band (Hz) or tau (s)        simulated   predicted   ratio ± sigma     tol   \n";
         for c in &self.comparisons {
             let range = if c.quantity.is_psd() {

@@ -23,7 +23,10 @@ use clap::{Args, Parser, Subcommand};
 
 use gfins::io::data_file::read_series;
 use gfins::io::export::{render, Report};
-use gfins::io::{bundled_models, load_array, load_model, parse_model, write_atomic, Format};
+use gfins::geometry::EstimatorKind;
+use gfins::io::{
+    bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format,
+};
 use gfins::io::{load_motion, load_motion_csv};
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::{simulate, SimulationSettings};
@@ -62,6 +65,27 @@ enum Command {
     Reproduce(ReproduceArgs),
     /// List the bundled accelerometer models and comparison devices.
     Models,
+    /// List the bundled sensor arrays: N, estimator, condition number, noise gains.
+    Arrays(ArraysArgs),
+}
+
+#[derive(Args, Debug)]
+struct ArraysArgs {
+    /// Redraw the arrays at this half-size, m [default: as written, 0.25 m].
+    #[arg(long, value_name = "M")]
+    half_size_m: Option<f64>,
+    /// Use this estimator for every array [default: each file's].
+    #[arg(long, value_name = "KIND")]
+    estimator: Option<String>,
+    /// table or json.
+    #[arg(long, value_name = "FORMAT", default_value = "table")]
+    format: ArraysFormat,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum ArraysFormat {
+    Table,
+    Json,
 }
 
 #[derive(Subcommand, Debug)]
@@ -89,26 +113,39 @@ struct OutputArgs {
     output: Option<PathBuf>,
 }
 
-/// The sensor array: the paper's cube of a given size, or an array file.
+/// The sensor array: the paper's cube of a given size, a bundled array or an array file, and
+/// its estimator.
 #[derive(Args, Debug)]
 struct ArrayArgs {
-    /// Half-size ℓ of the paper's cube in m (side 2ℓ) [default: 0.25].
-    #[arg(long, value_name = "M", conflicts_with = "array")]
+    /// Half-size ℓ of the array in m: the paper's cube's (side 2ℓ) [default: 0.25], or the
+    /// size a bundled array (or a file that states half_size_m) is redrawn at.
+    #[arg(long, value_name = "M")]
     half_size_m: Option<f64>,
-    /// Sensor array file (TOML, N >= 6 sensors) instead of the cube.
+    /// Sensor array: a bundled array's name (cube, tetra12, face12; see `gfins arrays`) or a
+    /// TOML file [default: the paper's cube].
     #[arg(long, value_name = "ARRAY.toml")]
     array: Option<PathBuf>,
+    /// Estimator: integrating (least squares for [a; Ω̇] with the centripetal correction from
+    /// the integrated angular velocity) or tensor (least squares for a and the 9 entries of
+    /// W = [Ω̇×] + [Ω×]², N >= 12) [default: the array file's, else integrating].
+    #[arg(long, value_name = "KIND")]
+    estimator: Option<String>,
 }
 
 impl ArrayArgs {
     fn resolve(&self) -> Result<SensorArray> {
-        Ok(match &self.array {
-            Some(p) => load_array(p)?,
-            None => SensorArray::cube(self.half_size_m.unwrap_or(0.25)).map_err(|e| {
-                anyhow!(e
-                    .to_string()
-                    .replace("invalid half_size_m", "invalid --half-size-m"))
-            })?,
+        let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));
+        let array = match &self.array {
+            Some(p) => load_array_spec(p)?.at_size(self.half_size_m)?,
+            None => SensorArray::cube(self.half_size_m.unwrap_or(0.25))
+                .map_err(|e| flag(e, "invalid half_size_m", "invalid --half-size-m"))?,
+        };
+        Ok(match &self.estimator {
+            Some(e) => array.with_estimator(
+                e.parse::<EstimatorKind>()
+                    .map_err(|e| flag(e, "invalid estimator", "invalid --estimator"))?,
+            ),
+            None => array,
         })
     }
 }
@@ -333,6 +370,10 @@ pub fn run() -> i32 {
     match dispatch(cli.command) {
         Ok(()) => 0,
         Err(e) if e.downcast_ref::<BrokenPipe>().is_some() => 141,
+        Err(e) if e.downcast_ref::<OutsideDomain>().is_some() => {
+            eprintln!("error: {e}");
+            3
+        }
         Err(e) => {
             // The context chain, each cause once (a gfins I/O error already names its cause).
             let mut msg = e.to_string();
@@ -362,8 +403,25 @@ fn dispatch(cmd: Command) -> Result<()> {
         },
         Command::Reproduce(a) => cmd_reproduce(a),
         Command::Models => cmd_models(),
+        Command::Arrays(a) => cmd_arrays(&a),
     }
 }
+
+/// `check` ran, but its inputs are outside the first-order analysis' domain: exit status 3
+/// (its output, written in full, says why).
+#[derive(Debug)]
+struct OutsideDomain;
+
+impl std::fmt::Display for OutsideDomain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(
+            "check: the inputs are outside the first-order analysis' domain (see the warnings); \
+             the comparison does not test the engine",
+        )
+    }
+}
+
+impl std::error::Error for OutsideDomain {}
 
 /// Standard output was closed by its reader (`| head`): the run stops quietly with the
 /// conventional status 141 (128 + SIGPIPE).
@@ -380,6 +438,16 @@ impl std::error::Error for BrokenPipe {}
 
 /// Writes `text` to standard output and flushes it; every failure is an error (a full disk,
 /// `/dev/full`), a closed pipe is [`BrokenPipe`].
+/// Prints warnings on standard error, unless the table that carries them goes to standard
+/// output (then once is enough).
+fn warn(warnings: &[String], out: &OutputArgs) {
+    if !(out.format == Format::Table && out.output.is_none()) {
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
 fn write_stdout(text: &str) -> Result<()> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();

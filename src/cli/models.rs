@@ -26,3 +26,109 @@ pub(super) fn cmd_models() -> Result<()> {
     }
     write_stdout(&out)
 }
+
+/// `gfins arrays`: the bundled arrays with their estimator, condition number and noise gains.
+pub(super) fn cmd_arrays(args: &ArraysArgs) -> Result<()> {
+    let mut rows = Vec::new();
+    for b in gfins::io::bundled_arrays() {
+        let spec = gfins::io::parse_array_spec(b.text, b.path)?;
+        let array = spec.at_size(args.half_size_m)?;
+        let array = match &args.estimator {
+            Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
+            None => array,
+        };
+        rows.push(array_info(b.name, b.path, &array));
+    }
+    let text = match args.format {
+        ArraysFormat::Json => serde_json::to_string_pretty(&rows)? + "\n",
+        ArraysFormat::Table => {
+            let mut out = format!(
+                "{:<8} {:<20} {:>2} {:<11} {:>8} {:>9} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8}\n",
+                "array",
+                "file",
+                "N",
+                "estimator",
+                "cond",
+                "P_ax",
+                "P_ay",
+                "P_az",
+                "P_wdx",
+                "P_wdy",
+                "P_wdz",
+                "mu"
+            );
+            for r in &rows {
+                let g = &r.gains;
+                out += &format!(
+                    "{:<8} {:<20} {:>2} {:<11} {:>8.3} {:>9.4} {:>9.4} {:>9.4} {:>10.4} {:>10.4} \
+                     {:>10.4} {:>8.4}\n",
+                    r.name,
+                    r.file,
+                    r.sensors,
+                    r.estimator,
+                    r.condition_number,
+                    g[0],
+                    g[1],
+                    g[2],
+                    g[3],
+                    g[4],
+                    g[5],
+                    r.feedback_coefficient
+                );
+            }
+            out += "\nP_k: PSD gain of output k over one sensor's PSD (the diagonal of E Eᵀ; \
+                    linear rows dimensionless,\nangular rows 1/m²); mu: feedback coefficient of \
+                    the angular rows (0: no angular-velocity feedback).\nHalf-size ";
+            out += &match args.half_size_m {
+                Some(h) => format!("{h} m (--half-size-m).\n"),
+                None => "0.25 m, as the files are written (--half-size-m redraws them).\n".into(),
+            };
+            out
+        }
+    };
+    write_stdout(&text)
+}
+
+/// One row of `gfins arrays`.
+#[derive(serde::Serialize)]
+struct ArrayInfo {
+    name: String,
+    file: String,
+    sensors: usize,
+    estimator: String,
+    condition_number: f64,
+    /// Diagonal of `E Eᵀ`: a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z.
+    gains: [f64; 6],
+    /// PSD gain of `|Ω|² = −tr(W)/2` (tensor estimator), 1/m².
+    rate_squared_gain: Option<f64>,
+    feedback_coefficient: f64,
+    error: Option<String>,
+}
+
+fn array_info(name: &str, file: &str, array: &SensorArray) -> ArrayInfo {
+    let mut info = ArrayInfo {
+        name: name.into(),
+        file: file.into(),
+        sensors: array.sensors().len(),
+        estimator: array.estimator_kind().to_string(),
+        condition_number: f64::NAN,
+        gains: [f64::NAN; 6],
+        rate_squared_gain: None,
+        feedback_coefficient: f64::NAN,
+        error: None,
+    };
+    match array.estimator() {
+        Ok(est) => {
+            let p = est.gain_matrix();
+            info.condition_number = est.condition_number;
+            info.gains = std::array::from_fn(|k| p[k][k]);
+            info.rate_squared_gain = est
+                .rate_squared_weights
+                .as_ref()
+                .map(|w| w.iter().map(|v| v * v).sum());
+            info.feedback_coefficient = est.feedback_coefficient();
+        }
+        Err(e) => info.error = Some(e.to_string()),
+    }
+    info
+}

@@ -146,5 +146,6 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .array
         .as_ref()
         .map(|p| p.display().to_string());
+    warn(&budget.warnings, &a.out);
     emit(&budget, &a.out)
 }

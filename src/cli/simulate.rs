@@ -57,6 +57,7 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     report.inputs.motion_file = a.mc.motion.as_ref().map(|p| p.display().to_string());
+    warn(&report.warnings, &a.out);
     emit(&report, &a.out)
 }
 
@@ -101,8 +102,11 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
             .clone()
             .banded(gfins::propagation::bands::AUTO_BANDS);
     }
+    warn(&report.warnings, &a.out);
     emit(&report, &a.out)?;
-    if report.pass {
+    if !report.in_domain {
+        Err(anyhow::Error::new(OutsideDomain))
+    } else if report.pass {
         Ok(())
     } else {
         let failed = report.comparisons.iter().filter(|c| !c.pass).count();

@@ -1,12 +1,18 @@
-//! Sensor-array files (TOML):
+//! Sensor-array files (TOML). The format is a contract:
 //!
 //! ```toml
-//! name = "cube, 0.25 m"          # optional
+//! name = "cube"                  # optional (default: the file name)
+//! half_size_m = 0.25             # optional: the size the positions are written for;
+//!                                # --half-size-m then rescales them
+//! estimator = "integrating"      # optional: "integrating" (default) or "tensor" (N >= 12)
 //! [[sensor]]
 //! position_m = [0.0, 0.0, -0.25] # from the centre of mass, m
 //! axis = [1.0, 1.0, 0.0]         # sensitive axis, normalised on load
-//! # ... at least 6 sensors
+//! # ... at least 6 sensors (12 for the tensor estimator)
 //! ```
+//!
+//! The bundled arrays ([`bundled_arrays`]: `cube`, `tetra12`, `face12`, files in `arrays/`)
+//! load by name.
 
 use std::path::Path;
 
@@ -14,27 +20,110 @@ use serde::Deserialize;
 
 use super::toml_error;
 use crate::error::{Error, Result};
-use crate::geometry::{Sensor, SensorArray};
+use crate::geometry::{EstimatorKind, Sensor, SensorArray};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ArrayFile {
     name: Option<String>,
+    half_size_m: Option<toml::Spanned<f64>>,
+    estimator: Option<toml::Spanned<String>>,
     sensor: Vec<toml::Spanned<Sensor>>,
 }
 
-/// Loads an array file.
+/// The bundled arrays (the files of `arrays/`).
+pub fn bundled_arrays() -> &'static [super::BundledFile] {
+    const ARRAYS: &[super::BundledFile] = &[
+        super::BundledFile {
+            name: "cube",
+            path: "arrays/cube.toml",
+            text: include_str!("../../arrays/cube.toml"),
+        },
+        super::BundledFile {
+            name: "tetra12",
+            path: "arrays/tetra12.toml",
+            text: include_str!("../../arrays/tetra12.toml"),
+        },
+        super::BundledFile {
+            name: "face12",
+            path: "arrays/face12.toml",
+            text: include_str!("../../arrays/face12.toml"),
+        },
+    ];
+    ARRAYS
+}
+
+/// An array as its file describes it: the array and the size its positions are written for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArraySpec {
+    /// The array (positions as written).
+    pub array: SensorArray,
+    /// The file's `half_size_m`, when it states one.
+    pub half_size_m: Option<f64>,
+    /// The file (or bundled path), for messages.
+    pub file: String,
+}
+
+impl ArraySpec {
+    /// The array drawn at `half_size_m` (None: as written).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `--half-size-m` when the file states no
+    /// `half_size_m` to rescale from, or the size is not a finite length > 0.
+    pub fn at_size(&self, half_size_m: Option<f64>) -> Result<SensorArray> {
+        let Some(to) = half_size_m else {
+            return Ok(self.array.clone());
+        };
+        let Some(from) = self.half_size_m else {
+            return Err(Error::invalid(
+                "--half-size-m",
+                format!(
+                    "{} states no half_size_m, so its positions cannot be rescaled; edit the \
+                     positions or add half_size_m = <the size they are written for>",
+                    self.file
+                ),
+            ));
+        };
+        let base = self
+            .array
+            .name()
+            .split(" (half-size")
+            .next()
+            .unwrap_or_default();
+        let name = format!("{base} (half-size {} m)", crate::error::num(to));
+        self.array
+            .rescaled(from, to, name)
+            .map_err(|e| match e {
+                Error::InvalidParameter { message, .. } => Error::invalid("--half-size-m", message),
+                other => other,
+            })
+    }
+}
+
+/// Loads an array file; a path that does not exist but names a bundled array (`cube`,
+/// `tetra12`, `face12`, or its `arrays/…` path) loads that array.
 ///
 /// # Errors
 /// [`Error::Io`] if unreadable; [`Error::Parse`] naming `file:line:column` for TOML and key
 /// errors, `file:line: sensor N` for a bad sensor, fewer than 6 sensors.
 pub fn load_array(path: &Path) -> Result<SensorArray> {
+    Ok(load_array_spec(path)?.array)
+}
+
+/// Loads an array file with the size its positions are written for (see [`load_array`]).
+///
+/// # Errors
+/// As [`load_array`].
+pub fn load_array_spec(path: &Path) -> Result<ArraySpec> {
+    if let Some(b) = super::bundled_in(bundled_arrays(), path) {
+        return parse_array_spec(b.text, b.path);
+    }
     let file = path.display().to_string();
     let text = crate::io::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_array(&text, &file)
+    parse_array_spec(&text, &file)
 }
 
 /// Parses array TOML; `file` names it in messages.
@@ -42,15 +131,56 @@ pub fn load_array(path: &Path) -> Result<SensorArray> {
 /// # Errors
 /// As [`load_array`].
 pub fn parse_array(text: &str, file: &str) -> Result<SensorArray> {
+    Ok(parse_array_spec(text, file)?.array)
+}
+
+/// Parses array TOML with its `half_size_m`; `file` names it in messages.
+///
+/// # Errors
+/// As [`load_array`].
+pub fn parse_array_spec(text: &str, file: &str) -> Result<ArraySpec> {
     let raw: ArrayFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-    let name = raw.name.unwrap_or_else(|| file.to_string());
+    let at = |span: std::ops::Range<usize>| format!("{file}:{}", super::line_col(text, span.start).0);
+    let estimator = match &raw.estimator {
+        None => EstimatorKind::default(),
+        Some(e) => e
+            .get_ref()
+            .parse::<EstimatorKind>()
+            .map_err(|err| match err {
+                Error::InvalidParameter { field, message } => {
+                    Error::parse(at(e.span()), format!("{field}: {message}"))
+                }
+                other => other,
+            })?,
+    };
+    let half_size_m = match &raw.half_size_m {
+        None => None,
+        Some(h) => {
+            let v = *h.get_ref();
+            if !(v.is_finite() && v > 0.0 && v <= crate::geometry::MAX_POSITION_M) {
+                return Err(Error::parse(
+                    at(h.span()),
+                    format!(
+                        "half_size_m: must be a finite length > 0 m and at most 1e6 m, got {}",
+                        crate::error::num(v)
+                    ),
+                ));
+            }
+            Some(v)
+        }
+    };
+    let base = raw.name.unwrap_or_else(|| file.to_string());
+    let name = match half_size_m {
+        Some(h) => format!("{base} (half-size {} m)", crate::error::num(h)),
+        None => base,
+    };
     let lines: Vec<usize> = raw
         .sensor
         .iter()
         .map(|s| super::line_col(text, s.span().start).0)
         .collect();
     let sensors = raw.sensor.into_iter().map(|s| s.into_inner()).collect();
-    SensorArray::new(name, sensors).map_err(|e| match e {
+    let array = SensorArray::new(name, sensors).map_err(|e| match e {
         Error::InvalidParameter { field, message } => {
             let loc = field
                 .strip_prefix("sensor ")
@@ -61,5 +191,10 @@ pub fn parse_array(text: &str, file: &str) -> Result<SensorArray> {
             Error::parse(loc, format!("{field}: {message}"))
         }
         other => other,
+    })?;
+    Ok(ArraySpec {
+        array: array.with_estimator(estimator),
+        half_size_m,
+        file: file.to_string(),
     })
 }

@@ -9,7 +9,9 @@ pub mod model_file;
 pub mod motion_file;
 pub mod saved;
 
-pub use array_file::{load_array, parse_array};
+pub use array_file::{
+    bundled_arrays, load_array, load_array_spec, parse_array, parse_array_spec, ArraySpec,
+};
 pub use device_file::{bundled_devices, load_device, parse_device, Device};
 pub use export::{write_atomic, Format};
 pub use model_file::{bundled_models, load_model, parse_model, BundledModel};

@@ -78,6 +78,8 @@ impl NoiseBudget {
             position_error_p95_reaches_1m_s: self.position_error_p95_reaches_1m_s.clone(),
             orientation_error_p95_reaches_2pi_s: self.orientation_error_p95_reaches_2pi_s.clone(),
             angular_velocity_record_rms: self.angular_velocity_record_rms.clone(),
+            feedback_index: self.feedback_index,
+            warnings: self.warnings.clone(),
             inputs: self.inputs.clone(),
         }
     }

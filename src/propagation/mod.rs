@@ -254,6 +254,14 @@ pub struct NoiseBudget {
     pub orientation_error_p95_reaches_2pi_s: Axes<Option<f64>>,
     /// RMS over the record of the angular-velocity error, rad/s: `√(C_aa V̄)`.
     pub angular_velocity_record_rms: Axes<f64>,
+    /// Feedback index κ = μ·σ_Ω·T of the estimator's angular rows
+    /// ([`crate::geometry::feedback_index`]; 0 for the cube and the tensor estimator).
+    #[serde(default)]
+    pub feedback_index: f64,
+    /// Where the prediction is outside the first-order analysis' domain (one line each;
+    /// always present, usually empty).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Everything the prediction used.
     pub inputs: Inputs,
 }
@@ -752,6 +760,15 @@ impl Predictor {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
         let record = self.settings.record;
+        let omega_rms = ((g.c[0][0] + g.c[1][1] + g.c[2][2]) * g.k2 * self.v_bar).sqrt();
+        let kappa = crate::geometry::feedback_index(
+            g.est.feedback_coefficient(),
+            omega_rms,
+            record.duration_s(),
+        );
+        let warnings = feedback_warning(kappa, omega_rms, record.duration_s())
+            .into_iter()
+            .collect();
         let inputs = Inputs {
             model_file: None,
             array_file: None,
@@ -814,6 +831,8 @@ impl Predictor {
             },
             leakage_crossover_hz: crossover,
             angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
+            feedback_index: kappa,
+            warnings,
             position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             position_error_p95_m: pos95,
@@ -886,6 +905,22 @@ impl Predictor {
         }
         Ok(Some(mp))
     }
+}
+
+/// The warning for a feedback index above [`crate::geometry::FEEDBACK_INDEX_LIMIT`] (one line).
+pub fn feedback_warning(kappa: f64, omega_rms_rad_s: f64, duration_s: f64) -> Option<String> {
+    (kappa > crate::geometry::FEEDBACK_INDEX_LIMIT).then(|| {
+        format!(
+            "feedback index {kappa:.3} > {}: the angular rows' centripetal terms feed the \
+             angular-velocity error ({omega_rms_rad_s:.3e} rad/s rms) back into itself, with a \
+             blow-up time of about {:.3e} s against the record's {} s; the first-order \
+             prediction is outside its domain (realizations can diverge): lower the noise or \
+             the record, or use a symmetric array or the tensor estimator",
+            crate::geometry::FEEDBACK_INDEX_LIMIT,
+            duration_s / kappa,
+            crate::error::num(duration_s)
+        )
+    })
 }
 
 /// What the stages take from the array's estimator, for one noise scale.

@@ -240,6 +240,19 @@ pub struct SimulationReport {
     pub seed: u64,
     /// Number of realizations.
     pub runs: usize,
+    /// Realizations that diverged and were left out of every statistic (the statistics are
+    /// over `runs − diverged_runs`): an array whose angular rows feed the angular-velocity
+    /// error back can blow up in finite time (docs/theory.md, feedback index).
+    #[serde(default)]
+    pub diverged_runs: usize,
+    /// Feedback index κ = μ·σ_Ω·T with σ_Ω the simulated record rms of `|δΩ|` over the
+    /// surviving realizations (0 without angular feedback).
+    #[serde(default)]
+    pub feedback_index: f64,
+    /// Where the simulation is outside the first-order analysis' domain (one line each;
+    /// always present, usually empty).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Times of the trace samples, s.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub trace_time_s: Vec<f64>,
@@ -261,6 +274,10 @@ struct Slot {
     out_abs: Vec<[f64; 6]>,
     hist: Vec<[f64; 6]>,
     trace: Option<[Vec<f64>; 6]>,
+    /// The last realization diverged (nothing of it was added).
+    diverged: bool,
+    /// Sum over the slot's surviving realizations of the record mean of `|δΩ|²`.
+    omega_ms: f64,
 }
 
 impl Slot {
@@ -274,6 +291,8 @@ impl Slot {
             out_abs: Vec::new(),
             hist: Vec::new(),
             trace: None,
+            diverged: false,
+            omega_ms: 0.0,
         }
     }
 }
@@ -293,6 +312,9 @@ struct Plan {
     out_idx: Vec<usize>,
     hist_idx: Vec<usize>,
     angular_quadratic: bool,
+    /// Feedback coefficient μ of the angular rows times Δt: a realization whose error's
+    /// blow-up time `1/(μ|δΩ|)` falls below one sample has diverged.
+    mu_dt: f64,
     at_rest: bool,
     trace_runs: usize,
     trace_stride: usize,
@@ -324,6 +346,7 @@ pub fn simulate(
     let mut hist_vals: Vec<Vec<[f64; 6]>> = Vec::with_capacity(settings.runs);
     let mut traces = Vec::new();
     let mut done = 0;
+    let mut diverged = 0usize;
     while done < settings.runs {
         let this_wave = WAVE.min(settings.runs - done);
         slots[..this_wave].par_iter_mut().enumerate().for_each_init(
@@ -331,6 +354,10 @@ pub fn simulate(
             |ws, (j, slot)| run_one(&plan, settings.seed, (done + j) as u64, ws, slot),
         );
         for slot in &mut slots[..this_wave] {
+            if slot.diverged {
+                diverged += 1;
+                continue;
+            }
             out_abs.push(std::mem::take(&mut slot.out_abs));
             hist_vals.push(std::mem::take(&mut slot.hist));
         }
@@ -377,10 +404,43 @@ pub fn simulate(
             }
         }
     }
-    let r = settings.runs as f64;
+    let survivors = settings.runs - diverged;
+    if diverged * 2 > settings.runs || survivors < 2 {
+        return Err(Error::Diverged {
+            diverged,
+            runs: settings.runs,
+            feedback_coefficient: plan.mu_dt / plan.dt,
+        });
+    }
+    let r = survivors as f64;
+    let omega_rms = (slots.iter().map(|s| s.omega_ms).sum::<f64>() / r).sqrt();
+    let feedback_index = crate::geometry::feedback_index(
+        plan.mu_dt / plan.dt,
+        omega_rms,
+        settings.record.duration_s(),
+    );
+    let mut warnings: Vec<String> = Vec::new();
+    if diverged > 0 {
+        warnings.push(format!(
+            "{diverged} of {} realizations diverged (the angular-velocity estimate's error \
+             reached a blow-up time below one sample: the angular rows' centripetal terms, \
+             feedback coefficient {:.3}, feed it back into itself); every statistic is over the \
+             {survivors} that did not, and describes them only",
+            settings.runs,
+            plan.mu_dt / plan.dt
+        ));
+    }
+    if feedback_index > crate::geometry::FEEDBACK_INDEX_LIMIT {
+        warnings.push(format!(
+            "feedback index {feedback_index:.3} > {} (from the simulated angular-velocity \
+             error, {omega_rms:.3e} rad/s rms): the first-order analysis of predict is outside \
+             its domain for these inputs",
+            crate::geometry::FEEDBACK_INDEX_LIMIT
+        ));
+    }
     let mean_sem = |s: f64, q: f64| {
         let mean = s / r;
-        let var = if settings.runs > 1 {
+        let var = if survivors > 1 {
             ((q - s * s / r) / (r - 1.0)).max(0.0)
         } else {
             0.0
@@ -466,6 +526,9 @@ pub fn simulate(
         frequency_hz: freq,
         seed: settings.seed,
         runs: settings.runs,
+        diverged_runs: diverged,
+        feedback_index,
+        warnings,
         inputs: SimulationInputs {
             model_file: None,
             array_file: None,
@@ -628,6 +691,7 @@ fn make_plan(
         ];
     }
     let angular_quadratic = (3..6).any(|k| est.has_quadratic(k));
+    let mu_dt = est.feedback_coefficient() * dt;
     Ok(Plan {
         n,
         dt,
@@ -642,6 +706,7 @@ fn make_plan(
         out_idx,
         hist_idx,
         angular_quadratic,
+        mu_dt,
         at_rest: motion.is_rest(),
         trace_runs: s.trace_runs.min(s.runs),
         trace_stride: n.div_ceil(s.trace_points.max(1)),
@@ -746,6 +811,8 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
     hist_at.sort_by_key(|&(_, i)| i);
     let mut hist_vals = vec![[0.0; 6]; plan.hist_idx.len()];
     let mut next_hist = 0;
+    let mut omega_ms = 0.0;
+    slot.diverged = false;
     for idx in 0..n {
         for k in 0..6 {
             lin[k] = ws.linear[k][idx];
@@ -784,6 +851,21 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
             ws.series[3 + c][idx] = wd[c] - truth[3 + c];
             ws.omega_err[c][idx] = ew[c];
         }
+        let ew2 = ew[0] * ew[0] + ew[1] * ew[1] + ew[2] * ew[2];
+        // Diverged (arrays with angular feedback only; elsewhere a non-finite value is an
+        // overflow, reported as such): not finite, or the error's blow-up time is below one
+        // sample.
+        if plan.mu_dt > 0.0
+            && (!(ew2.is_finite() && ea.iter().all(|v| v.is_finite()))
+                || plan.mu_dt * ew2.sqrt() >= 1.0)
+        {
+            slot.diverged = true;
+            slot.out_abs = Vec::new();
+            slot.hist = Vec::new();
+            slot.trace = None;
+            return;
+        }
+        omega_ms += ew2;
         if idx > 0 {
             for c in 0..3 {
                 let v_prev = pos[0][c];
@@ -849,4 +931,5 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
     }
     slot.out_abs = out_abs;
     slot.hist = hist;
+    slot.omega_ms += omega_ms / n as f64;
 }

@@ -245,7 +245,7 @@ fn bad_numbers_on_the_command_line() {
     );
     fails(
         &["predict", "lf", "--half-size-m", "1", "--array", "x.toml"],
-        &["--array"],
+        &["x.toml"],
     );
     fails(
         &["predict", "/nonexistent/m.toml"],
