@@ -283,8 +283,8 @@ pub fn check(
             ),
         ));
     }
-    let in_domain = budget.feedback_index <= crate::geometry::FEEDBACK_INDEX_LIMIT
-        && sim.diverged_runs == 0;
+    let in_domain =
+        budget.feedback_index <= crate::geometry::FEEDBACK_INDEX_LIMIT && sim.diverged_runs == 0;
     let mut warnings: Vec<String> = budget
         .warnings
         .iter()

@@ -386,22 +386,26 @@ impl SensorArray {
                 }
             }
         }
-        let m_max = m
-            .iter()
-            .flatten()
-            .flatten()
-            .fold(0.0f64, |a, v| a.max(v.abs()));
-        m.iter_mut()
-            .flatten()
-            .flatten()
-            .filter(|v| v.abs() <= residue * m_max)
-            .for_each(|v| *v = 0.0);
+        // Rounding residue relative to each row's own scale Σ_i |E_ki|·2|r_i| (|Q_i| ≤ 2|r_i|),
+        // so that a row whose exact M_k vanishes gets exact zeros even when every row does.
+        for (k, mk) in m.iter_mut().enumerate() {
+            let bound: f64 = self
+                .sensors
+                .iter()
+                .zip(&e)
+                .map(|(s, ei)| ei[k].abs() * 2.0 * dot(s.position_m, s.position_m).sqrt())
+                .sum();
+            mk.iter_mut()
+                .flatten()
+                .filter(|v| v.abs() <= residue * bound)
+                .for_each(|v| *v = 0.0);
+        }
         Ok(Estimator {
             kind: EstimatorKind::Integrating,
             weights: e,
             quadratic: m,
             condition_number: cond,
-            rate_squared_weights: None,
+            tensor_weights: None,
         })
     }
 
@@ -438,16 +442,12 @@ impl SensorArray {
                 ]
             })
             .collect();
-        let rate_squared = e12
-            .iter()
-            .map(|r| -0.5 * (r[w(0, 0)] + r[w(1, 1)] + r[w(2, 2)]))
-            .collect();
         Ok(Estimator {
             kind: EstimatorKind::Tensor,
             weights,
             quadratic: [[[0.0; 3]; 3]; 6],
             condition_number: cond,
-            rate_squared_weights: Some(rate_squared),
+            tensor_weights: Some(e12),
         })
     }
 
@@ -582,7 +582,11 @@ fn describe_null_space(mut rows: Vec<Vec<f64>>, names: &[&str]) -> String {
                 }
                 let mag = format!("{:.3}", v.abs());
                 let mag = mag.trim_end_matches('0').trim_end_matches('.');
-                let coef = if mag == "1" { String::new() } else { format!("{mag} ") };
+                let coef = if mag == "1" {
+                    String::new()
+                } else {
+                    format!("{mag} ")
+                };
                 if out.is_empty() {
                     out = format!("{}{coef}{}", if v < 0.0 { "-" } else { "" }, names[c]);
                 } else {
@@ -608,10 +612,9 @@ pub struct Estimator {
     pub quadratic: [[[f64; 3]; 3]; 6],
     /// Condition number of the design matrix `H` (N×6, or N×12 for the tensor estimator).
     pub condition_number: f64,
-    /// Tensor estimator: weight of sensor `i` in `|Ω|² = −tr(W)/2` (None for the integrating
-    /// estimator). Its PSD is `Σ_i w_i²·G_n`; at a rate `|Ω|` the rate error is
-    /// `δ|Ω| = δ(|Ω|²)/(2|Ω|)` to first order.
-    pub rate_squared_weights: Option<Vec<f64>>,
+    /// Tensor estimator: `tensor_weights[i][j]`, the weight of sensor `i` in unknown `j` of
+    /// `[a_x, a_y, a_z, W_xx, W_xy, W_xz, W_yx, …, W_zz]` (None for the integrating estimator).
+    pub tensor_weights: Option<Vec<[f64; 12]>>,
 }
 
 impl Estimator {
@@ -628,6 +631,30 @@ impl Estimator {
             *o += quad_form(&self.quadratic[k], ang_vel);
         }
         out
+    }
+
+    /// Tensor estimator: the linear acceleration and the tensor `W = [Ω̇×] + [Ω×]²` from
+    /// readings (None for the integrating estimator).
+    pub fn apply_tensor(&self, readings: &[f64]) -> Option<(Vec3, [[f64; 3]; 3])> {
+        let t = self.tensor_weights.as_ref()?;
+        let mut x = [0.0; 12];
+        for (w, r) in t.iter().zip(readings) {
+            for j in 0..12 {
+                x[j] += w[j] * r;
+            }
+        }
+        Some((
+            [x[0], x[1], x[2]],
+            std::array::from_fn(|a| std::array::from_fn(|b| x[3 + 3 * a + b])),
+        ))
+    }
+
+    /// Tensor estimator: the weight of each sensor in `|Ω|² = −tr(W)/2` (the symmetric part
+    /// of `W` is `ΩΩᵀ − |Ω|²I`). Its PSD is `Σ_i w_i²·G_n`; at a rate `|Ω| > 0` the rate error
+    /// is `δ|Ω| = δ(|Ω|²)/(2|Ω|)` to first order; at rest it carries no rate information.
+    pub fn rate_squared_weights(&self) -> Option<Vec<f64>> {
+        let t = self.tensor_weights.as_ref()?;
+        Some(t.iter().map(|r| -0.5 * (r[3] + r[7] + r[11])).collect())
     }
 
     /// Whether output `k` carries a quadratic (centripetal) term: `M_k` is not zero relative

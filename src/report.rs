@@ -83,7 +83,10 @@ impl Report for NoiseBudget {
         }
         s += "\n";
         if self.feedback_index > 0.0 {
-            s += &format!("feedback index of the angular rows: {:.3e}\n", self.feedback_index);
+            s += &format!(
+                "feedback index of the angular rows: {:.3e}\n",
+                self.feedback_index
+            );
         }
         for w in &self.warnings {
             s += &format!("warning: {w}\n");

@@ -15,6 +15,8 @@ mod cli;
 mod convolution;
 #[path = "suite/engine.rs"]
 mod engine;
+#[path = "suite/estimators.rs"]
+mod estimators;
 #[path = "suite/fuzz.rs"]
 mod fuzz;
 #[path = "suite/geometry.rs"]

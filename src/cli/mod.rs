@@ -21,12 +21,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
+use gfins::geometry::EstimatorKind;
 use gfins::io::data_file::read_series;
 use gfins::io::export::{render, Report};
-use gfins::geometry::EstimatorKind;
-use gfins::io::{
-    bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format,
-};
+use gfins::io::{bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format};
 use gfins::io::{load_motion, load_motion_csv};
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::{simulate, SimulationSettings};

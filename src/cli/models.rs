@@ -123,8 +123,7 @@ fn array_info(name: &str, file: &str, array: &SensorArray) -> ArrayInfo {
             info.condition_number = est.condition_number;
             info.gains = std::array::from_fn(|k| p[k][k]);
             info.rate_squared_gain = est
-                .rate_squared_weights
-                .as_ref()
+                .rate_squared_weights()
                 .map(|w| w.iter().map(|v| v * v).sum());
             info.feedback_coefficient = est.feedback_coefficient();
         }

@@ -91,12 +91,10 @@ impl ArraySpec {
             .next()
             .unwrap_or_default();
         let name = format!("{base} (half-size {} m)", crate::error::num(to));
-        self.array
-            .rescaled(from, to, name)
-            .map_err(|e| match e {
-                Error::InvalidParameter { message, .. } => Error::invalid("--half-size-m", message),
-                other => other,
-            })
+        self.array.rescaled(from, to, name).map_err(|e| match e {
+            Error::InvalidParameter { message, .. } => Error::invalid("--half-size-m", message),
+            other => other,
+        })
     }
 }
 
@@ -140,7 +138,8 @@ pub fn parse_array(text: &str, file: &str) -> Result<SensorArray> {
 /// As [`load_array`].
 pub fn parse_array_spec(text: &str, file: &str) -> Result<ArraySpec> {
     let raw: ArrayFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-    let at = |span: std::ops::Range<usize>| format!("{file}:{}", super::line_col(text, span.start).0);
+    let at =
+        |span: std::ops::Range<usize>| format!("{file}:{}", super::line_col(text, span.start).0);
     let estimator = match &raw.estimator {
         None => EstimatorKind::default(),
         Some(e) => e

@@ -913,3 +913,217 @@ fn outputs_keep_modes_and_refuse_links_and_special_files() {
         .collect();
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
+
+/// The skewed 9-sensor array of tests/suite/estimators.rs as a file (angular feedback).
+const SKEW9: &str = "name = \"skew9\"\n\
+    [[sensor]]\nposition_m = [0.0, 0.0, -0.25]\naxis = [1.0, 1.0, 0.0]\n\
+    [[sensor]]\nposition_m = [0.0, -0.25, 0.0]\naxis = [1.0, 0.0, 1.0]\n\
+    [[sensor]]\nposition_m = [-0.25, 0.0, 0.0]\naxis = [0.0, 1.0, 1.0]\n\
+    [[sensor]]\nposition_m = [0.25, 0.0, 0.0]\naxis = [0.0, -1.0, 1.0]\n\
+    [[sensor]]\nposition_m = [0.0, 0.25, 0.0]\naxis = [-1.0, 0.0, 1.0]\n\
+    [[sensor]]\nposition_m = [0.0, 0.0, 0.25]\naxis = [-1.0, 1.0, 0.0]\n\
+    [[sensor]]\nposition_m = [0.2, -0.1, 0.25]\naxis = [1.0, 0.2, -0.4]\n\
+    [[sensor]]\nposition_m = [-0.15, 0.3, 0.05]\naxis = [0.1, -1.0, 0.3]\n\
+    [[sensor]]\nposition_m = [0.05, 0.1, -0.3]\naxis = [0.5, 0.5, 1.0]\n";
+
+#[test]
+fn arrays_lists_the_bundled_designs() {
+    let out = gfins().args(["arrays"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "cube ",
+        "tetra12",
+        "face12",
+        "integrating",
+        "tensor",
+        "6.928",
+        "11.403",
+    ] {
+        assert!(text.contains(needle), "`{needle}` not in:\n{text}");
+    }
+    let out = gfins()
+        .args(["arrays", "--format", "json", "--half-size-m", "0.5"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    // The cube at ℓ = 0.5 m: angular gain 1/(2ℓ²) = 2; linear 1/2.
+    assert_eq!(rows[0]["name"], "cube");
+    assert!((rows[0]["gains"][3].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert!((rows[0]["gains"][0].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    assert_eq!(rows[1]["estimator"], "tensor");
+    assert!(rows[1]["rate_squared_gain"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn estimator_flag_and_bundled_arrays_on_predict() {
+    // A bundled array by name, redrawn at another size, with either estimator.
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = gfins()
+            .args(args)
+            .args(["--format", "json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let t = json(&[
+        "predict",
+        "lf",
+        "--array",
+        "tetra12",
+        "--half-size-m",
+        "0.5",
+    ]);
+    assert_eq!(t["inputs"]["array"]["estimator"], "tensor");
+    assert_eq!(t["inputs"]["array"]["name"], "tetra12 (half-size 0.5 m)");
+    assert_eq!(t["warnings"], serde_json::json!([]));
+    assert_eq!(t["feedback_index"], 0.0);
+    let leak = t["linear_acceleration_leakage_asd"]["x"]
+        .as_array()
+        .unwrap();
+    assert!(leak.iter().all(|v| v.as_f64() == Some(0.0)));
+    let i = json(&[
+        "predict",
+        "lf",
+        "--array",
+        "tetra12",
+        "--estimator",
+        "integrating",
+    ]);
+    assert_eq!(i["inputs"]["array"]["estimator"], "integrating");
+    // The cube file is the default cube.
+    let a = json(&["predict", "lf", "--array", "cube"]);
+    let b = json(&["predict", "lf"]);
+    assert_eq!(a["linear_acceleration_adev"], b["linear_acceleration_adev"]);
+    fails(
+        &["predict", "lf", "--estimator", "tensor"],
+        &["at least 12 sensors, got 6"],
+    );
+    fails(
+        &[
+            "predict",
+            "lf",
+            "--array",
+            "face12",
+            "--estimator",
+            "kalman",
+        ],
+        &["--estimator", "\"kalman\""],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(
+        dir.path(),
+        "e.toml",
+        &format!(
+            "estimator = \"tensr\"\n{}",
+            SKEW9.split_once('\n').unwrap().1
+        ),
+    );
+    fails(
+        &["predict", "lf", "--array", bad.to_str().unwrap()],
+        &["e.toml:1", "\"tensr\""],
+    );
+    let skew = write(dir.path(), "skew9.toml", SKEW9);
+    fails(
+        &[
+            "predict",
+            "lf",
+            "--array",
+            skew.to_str().unwrap(),
+            "--half-size-m",
+            "0.5",
+        ],
+        &["--half-size-m", "states no half_size_m"],
+    );
+}
+
+#[test]
+fn feedback_above_the_threshold_warns_and_check_exits_3() {
+    // The skewed array with white + red noise, 2048 s at 1 Hz: at noise scale 0.15 the
+    // feedback index is ≈ 3 (tests/suite/estimators.rs).
+    let dir = tempfile::tempdir().unwrap();
+    let model = write(
+        dir.path(),
+        "wr.toml",
+        "name = \"white + red\"\nprovenance = \"test\"\n[record]\nsample_rate_hz = 1.0\n\
+         duration_s = 2048.0\n[[term]]\nkind = \"power_law\"\nasd_at_1hz = 1e-5\nexponent = 0.0\n\
+         [[term]]\nkind = \"power_law\"\nasd_at_1hz = 1e-6\nexponent = -2.0\nf_min_hz = 1e-3\n",
+    );
+    let skew = write(dir.path(), "skew9.toml", SKEW9);
+    let base = [
+        model.to_str().unwrap(),
+        "--array",
+        skew.to_str().unwrap(),
+        "--noise-scale",
+        "0.15",
+    ];
+    let out = gfins()
+        .arg("predict")
+        .args(base)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.starts_with("warning: feedback index"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 1);
+    assert!(v["feedback_index"].as_f64().unwrap() > 2.0);
+
+    let out = gfins()
+        .arg("simulate")
+        .args(base)
+        .args(["--runs", "64", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        !text.contains("NaN") && !text.contains("inf"),
+        "non-finite output"
+    );
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let diverged = v["diverged_runs"].as_u64().unwrap();
+    assert!(diverged > 0 && diverged <= 32, "{diverged}");
+    assert!(!v["warnings"].as_array().unwrap().is_empty());
+
+    let out = gfins()
+        .arg("check")
+        .args(base)
+        .args(["--runs", "64"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("OUTSIDE THE ANALYSIS' DOMAIN"), "{text}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.trim_end().ends_with("does not test the engine"),
+        "{err}"
+    );
+
+    // Far above, more than half diverge: one line, exit 1, no output file.
+    let o = dir.path().join("o.json");
+    let out = gfins()
+        .arg("simulate")
+        .arg(&model)
+        .args(["--array", skew.to_str().unwrap(), "--runs", "16", "-o"])
+        .arg(&o)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("simulation diverged"), "{err}");
+    assert!(!o.exists());
+}
