@@ -17,9 +17,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
-use crate::propagation::{predict, Axis, NoiseBudget, Settings};
+use crate::propagation::sources::{predict_sensors, SensorModels};
+use crate::propagation::{Axis, NoiseBudget, Settings};
 use crate::psd::AccelerometerModel;
-use crate::simulate::{simulate, SimulationReport, SimulationSettings};
+use crate::simulate::{simulate_sensors, SimulationReport, SimulationSettings};
 
 /// Default tolerance on PSD band ratios.
 pub const PSD_TOLERANCE: f64 = 0.20;
@@ -164,10 +165,36 @@ pub fn check(
     adev_tolerance: f64,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<CheckReport> {
-    let sim = simulate(model, array, settings, progress)?;
+    check_sensors(
+        &SensorModels::uniform(model, array.sensors().len()),
+        array,
+        settings,
+        leakage,
+        psd_tolerance,
+        adev_tolerance,
+        progress,
+    )
+}
+
+/// [`check`] for sensors with their own models or common-mode noise
+/// ([`crate::propagation::sources`]).
+///
+/// # Errors
+/// As [`check`].
+pub fn check_sensors(
+    models: &SensorModels,
+    array: &SensorArray,
+    settings: &SimulationSettings,
+    leakage: crate::LeakageModel,
+    psd_tolerance: f64,
+    adev_tolerance: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<CheckReport> {
+    let model = &models.models[models.of_sensor.first().copied().unwrap_or(0)];
+    let sim = simulate_sensors(models, array, settings, progress)?;
     let record = settings.record;
-    let budget = predict(
-        model,
+    let budget = predict_sensors(
+        models,
         array,
         &Settings {
             record,

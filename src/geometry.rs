@@ -60,7 +60,7 @@ pub struct Sensor {
 }
 
 /// A vector of exactly three numbers (a longer or shorter list is an error, not truncated).
-fn three<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+pub(crate) fn three<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
     let v: Vec<f64> = Deserialize::deserialize(d)?;
     <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
         serde::de::Error::custom(format!("expected 3 components [x, y, z], got {}", v.len()))

@@ -26,8 +26,9 @@ use gfins::io::data_file::read_series;
 use gfins::io::export::{render, Report};
 use gfins::io::{bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format};
 use gfins::io::{load_motion, load_motion_csv};
+use gfins::propagation::sources::{predict_sensors, SensorModels};
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
-use gfins::simulate::{simulate, SimulationSettings};
+use gfins::simulate::SimulationSettings;
 use gfins::{predict, AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
 
 /// Noise of gyro-free inertial navigation systems (accelerometer arrays), predicted in the
@@ -132,19 +133,31 @@ struct ArrayArgs {
 
 impl ArrayArgs {
     fn resolve(&self) -> Result<SensorArray> {
+        Ok(self.resolve_spec()?.0)
+    }
+
+    /// The array, and its file's description when it came from one.
+    fn resolve_spec(&self) -> Result<(SensorArray, Option<gfins::io::ArraySpec>)> {
         let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));
-        let array = match &self.array {
-            Some(p) => load_array_spec(p)?.at_size(self.half_size_m)?,
-            None => SensorArray::cube(self.half_size_m.unwrap_or(0.25))
-                .map_err(|e| flag(e, "invalid half_size_m", "invalid --half-size-m"))?,
+        let (array, spec) = match &self.array {
+            Some(p) => {
+                let spec = load_array_spec(p)?;
+                (spec.at_size(self.half_size_m)?, Some(spec))
+            }
+            None => (
+                SensorArray::cube(self.half_size_m.unwrap_or(0.25))
+                    .map_err(|e| flag(e, "invalid half_size_m", "invalid --half-size-m"))?,
+                None,
+            ),
         };
-        Ok(match &self.estimator {
+        let array = match &self.estimator {
             Some(e) => array.with_estimator(
                 e.parse::<EstimatorKind>()
                     .map_err(|e| flag(e, "invalid estimator", "invalid --estimator"))?,
             ),
             None => array,
-        })
+        };
+        Ok((array, spec))
     }
 }
 
@@ -201,10 +214,17 @@ struct ScenarioArgs {
 }
 
 impl ScenarioArgs {
-    fn resolve(&self) -> Result<(AccelerometerModel, SensorArray, Record)> {
+    /// The command's model, the array, the record and every sensor's model (the command's
+    /// unless the array file names another).
+    fn resolve(&self) -> Result<(AccelerometerModel, SensorArray, Record, SensorModels)> {
         let model = load_model(&self.model)?.scaled(self.noise_scale)?;
         let record = self.record.resolve(&model, &self.model)?;
-        Ok((model, self.array.resolve()?, record))
+        let (array, spec) = self.array.resolve_spec()?;
+        let models = match spec {
+            Some(spec) => spec.sensor_models(&model, self.noise_scale)?,
+            None => SensorModels::uniform(&model, array.sensors().len()),
+        };
+        Ok((model, array, record, models))
     }
 }
 

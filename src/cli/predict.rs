@@ -106,7 +106,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.motion.as_deref());
     a.out.check_inputs(&inputs)?;
-    let (model, array, record) = a.scenario.resolve()?;
+    let (_, array, record, models) = a.scenario.resolve()?;
     check_output_size(
         &record,
         a.frequency_points,
@@ -135,7 +135,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         tau_s,
         motion,
     };
-    let mut budget = predict(&model, &array, &settings).map_err(with_flag_names)?;
+    let mut budget = predict_sensors(&models, &array, &settings).map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }

@@ -37,13 +37,13 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
-    let (model, array, record) = a.scenario.resolve()?;
+    let (_, array, record, models) = a.scenario.resolve()?;
     let settings = a.mc.settings(record)?;
     let pb = progress_bar(settings.runs);
     let mut report =
         a.mc.pool()?
             .install(|| {
-                simulate(&model, &array, &settings, &|done| {
+                gfins::simulate::simulate_sensors(&models, &array, &settings, &|done| {
                     pb.set_position(done as u64)
                 })
             })
@@ -65,7 +65,7 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
-    let (model, array, record) = a.scenario.resolve()?;
+    let (_, array, record, models) = a.scenario.resolve()?;
     let settings = a.mc.settings(record)?;
     for (flag, v) in [
         ("--tolerance", a.tolerance),
@@ -81,8 +81,8 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
     let report =
         a.mc.pool()?
             .install(|| {
-                gfins::check::check(
-                    &model,
+                gfins::check::check_sensors(
+                    &models,
                     &array,
                     &settings,
                     a.leakage,

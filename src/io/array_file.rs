@@ -8,6 +8,9 @@
 //! [[sensor]]
 //! position_m = [0.0, 0.0, -0.25] # from the centre of mass, m
 //! axis = [1.0, 1.0, 0.0]         # sensitive axis, normalised on load
+//! model = "hf"                   # optional: this sensor's accelerometer model (a bundled
+//!                                # name or a model file, relative to this file); default:
+//!                                # the command's model
 //! # ... at least 6 sensors (12 for the tensor estimator)
 //! ```
 //!
@@ -21,6 +24,8 @@ use serde::Deserialize;
 use super::toml_error;
 use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, Sensor, SensorArray};
+use crate::propagation::sources::SensorModels;
+use crate::psd::AccelerometerModel;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -28,7 +33,17 @@ struct ArrayFile {
     name: Option<String>,
     half_size_m: Option<toml::Spanned<f64>>,
     estimator: Option<toml::Spanned<String>>,
-    sensor: Vec<toml::Spanned<Sensor>>,
+    sensor: Vec<toml::Spanned<SensorSection>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorSection {
+    #[serde(deserialize_with = "crate::geometry::three")]
+    position_m: [f64; 3],
+    #[serde(deserialize_with = "crate::geometry::three")]
+    axis: [f64; 3],
+    model: Option<String>,
 }
 
 /// The bundled arrays (the files of `arrays/`).
@@ -62,6 +77,10 @@ pub struct ArraySpec {
     pub half_size_m: Option<f64>,
     /// The file (or bundled path), for messages.
     pub file: String,
+    /// Each sensor's `model`, when the file gives one, with the sensor's line.
+    pub sensor_models: Vec<Option<(String, usize)>>,
+    /// The directory model files are relative to (None: the current directory).
+    pub dir: Option<std::path::PathBuf>,
 }
 
 impl ArraySpec {
@@ -95,6 +114,56 @@ impl ArraySpec {
             Error::InvalidParameter { message, .. } => Error::invalid("--half-size-m", message),
             other => other,
         })
+    }
+}
+
+impl ArraySpec {
+    /// The sensors' models: `base` for every sensor without a `model` key, the named model
+    /// (a bundled name, or a file relative to the array file) for the others. Each distinct
+    /// name is loaded once; `scale` multiplies every model's amplitude (`--noise-scale`).
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming `file:line` of the sensor whose model cannot be loaded.
+    pub fn sensor_models(&self, base: &AccelerometerModel, scale: f64) -> Result<SensorModels> {
+        let mut names: Vec<&str> = Vec::new();
+        let mut models = vec![base.clone()];
+        let mut of_sensor = Vec::with_capacity(self.sensor_models.len());
+        for m in &self.sensor_models {
+            match m {
+                None => of_sensor.push(0),
+                Some((name, line)) => {
+                    let idx = match names.iter().position(|n| n == name) {
+                        Some(j) => j + 1,
+                        None => {
+                            let path = match (&self.dir, Path::new(name)) {
+                                (Some(d), p) if p.is_relative() && !p.exists() => {
+                                    let joined = d.join(p);
+                                    if joined.exists() {
+                                        joined
+                                    } else {
+                                        p.to_path_buf()
+                                    }
+                                }
+                                (_, p) => p.to_path_buf(),
+                            };
+                            let model = crate::io::load_model(&path)
+                                .and_then(|m| m.scaled(scale))
+                                .map_err(|e| {
+                                    Error::parse(
+                                        format!("{}:{line}", self.file),
+                                        format!("model = {name:?}: {e}"),
+                                    )
+                                })?;
+                            names.push(name);
+                            models.push(model);
+                            names.len()
+                        }
+                    };
+                    of_sensor.push(idx);
+                }
+            }
+        }
+        Ok(SensorModels { models, of_sensor })
     }
 }
 
@@ -178,7 +247,23 @@ pub fn parse_array_spec(text: &str, file: &str) -> Result<ArraySpec> {
         .iter()
         .map(|s| super::line_col(text, s.span().start).0)
         .collect();
-    let sensors = raw.sensor.into_iter().map(|s| s.into_inner()).collect();
+    let sensor_models = raw
+        .sensor
+        .iter()
+        .zip(&lines)
+        .map(|(s, &l)| s.get_ref().model.clone().map(|m| (m, l)))
+        .collect();
+    let sensors = raw
+        .sensor
+        .into_iter()
+        .map(|s| {
+            let s = s.into_inner();
+            Sensor {
+                position_m: s.position_m,
+                axis: s.axis,
+            }
+        })
+        .collect();
     let array = SensorArray::new(name, sensors).map_err(|e| match e {
         Error::InvalidParameter { field, message } => {
             let loc = field
@@ -195,5 +280,7 @@ pub fn parse_array_spec(text: &str, file: &str) -> Result<ArraySpec> {
         array: array.with_estimator(estimator),
         half_size_m,
         file: file.to_string(),
+        sensor_models,
+        dir: Path::new(file).parent().map(|p| p.to_path_buf()),
     })
 }

@@ -61,6 +61,7 @@ enum TermSection {
         exponent: f64,
         f_min_hz: Option<f64>,
         f_max_hz: Option<f64>,
+        common_mode_fraction: Option<f64>,
     },
     Ieee952 {
         random_walk: Option<String>,
@@ -69,6 +70,7 @@ enum TermSection {
         rate_random_walk: Option<String>,
         f_min_hz: Option<f64>,
         f_max_hz: Option<f64>,
+        common_mode_fraction: Option<f64>,
     },
     Measured {
         file: String,
@@ -76,6 +78,7 @@ enum TermSection {
         extrapolate: Extrapolation,
         f_min_hz: Option<f64>,
         f_max_hz: Option<f64>,
+        common_mode_fraction: Option<f64>,
     },
 }
 
@@ -151,6 +154,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                 rate_random_walk,
                 f_min_hz,
                 f_max_hz,
+                common_mode_fraction,
             } => {
                 let text = Ieee952Text {
                     random_walk,
@@ -165,6 +169,9 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                     terms.push(
                         Term::new(Shape::PowerLaw(p))
                             .with_band(f_min_hz, f_max_hz)
+                            .and_then(|t| {
+                                t.with_common_mode_fraction(common_mode_fraction.unwrap_or(0.0))
+                            })
                             .map_err(|e| wrap(i, e))?,
                     );
                 }
@@ -176,6 +183,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                 exponent,
                 f_min_hz,
                 f_max_hz,
+                common_mode_fraction,
             } => {
                 let p = match (asd_at_1hz, psd_at_1hz) {
                     (Some(a), None) => PowerLaw::from_asd(a, exponent),
@@ -197,6 +205,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                 .map_err(|e| wrap(i, e))?;
                 Term::new(Shape::PowerLaw(p))
                     .with_band(f_min_hz, f_max_hz)
+                    .and_then(|t| t.with_common_mode_fraction(common_mode_fraction.unwrap_or(0.0)))
                     .map_err(|e| wrap(i, e))?
             }
             TermSection::Measured {
@@ -204,6 +213,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                 extrapolate,
                 f_min_hz,
                 f_max_hz,
+                common_mode_fraction,
             } => {
                 let p = match dir {
                     Some(d) => d.join(&csv),
@@ -212,6 +222,7 @@ pub fn parse_model(text: &str, file: &str, dir: Option<&Path>) -> Result<Acceler
                 let m = MeasuredSpectrum::from_csv(&p, extrapolate)?;
                 Term::new(Shape::Measured(m))
                     .with_band(f_min_hz, f_max_hz)
+                    .and_then(|t| t.with_common_mode_fraction(common_mode_fraction.unwrap_or(0.0)))
                     .map_err(|e| wrap(i, e))?
             }
         };

@@ -28,6 +28,7 @@
 pub mod bands;
 pub mod convolution;
 mod motion;
+pub mod sources;
 mod structure;
 mod windowed;
 
@@ -196,8 +197,12 @@ pub struct Inputs {
     /// frequency (Hz) and the local form `(ĝ*ĝ) + 4V₀ḡ` above, where the two agree to 2e-3.
     pub leakage_exact_below_hz: Option<f64>,
     /// Noise gain matrix `P = E Eᵀ` (outputs `[a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z]`): the
-    /// cross-spectrum of outputs k and l is `P_kl·G_n`.
+    /// cross-spectrum of outputs k and l is `P_kl·G_n` for identical, independent sensors.
     pub gain_matrix: [[f64; 6]; 6],
+    /// Per-sensor models, when the sensors do not all have `model` ([`sources`]); `model` is
+    /// then the command's model, and `accelerometer_asd` the root of the sensors' mean PSD.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_models: Option<sources::SensorModels>,
 }
 
 /// The predicted noise of a gyro-free INS. Spectra are ASDs (√ of one-sided PSDs) on
@@ -784,6 +789,7 @@ impl Predictor {
             condition_number: g.est.condition_number,
             gain_matrix: g.p,
             leakage_exact_below_hz: self.exact_below_hz,
+            sensor_models: None,
         };
         // PSD → ASD in place: the spectra are not needed after this (half the allocations).
         let sqrt_all = |mut v: Vec<f64>| -> Vec<f64> {
@@ -1070,7 +1076,7 @@ fn model_quadratures_windows(
         .collect()
 }
 
-/// Leakage gain `½·tr(M_k C M_k C)·scale²` of each output with a quadratic term (for the cube
+/// Leakage gain `tr(M_k C M_k C)·scale²` of each output with a quadratic term (for the cube
 /// the angular rows have none).
 fn leakage_gains(est: &crate::geometry::Estimator, scale: f64) -> Vec<Option<f64>> {
     (0..6)

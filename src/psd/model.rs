@@ -44,6 +44,12 @@ pub struct Term {
     shape: Shape,
     f_min_hz: Option<f64>,
     f_max_hz: Option<f64>,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    common_mode_fraction: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 #[derive(Deserialize)]
@@ -52,12 +58,16 @@ struct TermFields {
     shape: Shape,
     f_min_hz: Option<f64>,
     f_max_hz: Option<f64>,
+    #[serde(default)]
+    common_mode_fraction: f64,
 }
 
 impl TryFrom<TermFields> for Term {
     type Error = Error;
     fn try_from(t: TermFields) -> Result<Self> {
-        Term::new(t.shape).with_band(t.f_min_hz, t.f_max_hz)
+        Term::new(t.shape)
+            .with_band(t.f_min_hz, t.f_max_hz)?
+            .with_common_mode_fraction(t.common_mode_fraction)
     }
 }
 
@@ -77,13 +87,60 @@ impl Term {
         self.f_max_hz
     }
 
-    /// A term without band limits.
+    /// Fraction (0–1) of this term's PSD that is one noise shared by every sensor of this
+    /// model (a common laser, a common temperature); the rest is independent per sensor.
+    pub fn common_mode_fraction(&self) -> f64 {
+        self.common_mode_fraction
+    }
+
+    /// A term without band limits, independent between sensors.
     pub fn new(shape: Shape) -> Self {
         Term {
             shape,
             f_min_hz: None,
             f_max_hz: None,
+            common_mode_fraction: 0.0,
         }
+    }
+
+    /// The same term with a fraction `fraction` of its PSD common to every sensor of the
+    /// model.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `common_mode_fraction` unless it is in `[0, 1]`.
+    pub fn with_common_mode_fraction(mut self, fraction: f64) -> Result<Self> {
+        if !(0.0..=1.0).contains(&fraction) {
+            return Err(Error::invalid(
+                "common_mode_fraction",
+                format!(
+                    "must be a fraction in [0, 1] of the term's PSD, got {}",
+                    crate::error::num(fraction)
+                ),
+            ));
+        }
+        self.common_mode_fraction = fraction;
+        Ok(self)
+    }
+
+    /// The same term with its PSD multiplied by `factor` > 0 and no common-mode part.
+    fn psd_scaled(&self, factor: f64) -> Result<Term> {
+        let shape = match &self.shape {
+            Shape::PowerLaw(p) => {
+                Shape::PowerLaw(PowerLaw::new(p.psd_at_1hz() * factor, p.exponent())?)
+            }
+            Shape::Measured(m) => Shape::Measured(MeasuredSpectrum::new(
+                m.source(),
+                m.frequency_hz().to_vec(),
+                m.psd_values().iter().map(|v| v * factor).collect(),
+                m.extrapolate(),
+            )?),
+        };
+        Ok(Term {
+            shape,
+            f_min_hz: self.f_min_hz,
+            f_max_hz: self.f_max_hz,
+            common_mode_fraction: 0.0,
+        })
     }
 
     /// The same term limited to `[f_min_hz, f_max_hz]`.
@@ -222,6 +279,57 @@ impl AccelerometerModel {
             terms,
             asd_scale: 1.0,
         })
+    }
+
+    /// Whether a term has a common-mode part.
+    pub fn has_common_mode(&self) -> bool {
+        self.terms.iter().any(|t| t.common_mode_fraction > 0.0)
+    }
+
+    /// The model split into its independent part (each term's PSD × (1 − φ)) and its
+    /// common-mode part (× φ), φ each term's `common_mode_fraction`; a part with no term is
+    /// `None`. Both keep the amplitude scale and the record; neither has a common mode.
+    ///
+    /// # Errors
+    /// Never for a valid model (the scaled terms are valid); propagates a term's error.
+    pub fn common_mode_split(&self) -> Result<(Option<Self>, Option<Self>)> {
+        let part = |suffix: &str, frac: &dyn Fn(f64) -> f64| -> Result<Option<Self>> {
+            let terms = self
+                .terms
+                .iter()
+                .filter(|t| frac(t.common_mode_fraction) > 0.0)
+                .map(|t| t.psd_scaled(frac(t.common_mode_fraction)))
+                .collect::<Result<Vec<_>>>()?;
+            if terms.is_empty() {
+                return Ok(None);
+            }
+            let mut m = AccelerometerModel::new(format!("{} ({suffix})", self.name), terms)?;
+            m.provenance.clone_from(&self.provenance);
+            m.record = self.record;
+            m.asd_scale = self.asd_scale;
+            Ok(Some(m))
+        };
+        Ok((
+            part("independent part", &|f| 1.0 - f)?,
+            part("common-mode part", &|f| f)?,
+        ))
+    }
+
+    /// The sum of two models' spectra (their terms together), with `a`'s record and a scale
+    /// of 1 (each term carries its own model's amplitude scale).
+    ///
+    /// # Errors
+    /// More than [`MAX_TERMS`] terms together.
+    pub fn sum(a: &Self, b: &Self) -> Result<Self> {
+        let scaled = |m: &Self| -> Result<Vec<Term>> {
+            let k2 = m.asd_scale * m.asd_scale;
+            m.terms.iter().map(|t| t.psd_scaled(k2)).collect()
+        };
+        let mut terms = scaled(a)?;
+        terms.extend(scaled(b)?);
+        let mut m = AccelerometerModel::new(format!("{} + {}", a.name, b.name), terms)?;
+        m.record = a.record;
+        Ok(m)
     }
 
     /// White noise of one-sided ASD `asd` (m/s²/√Hz), no band limits.

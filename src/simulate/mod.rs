@@ -36,6 +36,7 @@ use crate::allan::time_domain::overlapping_avar_lags;
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
 use crate::motion::Motion;
+use crate::propagation::sources::SensorModels;
 use crate::propagation::Axes;
 use crate::psd::{AccelerometerModel, Welch};
 use crate::record::Record;
@@ -194,6 +195,9 @@ pub struct SimulationInputs {
     pub model: AccelerometerModel,
     /// The array.
     pub array: SensorArray,
+    /// Per-sensor models, when the sensors do not all have `model`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_models: Option<crate::propagation::sources::SensorModels>,
     /// Everything else.
     pub settings: SimulationSettings,
     /// Welch segment length used, samples.
@@ -303,6 +307,8 @@ struct Plan {
     dt: f64,
     fs: f64,
     generator: NoiseGenerator,
+    /// Per-sensor models or common-mode noise: one generator per source (sensors, common).
+    sources: Vec<(NoiseGenerator, Vec<usize>, bool)>,
     est: crate::geometry::Estimator,
     ideal: Vec<f64>,      // N × sensors, sample-major
     truth: Vec<[f64; 9]>, // a, Ω̇, Ω_trap per sample
@@ -332,7 +338,45 @@ pub fn simulate(
     settings: &SimulationSettings,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SimulationReport> {
-    let plan = make_plan(model, array, settings)?;
+    simulate_sensors(
+        &SensorModels::uniform(model, array.sensors().len()),
+        array,
+        settings,
+        progress,
+    )
+}
+
+/// [`simulate`] for sensors with their own models or common-mode noise
+/// ([`crate::propagation::sources`]): each source draws its own realizations — one per sensor
+/// for an independent part, one shared by its sensors for a common-mode part — and a sensor's
+/// noise is the sum of its sources'. With one model for all and no common mode this is
+/// [`simulate`] (the same streams).
+///
+/// # Errors
+/// As [`simulate`]; [`Error::InvalidParameter`] when the assignment does not fit the array.
+pub fn simulate_sensors(
+    models: &SensorModels,
+    array: &SensorArray,
+    settings: &SimulationSettings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SimulationReport> {
+    models.check(array)?;
+    let model = &models.models[models.of_sensor[0]];
+    let mut plan = make_plan(model, array, settings)?;
+    if !models.is_uniform() {
+        plan.sources = models
+            .sources()?
+            .into_iter()
+            .map(|s| -> Result<_> {
+                let band = s.model.band_limited(&settings.record)?;
+                Ok((
+                    NoiseGenerator::new(&band, &settings.record),
+                    s.sensors,
+                    s.common,
+                ))
+            })
+            .collect::<Result<_>>()?;
+    }
     let bins = plan.segment / 2 + 1;
     let nb = plan.band_bins.len();
     let nt = plan.ms.len();
@@ -535,6 +579,8 @@ pub fn simulate(
             motion_file: None,
             model: model.clone(),
             array: array.clone(),
+            sensor_models: (models.models.len() > 1 || !models.is_uniform())
+                .then(|| models.clone()),
             settings: settings.clone(),
             segment_len: plan.segment,
             integration: Integration::TrapezoidalHeun,
@@ -697,6 +743,7 @@ fn make_plan(
         dt,
         fs,
         generator,
+        sources: Vec::new(),
         est,
         ideal,
         truth,
@@ -716,6 +763,7 @@ fn make_plan(
 /// Per-thread buffers.
 struct Workspace {
     noise: Vec<Vec<f64>>,
+    source: Vec<Vec<f64>>, // one source's draws (per-sensor models, common mode)
     scratch: NoiseScratch,
     linear: [Vec<f64>; 6], // E·A per output
     series: [Vec<f64>; 6], // e_a (3), e_Ω̇ (3)
@@ -730,6 +778,11 @@ impl Workspace {
         let n = plan.n;
         Workspace {
             noise: vec![vec![0.0; n]; plan.est.weights.len()],
+            source: if plan.sources.is_empty() {
+                Vec::new()
+            } else {
+                vec![vec![0.0; n]; plan.est.weights.len()]
+            },
             scratch: NoiseScratch::default(),
             linear: std::array::from_fn(|_| vec![0.0; n]),
             series: std::array::from_fn(|_| vec![0.0; n]),
@@ -776,8 +829,20 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
     let dt = plan.dt;
     let sensors = plan.est.weights.len();
     let mut rng = Stream::new(seed, k);
-    plan.generator
-        .generate(&mut rng, &mut ws.scratch, &mut ws.noise);
+    if plan.sources.is_empty() {
+        plan.generator
+            .generate(&mut rng, &mut ws.scratch, &mut ws.noise);
+    } else {
+        ws.noise.iter_mut().flatten().for_each(|v| *v = 0.0);
+        for (generator, sensors, common) in &plan.sources {
+            let draws = if *common { 1 } else { sensors.len() };
+            generator.generate(&mut rng, &mut ws.scratch, &mut ws.source[..draws]);
+            for (j, &i) in sensors.iter().enumerate() {
+                let draw = &ws.source[if *common { 0 } else { j }];
+                ws.noise[i].iter_mut().zip(draw).for_each(|(a, b)| *a += b);
+            }
+        }
+    }
     let e = &plan.est.weights;
     let mq: [[f64; 6]; 6] = std::array::from_fn(|k| quad_coefficients(&plan.est.quadratic[k]));
     // Linear part of the estimator for the whole record, output by output (vectorised):

@@ -1,9 +1,10 @@
 //! Estimators beyond the cube: the tensor estimator, bundled arrays, rank-deficient designs,
 //! the feedback index and diverged realizations.
 
-use gfins::check::{check, ADEV_TOLERANCE, PSD_TOLERANCE};
+use gfins::check::{check, check_sensors, ADEV_TOLERANCE, PSD_TOLERANCE};
 use gfins::geometry::{EstimatorKind, Sensor, SensorArray, FEEDBACK_INDEX_LIMIT};
 use gfins::io::{load_array, load_array_spec, load_model, load_motion, parse_model};
+use gfins::propagation::sources::{predict_sensors, SensorModels};
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Settings};
 
@@ -461,4 +462,241 @@ fn skewed_array_below_and_above_the_feedback_threshold() {
     let err = simulate(&white_red().scaled(1.0).unwrap(), &array, &s, &quiet).unwrap_err();
     assert!(matches!(err, Error::Diverged { .. }), "{err}");
     assert!(!err.to_string().contains('\n'));
+}
+
+/// Sensors alternating between two models.
+fn alternating(a: &AccelerometerModel, b: &AccelerometerModel, n: usize) -> SensorModels {
+    SensorModels {
+        models: vec![a.clone(), b.clone()],
+        of_sensor: (0..n).map(|i| i % 2).collect(),
+    }
+}
+
+#[test]
+fn two_copies_of_one_model_are_that_model() {
+    // The per-sensor path with the same spectrum under two names must reproduce the
+    // single-model engine: its leakage cross terms come by polarization from the engine
+    // prepared for the doubled spectrum, L[2R] = 4L[R], so (4 − 1 − 1)/2 = 1. Covered: the
+    // skewed array (quadratic terms on every row, angular-velocity leakage) under the paper's
+    // motion, on 2000 s of LF. Tolerance 1e-9: the two paths round differently in the
+    // finite-record periodograms (tests/suite/engine.rs measures 1e-11 between such paths);
+    // 3e-3 for the motion term and the linear total that contains it: the motion term is the
+    // exact periodogram up to the first bin where it meets the local form to 2e-3, and where
+    // that is depends on the covariance, so each source hands over at its own bin (measured:
+    // 6.5e-4 at most).
+    let lf = load_model("lf".as_ref()).unwrap();
+    let copy = lf.clone().with_name("lf, again");
+    let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    settings.motion = Some(load_motion("models/motion-paper.toml".as_ref()).unwrap());
+    let array = skew9();
+    let single = predict(&lf, &array, &settings).unwrap();
+    let mixed = predict_sensors(&alternating(&lf, &copy, 9), &array, &settings).unwrap();
+    assert!(mixed.inputs.sensor_models.is_some());
+    let m1 = single.linear_acceleration_motion_asd.as_ref().unwrap();
+    let m2 = mixed.linear_acceleration_motion_asd.as_ref().unwrap();
+    for ax in 0..3 {
+        for (i, (x, y)) in m1.get(ax).iter().zip(m2.get(ax)).enumerate() {
+            assert!(
+                (x - y).abs() <= 3e-3 * x.abs().max(1e-300),
+                "motion {ax} bin {i}: {x:e} vs {y:e}"
+            );
+        }
+    }
+    let pairs = [
+        (
+            &single.linear_acceleration_leakage_asd,
+            &mixed.linear_acceleration_leakage_asd,
+            "leak",
+        ),
+        (
+            &single.linear_acceleration_direct_asd,
+            &mixed.linear_acceleration_direct_asd,
+            "direct",
+        ),
+        (
+            &single.linear_acceleration_asd,
+            &mixed.linear_acceleration_asd,
+            "linear",
+        ),
+        (
+            &single.angular_acceleration_asd,
+            &mixed.angular_acceleration_asd,
+            "angular",
+        ),
+        (
+            &single.angular_velocity_asd,
+            &mixed.angular_velocity_asd,
+            "angular velocity",
+        ),
+        (
+            &single.linear_acceleration_adev,
+            &mixed.linear_acceleration_adev,
+            "linear adev",
+        ),
+        (
+            &single.angular_velocity_adev,
+            &mixed.angular_velocity_adev,
+            "omega adev",
+        ),
+        (
+            &single.position_error_p95_m,
+            &mixed.position_error_p95_m,
+            "position",
+        ),
+    ];
+    for (a, b, what) in pairs {
+        let tol = if what.starts_with("linear") {
+            3e-3
+        } else {
+            1e-9
+        };
+        for ax in 0..3 {
+            for (x, y) in a.get(ax).iter().zip(b.get(ax)) {
+                assert!(
+                    (x - y).abs() <= tol * x.abs().max(1e-300),
+                    "{what} {ax}: {x:e} vs {y:e}"
+                );
+            }
+        }
+    }
+    assert_rel(
+        "feedback index",
+        mixed.feedback_index,
+        single.feedback_index,
+        1e-12,
+    );
+}
+
+#[test]
+fn common_mode_noise_cancels_where_the_estimator_rows_sum_to_zero() {
+    // The cube (Eqs. 4–5): the rows of a_x, Ω̇_x, Ω̇_z sum to zero over the sensors, so a
+    // noise common to all six cancels there; a_y = (A1 + A3 − A4 + A6)/(2√2) gets
+    // (2/(2√2))² = G/2, a_z = (A2 + A3 + A4 + A5)/(2√2) gets (4/(2√2))² = 2 G and
+    // Ω̇_y = (−A1 + A3 − A4 − A6)/(2√2ℓ) gets (2/(2√2ℓ))² = 1/(2ℓ²) G.
+    // With fraction φ: (1 − φ)·(independent gain) + φ·(common gain).
+    let l = 0.25;
+    let cube = SensorArray::cube(l).unwrap();
+    let settings = Settings::new(Record::new(1.0, 512.0).unwrap());
+    for phi in [1.0, 0.3] {
+        let model = parse_model(
+            &format!(
+                "name = \"w\"\nprovenance = \"t\"\n[[term]]\nkind = \"power_law\"\n\
+                 psd_at_1hz = 1e-12\nexponent = 0.0\ncommon_mode_fraction = {phi}\n"
+            ),
+            "w",
+            None,
+        )
+        .unwrap();
+        assert!(model.has_common_mode());
+        let b = predict_sensors(&SensorModels::uniform(&model, 6), &cube, &settings).unwrap();
+        let g = 1e-12;
+        let psd = |v: &[f64]| v[10] * v[10];
+        let expect = [
+            (psd(&b.linear_acceleration_direct_asd.x), 0.5 * (1.0 - phi)),
+            (
+                psd(&b.linear_acceleration_direct_asd.y),
+                0.5 * (1.0 - phi) + 0.5 * phi,
+            ),
+            (
+                psd(&b.linear_acceleration_direct_asd.z),
+                0.5 * (1.0 - phi) + 2.0 * phi,
+            ),
+            (psd(&b.angular_acceleration_asd.x), 8.0 * (1.0 - phi)),
+            (
+                psd(&b.angular_acceleration_asd.y),
+                8.0 * (1.0 - phi) + phi / (2.0 * l * l),
+            ),
+            (psd(&b.angular_acceleration_asd.z), 8.0 * (1.0 - phi)),
+        ];
+        for (i, (got, gain)) in expect.into_iter().enumerate() {
+            if gain == 0.0 {
+                assert!(got < 1e-30, "output {i} φ={phi}: {got:e}");
+            } else {
+                assert_rel(&format!("output {i} φ={phi}"), got, gain * g, 1e-9);
+            }
+        }
+    }
+    let bad = parse_model(
+        "name = \"w\"\nprovenance = \"t\"\n[[term]]\nkind = \"power_law\"\n\
+         psd_at_1hz = 1e-12\nexponent = 0.0\ncommon_mode_fraction = 1.5\n",
+        "w.toml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        bad.contains("w.toml:3: term 1: invalid common_mode_fraction")
+            || bad.contains("common_mode_fraction"),
+        "{bad}"
+    );
+}
+
+/// `check_sensors`; every comparison must pass (the issue's tolerances).
+fn agreement_sensors(models: &SensorModels, array: &SensorArray, s: &SimulationSettings) {
+    let r = check_sensors(
+        models,
+        array,
+        s,
+        LeakageModel::FiniteRecord,
+        PSD_TOLERANCE,
+        ADEV_TOLERANCE,
+        &quiet,
+    )
+    .unwrap();
+    assert!(r.in_domain && r.warnings.is_empty(), "{:?}", r.warnings);
+    assert!(r.comparisons.len() > 20, "too few comparisons");
+    for c in &r.comparisons {
+        assert!(
+            c.pass,
+            "{}: {} {} at {:e}: ratio {:.3} ± {:.3} outside ±{}",
+            array.name(),
+            c.quantity,
+            c.axis,
+            c.lo,
+            c.ratio,
+            c.ratio_sigma,
+            c.tolerance
+        );
+    }
+}
+
+// Analytic vs simulated with sensors that differ or share noise (2000 s at 1 Hz, ~0.4 s for
+// 1000 runs; tolerances as for the cube). Hybrid: the cube with LF accelerometers on three
+// faces and HF (×30, so that both matter) on the other three: the leakage then has an HF–LF
+// cross term, by polarization; its heavy-tailed lowest bands need 1000 runs (at 200 the
+// standard error of one band was 14 %). Common mode: LF with half of its PSD shared by all six
+// sensors.
+
+#[test]
+fn analytic_vs_simulated_hybrid_array() {
+    let lf = load_model("lf".as_ref()).unwrap();
+    let hf = load_model("hf".as_ref()).unwrap().scaled(30.0).unwrap();
+    let models = SensorModels {
+        models: vec![lf, hf],
+        of_sensor: vec![0, 1, 0, 1, 0, 1],
+    };
+    let mut s = SimulationSettings::new(Record::new(1.0, 2000.0).unwrap());
+    s.runs = 1000;
+    s.seed = 51;
+    agreement_sensors(&models, &SensorArray::cube(0.25).unwrap(), &s);
+}
+
+#[test]
+fn analytic_vs_simulated_common_mode() {
+    let text = std::fs::read_to_string("models/lf.toml").unwrap();
+    let half = parse_model(
+        &format!("{text}common_mode_fraction = 0.5\n"),
+        "lf-common",
+        None,
+    )
+    .unwrap();
+    assert!(half.has_common_mode());
+    let mut s = SimulationSettings::new(Record::new(1.0, 2000.0).unwrap());
+    s.runs = 200;
+    s.seed = 52;
+    agreement_sensors(
+        &SensorModels::uniform(&half, 6),
+        &SensorArray::cube(0.25).unwrap(),
+        &s,
+    );
 }
