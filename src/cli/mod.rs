@@ -29,7 +29,7 @@ use gfins::io::{load_motion, load_motion_csv};
 use gfins::propagation::sources::{predict_sensors, SensorModels};
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::SimulationSettings;
-use gfins::{predict, AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
+use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
 
 /// Noise of gyro-free inertial navigation systems (accelerometer arrays), predicted in the
 /// frequency domain. One-sided PSDs, SI units.
@@ -132,10 +132,6 @@ struct ArrayArgs {
 }
 
 impl ArrayArgs {
-    fn resolve(&self) -> Result<SensorArray> {
-        Ok(self.resolve_spec()?.0)
-    }
-
     /// The array, and its file's description when it came from one.
     fn resolve_spec(&self) -> Result<(SensorArray, Option<gfins::io::ArraySpec>)> {
         let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));

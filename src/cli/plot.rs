@@ -44,7 +44,7 @@ pub(super) struct PlotPredictArgs {
     #[arg(required = true, num_args = 1..)]
     models: Vec<PathBuf>,
     #[command(flatten)]
-    array: ArrayArgs,
+    array: PlotArrayArgs,
     /// Every model uses its own [record] unless these are given.
     #[command(flatten)]
     record: RecordArgs,
@@ -56,6 +56,37 @@ pub(super) struct PlotPredictArgs {
     motion: Option<PathBuf>,
     #[command(flatten)]
     chart: ChartArgs,
+}
+
+/// One or more arrays for a chart: designs side by side.
+#[derive(Args, Debug)]
+pub(super) struct PlotArrayArgs {
+    /// Half-size ℓ in m of the cube or of the bundled arrays (see predict) [default: 0.25].
+    #[arg(long, value_name = "M")]
+    half_size_m: Option<f64>,
+    /// Sensor arrays, comma-separated (bundled names cube, tetra12, face12, or TOML files):
+    /// each model is drawn on each array [default: the paper's cube].
+    #[arg(long, value_name = "ARRAY,...", value_delimiter = ',', value_parser = device_name)]
+    array: Vec<PathBuf>,
+    /// Estimator for every array (see predict) [default: each array's].
+    #[arg(long, value_name = "KIND")]
+    estimator: Option<String>,
+}
+
+impl PlotArrayArgs {
+    /// One [`ArrayArgs`] per array (the cube when none is given).
+    fn each(&self) -> Vec<ArrayArgs> {
+        let one = |array: Option<PathBuf>| ArrayArgs {
+            half_size_m: self.half_size_m,
+            array,
+            estimator: self.estimator.clone(),
+        };
+        if self.array.is_empty() {
+            vec![one(None)]
+        } else {
+            self.array.iter().map(|p| one(Some(p.clone()))).collect()
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -78,7 +109,7 @@ pub(super) struct PlotCompareArgs {
 /// A device name or file of `--devices` (an empty one is a stray comma).
 fn device_name(s: &str) -> std::result::Result<PathBuf, String> {
     if s.trim().is_empty() {
-        Err("an empty device name: a trailing or doubled comma?".into())
+        Err("an empty name: a trailing or doubled comma?".into())
     } else {
         Ok(PathBuf::from(s))
     }
@@ -104,13 +135,19 @@ pub(super) enum SimFigure {
     Traces,
 }
 
-/// Predicts every model of a plot command, each on its own record unless overridden.
+/// Predicts every model of a plot command on every array, each model on its own record
+/// unless overridden. Labels are the model's (`LF`), or with several arrays the model's and
+/// the array's (`LF · tetra12`).
 pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::NoiseBudget)>> {
     let mut inputs: Vec<&Path> = a.models.iter().map(PathBuf::as_path).collect();
-    inputs.extend(a.array.array.as_deref());
+    inputs.extend(a.array.array.iter().map(PathBuf::as_path));
     inputs.extend(a.motion.as_deref());
     a.chart.check(&inputs)?;
-    let array = a.array.resolve()?;
+    let arrays = a.array.each();
+    let resolved: Vec<_> = arrays
+        .iter()
+        .map(|x| x.resolve_spec())
+        .collect::<Result<_>>()?;
     let mut out = Vec::new();
     for path in &a.models {
         let model = load_model(path)?;
@@ -126,17 +163,34 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
             tau_s: None,
             motion,
         };
-        let budget =
-            predict(&model, &array, &settings).with_context(|| path.display().to_string())?;
-        // A chart cannot show more points than it has pixels: long records are drawn as band
-        // averages (as `predict --frequency-points auto` writes them).
-        let bins = budget.frequency_hz.len();
-        let budget = if bins > gfins::propagation::bands::AUTO_BANDS_ABOVE_BINS {
-            budget.banded(gfins::propagation::bands::AUTO_BANDS)
-        } else {
-            budget
-        };
-        out.push((label_of(path, "model").to_uppercase(), budget));
+        for (args, (array, spec)) in arrays.iter().zip(&resolved) {
+            let models = match spec {
+                Some(spec) => spec.sensor_models(&model, 1.0)?,
+                None => SensorModels::uniform(&model, array.sensors().len()),
+            };
+            let budget = predict_sensors(&models, array, &settings)
+                .with_context(|| path.display().to_string())?;
+            for w in &budget.warnings {
+                eprintln!("warning: {}: {w}", path.display());
+            }
+            // A chart cannot show more points than it has pixels: long records are drawn as
+            // band averages (as `predict --frequency-points auto` writes them).
+            let bins = budget.frequency_hz.len();
+            let budget = if bins > gfins::propagation::bands::AUTO_BANDS_ABOVE_BINS {
+                budget.banded(gfins::propagation::bands::AUTO_BANDS)
+            } else {
+                budget
+            };
+            let mut label = label_of(path, "model").to_uppercase();
+            if arrays.len() > 1 {
+                let name = args
+                    .array
+                    .as_deref()
+                    .map_or("cube".to_string(), |p| label_of(p, "array"));
+                label = format!("{label} · {name}");
+            }
+            out.push((label, budget));
+        }
     }
     Ok(out)
 }
@@ -149,17 +203,23 @@ fn label_of(path: &Path, fallback: &str) -> String {
         .to_string()
 }
 
+/// Chart entries of [`plot_budgets`]: a bundled model keeps its colour when there is one array;
+/// with several arrays every curve gets its own colour of the cycle.
 pub(super) fn entries<'a>(
     values: &'a [(String, gfins::NoiseBudget)],
     names: &[PathBuf],
 ) -> Vec<Entry<'a, gfins::NoiseBudget>> {
+    let per_model = values.len() / names.len().max(1);
     values
         .iter()
-        .zip(names)
         .enumerate()
-        .map(|(i, ((label, b), p))| Entry {
+        .map(|(i, (label, b))| Entry {
             label: label.clone(),
-            color: gfins::figures::model_color(&p.display().to_string(), i),
+            color: if per_model > 1 {
+                gfins::figures::model_color("", i)
+            } else {
+                gfins::figures::model_color(&names[i].display().to_string(), i)
+            },
             output: b,
         })
         .collect()

@@ -1127,3 +1127,104 @@ fn feedback_above_the_threshold_warns_and_check_exits_3() {
     assert!(err.contains("simulation diverged"), "{err}");
     assert!(!o.exists());
 }
+
+#[test]
+fn plots_draw_several_arrays_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("a.svg");
+    gfins()
+        .args(["plot", "predict", "lf", "--array", "cube,tetra12", "-o"])
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("LF · cube") && text.contains("LF · tetra12"));
+    let svg = dir.path().join("c.svg");
+    gfins()
+        .args([
+            "plot",
+            "compare",
+            "lf",
+            "--array",
+            "face12,cube",
+            "--devices",
+            "adis16490",
+            "-o",
+        ])
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("LF · face12") && text.contains("LF · cube"));
+    fails(
+        &["plot", "predict", "lf", "--array", "cube,", "-o", "x.svg"],
+        &["--array"],
+    );
+}
+
+#[test]
+fn hybrid_array_files_and_common_mode_terms() {
+    // Sensors naming their own model (a bundled name or a file next to the array file); the
+    // JSON echoes the assignment; a model that cannot be loaded names the array file's line.
+    let dir = tempfile::tempdir().unwrap();
+    let cube = std::fs::read_to_string("arrays/cube.toml").unwrap();
+    let mut parts = cube.split("[[sensor]]");
+    let mut text = parts
+        .next()
+        .unwrap()
+        .replace("name = \"cube\"", "name = \"hybrid\"");
+    for (i, p) in parts.enumerate() {
+        text += "[[sensor]]";
+        text += p.trim_end();
+        text += if i % 2 == 1 {
+            "\nmodel = \"quiet.toml\"\n\n"
+        } else {
+            "\n\n"
+        };
+    }
+    write(dir.path(), "quiet.toml", WHITE);
+    let hybrid = write(dir.path(), "hybrid.toml", &text);
+    let out = gfins()
+        .args(["predict", "lf", "--format", "json", "--array"])
+        .arg(&hybrid)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let sm = &v["inputs"]["sensor_models"];
+    assert_eq!(sm["of_sensor"], serde_json::json!([0, 1, 0, 1, 0, 1]));
+    assert_eq!(sm["models"].as_array().unwrap().len(), 2);
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        &text.replace("quiet.toml", "nope.toml"),
+    );
+    fails(
+        &["predict", "lf", "--array", bad.to_str().unwrap()],
+        &["bad.toml:", "model = \"nope.toml\""],
+    );
+    // A common-mode fraction outside [0, 1] names the term.
+    let m = write(
+        dir.path(),
+        "cm.toml",
+        &format!("{WHITE}common_mode_fraction = 1.5\n"),
+    );
+    fails(
+        &["predict", m.to_str().unwrap()],
+        &["cm.toml:", "term 1", "common_mode_fraction", "1.5"],
+    );
+    // The common mode runs through simulate and check (exit 0: inside the domain).
+    let m = write(
+        dir.path(),
+        "cm.toml",
+        &format!("{WHITE}common_mode_fraction = 0.5\n"),
+    );
+    gfins()
+        .args(["check", m.to_str().unwrap(), "--runs", "200"])
+        .assert()
+        .success();
+}

@@ -458,7 +458,7 @@ fn errors_name_the_argument_or_flag_at_fault() {
             "-o",
             "x.png",
         ],
-        &["--devices", "empty device name"],
+        &["--devices", "an empty name"],
     );
     fails(
         &["predict", "lf", "--noise-scale", "1e200"],

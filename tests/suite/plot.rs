@@ -626,7 +626,7 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
     );
     let progress = String::from_utf8(run.stderr).unwrap();
     assert!(
-        progress.contains("[1/14]") && progress.contains("[14/14]"),
+        progress.contains("[1/15]") && progress.contains("[15/15]"),
         "{progress}"
     );
     for f in [
@@ -639,6 +639,7 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         "fig09-uncertainty",
         "fig10-motion",
         "fig11-comparison",
+        "fig12-arrays",
         "validation-hf",
         "validation-lf",
     ] {
@@ -647,6 +648,27 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         assert!(img.width() >= 900 && img.height() >= 560, "{f}");
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The 12-sensor designs: the tensor estimator's deviations do not change under the motion.
+    let design = |name: &str| -> Vec<f64> {
+        let line = report
+            .lines()
+            .find(|l| l.starts_with(&format!("| {name} (")))
+            .unwrap_or_else(|| panic!("no row for {name}"));
+        line.split('|')
+            .skip(3)
+            .filter_map(|c| c.trim().parse::<f64>().ok())
+            .collect()
+    };
+    for name in ["tetra12", "face12"] {
+        let v = design(name);
+        assert_eq!(v.len(), 8, "{name}");
+        assert_eq!(v[..4], v[4..], "{name}");
+    }
+    let cube = design("cube");
+    assert!(
+        cube[4] > 10.0 * cube[0],
+        "the cube's motion lines: {cube:?}"
+    );
     let rows: Vec<Vec<&str>> = report
         .lines()
         .filter(|l| {

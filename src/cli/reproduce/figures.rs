@@ -258,3 +258,45 @@ pub(super) fn fig10(
     f.height_px = 1170;
     Ok(f)
 }
+
+/// Figure 12 (beyond the paper): the paper's cube against the decoupled 12-sensor designs
+/// (tensor estimator), LF, at rest and under the paper's motion (Figure 10's inputs):
+/// linear-acceleration ASD (x) and Allan deviation (x). `rest` and `moving` hold
+/// (label, colour, budget) in the same order.
+pub(super) fn fig12(
+    rest: &[(&str, plot::Rgb, NoiseBudget)],
+    moving: &[(&str, plot::Rgb, NoiseBudget)],
+) -> Result<Figure> {
+    let mut panels = Vec::new();
+    for (cases, when) in [(rest, "at rest"), (moving, "under the paper's motion")] {
+        let mut asd = Chart::asd(format!("Linear acceleration ASD (x), {when}"), "m/s^2");
+        let mut adev = Chart::adev(
+            format!("Linear acceleration Allan deviation (x), {when}"),
+            "m/s^2",
+        );
+        asd.legend = Legend::LowerLeft;
+        adev.legend = Legend::UpperLeft;
+        for (label, color, b) in cases {
+            asd.series.push(Series::line(
+                *label,
+                b.frequency_hz.clone(),
+                b.linear_acceleration_asd.x.clone(),
+                *color,
+            ));
+            adev.series.push(Series::line(
+                *label,
+                b.tau_s.clone(),
+                b.linear_acceleration_adev.x.clone(),
+                *color,
+            ));
+        }
+        panels.push(asd);
+        panels.push(adev);
+    }
+    // Rows: ASD at rest, ADEV at rest; ASD moving, ADEV moving.
+    Ok(Figure::grid(
+        "Beyond the paper: cube (integrating) against tetra12 and face12 (tensor estimator), LF",
+        panels,
+        2,
+    ))
+}

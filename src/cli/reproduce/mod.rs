@@ -30,7 +30,7 @@ use gfins::simulate::{simulate, SimulationReport, SimulationSettings};
 use gfins::SensorArray;
 
 use claims::{rows, Numbers};
-use figures::{fig10, fig2, fig4, fig5, fig6, fig9};
+use figures::{fig10, fig12, fig2, fig4, fig5, fig6, fig9};
 use report::report_markdown;
 
 /// What to reproduce.
@@ -243,7 +243,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         ));
     }
     let staging = Staging::new(&s.out_dir)?;
-    let steps = 14;
+    let steps = 15;
     let mut step = 0;
     let mut say = |m: &str| {
         step += 1;
@@ -335,6 +335,9 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     )?;
     say("Figure 11: comparison with a MEMS IMU and a fibre-optic gyro");
     save("fig11-comparison.png", &fig11(&b, &p)?)?;
+    say("Figure 12 (beyond the paper): the cube against the decoupled 12-sensor designs");
+    let (designs_md, fig) = designs(&b)?;
+    save("fig12-arrays.png", &fig)?;
     say("validation charts: analytic against simulated");
     save(
         "validation-hf.png",
@@ -360,13 +363,75 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         astrix: &b.astrix,
     });
     let report = s.out_dir.join("report.md");
-    let text = report_markdown(s, &rows, &figs);
+    let text = report_markdown(s, &rows, &designs_md, &figs);
     gfins::io::write_atomic(&staging.dir().join("report.md"), text.as_bytes())?;
     staging.finish()?;
     Ok(ReproduceOutput {
         figures: figs,
         report,
     })
+}
+
+/// The cube against `tetra12` and `face12` (tensor estimator) on the LF record, at rest and
+/// with the paper's motion: Figure 12 and the report's table of linear-acceleration Allan
+/// deviations.
+fn designs(b: &Bundled) -> Result<(String, Figure)> {
+    let arrays = [
+        ("cube (integrating)", colors::LF, b.cube.clone()),
+        (
+            "tetra12 (tensor)",
+            colors::FOG,
+            gfins::io::load_array(Path::new("tetra12"))?,
+        ),
+        (
+            "face12 (tensor)",
+            colors::LF_THERMAL,
+            gfins::io::load_array(Path::new("face12"))?,
+        ),
+    ];
+    let run = |array: &SensorArray, motion: Option<Motion>| {
+        let mut st = Settings::new(rec(&b.lf));
+        st.motion = motion;
+        predict(&b.lf, array, &st)
+    };
+    let mut rest = Vec::new();
+    let mut moving = Vec::new();
+    for (label, color, array) in &arrays {
+        rest.push((*label, *color, run(array, None)?));
+        moving.push((*label, *color, run(array, Some(b.motion.clone()))?));
+    }
+    let mut t = String::from(
+        "## Beyond the paper: the decoupled 12-sensor designs\n\n\
+         The paper's conclusion proposes a second set of six accelerometers so that linear \
+         acceleration decouples from angular acceleration. `tetra12` (four triaxial \
+         accelerometers at the vertices of a regular tetrahedron) and `face12` (the cube plus \
+         one sensor along each face normal) with the tensor estimator have no angular-velocity \
+         feedback: no leakage and no motion up-conversion (`gfins arrays` lists their gains). \
+         LF model and record; linear-acceleration Allan deviation (x), m/s² (figure \
+         `fig12-arrays.png`):\n\n\
+         | array | condition number | τ = 1 s | 10 s | 100 s | 1000 s | with the paper's \
+         motion: 1 s | 10 s | 100 s | 1000 s |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for ((label, _, r), (_, _, m)) in rest.iter().zip(&moving) {
+        t += &format!("| {label} | {:.2} |", r.inputs.condition_number);
+        for budget in [r, m] {
+            for tau in [1.0, 10.0, 100.0, 1000.0] {
+                let i = budget.tau_s.iter().position(|&x| x == tau).ok_or_else(|| {
+                    Error::invalid("tau_s", format!("{tau} s is not a default averaging time"))
+                })?;
+                t += &format!(" {:.3e} |", budget.linear_acceleration_adev.x[i]);
+            }
+        }
+        t += "\n";
+    }
+    t += "\nAt rest the cube's deviation grows with τ as its leakage takes over (Figure 4); the \
+          tensor designs follow the direct term alone, lower at every τ (tetra12 averages four \
+          parallel sensors per axis: PSD gain 1/4 against the cube's 1/2). With the paper's \
+          motion the cube's up-conversion (Figure 10) adds to it; the tensor designs do not \
+          change.\n\n";
+    let fig = fig12(&rest, &moving)?;
+    Ok((t, fig))
 }
 
 /// Figure 11: HF, LF and the LF thermal limit against the MEMS IMU and the FOG.

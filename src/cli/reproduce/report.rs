@@ -22,6 +22,7 @@ fn fmt_num(v: f64) -> String {
 pub(super) fn report_markdown(
     s: &ReproduceSettings,
     rows: &[ReportRow],
+    designs: &str,
     figs: &[PathBuf],
 ) -> String {
     let mut t = String::new();
@@ -62,7 +63,9 @@ pub(super) fn report_markdown(
             r.note
         );
     }
-    t += "\n## Figures\n\n";
+    t += "\n";
+    t += designs;
+    t += "## Figures\n\n";
     for f in figs {
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or("");
         t += &format!("### {name}\n\n![{name}]({name})\n\n");
