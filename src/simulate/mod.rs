@@ -362,8 +362,9 @@ pub fn simulate_sensors(
 ) -> Result<SimulationReport> {
     models.check(array)?;
     let model = &models.models[models.of_sensor[0]];
-    let mut plan = make_plan(model, array, settings)?;
-    if !models.is_uniform() {
+    let mixed = !models.is_uniform();
+    let mut plan = make_plan(model, array, settings, mixed)?;
+    if mixed {
         plan.sources = models
             .sources()?
             .into_iter()
@@ -588,10 +589,13 @@ pub fn simulate_sensors(
     })
 }
 
+/// `sources`: per-sensor models or common-mode noise, whose draws need a second buffer of
+/// `sensors` series per thread (counted in the memory estimate).
 fn make_plan(
     model: &AccelerometerModel,
     array: &SensorArray,
     s: &SimulationSettings,
+    sources: bool,
 ) -> Result<Plan> {
     let record = s.record;
     if s.runs < 2 {
@@ -677,7 +681,7 @@ fn make_plan(
     let out_idx = record.output_indices();
     let need = memory_estimate_bytes(
         n64,
-        array.sensors().len(),
+        array.sensors().len() * if sources { 2 } else { 1 },
         rayon::current_num_threads(),
         s.runs,
         out_idx.len() + hist_idx.len(),
