@@ -43,6 +43,7 @@ pub mod record;
 pub mod report;
 pub mod simulate;
 pub mod stats;
+pub mod sweep;
 
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};

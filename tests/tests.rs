@@ -33,5 +33,7 @@ mod outputs;
 mod plot;
 #[path = "suite/simulate.rs"]
 mod simulate;
+#[path = "suite/sweep.rs"]
+mod sweep;
 #[path = "suite/trade_study.rs"]
 mod trade_study;

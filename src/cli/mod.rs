@@ -8,6 +8,7 @@ mod predict;
 mod reproduce;
 mod reproduce_command;
 mod simulate;
+mod sweep_cmd;
 
 use data::*;
 use models::*;
@@ -15,6 +16,7 @@ use plot::*;
 use predict::*;
 use reproduce_command::*;
 use simulate::*;
+use sweep_cmd::*;
 
 use std::path::{Path, PathBuf};
 
@@ -66,6 +68,8 @@ enum Command {
     Models,
     /// List the bundled sensor arrays: N, estimator, condition number, noise gains.
     Arrays(ArraysArgs),
+    /// Trade study: one row per design of the Cartesian product of a sweep file's axes.
+    Sweep(SweepArgs),
 }
 
 #[derive(Args, Debug)]
@@ -418,6 +422,7 @@ fn dispatch(cmd: Command) -> Result<()> {
         Command::Reproduce(a) => cmd_reproduce(a),
         Command::Models => cmd_models(),
         Command::Arrays(a) => cmd_arrays(&a),
+        Command::Sweep(a) => cmd_sweep(a),
     }
 }
 

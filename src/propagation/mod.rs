@@ -271,6 +271,45 @@ pub struct NoiseBudget {
     pub inputs: Inputs,
 }
 
+/// The numbers a trade study tabulates for one design ([`Predictor::summary`]): each equals
+/// the field of the same name of the design's [`NoiseBudget`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct DesignSummary {
+    /// Averaging times, s.
+    pub tau_s: Vec<f64>,
+    /// Linear-acceleration Allan deviation, m/s².
+    pub linear_acceleration_adev: Axes<Vec<f64>>,
+    /// Angular-velocity Allan deviation, rad/s.
+    pub angular_velocity_adev: Axes<Vec<f64>>,
+    /// First time the 95 % position bound reaches 1 m, s.
+    pub position_error_p95_reaches_1m_s: Axes<Option<f64>>,
+    /// First time the 95 % orientation bound reaches 2π rad, s.
+    pub orientation_error_p95_reaches_2pi_s: Axes<Option<f64>>,
+    /// Highest frequency at which the leakage PSD reaches the direct PSD, Hz.
+    pub leakage_crossover_hz: Axes<Option<f64>>,
+    /// Feedback index of the angular rows.
+    pub feedback_index: f64,
+    /// Warnings (one line each).
+    pub warnings: Vec<String>,
+}
+
+impl DesignSummary {
+    /// The summary of a full budget.
+    pub fn of(b: &NoiseBudget) -> Self {
+        DesignSummary {
+            tau_s: b.tau_s.clone(),
+            linear_acceleration_adev: b.linear_acceleration_adev.clone(),
+            angular_velocity_adev: b.angular_velocity_adev.clone(),
+            position_error_p95_reaches_1m_s: b.position_error_p95_reaches_1m_s.clone(),
+            orientation_error_p95_reaches_2pi_s: b.orientation_error_p95_reaches_2pi_s.clone(),
+            leakage_crossover_hz: b.leakage_crossover_hz.clone(),
+            feedback_index: b.feedback_index,
+            warnings: b.warnings.clone(),
+        }
+    }
+}
+
 /// Runs the engine: [`Predictor::new`] then [`Predictor::budget`]. See the module docs for the
 /// equations.
 ///
@@ -589,6 +628,76 @@ impl Predictor {
         Ok(self.assemble(model, array, &g, spectra, allan, pos95, ori95))
     }
 
+    /// What a trade study tabulates for `array` at noise scale `noise_scale`, without the
+    /// spectra of a full budget: the Allan deviations at the prepared τ, the times the 95 %
+    /// bounds reach 1 m and 2π rad, the leakage crossovers, the feedback index and warnings.
+    /// Every number is computed by the same stages as [`Self::budget_scaled`] and equals its
+    /// value bit for bit (tested).
+    ///
+    /// # Errors
+    /// As [`Self::budget_scaled`].
+    pub fn summary(&self, array: &SensorArray, noise_scale: f64) -> Result<DesignSummary> {
+        self.model.clone().scaled(noise_scale)?;
+        let g = self.gains(array, noise_scale)?;
+        let k_bins = self.freq.len();
+        // Only the linear axes' direct and leakage spectra (for the crossovers) and the motion
+        // term (for the Allan variances).
+        let crossover = Axes::from_fn(|a| {
+            let gain = g.leakage[a]?;
+            let mean_gain = 0.5 * g.traces[a] * g.traces[a] * g.scale * g.scale;
+            let direct: Vec<f64> = self.gn.iter().map(|v| g.p[a][a] * (v * g.k2)).collect();
+            let leak: Vec<f64> = (0..k_bins)
+                .map(|i| gain * self.unit_leak[i].max(0.0) + mean_gain * self.unit_mean[i])
+                .collect();
+            crossover_hz(&self.freq, &direct, &leak)
+        });
+        let motion = self.motion_psd(&g.est, &g.c, g.k2)?;
+        let allan = self.allan(&g, motion.as_ref())?;
+        let all_finite = allan
+            .linear_acceleration
+            .iter()
+            .chain(&allan.angular_velocity)
+            .chain(&allan.angular_acceleration)
+            .all(|v| v.iter().all(|x| x.is_finite()));
+        if !all_finite || !(self.v_bar * g.k2).is_finite() {
+            return Err(overflow());
+        }
+        let (pos95, ori95) = self.bounds(&g);
+        let reach = |v: &Axes<Vec<f64>>, level: f64| {
+            Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
+        };
+        let (feedback_index, warnings) = self.feedback(&g);
+        let [la, lb, lc] = allan.linear_acceleration;
+        let [wa, wb, wc] = allan.angular_velocity;
+        Ok(DesignSummary {
+            tau_s: self.taus.clone(),
+            linear_acceleration_adev: Axes {
+                x: la,
+                y: lb,
+                z: lc,
+            },
+            angular_velocity_adev: Axes {
+                x: wa,
+                y: wb,
+                z: wc,
+            },
+            position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
+            orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
+            leakage_crossover_hz: crossover,
+            feedback_index,
+            warnings,
+        })
+    }
+
+    /// The feedback index of a design and its warning (see [`crate::geometry::feedback_index`]).
+    fn feedback(&self, g: &Gains) -> (f64, Vec<String>) {
+        let t = self.settings.record.duration_s();
+        let omega_rms = ((g.c[0][0] + g.c[1][1] + g.c[2][2]) * g.k2 * self.v_bar).sqrt();
+        let kappa = crate::geometry::feedback_index(g.est.feedback_coefficient(), omega_rms, t);
+        let warnings = feedback_warning(kappa, omega_rms, t).into_iter().collect();
+        (kappa, warnings)
+    }
+
     /// Stage 1, gains: the estimator of `array` and everything the later stages take from it
     /// for noise scale `k` (the direct gains `P_kk`, `C_aa`, the leakage gains ∝ k⁴ and the
     /// traces of the quadratic terms).
@@ -765,15 +874,7 @@ impl Predictor {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
         let record = self.settings.record;
-        let omega_rms = ((g.c[0][0] + g.c[1][1] + g.c[2][2]) * g.k2 * self.v_bar).sqrt();
-        let kappa = crate::geometry::feedback_index(
-            g.est.feedback_coefficient(),
-            omega_rms,
-            record.duration_s(),
-        );
-        let warnings = feedback_warning(kappa, omega_rms, record.duration_s())
-            .into_iter()
-            .collect();
+        let (kappa, warnings) = self.feedback(g);
         let inputs = Inputs {
             model_file: None,
             array_file: None,

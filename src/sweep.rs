@@ -1,0 +1,688 @@
+//! Trade studies: one table row per design of a Cartesian product of design axes
+//! (`gfins sweep`). The sweep file is a contract:
+//!
+//! ```toml
+//! model = "lf"                 # the base design: a model name or file, as in predict
+//! array = "cube"               # array name or file; optional (default: the paper's cube)
+//! [record]                     # optional; defaults as in predict (the model's [record])
+//! sample_rate_hz = 1.0
+//! duration_s = 10000.0
+//! [axes]                       # the Cartesian product of every axis given
+//! half_size_m = { from = 0.05, to = 1.0, points = 100, spacing = "log" }   # or "linear"
+//! noise_scale = [0.1, 0.3, 1.0]                                            # or a list
+//! [outputs]
+//! tau_s = [1.0, 10.0, 100.0]
+//! ```
+//!
+//! Axes (and base keys, except the lists): `model`, `array`, `estimator`, `half_size_m`,
+//! `noise_scale`, `sample_rate_hz`, `duration_s`, `leakage`, `motion_scale` (multiplies the
+//! motion's amplitudes) and `motion` (a motion TOML file). Rows follow the axes in the order
+//! written, the last fastest. Columns: the axis values under their own names; then for
+//! `linear_acceleration_adev` and `angular_velocity_adev`, per axis x, y, z, per τ,
+//! `<quantity>_<axis>_tau_<τ>s` (τ as Rust's `{}` prints it: `1`, `0.5`, `100`); then
+//! `position_error_p95_reaches_1m_s_<axis>`, `orientation_error_p95_reaches_2pi_s_<axis>`,
+//! `leakage_crossover_hz_<axis>` (empty where not reached) and `warnings`. Every value is what
+//! `gfins predict` gives for that design (the engine is prepared once per model, record,
+//! leakage and motion, [`Predictor`], and each design is a [`Predictor::summary`]).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::geometry::{EstimatorKind, SensorArray};
+use crate::io::{load_array_spec, load_model, load_motion, ArraySpec};
+use crate::motion::Motion;
+use crate::propagation::sources::predict_sensors;
+use crate::propagation::{DesignSummary, LeakageModel, Predictor, Settings};
+use crate::psd::AccelerometerModel;
+use crate::record::Record;
+
+/// Most designs a sweep may have (a 1000 × 1000 product).
+pub const MAX_DESIGNS: usize = 1_000_000;
+
+/// The names an axis (or base key) may have.
+pub const AXES: [&str; 10] = [
+    "model",
+    "array",
+    "estimator",
+    "half_size_m",
+    "noise_scale",
+    "sample_rate_hz",
+    "duration_s",
+    "leakage",
+    "motion_scale",
+    "motion",
+];
+
+fn is_numeric(name: &str) -> bool {
+    matches!(
+        name,
+        "half_size_m" | "noise_scale" | "sample_rate_hz" | "duration_s" | "motion_scale"
+    )
+}
+
+/// One value of a design parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    /// A number.
+    Num(f64),
+    /// A name or a file.
+    Text(String),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Num(v) => write!(f, "{v}"),
+            Value::Text(s) => f.write_str(s),
+        }
+    }
+}
+
+/// A parsed sweep file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    /// The base design: every parameter given at the top level.
+    pub base: Vec<(String, Value)>,
+    /// The axes, in the order written.
+    pub axes: Vec<(String, Vec<Value>)>,
+    /// Averaging times of the Allan-deviation columns, s.
+    pub tau_s: Vec<f64>,
+    /// The directory files are relative to.
+    pub dir: Option<PathBuf>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    model: Option<toml::Spanned<toml::Value>>,
+    array: Option<toml::Spanned<toml::Value>>,
+    estimator: Option<toml::Spanned<toml::Value>>,
+    half_size_m: Option<toml::Spanned<toml::Value>>,
+    noise_scale: Option<toml::Spanned<toml::Value>>,
+    leakage: Option<toml::Spanned<toml::Value>>,
+    motion_scale: Option<toml::Spanned<toml::Value>>,
+    motion: Option<toml::Spanned<toml::Value>>,
+    record: Option<RecordSection>,
+    axes: Option<toml::Spanned<toml::Table>>,
+    outputs: Option<OutputsSection>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RecordSection {
+    sample_rate_hz: Option<toml::Spanned<toml::Value>>,
+    duration_s: Option<toml::Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutputsSection {
+    tau_s: Vec<f64>,
+}
+
+/// Loads a sweep file.
+///
+/// # Errors
+/// [`Error::Io`] if unreadable; [`Error::Parse`] naming `file:line` for TOML errors, unknown
+/// keys and axes, empty or invalid axes.
+pub fn load_sweep(path: &Path) -> Result<SweepSpec> {
+    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut s = parse_sweep(&text, &path.display().to_string())?;
+    s.dir = path.parent().map(Path::to_path_buf);
+    Ok(s)
+}
+
+/// Parses sweep TOML; `file` names it in messages.
+///
+/// # Errors
+/// As [`load_sweep`].
+pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
+    let raw: SweepFile =
+        toml::from_str(text).map_err(|e| crate::io::toml_error(file, text, &e))?;
+    let line = |span: std::ops::Range<usize>| crate::io::line_col(text, span.start).0;
+    let at = |span: std::ops::Range<usize>, key: &str| format!("{file}:{}: {key}", line(span));
+    let scalar = |key: &str, v: &toml::Spanned<toml::Value>| -> Result<Value> {
+        let where_ = at(v.span(), key);
+        match (is_numeric(key), v.get_ref()) {
+            (true, toml::Value::Float(x)) => Ok(Value::Num(*x)),
+            (true, toml::Value::Integer(i)) => Ok(Value::Num(*i as f64)),
+            (false, toml::Value::String(s)) => Ok(Value::Text(s.clone())),
+            (true, other) => Err(Error::parse(
+                where_,
+                format!("expected a number, got {}", other.type_str()),
+            )),
+            (false, other) => Err(Error::parse(
+                where_,
+                format!("expected a string, got {}", other.type_str()),
+            )),
+        }
+    };
+    let mut base = Vec::new();
+    for (key, v) in [
+        ("model", &raw.model),
+        ("array", &raw.array),
+        ("estimator", &raw.estimator),
+        ("half_size_m", &raw.half_size_m),
+        ("noise_scale", &raw.noise_scale),
+        ("leakage", &raw.leakage),
+        ("motion_scale", &raw.motion_scale),
+        ("motion", &raw.motion),
+    ] {
+        if let Some(v) = v {
+            base.push((key.to_string(), scalar(key, v)?));
+        }
+    }
+    if let Some(r) = &raw.record {
+        for (key, v) in [
+            ("sample_rate_hz", &r.sample_rate_hz),
+            ("duration_s", &r.duration_s),
+        ] {
+            if let Some(v) = v {
+                base.push((key.to_string(), scalar(key, v)?));
+            }
+        }
+    }
+    if !base.iter().any(|(k, _)| k == "model") {
+        return Err(Error::parse(
+            file,
+            "a sweep needs model = \"NAME\" (a bundled model or a model file)",
+        ));
+    }
+    // Axes in the order written (by their position in the file).
+    let mut axes = Vec::new();
+    if let Some(table) = &raw.axes {
+        let mut entries: Vec<(&String, &toml::Value)> = table.get_ref().iter().collect();
+        let axes_start = table.span().start;
+        entries.sort_by_key(|(k, _)| line_of_key(text, axes_start, k).unwrap_or(usize::MAX));
+        let axes_line = line(table.span());
+        for (key, v) in entries {
+            let where_ = format!("{file}:{}: axes.{key}", line_of_key(text, axes_start, key).unwrap_or(axes_line));
+            if !AXES.contains(&key.as_str()) {
+                return Err(Error::parse(
+                    where_,
+                    format!("unknown axis; the axes are {}", AXES.join(", ")),
+                ));
+            }
+            let values = axis_values(key, v).map_err(|m| Error::parse(&where_, m))?;
+            if values.is_empty() {
+                return Err(Error::parse(where_, "an axis needs at least one value"));
+            }
+            axes.push((key.clone(), values));
+        }
+    }
+    let tau_s = match raw.outputs {
+        Some(o) => o.tau_s,
+        None => vec![1.0, 10.0, 100.0],
+    };
+    if tau_s.is_empty() || tau_s.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(Error::parse(
+            format!("{file}: outputs.tau_s"),
+            "needs at least one finite averaging time > 0 s",
+        ));
+    }
+    let designs: f64 = axes.iter().map(|(_, v)| v.len() as f64).product();
+    if designs > MAX_DESIGNS as f64 {
+        return Err(Error::parse(
+            format!("{file}: axes"),
+            format!("{designs} designs, more than the limit of {MAX_DESIGNS}"),
+        ));
+    }
+    Ok(SweepSpec {
+        base,
+        axes,
+        tau_s,
+        dir: None,
+    })
+}
+
+fn line_of_key(text: &str, from: usize, key: &str) -> Option<usize> {
+    let mut off = from;
+    for l in text[from..].lines() {
+        let t = l.trim_start();
+        if t.strip_prefix(key)
+            .is_some_and(|r| r.trim_start().starts_with('='))
+        {
+            return Some(crate::io::line_col(text, off).0);
+        }
+        off += l.len() + 1;
+    }
+    None
+}
+
+/// An axis: a list of values, or `{ from, to, points, spacing }` for a numeric one.
+fn axis_values(key: &str, v: &toml::Value) -> std::result::Result<Vec<Value>, String> {
+    let one = |x: &toml::Value| -> std::result::Result<Value, String> {
+        match (is_numeric(key), x) {
+            (true, toml::Value::Float(f)) => Ok(Value::Num(*f)),
+            (true, toml::Value::Integer(i)) => Ok(Value::Num(*i as f64)),
+            (false, toml::Value::String(s)) => Ok(Value::Text(s.clone())),
+            (true, o) => Err(format!("expected numbers, got {}", o.type_str())),
+            (false, o) => Err(format!("expected strings, got {}", o.type_str())),
+        }
+    };
+    match v {
+        toml::Value::Array(a) => a.iter().map(one).collect(),
+        toml::Value::Table(t) if is_numeric(key) => {
+            for k in t.keys() {
+                if !["from", "to", "points", "spacing"].contains(&k.as_str()) {
+                    return Err(format!(
+                        "unknown key `{k}`; a range is {{ from, to, points, spacing }}"
+                    ));
+                }
+            }
+            let num = |k: &str| -> std::result::Result<f64, String> {
+                match t.get(k) {
+                    Some(toml::Value::Float(f)) => Ok(*f),
+                    Some(toml::Value::Integer(i)) => Ok(*i as f64),
+                    Some(o) => Err(format!("{k}: expected a number, got {}", o.type_str())),
+                    None => Err(format!("a range needs `{k}`")),
+                }
+            };
+            let (from, to) = (num("from")?, num("to")?);
+            let points = match t.get("points") {
+                Some(toml::Value::Integer(i)) if *i >= 1 && *i <= MAX_DESIGNS as i64 => *i as usize,
+                Some(o) => return Err(format!("points: expected an integer >= 1, got {o}")),
+                None => return Err("a range needs `points`".into()),
+            };
+            let log = match t.get("spacing") {
+                None => false,
+                Some(toml::Value::String(s)) if s == "linear" => false,
+                Some(toml::Value::String(s)) if s == "log" => true,
+                Some(o) => {
+                    return Err(format!(
+                        "spacing: expected \"linear\" or \"log\", got {o}"
+                    ))
+                }
+            };
+            if !(from.is_finite() && to.is_finite()) {
+                return Err("from and to must be finite".into());
+            }
+            if log && !(from > 0.0 && to > 0.0) {
+                return Err(format!(
+                    "a log range needs from and to > 0, got {from} and {to}"
+                ));
+            }
+            Ok((0..points)
+                .map(|i| {
+                    let t = if points == 1 {
+                        0.0
+                    } else {
+                        i as f64 / (points - 1) as f64
+                    };
+                    // The end points exactly as written.
+                    let x = if i == 0 {
+                        from
+                    } else if i + 1 == points {
+                        to
+                    } else if log {
+                        (from.ln() + t * (to.ln() - from.ln())).exp()
+                    } else {
+                        from + t * (to - from)
+                    };
+                    Value::Num(x)
+                })
+                .collect())
+        }
+        toml::Value::Table(_) => Err("a text axis is a list of values".into()),
+        other => Ok(vec![one(other)?]),
+    }
+}
+
+/// One cell of the table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Cell {
+    /// A number.
+    Num(f64),
+    /// A name, a file or the warnings.
+    Text(String),
+    /// Not reached (a crossing time or crossover).
+    Empty,
+}
+
+/// The result of a sweep: named columns, one row per design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepTable {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Rows, in the order of the designs.
+    pub rows: Vec<Vec<Cell>>,
+}
+
+/// τ as a column name: `1`, `0.5`, `100`.
+fn tau_name(t: f64) -> String {
+    format!("{t}")
+}
+
+/// The output columns after the axes.
+pub fn output_columns(tau_s: &[f64]) -> Vec<String> {
+    let mut c = Vec::new();
+    for q in ["linear_acceleration_adev", "angular_velocity_adev"] {
+        for a in ["x", "y", "z"] {
+            for &t in tau_s {
+                c.push(format!("{q}_{a}_tau_{}s", tau_name(t)));
+            }
+        }
+    }
+    for q in [
+        "position_error_p95_reaches_1m_s",
+        "orientation_error_p95_reaches_2pi_s",
+        "leakage_crossover_hz",
+    ] {
+        for a in ["x", "y", "z"] {
+            c.push(format!("{q}_{a}"));
+        }
+    }
+    c.push("warnings".into());
+    c
+}
+
+impl SweepSpec {
+    /// Number of designs.
+    pub fn designs(&self) -> usize {
+        self.axes.iter().map(|(_, v)| v.len()).product()
+    }
+
+    /// Design `i` (the last axis fastest): every parameter, base then axes.
+    pub fn design(&self, mut i: usize) -> Vec<(String, Value)> {
+        let mut picks = vec![0; self.axes.len()];
+        for (j, (_, v)) in self.axes.iter().enumerate().rev() {
+            picks[j] = i % v.len();
+            i /= v.len();
+        }
+        let mut d: Vec<(String, Value)> = self
+            .base
+            .iter()
+            .filter(|(k, _)| !self.axes.iter().any(|(a, _)| a == k))
+            .cloned()
+            .collect();
+        for (j, (k, v)) in self.axes.iter().enumerate() {
+            d.push((k.clone(), v[picks[j]].clone()));
+        }
+        d
+    }
+
+    fn resolve(&self, name: &str) -> PathBuf {
+        let p = Path::new(name);
+        match &self.dir {
+            Some(d) if p.is_relative() && !p.exists() && d.join(p).exists() => d.join(p),
+            _ => p.to_path_buf(),
+        }
+    }
+}
+
+fn get<'a>(d: &'a [(String, Value)], k: &str) -> Option<&'a Value> {
+    d.iter().find(|(n, _)| n == k).map(|(_, v)| v)
+}
+
+fn num(d: &[(String, Value)], k: &str) -> Option<f64> {
+    match get(d, k) {
+        Some(Value::Num(v)) => Some(*v),
+        _ => None,
+    }
+}
+
+fn text<'a>(d: &'a [(String, Value)], k: &str) -> Option<&'a str> {
+    match get(d, k) {
+        Some(Value::Text(v)) => Some(v),
+        _ => None,
+    }
+}
+
+/// What prepares an engine: model, record, leakage, motion and its scale.
+#[derive(Debug, Clone, PartialEq, Hash, Eq)]
+struct EngineKey {
+    model: String,
+    fs_bits: u64,
+    t_bits: u64,
+    leakage: String,
+    motion: Option<String>,
+    motion_scale_bits: u64,
+}
+
+/// Runs a sweep; `progress` is called with the number of designs done.
+///
+/// # Errors
+/// The one-line errors of the models, arrays, motions and of [`Predictor`], naming the design
+/// (`design 17 (half_size_m = 0.3, noise_scale = 1): ...`).
+pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<SweepTable> {
+    let n = spec.designs();
+    let designs: Vec<Vec<(String, Value)>> = (0..n).map(|i| spec.design(i)).collect();
+    let label = |i: usize| {
+        let d = &designs[i];
+        let axes: Vec<String> = spec
+            .axes
+            .iter()
+            .map(|(k, _)| format!("{k} = {}", get(d, k).map_or(String::new(), |v| v.to_string())))
+            .collect();
+        format!("design {} ({})", i + 1, axes.join(", "))
+    };
+    let in_design = |i: usize, e: Error| Error::parse(label(i), e.to_string());
+    // Distinct models, arrays and motions, loaded once.
+    let mut models: HashMap<String, AccelerometerModel> = HashMap::new();
+    let mut arrays: HashMap<String, ArraySpec> = HashMap::new();
+    let mut motions: HashMap<String, Motion> = HashMap::new();
+    for (i, d) in designs.iter().enumerate() {
+        let m = text(d, "model").unwrap_or("lf").to_string();
+        if !models.contains_key(&m) {
+            let model = load_model(&spec.resolve(&m)).map_err(|e| in_design(i, e))?;
+            models.insert(m, model);
+        }
+        if let Some(a) = text(d, "array") {
+            if !arrays.contains_key(a) {
+                let s = load_array_spec(&spec.resolve(a)).map_err(|e| in_design(i, e))?;
+                arrays.insert(a.to_string(), s);
+            }
+        }
+        if let Some(mo) = text(d, "motion") {
+            if !motions.contains_key(mo) {
+                let m = load_motion(&spec.resolve(mo)).map_err(|e| in_design(i, e))?;
+                motions.insert(mo.to_string(), m);
+            }
+        }
+    }
+    // Each design's engine key and settings.
+    let mut keys: Vec<EngineKey> = Vec::new();
+    let mut settings: Vec<Settings> = Vec::new();
+    let mut design_key = Vec::with_capacity(n);
+    for (i, d) in designs.iter().enumerate() {
+        let m = text(d, "model").unwrap_or("lf");
+        let model = &models[m];
+        let default = model.record();
+        let fs = num(d, "sample_rate_hz").or(default.map(|r| r.sample_rate_hz()));
+        let t = num(d, "duration_s").or(default.map(|r| r.duration_s()));
+        let (Some(fs), Some(t)) = (fs, t) else {
+            return Err(in_design(
+                i,
+                Error::invalid(
+                    "record",
+                    "no record: give [record] sample_rate_hz and duration_s, or a model with one",
+                ),
+            ));
+        };
+        let record = Record::new(fs, t).map_err(|e| in_design(i, e))?;
+        let leakage = match text(d, "leakage").unwrap_or("finite-record") {
+            "finite-record" => LeakageModel::FiniteRecord,
+            "stationary" => LeakageModel::Stationary,
+            other => {
+                return Err(in_design(
+                    i,
+                    Error::invalid(
+                        "leakage",
+                        format!("{other:?}: use \"finite-record\" or \"stationary\""),
+                    ),
+                ))
+            }
+        };
+        let motion_scale = num(d, "motion_scale").unwrap_or(1.0);
+        if !(motion_scale.is_finite() && motion_scale >= 0.0) {
+            return Err(in_design(
+                i,
+                Error::invalid("motion_scale", format!("must be finite and >= 0, got {motion_scale}")),
+            ));
+        }
+        let motion = text(d, "motion").map(|mo| {
+            let mut m = motions[mo].clone();
+            for s in m
+                .angular_acceleration
+                .iter_mut()
+                .chain(m.linear_acceleration.iter_mut())
+            {
+                s.amplitude *= motion_scale;
+            }
+            m
+        });
+        let key = EngineKey {
+            model: m.to_string(),
+            fs_bits: fs.to_bits(),
+            t_bits: t.to_bits(),
+            leakage: format!("{leakage:?}"),
+            motion: text(d, "motion").map(str::to_string),
+            motion_scale_bits: motion_scale.to_bits(),
+        };
+        let k = match keys.iter().position(|x| *x == key) {
+            Some(k) => k,
+            None => {
+                keys.push(key);
+                settings.push(Settings {
+                    record,
+                    leakage,
+                    tau_s: Some(spec.tau_s.clone()),
+                    motion,
+                });
+                keys.len() - 1
+            }
+        };
+        design_key.push(k);
+    }
+    let first_design = |k: usize| design_key.iter().position(|&x| x == k).unwrap_or(0);
+    let engines: Vec<Predictor> = keys
+        .par_iter()
+        .zip(&settings)
+        .enumerate()
+        .map(|(k, (key, s))| {
+            Predictor::new(&models[&key.model], s).map_err(|e| in_design(first_design(k), e))
+        })
+        .collect::<Result<_>>()?;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let rows: Vec<Vec<Cell>> = (0..n)
+        .into_par_iter()
+        .map(|i| -> Result<Vec<Cell>> {
+            let d = &designs[i];
+            let engine = &engines[design_key[i]];
+            let half = num(d, "half_size_m");
+            let spec_a = text(d, "array").map(|a| &arrays[a]);
+            let array = match spec_a {
+                Some(s) => s.at_size(half),
+                None => SensorArray::cube(half.unwrap_or(0.25)),
+            }
+            .map_err(|e| in_design(i, e))?;
+            let array = match text(d, "estimator") {
+                Some(e) => array.with_estimator(
+                    e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?,
+                ),
+                None => array,
+            };
+            let k = num(d, "noise_scale").unwrap_or(1.0);
+            let per_sensor = spec_a.filter(|s| s.sensor_models.iter().any(Option::is_some));
+            let summary = match per_sensor {
+                None => engine.summary(&array, k),
+                Some(s) => {
+                    let base = engine.model().clone().scaled(k)?;
+                    let sm = s.sensor_models(&base, k)?;
+                    predict_sensors(&sm, &array, engine.settings()).map(|b| DesignSummary::of(&b))
+                }
+            }
+            .map_err(|e| in_design(i, e))?;
+            let mut row: Vec<Cell> = spec
+                .axes
+                .iter()
+                .map(|(name, _)| match get(d, name) {
+                    Some(Value::Num(v)) => Cell::Num(*v),
+                    Some(Value::Text(s)) => Cell::Text(s.clone()),
+                    None => Cell::Empty,
+                })
+                .collect();
+            for q in [&summary.linear_acceleration_adev, &summary.angular_velocity_adev] {
+                for a in 0..3 {
+                    row.extend(q.get(a).iter().map(|&v| Cell::Num(v)));
+                }
+            }
+            for q in [
+                &summary.position_error_p95_reaches_1m_s,
+                &summary.orientation_error_p95_reaches_2pi_s,
+                &summary.leakage_crossover_hz,
+            ] {
+                for a in 0..3 {
+                    row.push(q.get(a).map_or(Cell::Empty, Cell::Num));
+                }
+            }
+            row.push(Cell::Text(summary.warnings.join("; ")));
+            let c = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if c % 256 == 0 || c == n {
+                progress(c);
+            }
+            Ok(row)
+        })
+        .collect::<Result<_>>()?;
+    let mut columns: Vec<String> = spec.axes.iter().map(|(k, _)| k.clone()).collect();
+    columns.extend(output_columns(&spec.tau_s));
+    Ok(SweepTable { columns, rows })
+}
+
+impl SweepTable {
+    /// CSV with a header; numbers as Rust's `{}` prints them (shortest round trip), empty
+    /// cells where not reached.
+    ///
+    /// # Errors
+    /// Never for a table in memory (the CSV writer's errors propagate).
+    pub fn to_csv(&self) -> Result<String> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let io = |e: csv::Error| Error::invalid("csv", e.to_string());
+        w.write_record(&self.columns).map_err(io)?;
+        for r in &self.rows {
+            w.write_record(r.iter().map(|c| match c {
+                Cell::Num(v) => format!("{v}"),
+                Cell::Text(s) => s.clone(),
+                Cell::Empty => String::new(),
+            }))
+            .map_err(io)?;
+        }
+        let bytes = w
+            .into_inner()
+            .map_err(|e| Error::invalid("csv", e.to_string()))?;
+        String::from_utf8(bytes).map_err(|e| Error::invalid("csv", e.to_string()))
+    }
+
+    /// JSON: an object of columns in the table's order, each a list of values (`null` where
+    /// not reached).
+    pub fn to_json(&self) -> String {
+        let mut out = String::from("{\n");
+        for (j, c) in self.columns.iter().enumerate() {
+            let col: Vec<serde_json::Value> = self
+                .rows
+                .iter()
+                .map(|r| match &r[j] {
+                    Cell::Num(v) => serde_json::json!(v),
+                    Cell::Text(s) => serde_json::json!(s),
+                    Cell::Empty => serde_json::Value::Null,
+                })
+                .collect();
+            out += &format!(
+                "  {}: {}{}\n",
+                serde_json::Value::String(c.clone()),
+                serde_json::Value::Array(col),
+                if j + 1 < self.columns.len() { "," } else { "" }
+            );
+        }
+        out + "}\n"
+    }
+}
