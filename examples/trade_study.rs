@@ -1,12 +1,11 @@
-//! Trade study through the library: sweep the cube half-size ℓ and an accelerometer noise
-//! scale factor, and tabulate the Allan deviations at τ = 1 s of linear acceleration and
-//! angular velocity (x axis) for the bundled LF model on its own record. The engine is prepared
-//! once ([`gfins::Predictor`]); each design is then a cheap `budget_scaled`.
+//! Trade study through the library's sweep API (`gfins::sweep`, what `gfins sweep` runs): the
+//! cube half-size ℓ against an accelerometer noise scale factor for the bundled LF model on its
+//! own record, tabulating the Allan deviations at τ = 1 s of linear acceleration and angular
+//! velocity (x axis). The engine is prepared once; each design is a cheap summary.
 //!
 //! Run: `cargo run --release --example trade_study`
 
-use gfins::io::load_model;
-use gfins::{Predictor, Record, SensorArray, Settings};
+use gfins::sweep::{parse_sweep, run_sweep, Cell};
 
 /// One row of the study.
 #[derive(Debug, Clone, Copy)]
@@ -23,25 +22,33 @@ pub struct Row {
 
 /// Runs the sweep.
 pub fn sweep(half_sizes_m: &[f64], noise_scales: &[f64]) -> gfins::Result<Vec<Row>> {
-    let base = load_model(std::path::Path::new("lf"))?;
-    let record = base.record().unwrap_or(Record::new(1.0, 10_000.0)?);
-    let mut settings = Settings::new(record);
-    settings.tau_s = Some(vec![1.0]);
-    let predictor = Predictor::new(&base, &settings)?;
-    let mut rows = Vec::new();
-    for &l in half_sizes_m {
-        let array = SensorArray::cube(l)?;
-        for &k in noise_scales {
-            let b = predictor.budget_scaled(&array, k)?;
-            rows.push(Row {
-                half_size_m: l,
-                noise_scale: k,
-                linear_adev_1s: b.linear_acceleration_adev.x[0],
-                angular_velocity_adev_1s: b.angular_velocity_adev.x[0],
-            });
-        }
-    }
-    Ok(rows)
+    let spec = parse_sweep(
+        &format!(
+            "model = \"lf\"\n[axes]\nhalf_size_m = {half_sizes_m:?}\nnoise_scale = {noise_scales:?}\n\
+             [outputs]\ntau_s = [1.0]\n"
+        ),
+        "trade_study",
+    )?;
+    let table = run_sweep(&spec, &|_| {})?;
+    let col = |name: &str| table.columns.iter().position(|c| c == name);
+    let (lin, ang) = (
+        col("linear_acceleration_adev_x_tau_1s"),
+        col("angular_velocity_adev_x_tau_1s"),
+    );
+    let num = |r: &[Cell], j: Option<usize>| match j.map(|j| &r[j]) {
+        Some(Cell::Num(v)) => *v,
+        _ => f64::NAN,
+    };
+    Ok(table
+        .rows
+        .iter()
+        .map(|r| Row {
+            half_size_m: num(r, Some(0)),
+            noise_scale: num(r, Some(1)),
+            linear_adev_1s: num(r, lin),
+            angular_velocity_adev_1s: num(r, ang),
+        })
+        .collect())
 }
 
 /// The sweep as a printable table.

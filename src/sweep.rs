@@ -145,8 +145,7 @@ pub fn load_sweep(path: &Path) -> Result<SweepSpec> {
 /// # Errors
 /// As [`load_sweep`].
 pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
-    let raw: SweepFile =
-        toml::from_str(text).map_err(|e| crate::io::toml_error(file, text, &e))?;
+    let raw: SweepFile = toml::from_str(text).map_err(|e| crate::io::toml_error(file, text, &e))?;
     let line = |span: std::ops::Range<usize>| crate::io::line_col(text, span.start).0;
     let at = |span: std::ops::Range<usize>, key: &str| format!("{file}:{}: {key}", line(span));
     let scalar = |key: &str, v: &toml::Spanned<toml::Value>| -> Result<Value> {
@@ -204,7 +203,10 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
         entries.sort_by_key(|(k, _)| line_of_key(text, axes_start, k).unwrap_or(usize::MAX));
         let axes_line = line(table.span());
         for (key, v) in entries {
-            let where_ = format!("{file}:{}: axes.{key}", line_of_key(text, axes_start, key).unwrap_or(axes_line));
+            let where_ = format!(
+                "{file}:{}: axes.{key}",
+                line_of_key(text, axes_start, key).unwrap_or(axes_line)
+            );
             if !AXES.contains(&key.as_str()) {
                 return Err(Error::parse(
                     where_,
@@ -296,11 +298,7 @@ fn axis_values(key: &str, v: &toml::Value) -> std::result::Result<Vec<Value>, St
                 None => false,
                 Some(toml::Value::String(s)) if s == "linear" => false,
                 Some(toml::Value::String(s)) if s == "log" => true,
-                Some(o) => {
-                    return Err(format!(
-                        "spacing: expected \"linear\" or \"log\", got {o}"
-                    ))
-                }
+                Some(o) => return Err(format!("spacing: expected \"linear\" or \"log\", got {o}")),
             };
             if !(from.is_finite() && to.is_finite()) {
                 return Err("from and to must be finite".into());
@@ -461,7 +459,12 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         let axes: Vec<String> = spec
             .axes
             .iter()
-            .map(|(k, _)| format!("{k} = {}", get(d, k).map_or(String::new(), |v| v.to_string())))
+            .map(|(k, _)| {
+                format!(
+                    "{k} = {}",
+                    get(d, k).map_or(String::new(), |v| v.to_string())
+                )
+            })
             .collect();
         format!("design {} ({})", i + 1, axes.join(", "))
     };
@@ -472,9 +475,9 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
     let mut motions: HashMap<String, Motion> = HashMap::new();
     for (i, d) in designs.iter().enumerate() {
         let m = text(d, "model").unwrap_or("lf").to_string();
-        if !models.contains_key(&m) {
-            let model = load_model(&spec.resolve(&m)).map_err(|e| in_design(i, e))?;
-            models.insert(m, model);
+        if let std::collections::hash_map::Entry::Vacant(slot) = models.entry(m) {
+            let model = load_model(&spec.resolve(slot.key())).map_err(|e| in_design(i, e))?;
+            slot.insert(model);
         }
         if let Some(a) = text(d, "array") {
             if !arrays.contains_key(a) {
@@ -526,7 +529,10 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         if !(motion_scale.is_finite() && motion_scale >= 0.0) {
             return Err(in_design(
                 i,
-                Error::invalid("motion_scale", format!("must be finite and >= 0, got {motion_scale}")),
+                Error::invalid(
+                    "motion_scale",
+                    format!("must be finite and >= 0, got {motion_scale}"),
+                ),
             ));
         }
         let motion = text(d, "motion").map(|mo| {
@@ -586,9 +592,9 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             }
             .map_err(|e| in_design(i, e))?;
             let array = match text(d, "estimator") {
-                Some(e) => array.with_estimator(
-                    e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?,
-                ),
+                Some(e) => {
+                    array.with_estimator(e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?)
+                }
                 None => array,
             };
             let k = num(d, "noise_scale").unwrap_or(1.0);
@@ -611,7 +617,10 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                     None => Cell::Empty,
                 })
                 .collect();
-            for q in [&summary.linear_acceleration_adev, &summary.angular_velocity_adev] {
+            for q in [
+                &summary.linear_acceleration_adev,
+                &summary.angular_velocity_adev,
+            ] {
                 for a in 0..3 {
                     row.extend(q.get(a).iter().map(|&v| Cell::Num(v)));
                 }

@@ -46,9 +46,8 @@ pub(super) fn cmd_sweep(a: SweepArgs) -> Result<()> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let table = pool.install(|| {
-        gfins::sweep::run_sweep(&spec, &|done| pb.set_position(done as u64))
-    })?;
+    let table =
+        pool.install(|| gfins::sweep::run_sweep(&spec, &|done| pb.set_position(done as u64)))?;
     pb.finish_and_clear();
     let warned = table
         .rows

@@ -1228,3 +1228,114 @@ fn hybrid_array_files_and_common_mode_terms() {
         .assert()
         .success();
 }
+
+#[test]
+fn sweep_command_writes_rows_that_equal_predict() {
+    // Two designs through the command line: each CSV row equals `gfins predict --format json`
+    // of that design (half-size, noise scale) to 1e-12; JSON has the same columns in order;
+    // any thread count writes the same bytes.
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = write(
+        dir.path(),
+        "s.toml",
+        "model = \"lf\"\narray = \"tetra12\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 2000.0\n\
+         [axes]\nhalf_size_m = [0.1, 0.4]\nnoise_scale = [3.0]\n[outputs]\ntau_s = [2.0, 20.0]\n",
+    );
+    let run = |threads: &str, format: &str| {
+        let out = gfins()
+            .arg("sweep")
+            .arg(&sweep)
+            .args(["--threads", threads, "--format", format])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let csv = run("1", "csv");
+    assert_eq!(csv, run("2", "csv"));
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..3],
+        &[
+            "half_size_m",
+            "noise_scale",
+            "linear_acceleration_adev_x_tau_2s"
+        ]
+    );
+    assert_eq!(header.last(), Some(&"warnings"));
+    for (line, half) in lines.zip(["0.1", "0.4"]) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[0], half);
+        let out = gfins()
+            .args(["predict", "lf", "--array", "tetra12", "--half-size-m", half])
+            .args([
+                "--noise-scale",
+                "3",
+                "--duration-s",
+                "2000",
+                "--tau-s",
+                "2,20",
+            ])
+            .args(["--format", "json"])
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        for (q, axis, i, tau) in [
+            ("linear_acceleration_adev", "x", 0, "2"),
+            ("linear_acceleration_adev", "z", 1, "20"),
+            ("angular_velocity_adev", "y", 1, "20"),
+        ] {
+            let got: f64 = cells[col(&format!("{q}_{axis}_tau_{tau}s"))]
+                .parse()
+                .unwrap();
+            let want = v[q][axis][i].as_f64().unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "{q} {axis} {tau}: {got} vs {want}"
+            );
+        }
+        let got: f64 = cells[col("position_error_p95_reaches_1m_s_x")]
+            .parse()
+            .unwrap();
+        let want = v["position_error_p95_reaches_1m_s"]["x"].as_f64().unwrap();
+        assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+        assert_eq!(
+            cells[col("leakage_crossover_hz_x")],
+            "",
+            "tensor: no crossover"
+        );
+    }
+    let json: serde_json::Value = serde_json::from_str(&run("2", "json")).unwrap();
+    let keys: Vec<&String> = json.as_object().unwrap().keys().collect();
+    assert_eq!(keys.len(), header.len());
+    assert_eq!(json["half_size_m"], serde_json::json!([0.1, 0.4]));
+    assert_eq!(
+        json["leakage_crossover_hz_y"],
+        serde_json::json!([null, null])
+    );
+    // The sweep file may not be its own output; a bad axis is one line naming file and line.
+    fails(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "-o",
+            sweep.to_str().unwrap(),
+        ],
+        &["--output", "it is the input"],
+    );
+    let bad = write(
+        dir.path(),
+        "b.toml",
+        "model = \"lf\"\n[axes]\nsize = [1.0]\n",
+    );
+    fails(
+        &["sweep", bad.to_str().unwrap()],
+        &["b.toml:3: axes.size", "unknown axis"],
+    );
+}

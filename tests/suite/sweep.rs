@@ -89,7 +89,9 @@ fn sweep_rows_equal_single_predictions() {
     let mut rng = Rng::new(61);
     let mut halves: Vec<f64> = (0..3).map(|_| 0.05 + rng.uniform()).collect();
     halves.sort_by(f64::total_cmp);
-    let ks: Vec<f64> = (0..3).map(|_| 10f64.powf(2.0 * rng.uniform() - 1.0)).collect();
+    let ks: Vec<f64> = (0..3)
+        .map(|_| 10f64.powf(2.0 * rng.uniform() - 1.0))
+        .collect();
     let text = format!(
         "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 2000.0\n[axes]\n\
          model = [\"lf\", \"hf\"]\narray = [\"cube\", \"tetra12\"]\nhalf_size_m = {halves:?}\n\
@@ -100,7 +102,10 @@ fn sweep_rows_equal_single_predictions() {
     assert_eq!(s.designs(), 2 * 2 * 3 * 3 * 2);
     let table = run_sweep(&s, &quiet).unwrap();
     assert_eq!(table.rows.len(), s.designs());
-    assert_eq!(&table.columns[..5], &["model", "array", "half_size_m", "noise_scale", "leakage"]);
+    assert_eq!(
+        &table.columns[..5],
+        &["model", "array", "half_size_m", "noise_scale", "leakage"]
+    );
     for i in (0..s.designs()).step_by(5) {
         let row = &table.rows[i];
         let (Cell::Text(m), Cell::Text(a), Cell::Num(h), Cell::Num(k), Cell::Text(l)) =
@@ -113,7 +118,17 @@ fn sweep_rows_equal_single_predictions() {
         } else {
             LeakageModel::FiniteRecord
         };
-        let b = single(m, Some(a), Some(*h), *k, 1.0, 2000.0, leak, None, &[1.0, 5.0, 50.0]);
+        let b = single(
+            m,
+            Some(a),
+            Some(*h),
+            *k,
+            1.0,
+            2000.0,
+            leak,
+            None,
+            &[1.0, 5.0, 50.0],
+        );
         check_row(row, 5, &b, &format!("design {i}"));
     }
     // The paper's motion scaled: the motion term enters the linear Allan deviations.
@@ -161,7 +176,10 @@ fn axes_are_parsed_and_multiplied_in_order() {
         assert!((got / want - 1.0).abs() < 1e-14, "{got} vs {want}");
     }
     assert_eq!(h[4], 1000.0);
-    assert_eq!(s.axes[2].1, vec![Value::Num(100.0), Value::Num(150.0), Value::Num(200.0)]);
+    assert_eq!(
+        s.axes[2].1,
+        vec![Value::Num(100.0), Value::Num(150.0), Value::Num(200.0)]
+    );
     assert_eq!(s.designs(), 2 * 5 * 3);
     // The last axis is fastest; the axis overrides the base value.
     let d = s.design(1);
@@ -229,8 +247,14 @@ fn bad_sweep_files_are_one_line_errors() {
     // Errors found while running name the design.
     let s = spec("model = \"lf\"\n[axes]\nnoise_scale = [1.0, -2.0]\n");
     let err = run_sweep(&s, &quiet).unwrap_err().to_string();
-    assert!(err.contains("design 2 (noise_scale = -2)") && err.contains("noise_scale"), "{err}");
+    assert!(
+        err.contains("design 2 (noise_scale = -2)") && err.contains("noise_scale"),
+        "{err}"
+    );
     let s = spec("model = \"nope.toml\"\n");
     let err = run_sweep(&s, &quiet).unwrap_err().to_string();
-    assert!(err.contains("design 1") && err.contains("nope.toml"), "{err}");
+    assert!(
+        err.contains("design 1") && err.contains("nope.toml"),
+        "{err}"
+    );
 }

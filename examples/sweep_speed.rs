@@ -1,0 +1,64 @@
+//! The issue's sweep benchmark, side by side in one run: 10 000 designs (100 cube half-sizes ×
+//! 100 noise scales on the LF paper record, τ = 1, 10, 100 s) by `gfins::sweep::run_sweep`,
+//! against `gfins::predict` called per design (timed on every 100th design, 100 calls, and
+//! scaled to 10 000: a full loop would take ~30 s). Best of 3 for the sweep.
+//!
+//! Run: `cargo run --release --example sweep_speed`
+
+use std::time::Instant;
+
+use gfins::io::load_model;
+use gfins::sweep::{parse_sweep, run_sweep};
+use gfins::{predict, Record, SensorArray, Settings};
+
+const SWEEP: &str = "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 10000.0\n\
+    [axes]\nhalf_size_m = { from = 0.05, to = 1.0, points = 100, spacing = \"log\" }\n\
+    noise_scale = { from = 0.1, to = 10.0, points = 100, spacing = \"log\" }\n\
+    [outputs]\ntau_s = [1.0, 10.0, 100.0]\n";
+
+fn main() -> gfins::Result<()> {
+    let spec = parse_sweep(SWEEP, "sweep_speed")?;
+    let n = spec.designs();
+    let mut best = f64::INFINITY;
+    let mut rows = 0;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let table = run_sweep(&spec, &|_| {})?;
+        best = best.min(t.elapsed().as_secs_f64());
+        rows = table.rows.len();
+    }
+    let lf = load_model("lf".as_ref())?;
+    let mut settings = Settings::new(Record::new(1.0, 10_000.0)?);
+    settings.tau_s = Some(vec![1.0, 10.0, 100.0]);
+    let t = Instant::now();
+    let mut calls = 0;
+    for i in (0..n).step_by(100) {
+        let d = spec.design(i);
+        let num = |k: &str| {
+            d.iter()
+                .find(|(n, _)| n == k)
+                .and_then(|(_, v)| match v {
+                    gfins::sweep::Value::Num(x) => Some(*x),
+                    _ => None,
+                })
+                .unwrap_or(1.0)
+        };
+        let model = lf.clone().scaled(num("noise_scale"))?;
+        let b = predict(&model, &SensorArray::cube(num("half_size_m"))?, &settings)?;
+        assert!(b.linear_acceleration_adev.x[0] > 0.0);
+        calls += 1;
+    }
+    let per_call = t.elapsed().as_secs_f64() / calls as f64;
+    let loop_s = per_call * n as f64;
+    println!(
+        "sweep: {rows} designs in {best:.3} s ({:.1} µs a design, {} threads)",
+        best / n as f64 * 1e6,
+        rayon::current_num_threads()
+    );
+    println!(
+        "predict per design: {:.2} ms a call ({calls} calls) -> {loop_s:.1} s for {n} designs",
+        per_call * 1e3
+    );
+    println!("ratio: {:.0}x", loop_s / best);
+    Ok(())
+}
