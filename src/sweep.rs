@@ -695,3 +695,66 @@ impl SweepTable {
         out + "}\n"
     }
 }
+
+impl SweepTable {
+    /// Reads a table written by [`SweepTable::to_csv`] (`gfins sweep` output): numbers where a
+    /// cell parses as one, empty cells as [`Cell::Empty`], the rest as text.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming `file:line` for a malformed CSV or a row of the wrong length.
+    pub fn from_csv(text: &str, file: &str) -> Result<Self> {
+        let mut r = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(text.as_bytes());
+        let columns: Vec<String> = r
+            .headers()
+            .map_err(|e| Error::parse(format!("{file}:1"), e.to_string()))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| Error::parse(format!("{file}:{}", i + 2), e.to_string()))?;
+            if rec.len() != columns.len() {
+                return Err(Error::parse(
+                    format!("{file}:{}", i + 2),
+                    format!("{} cells, the header has {}", rec.len(), columns.len()),
+                ));
+            }
+            rows.push(
+                rec.iter()
+                    .map(|c| {
+                        if c.is_empty() {
+                            Cell::Empty
+                        } else {
+                            match c.parse::<f64>() {
+                                Ok(v) if v.is_finite() => Cell::Num(v),
+                                _ => Cell::Text(c.to_string()),
+                            }
+                        }
+                    })
+                    .collect(),
+            );
+        }
+        if rows.is_empty() {
+            return Err(Error::parse(file, "no rows: not a gfins sweep table"));
+        }
+        Ok(SweepTable { columns, rows })
+    }
+
+    /// The index of column `name`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `flag` and listing the columns.
+    pub fn column(&self, name: &str, flag: &str) -> Result<usize> {
+        self.columns.iter().position(|c| c == name).ok_or_else(|| {
+            Error::invalid(
+                flag,
+                format!(
+                    "no column {name:?}; the table has {}",
+                    self.columns.join(", ")
+                ),
+            )
+        })
+    }
+}

@@ -103,6 +103,8 @@ enum PlotCommand {
     /// file with an optional predict file of the same inputs (simulated against predicted), or
     /// a check file (its simulation against its prediction), or an adev / psd file.
     Json(PlotJsonArgs),
+    /// A column of a `gfins sweep` table against another, one line per value of a third.
+    Sweep(PlotSweepArgs),
 }
 
 #[derive(Args, Debug)]
@@ -418,6 +420,7 @@ fn dispatch(cmd: Command) -> Result<()> {
             PlotCommand::Predict(a) => cmd_plot_predict(a),
             PlotCommand::Compare(a) => cmd_plot_compare(a),
             PlotCommand::Json(a) => cmd_plot_json(a),
+            PlotCommand::Sweep(a) => cmd_plot_sweep(a),
         },
         Command::Reproduce(a) => cmd_reproduce(a),
         Command::Models => cmd_models(),

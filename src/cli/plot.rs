@@ -369,3 +369,124 @@ pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
     };
     save_chart(&fig, &a.chart)
 }
+
+#[derive(Args, Debug)]
+pub(super) struct PlotSweepArgs {
+    /// A `gfins sweep` CSV output.
+    table: PathBuf,
+    /// Column on the x axis (a numeric axis of the sweep).
+    #[arg(long, value_name = "COLUMN")]
+    x: String,
+    /// Column on the y axis (any numeric column).
+    #[arg(long, value_name = "COLUMN")]
+    y: String,
+    /// One line per value of this column [default: a single line].
+    #[arg(long, value_name = "COLUMN")]
+    series: Option<String>,
+    #[command(flatten)]
+    chart: ChartArgs,
+}
+
+/// `gfins plot sweep`: a column of a sweep table against another, one line per value of a
+/// third; log axes where the data are positive and span a decade or more.
+pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
+    use gfins::sweep::{Cell, SweepTable};
+    a.chart.check(&[a.table.as_path()])?;
+    let file = a.table.display().to_string();
+    let text = gfins::io::read_input(&a.table)?;
+    let t = SweepTable::from_csv(&text, &file)?;
+    let (xi, yi) = (t.column(&a.x, "--x")?, t.column(&a.y, "--y")?);
+    let si = a
+        .series
+        .as_deref()
+        .map(|s| t.column(s, "--series"))
+        .transpose()?;
+    let key = |c: &Cell| match c {
+        Cell::Num(v) => format!("{v}"),
+        Cell::Text(s) => s.clone(),
+        Cell::Empty => String::new(),
+    };
+    // Groups in order of first appearance.
+    let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for r in &t.rows {
+        let Cell::Num(x) = r[xi] else {
+            return Err(anyhow!(
+                "invalid --x {}: column {:?} is not numeric",
+                a.x,
+                a.x
+            ));
+        };
+        let y = match r[yi] {
+            Cell::Num(y) => y,
+            Cell::Empty => continue, // not reached
+            Cell::Text(_) => {
+                return Err(anyhow!(
+                    "invalid --y {}: column {:?} is not numeric",
+                    a.y,
+                    a.y
+                ))
+            }
+        };
+        let g = si.map_or(String::new(), |s| key(&r[s]));
+        match groups.iter_mut().find(|(k, _)| *k == g) {
+            Some((_, pts)) => pts.push((x, y)),
+            None => groups.push((g, vec![(x, y)])),
+        }
+    }
+    for (g, pts) in &mut groups {
+        pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+        if let Some(w) = pts.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(anyhow!(
+                "{file}: several rows have {} = {}{}: another axis of the sweep varies too; \
+                 give it as --series, or sweep one axis less",
+                a.x,
+                w[0].0,
+                if g.is_empty() {
+                    String::new()
+                } else {
+                    format!(" in series {g}")
+                }
+            ));
+        }
+    }
+    let scale = |v: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = v.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        });
+        if lo > 0.0 && hi / lo >= 10.0 {
+            gfins::plot::Scale::Log
+        } else {
+            gfins::plot::Scale::Linear
+        }
+    };
+    let all = || groups.iter().flat_map(|(_, p)| p.iter());
+    if all().next().is_none() {
+        return Err(anyhow!("{file}: column {} has no value to draw", a.y));
+    }
+    let xs = scale(&mut all().map(|p| p.0));
+    let ys = scale(&mut all().map(|p| p.1));
+    let title = a
+        .chart
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{} against {}", a.y, a.x));
+    let mut chart = gfins::plot::Chart::new(title.clone(), a.x.clone(), a.y.clone(), xs, ys);
+    for (i, (g, pts)) in groups.iter().enumerate() {
+        let label = match &a.series {
+            Some(s) => format!("{s} = {g}"),
+            None => String::new(),
+        };
+        chart.series.push(gfins::plot::Series::line(
+            label,
+            pts.iter().map(|p| p.0).collect(),
+            pts.iter().map(|p| p.1).collect(),
+            gfins::plot::colors::CYCLE[i % gfins::plot::colors::CYCLE.len()],
+        ));
+    }
+    if a.series.is_none() {
+        chart.legend = gfins::plot::Legend::Hidden;
+    }
+    let mut fig = gfins::plot::Figure::single(chart);
+    fig.title = String::new();
+    save_chart(&fig, &a.chart)
+}

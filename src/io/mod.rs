@@ -33,6 +33,17 @@ pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
     })
 }
 
+/// Reads a text file as [`read_text`] does (no byte-order mark), with the path in the error.
+///
+/// # Errors
+/// [`crate::Error::Io`] naming the file.
+pub fn read_input(path: &Path) -> crate::Result<String> {
+    read_text(path).map_err(|source| crate::Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// A file shipped inside the binary (the model and device files of `models/`).
 #[derive(Debug, Clone, Copy)]
 pub struct BundledFile {

@@ -1339,3 +1339,75 @@ fn sweep_command_writes_rows_that_equal_predict() {
         &["b.toml:3: axes.size", "unknown axis"],
     );
 }
+
+#[test]
+fn plot_sweep_draws_one_line_per_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = write(
+        dir.path(),
+        "s.toml",
+        "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 1000.0\n[axes]\n\
+         noise_scale = [0.1, 10.0]\n\
+         half_size_m = { from = 0.01, to = 1.0, points = 9, spacing = \"log\" }\n",
+    );
+    let table = dir.path().join("t.csv");
+    gfins()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&table)
+        .assert()
+        .success();
+    let svg = dir.path().join("p.svg");
+    gfins()
+        .args(["plot", "sweep"])
+        .arg(&table)
+        .args([
+            "--x",
+            "half_size_m",
+            "--y",
+            "angular_velocity_adev_x_tau_10s",
+        ])
+        .args(["--series", "noise_scale", "-o"])
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("noise_scale = 0.1") && text.contains("noise_scale = 10"));
+    let t = table.to_str().unwrap();
+    // Another axis varies along x: an error, not a zigzag.
+    fails(
+        &[
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "half_size_m",
+            "--y",
+            "angular_velocity_adev_x_tau_10s",
+            "-o",
+            "x.svg",
+        ],
+        &["several rows have half_size_m = 0.01", "--series"],
+    );
+    fails(
+        &[
+            "plot", "sweep", t, "--x", "size", "--y", "warnings", "-o", "x.svg",
+        ],
+        &["invalid --x", "no column \"size\""],
+    );
+    fails(
+        &[
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "warnings",
+            "--y",
+            "half_size_m",
+            "-o",
+            "x.svg",
+        ],
+        &["invalid --x", "not numeric"],
+    );
+}
