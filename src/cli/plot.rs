@@ -371,6 +371,7 @@ pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
 }
 
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub(super) struct PlotSweepArgs {
     /// A `gfins sweep` CSV output.
     table: PathBuf,
@@ -381,8 +382,15 @@ pub(super) struct PlotSweepArgs {
     #[arg(long, value_name = "COLUMN")]
     y: String,
     /// One line per value of this column [default: a single line].
-    #[arg(long, value_name = "COLUMN")]
+    #[arg(long, value_name = "COLUMN", conflicts_with = "heatmap")]
     series: Option<String>,
+    /// Draw this column as a heatmap over the two axes --x and --y (log colour scale, with a
+    /// labelled colour bar).
+    #[arg(long, value_name = "COLUMN")]
+    heatmap: Option<String>,
+    /// With --heatmap: draw the contour where the column equals this value.
+    #[arg(long, value_name = "VALUE", requires = "heatmap")]
+    contour: Option<f64>,
     #[command(flatten)]
     chart: ChartArgs,
 }
@@ -396,6 +404,9 @@ pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
     let text = gfins::io::read_input(&a.table)?;
     let t = SweepTable::from_csv(&text, &file)?;
     let (xi, yi) = (t.column(&a.x, "--x")?, t.column(&a.y, "--y")?);
+    if let Some(z) = &a.heatmap {
+        return plot_heatmap(&a, &t, &file, xi, yi, t.column(z, "--heatmap")?, z);
+    }
     let si = a
         .series
         .as_deref()
@@ -488,5 +499,108 @@ pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
     }
     let mut fig = gfins::plot::Figure::single(chart);
     fig.title = String::new();
+    save_chart(&fig, &a.chart)
+}
+
+/// `plot sweep --heatmap`: column `zi` over the axes `xi` and `yi`.
+fn plot_heatmap(
+    a: &PlotSweepArgs,
+    t: &gfins::sweep::SweepTable,
+    file: &str,
+    xi: usize,
+    yi: usize,
+    zi: usize,
+    z_name: &str,
+) -> Result<()> {
+    use gfins::sweep::Cell;
+    if let Some(c) = a.contour {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(anyhow!(
+                "invalid --contour {c}: a level > 0 on the log colour scale"
+            ));
+        }
+    }
+    let num = |c: &Cell, flag: &str, name: &str| match c {
+        Cell::Num(v) => Ok(*v),
+        _ => Err(anyhow!(
+            "invalid {flag} {name}: column {name:?} is not numeric"
+        )),
+    };
+    let mut xs: Vec<f64> = Vec::new();
+    let mut ys: Vec<f64> = Vec::new();
+    let mut pts = Vec::new();
+    for r in &t.rows {
+        let (x, y) = (num(&r[xi], "--x", &a.x)?, num(&r[yi], "--y", &a.y)?);
+        let z = match &r[zi] {
+            Cell::Num(v) => Some(*v),
+            Cell::Empty => None,
+            Cell::Text(_) => {
+                return Err(anyhow!(
+                    "invalid --heatmap {z_name}: column {z_name:?} is not numeric"
+                ))
+            }
+        };
+        xs.push(x);
+        ys.push(y);
+        pts.push((x, y, z));
+    }
+    let uniq = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+    };
+    uniq(&mut xs);
+    uniq(&mut ys);
+    let mut z = vec![vec![None; xs.len()]; ys.len()];
+    let mut seen = vec![vec![false; xs.len()]; ys.len()];
+    for (x, y, v) in pts {
+        let i = xs.partition_point(|&p| p < x);
+        let j = ys.partition_point(|&p| p < y);
+        if seen[j][i] {
+            return Err(anyhow!(
+                "{file}: several rows have {} = {x} and {} = {y}: another axis of the sweep \
+                 varies too; sweep only the two axes of the heatmap",
+                a.x,
+                a.y
+            ));
+        }
+        seen[j][i] = true;
+        z[j][i] = v;
+    }
+    if !z.iter().flatten().flatten().any(|v| *v > 0.0) {
+        return Err(anyhow!(
+            "{file}: column {z_name} has no positive value to draw"
+        ));
+    }
+    let scale = |v: &[f64]| {
+        let (lo, hi) = (v[0], v[v.len() - 1]);
+        if lo > 0.0 && hi / lo >= 10.0 {
+            gfins::plot::Scale::Log
+        } else {
+            gfins::plot::Scale::Linear
+        }
+    };
+    let title = a
+        .chart
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{z_name} over {} and {}", a.x, a.y));
+    let mut chart =
+        gfins::plot::Chart::new(title, a.x.clone(), a.y.clone(), scale(&xs), scale(&ys));
+    chart.legend = gfins::plot::Legend::UpperRight;
+    let h = gfins::plot::Heatmap {
+        x: xs,
+        y: ys,
+        z,
+        z_label: z_name.to_string(),
+        contour: a.contour,
+    };
+    // The axes end at the cells.
+    if let Some((xr, yr)) = h.extent(chart.x_scale, chart.y_scale) {
+        chart.x_range = Some(xr);
+        chart.y_range = Some(yr);
+    }
+    chart.heatmap = Some(h);
+    let mut fig = gfins::plot::Figure::single(chart);
+    fig.width_px = 1000;
     save_chart(&fig, &a.chart)
 }

@@ -69,6 +69,15 @@ fn data_extents(chart: &Chart) -> (Extent, Extent) {
             extend(&mut ye, v);
         }
     }
+    if let Some(h) = &chart.heatmap {
+        for (scale, c, e) in [(xs, &h.x, &mut xe), (ys, &h.y, &mut ye)] {
+            if let Some(m) = mapped(scale, c) {
+                for v in cell_edges(&m) {
+                    extend(e, v);
+                }
+            }
+        }
+    }
     (xe, ye)
 }
 
@@ -136,6 +145,16 @@ where
     let (y0, y1) = axis_range(ys, ye, chart.y_range)?;
 
     let font = |size: u32| (FAMILY, size).into_font();
+    // A heatmap's colour bar takes the right edge of the panel.
+    let (main, bar) = match &chart.heatmap {
+        Some(_) => {
+            let w = area.dim_in_pixel().0 as i32;
+            let (m, b) = area.split_horizontally(w - 130);
+            (m, Some(b))
+        }
+        None => (area.clone(), None),
+    };
+    let area = &main;
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(12)
@@ -150,7 +169,14 @@ where
 
     draw_mesh(&mut ctx, chart, (x0, x1), (y0, y1))?;
 
-    let mut summary = Vec::with_capacity(chart.series.len() + chart.reference_lines.len());
+    let mut summary = Vec::with_capacity(chart.series.len() + chart.reference_lines.len() + 1);
+    if let Some(h) = &chart.heatmap {
+        let cells = draw_heatmap(&mut ctx, h, (xs, ys))?;
+        summary.push((h.z_label.clone(), cells));
+        if let Some(b) = &bar {
+            draw_colorbar(b, h)?;
+        }
+    }
     for s in &chart.series {
         let drawn = draw_one_series(&mut ctx, s, (xs, ys), (x0, x1), (y0, y1))?;
         summary.push((s.label.clone(), drawn));
@@ -173,8 +199,9 @@ where
         summary.push((r.label.clone(), drawn));
     }
     let position = legend_position(chart.legend);
-    let has_labels =
-        chart.series.iter().any(|s| !s.label.is_empty()) || !chart.reference_lines.is_empty();
+    let has_labels = chart.series.iter().any(|s| !s.label.is_empty())
+        || !chart.reference_lines.is_empty()
+        || chart.heatmap.as_ref().is_some_and(|h| h.contour.is_some());
     if let (Some(p), true) = (position, has_labels) {
         ctx.configure_series_labels()
             .position(p)
@@ -404,9 +431,273 @@ where
     Ok(out)
 }
 
+/// Viridis-like colour for `t` in [0, 1] (linear between six of viridis' stops).
+pub fn colormap(t: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 6] = [
+        (68, 1, 84),
+        (65, 68, 135),
+        (42, 120, 142),
+        (34, 168, 132),
+        (122, 209, 81),
+        (253, 231, 37),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Cell edges (mapped coordinates) around increasing cell centres: midpoints, and half a
+/// spacing beyond the ends (±0.5 for a single centre).
+fn cell_edges(c: &[f64]) -> Vec<f64> {
+    match c.len() {
+        0 => Vec::new(),
+        1 => vec![c[0] - 0.5, c[0] + 0.5],
+        n => {
+            let mut e = Vec::with_capacity(n + 1);
+            e.push(c[0] - 0.5 * (c[1] - c[0]));
+            e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+            e
+        }
+    }
+}
+
+impl Heatmap {
+    /// The outer edges of the cells in data units, `((x_lo, x_hi), (y_lo, y_hi))`, on the
+    /// given scales (for an axis range that ends at the cells); None where a scale cannot show
+    /// a centre.
+    pub fn extent(&self, xs: Scale, ys: Scale) -> Option<((f64, f64), (f64, f64))> {
+        let ends = |scale: Scale, c: &[f64]| -> Option<(f64, f64)> {
+            let e = cell_edges(&mapped(scale, c)?);
+            Some((scale.unmap(*e.first()?), scale.unmap(*e.last()?)))
+        };
+        Some((ends(xs, &self.x)?, ends(ys, &self.y)?))
+    }
+}
+
+/// A heatmap's centres in mapped coordinates (None where the scale cannot show them).
+fn mapped(scale: Scale, v: &[f64]) -> Option<Vec<f64>> {
+    v.iter().map(|&x| scale.map(x)).collect()
+}
+
+/// The range of log10(z) over the positive cells.
+pub(super) fn log_z_range(h: &Heatmap) -> Option<(f64, f64)> {
+    let mut r = None;
+    for v in h.z.iter().flatten().flatten() {
+        if *v > 0.0 && v.is_finite() {
+            extend(&mut r, v.log10());
+        }
+    }
+    r.map(|(lo, hi): (f64, f64)| {
+        if hi - lo < 1e-9 {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            (lo, hi)
+        }
+    })
+}
+
+/// Segments of the contour `log10 z = level` by marching squares on the grid of centres, in
+/// mapped coordinates (linear interpolation of log10 z along each cell edge).
+pub fn contour_segments(
+    x: &[f64],
+    y: &[f64],
+    lz: &[Vec<Option<f64>>],
+    level: f64,
+) -> Vec<[Point; 2]> {
+    let mut out = Vec::new();
+    for j in 0..y.len().saturating_sub(1) {
+        for i in 0..x.len().saturating_sub(1) {
+            let (Some(a), Some(b), Some(c), Some(d)) =
+                (lz[j][i], lz[j][i + 1], lz[j + 1][i + 1], lz[j + 1][i])
+            else {
+                continue;
+            };
+            // Corners counter-clockwise: (i, j), (i+1, j), (i+1, j+1), (i, j+1).
+            let corners = [
+                (x[i], y[j], a),
+                (x[i + 1], y[j], b),
+                (x[i + 1], y[j + 1], c),
+                (x[i], y[j + 1], d),
+            ];
+            let mut pts = Vec::new();
+            for k in 0..4 {
+                let (p, q) = (corners[k], corners[(k + 1) % 4]);
+                if (p.2 < level) != (q.2 < level) {
+                    let t = (level - p.2) / (q.2 - p.2);
+                    pts.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+                }
+            }
+            match pts.len() {
+                2 => out.push([pts[0], pts[1]]),
+                4 => {
+                    // A saddle: pair the crossings by the centre's side.
+                    let centre = 0.25 * (a + b + c + d);
+                    if (centre < level) == (a < level) {
+                        out.push([pts[0], pts[3]]);
+                        out.push([pts[1], pts[2]]);
+                    } else {
+                        out.push([pts[0], pts[1]]);
+                        out.push([pts[2], pts[3]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
+/// Draws a heatmap's cells and contour into the chart; returns the cells drawn.
+fn draw_heatmap<DB: DrawingBackend>(
+    ctx: &mut Ctx<'_, DB>,
+    h: &Heatmap,
+    (xs, ys): (Scale, Scale),
+) -> Result<usize>
+where
+    DB::ErrorType: 'static,
+{
+    let (Some(mx), Some(my), Some((lo, hi))) = (mapped(xs, &h.x), mapped(ys, &h.y), log_z_range(h))
+    else {
+        return Err(Error::Plot(
+            "a heatmap needs positive cell centres on log axes and a positive value".into(),
+        ));
+    };
+    let (ex, ey) = (cell_edges(&mx), cell_edges(&my));
+    let mut cells = Vec::new();
+    for (j, row) in h.z.iter().enumerate() {
+        for (i, v) in row.iter().enumerate() {
+            if let Some(v) = v.filter(|v| *v > 0.0 && v.is_finite()) {
+                let t = (v.log10() - lo) / (hi - lo);
+                cells.push(Rectangle::new(
+                    [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                    colormap(t).filled(),
+                ));
+            }
+        }
+    }
+    let n = cells.len();
+    ctx.draw_series(cells).map_err(plot_err)?;
+    if let Some(level) = h.contour.filter(|l| *l > 0.0 && l.is_finite()) {
+        let lz: Vec<Vec<Option<f64>>> =
+            h.z.iter()
+                .map(|r| {
+                    r.iter()
+                        .map(|v| v.filter(|v| *v > 0.0).map(f64::log10))
+                        .collect()
+                })
+                .collect();
+        let segs = contour_segments(&mx, &my, &lz, level.log10());
+        let style = BLACK.stroke_width(2);
+        let label = format!("{} = {level:e}", h.z_label);
+        let mut first = true;
+        for s in segs {
+            let anno = ctx
+                .draw_series(std::iter::once(PathElement::new(s.to_vec(), style)))
+                .map_err(plot_err)?;
+            if first {
+                anno.label(label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+                first = false;
+            }
+        }
+    }
+    Ok(n)
+}
+
+/// The colour bar of a heatmap: log10 z on a vertical axis, labelled.
+fn draw_colorbar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, h: &Heatmap) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some((lo, hi)) = log_z_range(h) else {
+        return Ok(());
+    };
+    let font = |size: u32| (FAMILY, size).into_font();
+    let mut ctx = ChartBuilder::on(area)
+        .margin_top(50)
+        .margin_bottom(64)
+        .margin_right(8)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(plot_err)?;
+    let steps = 128;
+    ctx.draw_series((0..steps).map(|k| {
+        let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+        Rectangle::new(
+            [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+            colormap(0.5 * (a + b)).filled(),
+        )
+    }))
+    .map_err(plot_err)?;
+    let fmt = |v: &f64| {
+        if (v - v.round()).abs() < 1e-6 {
+            superscript(v.round() as i64)
+        } else {
+            format!("{:.2e}", 10f64.powf(*v))
+        }
+    };
+    let span = (hi - lo).max(1e-9);
+    ctx.configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .x_labels(0)
+        .y_labels(if span >= 2.0 {
+            (span.floor() as usize + 1).min(12)
+        } else {
+            4
+        })
+        .y_label_formatter(&fmt)
+        .y_desc(&h.z_label)
+        .label_style(font(14))
+        .axis_desc_style(font(15))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn contours_of_a_plane_lie_on_its_level_line() {
+        // log z = x + 2y on a 5 × 4 grid: marching squares with linear interpolation along the
+        // cell edges is exact for a linear field, so every segment end lies on x + 2y = 1.3.
+        let x: Vec<f64> = (0..5).map(|i| i as f64 * 0.5).collect();
+        let y: Vec<f64> = (0..4).map(|j| j as f64 * 0.3).collect();
+        let lz: Vec<Vec<Option<f64>>> = y
+            .iter()
+            .map(|&yj| x.iter().map(|&xi| Some(xi + 2.0 * yj)).collect())
+            .collect();
+        let segs = contour_segments(&x, &y, &lz, 1.3);
+        assert!(segs.len() >= 3, "{segs:?}");
+        for s in &segs {
+            for p in s {
+                assert!((p.0 + 2.0 * p.1 - 1.3).abs() < 1e-12, "{p:?}");
+            }
+        }
+        // A missing corner leaves its cells out; a level outside the data draws nothing.
+        let mut holes = lz.clone();
+        holes[0][0] = None;
+        assert!(contour_segments(&x, &y, &holes, 0.1).is_empty());
+        assert!(contour_segments(&x, &y, &lz, 99.0).is_empty());
+        // Edges: midpoints, half a spacing beyond the ends.
+        assert_eq!(cell_edges(&[0.0, 1.0, 3.0]), vec![-0.5, 0.5, 2.0, 4.0]);
+        assert_eq!(cell_edges(&[2.0]), vec![1.5, 2.5]);
+        // The colour map runs from viridis' dark violet to its yellow.
+        assert_eq!(colormap(0.0), RGBColor(68, 1, 84));
+        assert_eq!(colormap(1.0), RGBColor(253, 231, 37));
+        assert_eq!(colormap(f64::NAN), RGBColor(68, 1, 84));
+    }
 
     #[test]
     fn line_runs_break_at_unshowable_points_and_clip_at_the_axes() {

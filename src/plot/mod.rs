@@ -224,6 +224,24 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
     /// Legend position.
     pub legend: Legend,
+    /// A colour map under the series (sweep charts), with its colour bar at the right.
+    pub heatmap: Option<Heatmap>,
+}
+
+/// Values on a grid drawn as coloured cells on a log colour scale, with a labelled colour bar
+/// and an optional contour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heatmap {
+    /// Cell centres along x, increasing.
+    pub x: Vec<f64>,
+    /// Cell centres along y, increasing.
+    pub y: Vec<f64>,
+    /// `z[j][i]` at `(x[i], y[j])`; `None` (or ≤ 0) is left blank.
+    pub z: Vec<Vec<Option<f64>>>,
+    /// Colour-bar label, with unit.
+    pub z_label: String,
+    /// Draw the contour `z = level` (black).
+    pub contour: Option<f64>,
 }
 
 impl Chart {
@@ -246,6 +264,7 @@ impl Chart {
             x_range: None,
             y_range: None,
             legend: Legend::UpperRight,
+            heatmap: None,
         }
     }
 

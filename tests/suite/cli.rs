@@ -1411,3 +1411,102 @@ fn plot_sweep_draws_one_line_per_series() {
         &["invalid --x", "not numeric"],
     );
 }
+
+#[test]
+fn plot_sweep_heatmap_with_colour_bar_and_contour() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = write(
+        dir.path(),
+        "s.toml",
+        "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 1000.0\n[axes]\n\
+         noise_scale = { from = 0.1, to = 10.0, points = 6, spacing = \"log\" }\n\
+         half_size_m = { from = 0.05, to = 1.0, points = 5, spacing = \"log\" }\n\
+         [outputs]\ntau_s = [10.0]\n",
+    );
+    let table = dir.path().join("t.csv");
+    gfins()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(&table)
+        .assert()
+        .success();
+    let svg = dir.path().join("h.svg");
+    let t = table.to_str().unwrap();
+    let x = dir.path().join("x.svg");
+    let x = x.to_str().unwrap();
+    gfins()
+        .args([
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "half_size_m",
+            "--y",
+            "noise_scale",
+        ])
+        .args([
+            "--heatmap",
+            "linear_acceleration_adev_x_tau_10s",
+            "--contour",
+            "1e-6",
+            "-o",
+        ])
+        .arg(&svg)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    // 30 cells, a colour bar labelled with the column, the contour in the legend.
+    assert!(text.matches("linear_acceleration_adev_x_tau_10s").count() >= 2);
+    assert!(text.contains("= 1e-6"));
+    fails(
+        &[
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "half_size_m",
+            "--y",
+            "noise_scale",
+            "--heatmap",
+            "linear_acceleration_adev_x_tau_10s",
+            "--contour",
+            "-1",
+            "-o",
+            x,
+        ],
+        &["invalid --contour"],
+    );
+    fails(
+        &[
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "half_size_m",
+            "--y",
+            "half_size_m",
+            "--heatmap",
+            "linear_acceleration_adev_x_tau_10s",
+            "-o",
+            x,
+        ],
+        &["several rows have half_size_m"],
+    );
+    fails(
+        &[
+            "plot",
+            "sweep",
+            t,
+            "--x",
+            "half_size_m",
+            "--y",
+            "noise_scale",
+            "--contour",
+            "1",
+            "-o",
+            x,
+        ],
+        &["--heatmap"],
+    );
+}
