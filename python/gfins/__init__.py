@@ -1,0 +1,223 @@
+"""gfins: noise of gyro-free inertial navigation systems (accelerometer arrays), from Python.
+
+The functions call the Rust library (``gfins._gfins``) and return plain objects whose
+attributes are numpy arrays under the same keys as ``gfins predict --format json`` (per-axis
+quantities as objects with ``.x``, ``.y``, ``.z``). Errors raise ``ValueError`` with gfins'
+one-line messages. Long calls release the GIL; every result and ``Model`` pickles, so a sweep
+can be mapped over a cluster (see ``python/examples/dask_sweep.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from types import SimpleNamespace
+from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _gfins
+
+__all__ = ["Model", "Result", "predict", "simulate", "sweep", "__version__"]
+__version__ = _gfins.__version__
+
+
+class Result(SimpleNamespace):
+    """An output: attributes under the JSON keys; lists of numbers are numpy arrays and
+    ``{"x", "y", "z"}`` objects are ``Result``s with those attributes."""
+
+    def keys(self):
+        return list(vars(self))
+
+
+def _wrap(v: Any) -> Any:
+    if isinstance(v, dict):
+        return Result(**{k: _wrap(x) for k, x in v.items()})
+    if isinstance(v, list):
+        if v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            return np.asarray(v, dtype=float)
+        if v and all(isinstance(x, list) for x in v) and all(
+            all(isinstance(y, (int, float)) for y in x) for x in v
+        ):
+            try:
+                return np.asarray(v, dtype=float)
+            except ValueError:
+                pass
+        return [_wrap(x) for x in v]
+    return v
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, Iterable):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ValueError(f"cannot write {v!r} in a gfins file")
+
+
+class Model:
+    """An accelerometer model: a bundled name (``"lf"``), a TOML file, TOML text, or terms.
+
+    ``Model("lf")`` or ``Model("path/to/model.toml")`` names one; ``Model.from_toml(text)``
+    parses text; ``Model.from_terms(name, terms, provenance=..., record=(fs, T))`` builds one
+    from term tables as in a model file (``{"kind": "power_law", "asd_at_1hz": 1e-6,
+    "exponent": 0.0}``). A model pickles (it is its text and where its files are)."""
+
+    def __init__(self, source: Union[str, os.PathLike], *, _text: bool = False, _dir=None):
+        self._source = os.fspath(source)
+        self._text = _text
+        self._dir = None if _dir is None else os.fspath(_dir)
+        info = json.loads(_gfins.model_json(self._source, self._text, self._dir))
+        self.name: str = info["name"]
+        self.provenance: str = info["provenance"]
+        self.record = info.get("record")
+
+    @classmethod
+    def from_toml(cls, text: str, dir: Optional[Union[str, os.PathLike]] = None) -> "Model":
+        """A model from TOML text; measured-term files are relative to ``dir``."""
+        return cls(text, _text=True, _dir=dir)
+
+    @classmethod
+    def from_terms(
+        cls,
+        name: str,
+        terms: Sequence[Mapping[str, Any]],
+        provenance: str = "built with gfins.Model.from_terms",
+        record: Optional[tuple] = None,
+    ) -> "Model":
+        """A model from term tables (the keys of a model file's ``[[term]]``)."""
+        lines = [f"name = {json.dumps(name)}", f"provenance = {json.dumps(provenance)}"]
+        if record is not None:
+            fs, t = record
+            lines += ["[record]", f"sample_rate_hz = {float(fs)!r}", f"duration_s = {float(t)!r}"]
+        for term in terms:
+            lines.append("[[term]]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in term.items()]
+        return cls.from_toml("\n".join(lines) + "\n")
+
+    def _args(self):
+        return self._source, self._text, self._dir
+
+    def __getstate__(self):
+        return {"source": self._source, "text": self._text, "dir": self._dir}
+
+    def __setstate__(self, s):
+        self.__init__(s["source"], _text=s["text"], _dir=s["dir"])
+
+    def __repr__(self) -> str:
+        return f"gfins.Model({self.name!r})"
+
+
+def _model(model: Union[str, os.PathLike, Model]) -> Model:
+    return model if isinstance(model, Model) else Model(model)
+
+
+def _floats(v) -> Optional[list]:
+    return None if v is None else [float(x) for x in np.atleast_1d(v)]
+
+
+def predict(
+    model: Union[str, os.PathLike, Model],
+    array: Optional[str] = None,
+    half_size_m: Optional[float] = None,
+    sample_rate_hz: Optional[float] = None,
+    duration_s: Optional[float] = None,
+    tau_s: Optional[Sequence[float]] = None,
+    leakage: str = "finite-record",
+    estimator: Optional[str] = None,
+    noise_scale: float = 1.0,
+    motion: Optional[str] = None,
+) -> Result:
+    """``gfins predict``: the noise budget of a model on an array (default: the paper's cube
+    of half-size 0.25 m) over a record (default: the model's ``[record]``)."""
+    m = _model(model)
+    text = _gfins.predict_json(
+        *m._args(),
+        None if array is None else os.fspath(array),
+        None if half_size_m is None else float(half_size_m),
+        estimator,
+        float(noise_scale),
+        None if sample_rate_hz is None else float(sample_rate_hz),
+        None if duration_s is None else float(duration_s),
+        _floats(tau_s),
+        leakage,
+        None if motion is None else os.fspath(motion),
+    )
+    return _wrap(json.loads(text))
+
+
+def simulate(
+    model: Union[str, os.PathLike, Model],
+    array: Optional[str] = None,
+    half_size_m: Optional[float] = None,
+    sample_rate_hz: Optional[float] = None,
+    duration_s: Optional[float] = None,
+    tau_s: Optional[Sequence[float]] = None,
+    runs: int = 1000,
+    seed: int = 1,
+    estimator: Optional[str] = None,
+    noise_scale: float = 1.0,
+    motion: Optional[str] = None,
+) -> Result:
+    """``gfins simulate``: the time-domain Monte Carlo of the same design (seeded)."""
+    m = _model(model)
+    text = _gfins.simulate_json(
+        *m._args(),
+        None if array is None else os.fspath(array),
+        None if half_size_m is None else float(half_size_m),
+        estimator,
+        float(noise_scale),
+        None if sample_rate_hz is None else float(sample_rate_hz),
+        None if duration_s is None else float(duration_s),
+        _floats(tau_s),
+        int(runs),
+        int(seed),
+        None if motion is None else os.fspath(motion),
+    )
+    return _wrap(json.loads(text))
+
+
+def sweep_toml(spec: Mapping[str, Any]) -> str:
+    """A sweep file's text from a dict: top-level keys, and the tables ``record``, ``axes``
+    and ``outputs``."""
+    top, tables = [], []
+    for k, v in spec.items():
+        if isinstance(v, Mapping) and k in ("record", "axes", "outputs"):
+            tables.append(f"[{k}]")
+            tables += [f"{a} = {_toml_value(b)}" for a, b in v.items()]
+        else:
+            top.append(f"{k} = {_toml_value(v)}")
+    return "\n".join(top + tables) + "\n"
+
+
+def sweep(spec: Union[str, os.PathLike, Mapping[str, Any]], dir=None) -> dict:
+    """``gfins sweep``: a dict of columns (numpy arrays for numeric columns, NaN where a time
+    or crossover is not reached; lists for text columns), in the table's order. ``spec`` is a
+    sweep file's path, its TOML text, or a dict of the same keys."""
+    if isinstance(spec, Mapping):
+        text = sweep_toml(spec)
+    elif os.path.exists(os.fspath(spec)):
+        path = os.fspath(spec)
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        dir = dir if dir is not None else os.path.dirname(os.path.abspath(path))
+    else:
+        text = str(spec)
+    cols = json.loads(_gfins.sweep_json(text, None if dir is None else os.fspath(dir)))
+    out = {}
+    for k, v in cols.items():
+        if all(x is None or isinstance(x, (int, float)) for x in v) and any(
+            isinstance(x, (int, float)) for x in v
+        ):
+            out[k] = np.array([np.nan if x is None else x for x in v], dtype=float)
+        elif all(x is None for x in v):
+            out[k] = np.full(len(v), np.nan)
+        else:
+            out[k] = list(v)
+    return out

@@ -1,0 +1,210 @@
+//! Python bindings of gfins: each call takes its inputs as text (model and array TOML, or
+//! names of bundled files) and returns the output as JSON text, which the Python package
+//! (`gfins/__init__.py`) turns into objects of numpy arrays. Long calls release the GIL. A gfins
+//! error is a `ValueError` carrying its one-line message.
+
+use std::path::{Path, PathBuf};
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use gfins::geometry::EstimatorKind;
+use gfins::io::{load_array_spec, load_model, load_motion, parse_model};
+use gfins::propagation::sources::{predict_sensors, SensorModels};
+use gfins::simulate::{simulate_sensors, SimulationSettings};
+use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A model from a bundled name, a file path, or TOML text (`is_text`; files it names are
+/// relative to `dir`).
+fn model_of(model: &str, is_text: bool, dir: Option<&str>) -> gfins::Result<AccelerometerModel> {
+    if is_text {
+        parse_model(model, "<model>", dir.map(Path::new))
+    } else {
+        load_model(Path::new(model))
+    }
+}
+
+/// The design of a call: model, array (with its sensors' models) and record.
+#[allow(clippy::too_many_arguments)]
+fn design(
+    model: &str,
+    model_is_text: bool,
+    model_dir: Option<&str>,
+    array: Option<&str>,
+    half_size_m: Option<f64>,
+    estimator: Option<&str>,
+    noise_scale: f64,
+    sample_rate_hz: Option<f64>,
+    duration_s: Option<f64>,
+) -> gfins::Result<(SensorArray, SensorModels, Record)> {
+    let model = model_of(model, model_is_text, model_dir)?.scaled(noise_scale)?;
+    let (array, models) = match array {
+        None => {
+            let a = SensorArray::cube(half_size_m.unwrap_or(0.25))?;
+            let n = a.sensors().len();
+            (a, SensorModels::uniform(&model, n))
+        }
+        Some(p) => {
+            let spec = load_array_spec(&PathBuf::from(p))?;
+            let a = spec.at_size(half_size_m)?;
+            let m = spec.sensor_models(&model, noise_scale)?;
+            (a, m)
+        }
+    };
+    let array = match estimator {
+        Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
+        None => array,
+    };
+    let default = model.record();
+    let fs = sample_rate_hz
+        .or(default.map(|r| r.sample_rate_hz()))
+        .ok_or_else(|| {
+            gfins::Error::invalid(
+                "sample_rate_hz",
+                "no sample rate: give sample_rate_hz or a model with a [record]",
+            )
+        })?;
+    let t = duration_s
+        .or(default.map(|r| r.duration_s()))
+        .ok_or_else(|| {
+            gfins::Error::invalid(
+                "duration_s",
+                "no record length: give duration_s or a model with a [record]",
+            )
+        })?;
+    Ok((array, models, Record::new(fs, t)?))
+}
+
+fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
+    match s {
+        "finite-record" => Ok(LeakageModel::FiniteRecord),
+        "stationary" => Ok(LeakageModel::Stationary),
+        other => Err(gfins::Error::invalid(
+            "leakage",
+            format!("{other:?}: use \"finite-record\" or \"stationary\""),
+        )),
+    }
+}
+
+/// `predict` as JSON (the CLI's `--format json`, every bin).
+#[pyfunction]
+#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion))]
+#[allow(clippy::too_many_arguments)]
+fn predict_json(
+    py: Python<'_>,
+    model: String,
+    model_is_text: bool,
+    model_dir: Option<String>,
+    array: Option<String>,
+    half_size_m: Option<f64>,
+    estimator: Option<String>,
+    noise_scale: f64,
+    sample_rate_hz: Option<f64>,
+    duration_s: Option<f64>,
+    tau_s: Option<Vec<f64>>,
+    leakage: String,
+    motion: Option<String>,
+) -> PyResult<String> {
+    py.allow_threads(|| -> gfins::Result<String> {
+        let (array_v, models, record) = design(
+            &model,
+            model_is_text,
+            model_dir.as_deref(),
+            array.as_deref(),
+            half_size_m,
+            estimator.as_deref(),
+            noise_scale,
+            sample_rate_hz,
+            duration_s,
+        )?;
+        let settings = Settings {
+            record,
+            leakage: leakage_of(&leakage)?,
+            tau_s,
+            motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
+        };
+        let mut b = predict_sensors(&models, &array_v, &settings)?;
+        b.inputs.model_file = (!model_is_text).then(|| model.clone());
+        b.inputs.array_file = array.clone();
+        gfins::io::export::render(&b, gfins::io::Format::Json)
+    })
+    .map_err(err)
+}
+
+/// `simulate` as JSON.
+#[pyfunction]
+#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_json(
+    py: Python<'_>,
+    model: String,
+    model_is_text: bool,
+    model_dir: Option<String>,
+    array: Option<String>,
+    half_size_m: Option<f64>,
+    estimator: Option<String>,
+    noise_scale: f64,
+    sample_rate_hz: Option<f64>,
+    duration_s: Option<f64>,
+    tau_s: Option<Vec<f64>>,
+    runs: usize,
+    seed: u64,
+    motion: Option<String>,
+) -> PyResult<String> {
+    py.allow_threads(|| -> gfins::Result<String> {
+        let (array_v, models, record) = design(
+            &model,
+            model_is_text,
+            model_dir.as_deref(),
+            array.as_deref(),
+            half_size_m,
+            estimator.as_deref(),
+            noise_scale,
+            sample_rate_hz,
+            duration_s,
+        )?;
+        let mut s = SimulationSettings::new(record);
+        s.runs = runs;
+        s.seed = seed;
+        s.tau_s = tau_s;
+        s.motion = motion.map(|m| load_motion(Path::new(&m))).transpose()?;
+        let r = simulate_sensors(&models, &array_v, &s, &|_| {})?;
+        gfins::io::export::render(&r, gfins::io::Format::Json)
+    })
+    .map_err(err)
+}
+
+/// A sweep file's table as JSON (an object of columns); `dir` is what its files are
+/// relative to.
+#[pyfunction]
+#[pyo3(signature = (spec, dir))]
+fn sweep_json(py: Python<'_>, spec: String, dir: Option<String>) -> PyResult<String> {
+    py.allow_threads(|| -> gfins::Result<String> {
+        let mut s = gfins::sweep::parse_sweep(&spec, "<sweep>")?;
+        s.dir = dir.map(PathBuf::from);
+        Ok(gfins::sweep::run_sweep(&s, &|_| {})?.to_json())
+    })
+    .map_err(err)
+}
+
+/// A model as JSON (its terms, as gfins reads them), from a name, a path or TOML text.
+#[pyfunction]
+#[pyo3(signature = (model, is_text, dir))]
+fn model_json(model: String, is_text: bool, dir: Option<String>) -> PyResult<String> {
+    let m = model_of(&model, is_text, dir.as_deref()).map_err(err)?;
+    serde_json::to_string(&m).map_err(err)
+}
+
+#[pymodule]
+fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(predict_json, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
+    m.add_function(wrap_pyfunction!(model_json, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,171 @@
+"""The Python package against the command line: every key of gfins.predict equals the CLI's
+JSON for the bundled models (1e-12), errors are ValueErrors with the CLI's one-line messages,
+results and models pickle, sweeps equal `gfins sweep`, and a sweep split across a Dask
+LocalCluster gives exactly the single-process result."""
+
+import json
+import math
+import os
+import pickle
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gfins
+
+ROOT = Path(__file__).resolve().parents[2]
+GFINS = os.environ.get("GFINS_BIN", str(ROOT / "target" / "release" / "gfins"))
+
+
+def cli(*args):
+    r = subprocess.run([GFINS, *args], capture_output=True, text=True, cwd=ROOT)
+    return r
+
+
+def cli_json(*args):
+    r = cli(*args, "--format", "json")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def same(a, b, path="", tol=1e-12):
+    """Every key and value of the CLI's JSON `b` in the Python result `a`."""
+    if isinstance(b, dict):
+        for k, v in b.items():
+            same(getattr(a, k) if not isinstance(a, dict) else a[k], v, f"{path}.{k}", tol)
+    elif isinstance(b, list) and b and all(isinstance(x, (int, float)) for x in b):
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        assert a.shape == b.shape, path
+        bad = np.abs(a - b) > tol * np.abs(b)
+        assert not bad.any(), f"{path}: {a[bad][:3]} vs {b[bad][:3]}"
+    elif isinstance(b, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{path}[{i}]", tol)
+    elif isinstance(b, float):
+        assert abs(a - b) <= tol * abs(b), f"{path}: {a} vs {b}"
+    else:
+        assert a == b, f"{path}: {a!r} vs {b!r}"
+
+
+@pytest.mark.parametrize("model", ["lf", "hf", "lf-thermal"])
+def test_predict_equals_the_cli_json_for_every_key(model):
+    want = cli_json("predict", model, "--tau-s", "1,10,100")
+    got = gfins.predict(model, tau_s=[1, 10, 100])
+    same(got, want)
+    assert isinstance(got.linear_acceleration_asd.x, np.ndarray)
+    assert set(want) <= set(got.keys())
+
+
+def test_arrays_estimators_and_noise_scale_equal_the_cli():
+    want = cli_json(
+        "predict", "lf", "--array", "tetra12", "--half-size-m", "0.4", "--noise-scale", "3",
+        "--duration-s", "2000", "--tau-s", "2,20",
+    )
+    got = gfins.predict(
+        "lf", array="tetra12", half_size_m=0.4, noise_scale=3, duration_s=2000, tau_s=[2, 20]
+    )
+    same(got, want)
+    assert got.inputs.array.estimator == "tensor"
+    assert np.all(got.linear_acceleration_leakage_asd.x == 0.0)
+
+
+def test_errors_are_value_errors_with_the_cli_message():
+    r = cli("predict", "lf", "--estimator", "tensor")
+    assert r.returncode == 1
+    cli_msg = r.stderr.strip().removeprefix("error: ")
+    with pytest.raises(ValueError) as e:
+        gfins.predict("lf", estimator="tensor")
+    assert str(e.value) == cli_msg
+    with pytest.raises(ValueError, match="no such file|No such file"):
+        gfins.predict("no-such-model.toml")
+    with pytest.raises(ValueError, match="common_mode_fraction"):
+        gfins.Model.from_terms(
+            "w", [{"kind": "power_law", "psd_at_1hz": 1e-12, "exponent": 0.0,
+                   "common_mode_fraction": 2.0}]
+        )
+
+
+def test_models_from_text_and_terms_and_pickling():
+    text = (ROOT / "models" / "lf.toml").read_text()
+    a = gfins.predict(gfins.Model.from_toml(text), tau_s=[1.0])
+    b = gfins.predict("lf", tau_s=[1.0])
+    assert a.linear_acceleration_adev.x[0] == b.linear_acceleration_adev.x[0]
+    m = gfins.Model.from_terms(
+        "white", [{"kind": "power_law", "asd_at_1hz": 1e-6, "exponent": 0.0}],
+        record=(1.0, 1000.0),
+    )
+    m2 = pickle.loads(pickle.dumps(m))
+    assert m2.name == "white" and m2.record == m.record
+    r = gfins.predict(m2, tau_s=[1.0])
+    # White noise ASD 1e-6 on the cube: linear PSD gain 1/2, direct ADEV at 1 s from the
+    # band-limited white integral (tests in Rust pin the closed forms; here: finite, positive).
+    assert 0 < r.linear_acceleration_adev.x[0] < 1e-6
+    r2 = pickle.loads(pickle.dumps(r))
+    np.testing.assert_array_equal(r2.angular_velocity_asd.y, r.angular_velocity_asd.y)
+
+
+def test_simulate_equals_the_cli_for_the_same_seed():
+    want = cli_json("simulate", "lf", "--duration-s", "500", "--runs", "8", "--seed", "7",
+                    "--tau-s", "1,10")
+    got = gfins.simulate("lf", duration_s=500, runs=8, seed=7, tau_s=[1, 10])
+    same(got.linear_acceleration_adev, want["linear_acceleration_adev"], tol=0.0)
+    assert got.seed == 7 and got.diverged_runs == 0 and got.warnings == []
+
+
+SWEEP = {
+    "model": "lf",
+    "record": {"sample_rate_hz": 1.0, "duration_s": 2000.0},
+    "axes": {
+        "half_size_m": {"from": 0.05, "to": 1.0, "points": 12, "spacing": "log"},
+        "noise_scale": [0.3, 1.0, 3.0],
+    },
+    "outputs": {"tau_s": [1.0, 100.0]},
+}
+
+
+def test_sweep_equals_the_cli(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(gfins.sweep_toml(SWEEP))
+    r = cli("sweep", str(f), "--format", "json")
+    assert r.returncode == 0, r.stderr
+    want = json.loads(r.stdout)
+    got = gfins.sweep(SWEEP)
+    assert list(got) == list(want)
+    for k, v in want.items():
+        if isinstance(got[k], np.ndarray):
+            w = np.array([math.nan if x is None else x for x in v], dtype=float)
+            np.testing.assert_array_equal(got[k], w, err_msg=k)
+        else:
+            assert got[k] == v, k
+    assert len(got["half_size_m"]) == 36
+    assert gfins.sweep(str(f))["noise_scale"].tolist() == got["noise_scale"].tolist()
+
+
+def test_sweep_split_across_a_dask_cluster_is_the_single_process_result():
+    from dask.distributed import Client, LocalCluster
+
+    base = gfins.sweep(SWEEP)
+    halves = SWEEP["axes"]["half_size_m"]
+    parts = []
+    # One sub-sweep per half-size (the first axis, as the full sweep drew them): the same
+    # designs in the same order.
+    h = base["half_size_m"][:: len(SWEEP["axes"]["noise_scale"])]
+    assert len(h) == halves["points"]
+    for x in h:
+        s = json.loads(json.dumps(SWEEP))
+        s["axes"]["half_size_m"] = [float(x)]
+        parts.append(s)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        futures = client.map(gfins.sweep, parts)
+        results = client.gather(futures)
+    for k in base:
+        if isinstance(base[k], np.ndarray):
+            joined = np.concatenate([r[k] for r in results])
+            np.testing.assert_array_equal(joined, base[k], err_msg=k)
+        else:
+            assert sum((r[k] for r in results), []) == base[k], k
