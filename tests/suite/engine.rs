@@ -378,24 +378,12 @@ fn budget_difference(a: &NoiseBudget, b: &NoiseBudget) -> Vec<(&'static str, f64
 /// quadratic terms, and the paper's motion.
 #[test]
 fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
-    use gfins::geometry::Sensor;
     use gfins::Predictor;
     let lf = load_model("lf".as_ref()).unwrap();
     let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
     settings.motion = Some(gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let predictor = Predictor::new(&lf, &settings).unwrap();
-    let mut sensors = SensorArray::cube(0.25).unwrap().sensors().to_vec();
-    for (p, u) in [
-        ([0.2, -0.1, 0.25], [1.0, 0.2, -0.4]),
-        ([-0.15, 0.3, 0.05], [0.1, -1.0, 0.3]),
-        ([0.05, 0.1, -0.3], [0.5, 0.5, 1.0]),
-    ] {
-        sensors.push(Sensor {
-            position_m: p,
-            axis: u,
-        });
-    }
-    let skewed = SensorArray::new("skewed", sensors).unwrap();
+    let skewed = crate::util::skew9();
     assert!(skewed.estimator().unwrap().has_quadratic(3));
     let arrays = [
         SensorArray::cube(0.1).unwrap(),

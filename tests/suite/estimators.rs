@@ -8,7 +8,7 @@ use gfins::propagation::sources::{predict_sensors, SensorModels};
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Settings};
 
-use crate::util::{assert_rel, Rng};
+use crate::util::{assert_rel, skew9, Rng};
 
 fn quiet(_: usize) {}
 
@@ -292,33 +292,14 @@ fn tensor_estimator_has_no_motion_lines_where_the_integrating_cube_has() {
     }
 }
 
-/// `check` for an array; every comparison must pass (the issue's tolerances).
+/// `check` for an array of identical, independent sensors; every comparison must pass (the
+/// issue's tolerances).
 fn agreement(model: &AccelerometerModel, array: &SensorArray, s: &SimulationSettings) {
-    let r = check(
-        model,
+    agreement_sensors(
+        &SensorModels::uniform(model, array.sensors().len()),
         array,
         s,
-        LeakageModel::FiniteRecord,
-        PSD_TOLERANCE,
-        ADEV_TOLERANCE,
-        &quiet,
-    )
-    .unwrap();
-    assert!(r.in_domain && r.warnings.is_empty(), "{:?}", r.warnings);
-    assert!(r.comparisons.len() > 20, "too few comparisons");
-    for c in &r.comparisons {
-        assert!(
-            c.pass,
-            "{}: {} {} at {:e}: ratio {:.3} ± {:.3} outside ±{}",
-            array.name(),
-            c.quantity,
-            c.axis,
-            c.lo,
-            c.ratio,
-            c.ratio_sigma,
-            c.tolerance
-        );
-    }
+    );
 }
 
 // Analytic vs simulated for the tensor estimator: the LF model on 2000 s (fs 1 Hz), 200 runs,
@@ -337,23 +318,6 @@ fn analytic_vs_simulated_tensor_estimator_at_rest_and_under_motion() {
     s.motion = Some(load_motion("models/motion-paper.toml".as_ref()).unwrap());
     s.seed = 32;
     agreement(&lf, &load_array("face12".as_ref()).unwrap(), &s);
-}
-
-/// The skewed 9-sensor array of the issue (the cube plus three sensors): its angular rows
-/// carry centripetal terms (feedback coefficient μ = 0.571).
-fn skew9() -> SensorArray {
-    let mut sensors = SensorArray::cube(0.25).unwrap().sensors().to_vec();
-    for (p, u) in [
-        ([0.2, -0.1, 0.25], [1.0, 0.2, -0.4]),
-        ([-0.15, 0.3, 0.05], [0.1, -1.0, 0.3]),
-        ([0.05, 0.1, -0.3], [0.5, 0.5, 1.0]),
-    ] {
-        sensors.push(Sensor {
-            position_m: p,
-            axis: u,
-        });
-    }
-    SensorArray::new("skew9", sensors).unwrap()
 }
 
 fn white_red() -> AccelerometerModel {

@@ -42,3 +42,20 @@ impl Rng {
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
     }
 }
+
+/// The skewed 9-sensor array (the cube plus three skewed sensors): its angular rows carry
+/// centripetal terms (feedback coefficient μ = 0.571).
+pub fn skew9() -> gfins::SensorArray {
+    let mut sensors = gfins::SensorArray::cube(0.25).unwrap().sensors().to_vec();
+    for (p, u) in [
+        ([0.2, -0.1, 0.25], [1.0, 0.2, -0.4]),
+        ([-0.15, 0.3, 0.05], [0.1, -1.0, 0.3]),
+        ([0.05, 0.1, -0.3], [0.5, 0.5, 1.0]),
+    ] {
+        sensors.push(gfins::Sensor {
+            position_m: p,
+            axis: u,
+        });
+    }
+    gfins::SensorArray::new("skew9", sensors).unwrap()
+}
