@@ -637,7 +637,7 @@ impl Predictor {
     /// # Errors
     /// As [`Self::budget_scaled`].
     pub fn summary(&self, array: &SensorArray, noise_scale: f64) -> Result<DesignSummary> {
-        self.model.clone().scaled(noise_scale)?;
+        crate::psd::check_noise_scale(noise_scale)?;
         let g = self.gains(array, noise_scale)?;
         let k_bins = self.freq.len();
         // Only the linear axes' direct and leakage spectra (for the crossovers) and the motion

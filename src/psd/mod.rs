@@ -18,7 +18,9 @@ mod power_law;
 pub use estimate::{welch, Welch};
 pub use ieee952::{Ieee952, Quantity};
 pub use measured::{Extrapolation, MeasuredSpectrum};
-pub use model::{AccelerometerModel, BandLimitedModel, BandLimitedTerm, Shape, Term};
+pub use model::{
+    check_noise_scale, AccelerometerModel, BandLimitedModel, BandLimitedTerm, Shape, Term,
+};
 pub use power_law::PowerLaw;
 
 /// A one-sided power spectral density G(f) in `[unit]²/Hz`.

@@ -169,6 +169,21 @@ impl Term {
     }
 }
 
+/// The check of [`AccelerometerModel::scaled`]: a noise scale factor is finite and > 0.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `noise_scale`.
+pub fn check_noise_scale(factor: f64) -> Result<()> {
+    if factor.is_finite() && factor > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "noise_scale",
+            format!("must be finite and > 0, got {factor}"),
+        ))
+    }
+}
+
 /// Most terms a model may have (see docs/limits.md).
 pub const MAX_TERMS: usize = 256;
 
@@ -346,12 +361,7 @@ impl AccelerometerModel {
     /// # Errors
     /// [`Error::InvalidParameter`] naming `noise_scale` unless `factor` is finite and > 0.
     pub fn scaled(mut self, factor: f64) -> Result<Self> {
-        if !(factor.is_finite() && factor > 0.0) {
-            return Err(Error::invalid(
-                "noise_scale",
-                format!("must be finite and > 0, got {factor}"),
-            ));
-        }
+        check_noise_scale(factor)?;
         self.asd_scale *= factor;
         Ok(self)
     }
