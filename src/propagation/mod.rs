@@ -613,14 +613,8 @@ impl Predictor {
         let g = self.gains(array, noise_scale)?;
         let spectra = self.spectra(&g)?;
         let allan = self.allan(&g, spectra.motion.as_ref())?;
-        let all_finite = spectra
-            .linear_total
-            .iter()
-            .chain(&spectra.angular_velocity)
-            .chain(&allan.linear_acceleration)
-            .chain(&allan.angular_velocity)
-            .chain(&allan.angular_acceleration)
-            .all(|v| v.iter().all(|x| x.is_finite()));
+        let all_finite = allan.is_finite()
+            && all_finite(spectra.linear_total.iter().chain(&spectra.angular_velocity));
         if !all_finite || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
@@ -653,13 +647,7 @@ impl Predictor {
         });
         let motion = self.motion_psd(&g.est, &g.c, g.k2)?;
         let allan = self.allan(&g, motion.as_ref())?;
-        let all_finite = allan
-            .linear_acceleration
-            .iter()
-            .chain(&allan.angular_velocity)
-            .chain(&allan.angular_acceleration)
-            .all(|v| v.iter().all(|x| x.is_finite()));
-        if !all_finite || !(self.v_bar * g.k2).is_finite() {
+        if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
         let (pos95, ori95) = self.bounds(&g);
@@ -1064,6 +1052,23 @@ struct AllanStage {
     linear_acceleration: [Vec<f64>; 3],
     angular_velocity: [Vec<f64>; 3],
     angular_acceleration: [Vec<f64>; 3],
+}
+
+impl AllanStage {
+    /// Every Allan deviation is finite.
+    fn is_finite(&self) -> bool {
+        all_finite(
+            self.linear_acceleration
+                .iter()
+                .chain(&self.angular_velocity)
+                .chain(&self.angular_acceleration),
+        )
+    }
+}
+
+/// Every value of every series is finite.
+fn all_finite<'a>(mut series: impl Iterator<Item = &'a Vec<f64>>) -> bool {
+    series.all(|v| v.iter().all(|x| x.is_finite()))
 }
 
 /// The PSD of the integral of a quantity with PSD `g` on `freq`: `g / (2πf)²`.

@@ -30,8 +30,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    crossover_hz, grid_avar, integrated_psd, overflow, p95_bound, AllanStage, NoiseBudget,
-    Predictor, Settings, Spectra,
+    all_finite, crossover_hz, grid_avar, integrated_psd, overflow, p95_bound, AllanStage,
+    NoiseBudget, Predictor, Settings, Spectra,
 };
 use crate::error::{Error, Result};
 use crate::geometry::{Estimator, SensorArray};
@@ -414,14 +414,7 @@ pub fn predict_sensors(
             })
             .collect();
     }
-    let all_finite = linear_total
-        .iter()
-        .chain(&angular_velocity)
-        .chain(&allan.linear_acceleration)
-        .chain(&allan.angular_velocity)
-        .chain(&allan.angular_acceleration)
-        .all(|v| v.iter().all(|x| x.is_finite()));
-    if !all_finite {
+    if !allan.is_finite() || !all_finite(linear_total.iter().chain(&angular_velocity)) {
         return Err(overflow());
     }
     // Bounds: the double integral's variance is linear in the covariance.
