@@ -201,6 +201,7 @@ pub fn check_sensors(
             leakage,
             tau_s: Some(sim.tau_s.clone()),
             motion: settings.motion.clone(),
+            navigation: settings.navigation,
         },
     )?;
     let t = record.duration_s();

@@ -34,6 +34,7 @@ pub mod figures;
 pub mod geometry;
 pub mod io;
 pub mod motion;
+pub mod navigation;
 #[cfg(feature = "charts")]
 pub mod plot;
 pub mod propagation;

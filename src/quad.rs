@@ -442,6 +442,89 @@ fn integrate_with(
     total
 }
 
+/// `∫_lo^hi g(f)·K(f) df` for a vector of `N` kernels sharing one oscillation period `period_hz`
+/// (`K = eval`, and `average` its mean over an oscillation): the rule of
+/// [`integrate_kernel`] — the first half period (tanh-sinh per component from 0, else
+/// log panels), half-period panels with 8-point Gauss–Legendre up to 400 periods, then log
+/// panels of the average. One evaluation of `eval` serves every component.
+pub(crate) fn integrate_vector<const N: usize>(
+    g: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    period_hz: f64,
+    eval: &dyn Fn(f64) -> [f64; N],
+    average: &dyn Fn(f64) -> [f64; N],
+) -> [f64; N] {
+    let mut total = [0.0; N];
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        return total;
+    }
+    let weighted = |k: &dyn Fn(f64) -> [f64; N], f: f64| -> [f64; N] {
+        let v = g(f);
+        if v == 0.0 {
+            [0.0; N]
+        } else {
+            k(f).map(|x| v * x)
+        }
+    };
+    let rule_sum = |rule: &(Vec<f64>, Vec<f64>),
+                    k: &dyn Fn(f64) -> [f64; N],
+                    a: f64,
+                    b: f64,
+                    acc: &mut [f64; N]| {
+        let c = 0.5 * (b - a);
+        let d = 0.5 * (a + b);
+        for (xi, wi) in rule.0.iter().zip(&rule.1) {
+            let v = weighted(k, c * xi + d);
+            for j in 0..N {
+                acc[j] += wi * c * v[j];
+            }
+        }
+    };
+    let log_sum = |k: &dyn Fn(f64) -> [f64; N], a: f64, b: f64, acc: &mut [f64; N]| {
+        let n = (8.0 * (b / a).log10()).ceil().max(1.0) as usize;
+        let r = (b / a).powf(1.0 / n as f64);
+        let mut x = a;
+        for i in 0..n {
+            let y = if i + 1 == n { b } else { x * r };
+            rule_sum(gl16(), k, x, y, acc);
+            x = y;
+        }
+    };
+    let first_end = (0.5 * period_hz).min(hi);
+    let mut a = lo;
+    if a < first_end {
+        if a == 0.0 {
+            for (j, t) in total.iter_mut().enumerate() {
+                *t += tanh_sinh(&|f| weighted(eval, f)[j], 0.0, first_end);
+            }
+        } else {
+            log_sum(eval, a, first_end, &mut total);
+        }
+        a = first_end;
+    }
+    let osc_end = (EXACT_PERIODS * period_hz).min(hi);
+    if a < osc_end {
+        let width = 0.5 * period_hz;
+        let n = ((osc_end - a) / width).ceil().max(1.0) as usize;
+        let h = (osc_end - a) / n as f64;
+        for i in 0..n {
+            rule_sum(
+                gl8(),
+                eval,
+                a + i as f64 * h,
+                a + (i + 1) as f64 * h,
+                &mut total,
+            );
+        }
+        a = osc_end;
+    }
+    if a < hi {
+        log_sum(average, a, hi, &mut total);
+    }
+    total
+}
+
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton iteration on P_n; Golub–Welsch-free).
 pub(crate) fn gauss_legendre_rule(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; n];

@@ -563,6 +563,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                     leakage,
                     tau_s: Some(spec.tau_s.clone()),
                     motion,
+                    navigation: Default::default(),
                 });
                 keys.len() - 1
             }

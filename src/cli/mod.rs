@@ -213,6 +213,54 @@ struct ScenarioArgs {
     /// Multiply the accelerometer noise amplitude (ASD) by this factor.
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     noise_scale: f64,
+    #[command(flatten)]
+    navigation: NavigationArgs,
+}
+
+/// Navigation on Earth and initial-condition errors (predict, simulate, check, plot predict).
+#[derive(Args, Debug, Clone)]
+pub(super) struct NavigationArgs {
+    /// Navigate on Earth: standard gravity (9.80665 m/s², z up) tilts into the horizontal
+    /// channels through the orientation error, with the Schuler loop (R = 6.371e6 m) and the
+    /// vertical channel's 2g/R [default: no gravity, as the paper].
+    #[arg(long)]
+    gravity: bool,
+    /// Gravity in m/s² (implies --gravity).
+    #[arg(long, value_name = "G")]
+    gravity_m_s2: Option<f64>,
+    /// With gravity, the flat-Earth form: no Schuler loop, no vertical 2g/R.
+    #[arg(long)]
+    no_schuler: bool,
+    /// Standard deviation of a constant initial angular-velocity error per axis, drawn per
+    /// realization (rad/s).
+    #[arg(long, value_name = "RAD_S", default_value_t = 0.0)]
+    initial_angular_velocity_error_rad_s: f64,
+    /// Standard deviation of the initial tilt error about x and y (rad).
+    #[arg(long, value_name = "RAD", default_value_t = 0.0)]
+    initial_tilt_error_rad: f64,
+}
+
+impl NavigationArgs {
+    fn navigation(&self) -> Result<gfins::navigation::Navigation> {
+        let gravity = match (self.gravity, self.gravity_m_s2) {
+            (_, Some(g)) => Some(g),
+            (true, None) => Some(gfins::navigation::STANDARD_GRAVITY_M_S2),
+            (false, None) => None,
+        };
+        if self.no_schuler && gravity.is_none() {
+            return Err(anyhow!(
+                "invalid --no-schuler: the Schuler loop exists only with gravity; add --gravity"
+            ));
+        }
+        let nav = gfins::navigation::Navigation {
+            gravity_m_s2: gravity,
+            schuler: gravity.is_some() && !self.no_schuler,
+            initial_angular_velocity_error_rad_s: self.initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad: self.initial_tilt_error_rad,
+        };
+        nav.validate().map_err(with_flag_names)?;
+        Ok(nav)
+    }
 }
 
 impl ScenarioArgs {
@@ -312,6 +360,9 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "tau_s" => "--tau-s",
                 "sample_rate_hz" => "--sample-rate-hz",
                 "noise_scale" => "--noise-scale",
+                "gravity_m_s2" => "--gravity-m-s2",
+                "initial_angular_velocity_error_rad_s" => "--initial-angular-velocity-error-rad-s",
+                "initial_tilt_error_rad" => "--initial-tilt-error-rad",
                 other => other,
             };
             anyhow!("invalid {flag}: {message}")

@@ -55,6 +55,8 @@ pub(super) struct PlotPredictArgs {
     #[arg(long, value_name = "MOTION.toml")]
     motion: Option<PathBuf>,
     #[command(flatten)]
+    navigation: NavigationArgs,
+    #[command(flatten)]
     chart: ChartArgs,
 }
 
@@ -162,6 +164,7 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
             leakage: a.leakage,
             tau_s: None,
             motion,
+            navigation: a.navigation.navigation()?,
         };
         for (args, (array, spec)) in arrays.iter().zip(&resolved) {
             let models = match spec {

@@ -134,6 +134,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         leakage: a.leakage,
         tau_s,
         motion,
+        navigation: a.scenario.navigation.navigation()?,
     };
     let mut budget = predict_sensors(&models, &array, &settings).map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {

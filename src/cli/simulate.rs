@@ -38,7 +38,8 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
     let (_, array, record, models) = a.scenario.resolve()?;
-    let settings = a.mc.settings(record)?;
+    let mut settings = a.mc.settings(record)?;
+    settings.navigation = a.scenario.navigation.navigation()?;
     let pb = progress_bar(settings.runs);
     let mut report =
         a.mc.pool()?
@@ -66,7 +67,8 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
     let (_, array, record, models) = a.scenario.resolve()?;
-    let settings = a.mc.settings(record)?;
+    let mut settings = a.mc.settings(record)?;
+    settings.navigation = a.scenario.navigation.navigation()?;
     for (flag, v) in [
         ("--tolerance", a.tolerance),
         ("--adev-tolerance", a.adev_tolerance),

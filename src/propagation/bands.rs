@@ -74,6 +74,7 @@ impl NoiseBudget {
             leakage_crossover_hz: self.leakage_crossover_hz.clone(),
             time_s: self.time_s.clone(),
             position_error_p95_m: self.position_error_p95_m.clone(),
+            position_error_tilt_p95_m: self.position_error_tilt_p95_m.clone(),
             orientation_error_p95_rad: self.orientation_error_p95_rad.clone(),
             position_error_p95_reaches_1m_s: self.position_error_p95_reaches_1m_s.clone(),
             orientation_error_p95_reaches_2pi_s: self.orientation_error_p95_reaches_2pi_s.clone(),

@@ -150,6 +150,10 @@ pub struct Settings {
     /// True motion (sinusoids of angular acceleration); `None`: at rest.
     #[serde(default)]
     pub motion: Option<crate::motion::Motion>,
+    /// Gravity, the Schuler loop and initial-condition errors ([`crate::navigation`];
+    /// default: none, as the paper).
+    #[serde(default)]
+    pub navigation: crate::navigation::Navigation,
 }
 
 impl Settings {
@@ -160,6 +164,7 @@ impl Settings {
             leakage: LeakageModel::default(),
             tau_s: None,
             motion: None,
+            navigation: Default::default(),
         }
     }
 }
@@ -196,6 +201,18 @@ pub struct Inputs {
     /// Finite record: the leakage spectrum is the exact expected Hann periodogram up to this
     /// frequency (Hz) and the local form `(ĝ*ĝ) + 4V₀ḡ` above, where the two agree to 2e-3.
     pub leakage_exact_below_hz: Option<f64>,
+    /// Gravity, m/s² (`--gravity`; absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+    /// Whether the Schuler loop (and the vertical channel's 2g/R) is on.
+    #[serde(default)]
+    pub schuler: bool,
+    /// Standard deviation of the initial angular-velocity error per axis, rad/s.
+    #[serde(default)]
+    pub initial_angular_velocity_error_rad_s: f64,
+    /// Standard deviation of the initial tilt error about x and y, rad.
+    #[serde(default)]
+    pub initial_tilt_error_rad: f64,
     /// Noise gain matrix `P = E Eᵀ` (outputs `[a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z]`): the
     /// cross-spectrum of outputs k and l is `P_kl·G_n` for identical, independent sensors.
     pub gain_matrix: [[f64; 6]; 6],
@@ -253,6 +270,10 @@ pub struct NoiseBudget {
     /// 95 % bound of |orientation error| per axis, rad (double integral of the angular
     /// acceleration error).
     pub orientation_error_p95_rad: Axes<Vec<f64>>,
+    /// With gravity, the part of `position_error_p95_m` due to the tilt error alone (the
+    /// angular-acceleration noise and the initial errors through `θ × g`), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_error_tilt_p95_m: Option<Axes<Vec<f64>>>,
     /// First time the 95 % position bound reaches 1 m, s (None: not within the record).
     pub position_error_p95_reaches_1m_s: Axes<Option<f64>>,
     /// First time the 95 % orientation bound reaches 2π rad, s.
@@ -380,6 +401,8 @@ pub struct Predictor {
     time_s: Vec<f64>,
     /// Variance of the double integral from zero of the model (absolute) at `time_s`.
     unit_var: Vec<f64>,
+    /// The navigation kernels at `time_s`, when gravity or initial errors are on.
+    nav: Option<crate::navigation::NavKernels>,
 }
 
 impl Predictor {
@@ -407,6 +430,7 @@ impl Predictor {
             record.check_tau(t)?;
         }
         let band = model.band_limited(&record)?;
+        settings.navigation.validate()?;
         if let Some(m) = &settings.motion {
             check_motion(m, &record)?;
             if m.sampled.is_some() && record.samples() > EXACT_MAX_SAMPLES {
@@ -555,6 +579,16 @@ impl Predictor {
             time_s,
             ..
         } = quads;
+        let nav = settings
+            .navigation
+            .is_active()
+            .then(|| crate::navigation::kernels(&band, &time_s, &settings.navigation));
+        if nav
+            .as_ref()
+            .is_some_and(|k| k.parts.iter().flatten().any(|v| !v.is_finite()))
+        {
+            return Err(overflow());
+        }
         Ok(Predictor {
             model: model.clone(),
             settings: settings.clone(),
@@ -579,6 +613,7 @@ impl Predictor {
             angular_leak_vel_avar: std::sync::OnceLock::new(),
             time_s,
             unit_var,
+            nav,
         })
     }
 
@@ -618,8 +653,8 @@ impl Predictor {
         if !all_finite || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
-        let (pos95, ori95) = self.bounds(&g);
-        Ok(self.assemble(model, array, &g, spectra, allan, pos95, ori95))
+        let (pos95, ori95, tilt95) = self.bounds(&g);
+        Ok(self.assemble(model, array, &g, spectra, allan, [pos95, ori95], tilt95))
     }
 
     /// What a trade study tabulates for `array` at noise scale `noise_scale`, without the
@@ -645,12 +680,12 @@ impl Predictor {
                 .collect();
             crossover_hz(&self.freq, &direct, &leak)
         });
-        let motion = self.motion_psd(&g.est, &g.c, g.k2)?;
+        let motion = self.motion_psd(&g.est, &g.c, g.k2, true)?;
         let allan = self.allan(&g, motion.as_ref())?;
         if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
-        let (pos95, ori95) = self.bounds(&g);
+        let (pos95, ori95, _) = self.bounds(&g);
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
@@ -691,6 +726,7 @@ impl Predictor {
     /// traces of the quadratic terms).
     fn gains(&self, array: &SensorArray, k: f64) -> Result<Gains> {
         let est = array.estimator()?;
+        check_initial_rate_error(&est, &self.settings.navigation)?;
         let k2 = k * k;
         let scale = self.scale * k2;
         let p = est.gain_matrix();
@@ -731,7 +767,7 @@ impl Predictor {
         if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
             return Err(overflow());
         }
-        let motion = self.motion_psd(&g.est, &g.c, g.k2)?;
+        let motion = self.motion_psd(&g.est, &g.c, g.k2, true)?;
         let accelerometer: Vec<f64> = self.gn.iter().map(|v| v * g.k2).collect();
         let direct =
             |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
@@ -835,12 +871,28 @@ impl Predictor {
     }
 
     /// Stage 4, bounds: the 95 % position and orientation bounds at `time_s`, from the
-    /// variance of the double integral from zero of the direct noise.
-    fn bounds(&self, g: &Gains) -> (Axes<Vec<f64>>, Axes<Vec<f64>>) {
+    /// variance of the double integral from zero of the direct noise; with gravity or
+    /// initial errors, of the navigation-frame errors ([`crate::navigation::bounds`]), and
+    /// the tilt's part of the position bound (with gravity).
+    #[allow(clippy::type_complexity)]
+    fn bounds(&self, g: &Gains) -> (Axes<Vec<f64>>, Axes<Vec<f64>>, Option<Axes<Vec<f64>>>) {
+        if let Some(k) = &self.nav {
+            let p = g.p.map(|r| r.map(|v| v * g.k2));
+            let source = crate::navigation::SourceGains {
+                kernels: k,
+                double_integral: &self.unit_var,
+                p,
+            };
+            return nav_axes(
+                crate::navigation::bounds(&[source], &g.est.quadratic, &self.settings.navigation),
+                &self.settings.navigation,
+            );
+        }
         let bound = |gain: f64| p95_bound(&self.unit_var, gain * g.k2);
         (
             Axes::from_fn(|a| bound(g.p[a][a])),
             Axes::from_fn(|a| bound(g.c[a][a])),
+            None,
         )
     }
 
@@ -853,8 +905,8 @@ impl Predictor {
         g: &Gains,
         s: Spectra,
         allan: AllanStage,
-        pos95: Axes<Vec<f64>>,
-        ori95: Axes<Vec<f64>>,
+        [pos95, ori95]: [Axes<Vec<f64>>; 2],
+        tilt95: Option<Axes<Vec<f64>>>,
     ) -> NoiseBudget {
         let crossover =
             Axes::from_fn(|a| crossover_hz(&self.freq, &s.linear_direct[a], &s.linear_leakage[a]));
@@ -879,6 +931,13 @@ impl Predictor {
             gain_matrix: g.p,
             leakage_exact_below_hz: self.exact_below_hz,
             sensor_models: None,
+            gravity_m_s2: self.settings.navigation.gravity_m_s2,
+            schuler: self.settings.navigation.schuler_on(),
+            initial_angular_velocity_error_rad_s: self
+                .settings
+                .navigation
+                .initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad: self.settings.navigation.initial_tilt_error_rad,
         };
         // PSD → ASD in place: the spectra are not needed after this (half the allocations).
         let sqrt_all = |mut v: Vec<f64>| -> Vec<f64> {
@@ -931,6 +990,7 @@ impl Predictor {
             position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             position_error_p95_m: pos95,
+            position_error_tilt_p95_m: tilt95,
             orientation_error_p95_rad: ori95,
             time_s: self.time_s.clone(),
             frequency_hz: self.freq.clone(),
@@ -979,14 +1039,19 @@ impl Predictor {
         est: &crate::geometry::Estimator,
         c: &[[f64; 3]; 3],
         k2: f64,
+        with_bias: bool,
     ) -> Result<Option<[Vec<f64>; 3]>> {
-        let Some(m) = self.settings.motion.as_ref().filter(|m| m.rotates()) else {
+        let nav = &self.settings.navigation;
+        let omega0_var = nav.initial_angular_velocity_error_rad_s.powi(2);
+        let m = self.settings.motion.as_ref().filter(|m| m.rotates());
+        if m.is_none() && omega0_var == 0.0 {
             return Ok(None);
-        };
+        }
         let mut mp = motion::motion_psd(
             est,
             c,
             m,
+            omega0_var,
             &self.settings.record,
             &self.band,
             self.scale,
@@ -995,6 +1060,9 @@ impl Predictor {
         );
         // Linear in the noise PSD.
         mp.iter_mut().flatten().for_each(|v| *v *= k2);
+        if with_bias {
+            add_initial_rate_bias(&mut mp, est, omega0_var, &self.settings.record);
+        }
         if mp.iter().flatten().any(|v| !v.is_finite()) {
             return Err(overflow());
         }
@@ -1064,6 +1132,62 @@ impl AllanStage {
                 .chain(&self.angular_acceleration),
         )
     }
+}
+
+/// The bias `b_k = Ω₀ᵀM_kΩ₀` of an initial angular-velocity error in a one-segment Hann
+/// periodogram: a constant leaks into the first bin only (periodic Hann: `|W(1/T)|² =
+/// (N/4)²`, `Σw² = 3N/8`), `G(1/T) = E[b_k²]·T/3`, with `E[b_k²] = σ⁴(tr(M_k)² + 2tr(M_k²))`.
+pub(crate) fn add_initial_rate_bias(
+    mp: &mut [Vec<f64>; 3],
+    est: &crate::geometry::Estimator,
+    omega0_var: f64,
+    record: &Record,
+) {
+    if omega0_var == 0.0 {
+        return;
+    }
+    for (k, series) in mp.iter_mut().enumerate() {
+        let m = &est.quadratic[k];
+        let tr: f64 = (0..3).map(|i| m[i][i]).sum();
+        let tr2: f64 = (0..3)
+            .map(|i| (0..3).map(|j| m[i][j] * m[j][i]).sum::<f64>())
+            .sum();
+        let b2 = omega0_var * omega0_var * (tr * tr + 2.0 * tr2);
+        if let Some(first) = series.first_mut() {
+            *first += b2 * record.duration_s() / 3.0;
+        }
+    }
+}
+
+/// An initial angular-velocity error with an estimator whose angular rows are quadratic (they
+/// would feed the error back into Ω̇ as a constant bias, outside the first-order analysis).
+pub(crate) fn check_initial_rate_error(
+    est: &crate::geometry::Estimator,
+    nav: &crate::navigation::Navigation,
+) -> Result<()> {
+    if nav.initial_angular_velocity_error_rad_s > 0.0 && (3..6).any(|k| est.has_quadratic(k)) {
+        return Err(Error::invalid(
+            "initial_angular_velocity_error_rad_s",
+            "this array's angular rows have quadratic terms, which turn an initial angular-\
+             velocity error into a growing angular-acceleration bias outside the first-order \
+             analysis; it is supported for estimators without (the cube, the tensor estimator)",
+        ));
+    }
+    Ok(())
+}
+
+/// The navigation bounds as axes (the tilt part only with gravity).
+#[allow(clippy::type_complexity)]
+pub(crate) fn nav_axes(
+    b: crate::navigation::NavBounds,
+    nav: &crate::navigation::Navigation,
+) -> (Axes<Vec<f64>>, Axes<Vec<f64>>, Option<Axes<Vec<f64>>>) {
+    let axes = |[x, y, z]: [Vec<f64>; 3]| Axes { x, y, z };
+    (
+        axes(b.position),
+        axes(b.orientation),
+        nav.gravity_m_s2.is_some().then(|| axes(b.tilt_position)),
+    )
 }
 
 /// Every value of every series is finite.
@@ -1432,7 +1556,7 @@ mod stage_tests {
     fn bounds_are_the_double_integral_of_white_noise() {
         let (pr, cube) = prepared();
         let g = pr.gains(&cube, K).unwrap();
-        let (pos, ori) = pr.bounds(&g);
+        let (pos, ori, _) = pr.bounds(&g);
         for (i, &t) in pr.time_s.iter().enumerate().filter(|(_, &t)| t >= 20.0) {
             let var = K * K * G / 2.0 * t.powi(3) / 3.0;
             close("position", pos.x[i], P95_FACTOR * (0.5 * var).sqrt(), 2e-2);

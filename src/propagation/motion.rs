@@ -32,7 +32,8 @@ use crate::record::Record;
 pub(crate) fn motion_psd(
     est: &Estimator,
     c: &[[f64; 3]; 3],
-    motion: &Motion,
+    motion: Option<&Motion>,
+    omega0_var: f64,
     record: &Record,
     band: &BandLimitedModel,
     scale: f64,
@@ -52,7 +53,9 @@ pub(crate) fn motion_psd(
     // The true angular velocity as DC + lines (grouped by frequency, complex amplitudes).
     let mut dc = [0.0; 3];
     let mut lines: Vec<(f64, [Complex<f64>; 3])> = Vec::new();
-    for s in &motion.angular_acceleration {
+    let no_terms = Vec::new();
+    let terms = motion.map_or(&no_terms, |m| &m.angular_acceleration);
+    for s in terms {
         let w = 2.0 * PI * s.frequency_hz;
         dc[s.axis] += s.amplitude / w * s.phase_rad.cos();
         // −A/ω·cos(ωt + φ) = Re(−A/ω·e^{iφ}·e^{iωt})
@@ -82,7 +85,17 @@ pub(crate) fn motion_psd(
         let m = &est.quadratic[k];
         // Local form.
         let beta0 = mat_vec(m, &dc);
-        let b0 = quad_c(&beta0);
+        // An initial rate error Ω₀ ~ N(0, σ²I) adds a DC term whose expectation is
+        // σ²·Σ_a (M e_a)ᵀC(M e_a).
+        let b0 = quad_c(&beta0)
+            + omega0_var
+                * (0..3)
+                    .map(|a| {
+                        let mut e = [0.0; 3];
+                        e[a] = 1.0;
+                        quad_c(&mat_vec(m, &e))
+                    })
+                    .sum::<f64>();
         let qs: Vec<(f64, f64)> = lines
             .iter()
             .map(|(f0, gam)| {
@@ -109,7 +122,19 @@ pub(crate) fn motion_psd(
             .collect();
         let mut out = local.clone();
         if let Some(d) = d {
-            let exact = exact_hann(m, c, motion, d, n, fs);
+            let mut exact = match motion {
+                Some(mo) => exact_hann(m, c, &|t| mo.angular_velocity(t), d, n, fs),
+                None => vec![0.0; n / 2 + 1],
+            };
+            if omega0_var > 0.0 {
+                let s = omega0_var.sqrt();
+                for a in 0..3 {
+                    let mut e = [0.0; 3];
+                    e[a] = s;
+                    let p = exact_hann(m, c, &|_| e, d, n, fs);
+                    exact.iter_mut().zip(&p).for_each(|(x, y)| *x += y);
+                }
+            }
             let start = ((f_max_line / df).ceil() as usize + 32).min(k_bins);
             let mut switch = k_bins;
             for i in start.max(1)..=k_bins {
@@ -132,7 +157,7 @@ pub(crate) fn motion_psd(
 fn exact_hann(
     m: &[[f64; 3]; 3],
     c: &[[f64; 3]; 3],
-    motion: &Motion,
+    omega_of_t: &dyn Fn(f64) -> [f64; 3],
     d: &[f64],
     n: usize,
     fs: f64,
@@ -141,9 +166,7 @@ fn exact_hann(
     let size = 2 * n;
     let w = &h.window;
     // u_b(t) = w(t)·(M Ω(t))_b.
-    let omega: Vec<[f64; 3]> = (0..n)
-        .map(|t| motion.angular_velocity(t as f64 / fs))
-        .collect();
+    let omega: Vec<[f64; 3]> = (0..n).map(|t| omega_of_t(t as f64 / fs)).collect();
     let u: [Vec<f64>; 3] = std::array::from_fn(|b| {
         (0..n)
             .map(|t| w[t] * (0..3).map(|a| m[b][a] * omega[t][a]).sum::<f64>())

@@ -240,6 +240,7 @@ pub fn predict_sensors(
         return Ok(b);
     }
     let est = array.estimator()?;
+    super::check_initial_rate_error(&est, &settings.navigation)?;
     let sources = models.sources()?;
     let n_src = sources.len();
     let quad: Vec<bool> = (0..6).map(|k| est.has_quadratic(k)).collect();
@@ -352,7 +353,7 @@ pub fn predict_sensors(
         .collect();
     let mut motion: Option<[Vec<f64>; 3]> = None;
     for s in 0..n_src {
-        if let Some(m) = single[s].motion_psd(&est, &c[s], 1.0)? {
+        if let Some(m) = single[s].motion_psd(&est, &c[s], 1.0, false)? {
             match &mut motion {
                 None => motion = Some(m),
                 Some(t) => {
@@ -362,6 +363,13 @@ pub fn predict_sensors(
                 }
             }
         }
+    }
+    if let Some(m) = &mut motion {
+        let omega0_var = settings
+            .navigation
+            .initial_angular_velocity_error_rad_s
+            .powi(2);
+        super::add_initial_rate_bias(m, &est, omega0_var, &settings.record);
     }
     let n_sensors = array.sensors().len() as f64;
     let accelerometer: Vec<f64> = (0..k_bins)
@@ -424,8 +432,25 @@ pub fn predict_sensors(
             .collect();
         p95_bound(&var, 1.0)
     };
-    let pos95 = super::Axes::from_fn(|a| bound(&|s| p[s][a][a]));
-    let ori95 = super::Axes::from_fn(|a| bound(&|s| c[s][a][a]));
+    let (pos95, ori95, tilt95) = if settings.navigation.is_active() {
+        let gains: Vec<crate::navigation::SourceGains<'_>> = (0..n_src)
+            .map(|s| crate::navigation::SourceGains {
+                kernels: single[s].nav.as_ref().expect("prepared with navigation"),
+                double_integral: &single[s].unit_var,
+                p: p[s],
+            })
+            .collect();
+        super::nav_axes(
+            crate::navigation::bounds(&gains, &est.quadratic, &settings.navigation),
+            &settings.navigation,
+        )
+    } else {
+        (
+            super::Axes::from_fn(|a| bound(&|s| p[s][a][a])),
+            super::Axes::from_fn(|a| bound(&|s| c[s][a][a])),
+            None,
+        )
+    };
     let spectra = Spectra {
         accelerometer,
         linear_direct,
@@ -442,8 +467,8 @@ pub fn predict_sensors(
         &g0,
         spectra,
         allan,
-        pos95,
-        ori95,
+        [pos95, ori95],
+        tilt95,
     );
     // What assemble took from source 0 alone, for all sources.
     let v_bar = |gain: &dyn Fn(usize) -> f64| -> f64 {

@@ -97,6 +97,8 @@ pub struct SimulationSettings {
     pub trace_runs: usize,
     /// Most points kept per trace (every ⌈N/trace_points⌉-th sample).
     pub trace_points: usize,
+    /// Gravity, the Schuler loop and initial-condition errors ([`crate::navigation`]).
+    pub navigation: crate::navigation::Navigation,
 }
 
 impl SimulationSettings {
@@ -112,6 +114,7 @@ impl SimulationSettings {
             motion: None,
             trace_runs: 0,
             trace_points: 2000,
+            navigation: Default::default(),
         }
     }
 }
@@ -324,6 +327,8 @@ struct Plan {
     at_rest: bool,
     trace_runs: usize,
     trace_stride: usize,
+    /// Gravity, Schuler loop and initial errors.
+    nav: crate::navigation::Navigation,
 }
 
 /// Runs the simulation; `progress` is called with the number of realizations done.
@@ -627,6 +632,8 @@ fn make_plan(
     let dt = 1.0 / fs;
     let band = model.band_limited(&record)?;
     let est = array.estimator()?;
+    s.navigation.validate()?;
+    crate::propagation::check_initial_rate_error(&est, &s.navigation)?;
     let generator = NoiseGenerator::new(&band, &record);
     let motion = s.motion.clone().unwrap_or_default();
     crate::propagation::check_motion(&motion, &record)?;
@@ -761,6 +768,7 @@ fn make_plan(
         at_rest: motion.is_rest(),
         trace_runs: s.trace_runs.min(s.runs),
         trace_stride: n.div_ceil(s.trace_points.max(1)),
+        nav: s.navigation,
     })
 }
 
@@ -867,10 +875,23 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
         }
     }
     let mut lin = [0.0; 6];
-    let mut w_hat = plan.truth[0][6..9].try_into().unwrap_or([0.0; 3]);
+    let mut w_hat: [f64; 3] = plan.truth[0][6..9].try_into().unwrap_or([0.0; 3]);
+    let nav = &plan.nav;
+    let mut theta = [0.0f64; 3];
+    if nav.initial_angular_velocity_error_rad_s > 0.0 || nav.initial_tilt_error_rad > 0.0 {
+        // Initial errors from their own stream (the noise is the same with and without).
+        let mut ic = Stream::new(seed, k | 1 << 63);
+        for w in &mut w_hat {
+            *w += nav.initial_angular_velocity_error_rad_s * ic.normal();
+        }
+        for th in &mut theta[..2] {
+            *th = nav.initial_tilt_error_rad * ic.normal();
+        }
+    }
+    let nav_step = crate::navigation::Integrator::new(nav, dt);
+    let nav_on = nav.is_active();
     let mut wd_prev = [0.0; 3];
     let mut pos = [[0.0f64; 3]; 2]; // velocity and position errors
-    let mut theta = [0.0f64; 3];
     let mut prev_ea = [0.0; 3];
     let mut prev_ew = [0.0; 3];
     let mut out_abs = Vec::with_capacity(plan.out_idx.len());
@@ -935,7 +956,9 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
             return;
         }
         omega_ms += ew2;
-        if idx > 0 {
+        if idx > 0 && nav_on {
+            nav_step.step(&mut pos, &mut theta, [prev_ea, ea], [prev_ew, ew]);
+        } else if idx > 0 {
             for c in 0..3 {
                 let v_prev = pos[0][c];
                 pos[0][c] += 0.5 * dt * (prev_ea[c] + ea[c]);

@@ -1,0 +1,765 @@
+//! Navigation on Earth: the navigation-frame error equations of a gyro-free INS at rest
+//! (theory.md §13).
+//!
+//! The navigation frame's z axis is up; the body axes are taken as the navigation axes (a
+//! body at rest, or small attitude excursions). Inputs are the estimator's errors: linear
+//! acceleration `δa`, angular acceleration `δΩ̇` (and its integral `δΩ`). With gravity `g`
+//! the tilt error `θ` turns the specific force `g·ẑ` into `θ × g·ẑ = g(θ_y, −θ_x, 0)`;
+//! with the Schuler loop (`ω_s² = g/R`, R = 6.371e6 m) the level frame follows the
+//! velocity error:
+//!
+//! ```text
+//! δv̇_x = δa_x + g·θ_y      θ̇_y = δΩ_y − δv_x/R      ẋ = δv_x
+//! δv̇_y = δa_y − g·θ_x      θ̇_x = δΩ_x + δv_y/R      ẏ = δv_y
+//! δv̇_z = δa_z + 2ω_s²·δz  (the free-inertial vertical channel, unstable)
+//! θ̇_z = δΩ_z
+//! ```
+//!
+//! From zero initial conditions the Laplace transfers are `δx = δa_x/(s² + λ²) +
+//! g·δΩ̇_y/(s²(s² + λ²))`, `θ_y = (δΩ̇_y − δa_x/R)/(s² + λ²)` with `λ² = ω_s²` (0 for the
+//! flat Earth, `--no-schuler`), and `δz = δa_z/(s² − 2ω_s²)`. Their impulse responses are
+//! the functions `s₁(v) = Σ_k (−λ²)^k v^{2k+1}/(2k+1)!` (`sin(ω_s v)/ω_s`; `sinh` for the
+//! vertical channel), `c₂ = ∫s₁` and `s₃ = ∫c₂`. For a stationary input of one-sided PSD G
+//! the variance at time t is `∫ G(f)·|F_t[h](2πf)|² df` with the exact finite-time transform
+//! `F_t[h](ω) = ∫₀ᵗ h(v)e^{−iωv} dv` ([`transfer`]), as the flat double integral's kernel.
+
+// The kernels' parts are indexed in step.
+#![allow(clippy::needless_range_loop)]
+
+use std::f64::consts::PI;
+
+use realfft::num_complex::Complex;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+type C = Complex<f64>;
+
+/// Standard gravity, m/s² (`--gravity`).
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+/// Mean Earth radius, m (the Schuler loop's R).
+pub const EARTH_RADIUS_M: f64 = 6.371e6;
+/// Largest initial tilt error accepted, rad: the error equations are first order in angles.
+pub const MAX_TILT_ERROR_RAD: f64 = 0.1;
+
+/// Gravity, the Schuler loop and initial-condition errors of a prediction or simulation.
+/// The default is today's flat, gravity-free navigation from exact initial conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct Navigation {
+    /// Gravity, m/s² (`None`: none, the paper's Section 4.1).
+    pub gravity_m_s2: Option<f64>,
+    /// The Schuler loop on the horizontal channels and the vertical channel's `2g/R` (only
+    /// with gravity).
+    pub schuler: bool,
+    /// Standard deviation of the initial angular-velocity error, per axis, rad/s (a constant
+    /// drawn per realization).
+    pub initial_angular_velocity_error_rad_s: f64,
+    /// Standard deviation of the initial tilt error about x and y, rad.
+    pub initial_tilt_error_rad: f64,
+}
+
+impl Navigation {
+    /// Standard gravity with the Schuler loop.
+    pub fn on_earth() -> Self {
+        Navigation {
+            gravity_m_s2: Some(STANDARD_GRAVITY_M_S2),
+            schuler: true,
+            ..Default::default()
+        }
+    }
+
+    /// Whether anything differs from the flat, gravity-free, exactly initialised default.
+    pub fn is_active(&self) -> bool {
+        self.gravity_m_s2.is_some()
+            || self.initial_angular_velocity_error_rad_s > 0.0
+            || self.initial_tilt_error_rad > 0.0
+    }
+
+    /// Gravity, m/s² (0 without).
+    pub fn gravity(&self) -> f64 {
+        self.gravity_m_s2.unwrap_or(0.0)
+    }
+
+    /// Whether the Schuler loop is on (gravity and `schuler`).
+    pub fn schuler_on(&self) -> bool {
+        self.gravity_m_s2.is_some() && self.schuler
+    }
+
+    /// `λ² = ω_s² = g/R` of the horizontal channels (0: flat Earth).
+    pub fn horizontal_lambda2(&self) -> f64 {
+        if self.schuler_on() {
+            self.gravity() / EARTH_RADIUS_M
+        } else {
+            0.0
+        }
+    }
+
+    /// `λ² = −2ω_s²` of the vertical channel (0 without the Schuler loop).
+    pub fn vertical_lambda2(&self) -> f64 {
+        -2.0 * self.horizontal_lambda2()
+    }
+
+    /// `1/R` of the tilt's velocity feedback (0: flat Earth).
+    pub fn inverse_radius(&self) -> f64 {
+        if self.schuler_on() {
+            1.0 / EARTH_RADIUS_M
+        } else {
+            0.0
+        }
+    }
+
+    /// Checks the parameters (finite; gravity > 0; errors ≥ 0; tilt ≤ [`MAX_TILT_ERROR_RAD`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(g) = self.gravity_m_s2 {
+            if !(g.is_finite() && g > 0.0 && g <= 1e3) {
+                return Err(Error::invalid(
+                    "gravity_m_s2",
+                    format!("must be finite, > 0 and at most 1e3 m/s², got {g}"),
+                ));
+            }
+        }
+        let s = self.initial_angular_velocity_error_rad_s;
+        if !(s.is_finite() && (0.0..=1e3).contains(&s)) {
+            return Err(Error::invalid(
+                "initial_angular_velocity_error_rad_s",
+                format!("must be finite, >= 0 and at most 1e3 rad/s, got {s}"),
+            ));
+        }
+        let s = self.initial_tilt_error_rad;
+        if !(s.is_finite() && (0.0..=MAX_TILT_ERROR_RAD).contains(&s)) {
+            return Err(Error::invalid(
+                "initial_tilt_error_rad",
+                format!(
+                    "must be finite, >= 0 and at most {MAX_TILT_ERROR_RAD} rad (the error \
+                     equations are first order in angles), got {s}"
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The simulator's integration of the error equations over one step `h`: the trapezoidal
+/// rule, solved exactly for each horizontal channel's coupled (δv, θ) pair and for the
+/// vertical (δv, δz) pair (A-stable, second order: its error on the Schuler oscillation is
+/// `(ω_s h)²/12` relative).
+#[derive(Debug, Clone, Copy)]
+pub struct Integrator {
+    h: f64,
+    g: f64,
+    inv_r: f64,
+    kappa2: f64,
+}
+
+impl Integrator {
+    /// For `nav` and the step `h_s`.
+    pub fn new(nav: &Navigation, h_s: f64) -> Self {
+        Integrator {
+            h: h_s,
+            g: nav.gravity(),
+            inv_r: nav.inverse_radius(),
+            kappa2: -nav.vertical_lambda2(),
+        }
+    }
+
+    /// Advances `vp = [velocity, position]` errors and the orientation errors `theta` from
+    /// the inputs `ea = [δa before, δa after]` and `ew = [δΩ before, δΩ after]`.
+    pub fn step(
+        &self,
+        vp: &mut [[f64; 3]; 2],
+        theta: &mut [f64; 3],
+        ea: [[f64; 3]; 2],
+        ew: [[f64; 3]; 2],
+    ) {
+        let Integrator {
+            h,
+            g,
+            inv_r,
+            kappa2,
+        } = *self;
+        let q = 0.25 * h * h * g * inv_r;
+        // x with θ_y (+), y with −θ_x.
+        for (c, w, sign) in [(0usize, 1usize, 1.0), (1, 0, -1.0)] {
+            let (v0, psi0) = (vp[0][c], sign * theta[w]);
+            let (e0, e1) = (sign * ew[0][w], sign * ew[1][w]);
+            let v1 = (v0 * (1.0 - q)
+                + 0.5 * h * (ea[0][c] + ea[1][c])
+                + h * g * psi0
+                + 0.25 * h * h * g * (e0 + e1))
+                / (1.0 + q);
+            let psi1 = psi0 + 0.5 * h * (e0 + e1) - 0.5 * h * inv_r * (v0 + v1);
+            vp[0][c] = v1;
+            vp[1][c] += 0.5 * h * (v0 + v1);
+            theta[w] = sign * psi1;
+        }
+        // Vertical: δv̇ = δa_z + κ²δz.
+        let p = 0.25 * h * h * kappa2;
+        let (v0, z0) = (vp[0][2], vp[1][2]);
+        let sa = ea[0][2] + ea[1][2];
+        let z1 = (z0 * (1.0 + p) + h * v0 + 0.25 * h * h * sa) / (1.0 - p);
+        vp[0][2] = v0 + 0.5 * h * sa + 0.5 * h * kappa2 * (z0 + z1);
+        vp[1][2] = z1;
+        theta[2] += 0.5 * h * (ew[0][2] + ew[1][2]);
+    }
+}
+
+/// Highest moment index kept by [`moments`].
+const MOMENTS: usize = 16;
+/// Terms of the λ-series (`|λ|t ≤ 1/4`: the 7th term is below 1e-17 of the first).
+const SERIES_TERMS: usize = 7;
+/// `|λ²|t²` up to which the series is used; above it the modal closed forms lose at most a
+/// factor `6/(λt)² ≈ 100` to cancellation.
+const SERIES_LIMIT: f64 = 1.0 / 16.0;
+
+/// `I_n(y) = ∫₀¹ uⁿ e^{−iyu} du`, n = 0 … 15: forward recurrence `iy·I_n = n·I_{n−1} −
+/// e^{−iy}` where it is stable (|y| ≥ 16), else the same recurrence run backwards from
+/// n = 75 (Miller: the start's error shrinks by `∏ |y|/k < 1e-19`).
+fn moments(y: f64) -> [C; MOMENTS] {
+    let e = C::from_polar(1.0, -y);
+    let iy = C::new(0.0, y);
+    let mut out = [C::new(0.0, 0.0); MOMENTS];
+    if y.abs() >= MOMENTS as f64 {
+        out[0] = (C::new(1.0, 0.0) - e) / iy;
+        for n in 1..MOMENTS {
+            out[n] = (out[n - 1] * n as f64 - e) / iy;
+        }
+    } else {
+        let mut i = C::new(0.0, 0.0);
+        for n in (1..=75usize).rev() {
+            i = (iy * i + e) / n as f64;
+            if n - 1 < MOMENTS {
+                out[n - 1] = i;
+            }
+        }
+    }
+    out
+}
+
+/// The non-oscillating parts `(A_n, B_n)` of `I_n(y) = A_n e^{−iy} + B_n` (forward
+/// recurrence; for |y| ≥ 16 only).
+fn moment_parts(y: f64) -> [(C, C); MOMENTS] {
+    let iy = C::new(0.0, y);
+    let mut out = [(C::new(0.0, 0.0), C::new(0.0, 0.0)); MOMENTS];
+    out[0] = (-1.0 / iy, 1.0 / iy);
+    for n in 1..MOMENTS {
+        let (a, b) = out[n - 1];
+        out[n] = ((a * n as f64 - 1.0) / iy, b * n as f64 / iy);
+    }
+    out
+}
+
+fn factorial(n: usize) -> f64 {
+    (1..=n).map(|k| k as f64).product()
+}
+
+/// `φ₁(z) = (e^z − 1)/z` (series near 0).
+fn phi1(z: C) -> C {
+    if z.norm() < 0.5 {
+        let mut term = C::new(1.0, 0.0);
+        let mut sum = term;
+        for j in 1..20 {
+            term = term * z / (j + 1) as f64;
+            sum += term;
+        }
+        sum
+    } else {
+        (z.exp() - 1.0) / z
+    }
+}
+
+/// The finite-time transforms at one (t, ω) of the three responses of a channel with
+/// parameter `λ²`: `f1 = F_t[s₁]`, `f3 = F_t[s₃]`, `fc2 = F_t[c₂]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transfer {
+    /// `F_t[s₁]`: linear acceleration to position, angular acceleration to tilt.
+    pub f1: C,
+    /// `F_t[s₃]`: angular acceleration to position (times g).
+    pub f3: C,
+    /// `F_t[c₂]`: angular velocity to position.
+    pub fc2: C,
+}
+
+/// `F_t[h](ω)` of `s₁`, `s₃` and `c₂` for `λ²` at time `t_s` and angular frequency
+/// `omega_rad_s`: a series in `λ²t²` (`|λ|t ≤ 1/4`) over the moments `I_n(ωt)`, else the
+/// modes `e^{±rv}`, `r² = −λ²`, with `F_t[e^{ρv}] = t·φ₁((ρ − iω)t)` (no singularity at
+/// resonance).
+pub fn transfer(t_s: f64, omega_rad_s: f64, lambda2: f64) -> Transfer {
+    let t = t_s;
+    let y = omega_rad_s * t;
+    let mu = -lambda2 * t * t;
+    let m = moments(y);
+    if mu.abs() <= SERIES_LIMIT {
+        let (mut f1, mut f3, mut fc2) = (C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0));
+        let mut p = 1.0;
+        for k in 0..SERIES_TERMS {
+            f1 += m[2 * k + 1] * (p / factorial(2 * k + 1));
+            fc2 += m[2 * k + 2] * (p / factorial(2 * k + 2));
+            f3 += m[2 * k + 3] * (p / factorial(2 * k + 3));
+            p *= mu;
+            if mu == 0.0 {
+                break;
+            }
+        }
+        return Transfer {
+            f1: f1 * t * t,
+            f3: f3 * t.powi(4),
+            fc2: fc2 * t.powi(3),
+        };
+    }
+    let r = if lambda2 > 0.0 {
+        C::new(0.0, lambda2.sqrt())
+    } else {
+        C::new((-lambda2).sqrt(), 0.0)
+    };
+    let iw = C::new(0.0, omega_rad_s);
+    let e = |rho: C| phi1((rho - iw) * t) * t;
+    let (ep, em) = (e(r), e(-r));
+    let r2 = r * r;
+    let f1 = (ep - em) / (r * 2.0);
+    Transfer {
+        f1,
+        f3: (f1 - m[1] * (t * t)) / r2,
+        fc2: (ep + em - m[0] * (2.0 * t)) / (r2 * 2.0),
+    }
+}
+
+/// The parts `(A, B)` of each transform, `F = A·e^{−iωt} + B` (for ωt ≥ 16): the kernel's
+/// average over its oscillation is `|A|² + |B|²`.
+fn transfer_parts(t_s: f64, omega_rad_s: f64, lambda2: f64) -> [(C, C); 3] {
+    let t = t_s;
+    let y = omega_rad_s * t;
+    let mu = -lambda2 * t * t;
+    let m = moment_parts(y);
+    let scale = |(a, b): (C, C), s: f64| (a * s, b * s);
+    if mu.abs() <= SERIES_LIMIT {
+        let mut out = [(C::new(0.0, 0.0), C::new(0.0, 0.0)); 3];
+        let mut p = 1.0;
+        for k in 0..SERIES_TERMS {
+            for (j, n) in [(0, 2 * k + 1), (1, 2 * k + 3), (2, 2 * k + 2)] {
+                let c = p / factorial(n);
+                out[j].0 += m[n].0 * c;
+                out[j].1 += m[n].1 * c;
+            }
+            p *= mu;
+            if mu == 0.0 {
+                break;
+            }
+        }
+        return [
+            scale(out[0], t * t),
+            scale(out[1], t.powi(4)),
+            scale(out[2], t.powi(3)),
+        ];
+    }
+    let r = if lambda2 > 0.0 {
+        C::new(0.0, lambda2.sqrt())
+    } else {
+        C::new((-lambda2).sqrt(), 0.0)
+    };
+    let iw = C::new(0.0, omega_rad_s);
+    let e = |rho: C| ((rho * t).exp() / (rho - iw), -1.0 / (rho - iw));
+    let (ep, em) = (e(r), e(-r));
+    let r2 = r * r;
+    let f1 = ((ep.0 - em.0) / (r * 2.0), (ep.1 - em.1) / (r * 2.0));
+    let p1 = scale(m[1], t * t);
+    let p0 = scale(m[0], 2.0 * t);
+    [
+        f1,
+        ((f1.0 - p1.0) / r2, (f1.1 - p1.1) / r2),
+        (
+            (ep.0 + em.0 - p0.0) / (r2 * 2.0),
+            (ep.1 + em.1 - p0.1) / (r2 * 2.0),
+        ),
+    ]
+}
+
+/// The deterministic responses at `t_s`: `(s₁(t), c₂(t), s₃(t))` for `λ²`.
+pub fn responses(t_s: f64, lambda2: f64) -> (f64, f64, f64) {
+    let t = t_s;
+    let mu = -lambda2 * t * t;
+    if mu.abs() <= SERIES_LIMIT {
+        let (mut s1, mut c2, mut s3) = (0.0, 0.0, 0.0);
+        let mut p = 1.0;
+        for k in 0..SERIES_TERMS {
+            s1 += p / factorial(2 * k + 1);
+            c2 += p / factorial(2 * k + 2);
+            s3 += p / factorial(2 * k + 3);
+            p *= mu;
+        }
+        return (s1 * t, c2 * t * t, s3 * t.powi(3));
+    }
+    if lambda2 > 0.0 {
+        let w = lambda2.sqrt();
+        let x = w * t;
+        (
+            x.sin() / w,
+            (1.0 - x.cos()) / lambda2,
+            (t - x.sin() / w) / lambda2,
+        )
+    } else {
+        let k = (-lambda2).sqrt();
+        let x = k * t;
+        (
+            x.sinh() / k,
+            (x.cosh() - 1.0) / (-lambda2),
+            (x.sinh() / k - t) / (-lambda2),
+        )
+    }
+}
+
+/// Number of kernel integrals kept per time ([`NavKernels`]).
+pub const PARTS: usize = 9;
+
+/// The products of transforms integrated against the accelerometer PSD, per time:
+/// horizontal `|F1|², |F3|², |Fc2|², Re F1F3*, Re F1Fc2*, Re F3Fc2*`, vertical
+/// `|F1|², |Fc2|², Re F1Fc2*`.
+fn kernel_values(t: f64, f_hz: f64, lh: f64, lv: f64) -> [f64; PARTS] {
+    let w = 2.0 * PI * f_hz;
+    let h = transfer(t, w, lh);
+    let v = if lv.to_bits() == lh.to_bits() {
+        h
+    } else {
+        transfer(t, w, lv)
+    };
+    let re = |a: C, b: C| (a * b.conj()).re;
+    [
+        h.f1.norm_sqr(),
+        h.f3.norm_sqr(),
+        h.fc2.norm_sqr(),
+        re(h.f1, h.f3),
+        re(h.f1, h.fc2),
+        re(h.f3, h.fc2),
+        v.f1.norm_sqr(),
+        v.fc2.norm_sqr(),
+        re(v.f1, v.fc2),
+    ]
+}
+
+fn kernel_averages(t: f64, f_hz: f64, lh: f64, lv: f64) -> [f64; PARTS] {
+    let w = 2.0 * PI * f_hz;
+    let h = transfer_parts(t, w, lh);
+    let v = if lv.to_bits() == lh.to_bits() {
+        h
+    } else {
+        transfer_parts(t, w, lv)
+    };
+    let sq = |p: (C, C)| p.0.norm_sqr() + p.1.norm_sqr();
+    let re = |a: (C, C), b: (C, C)| (a.0 * b.0.conj()).re + (a.1 * b.1.conj()).re;
+    [
+        sq(h[0]),
+        sq(h[1]),
+        sq(h[2]),
+        re(h[0], h[1]),
+        re(h[0], h[2]),
+        re(h[1], h[2]),
+        sq(v[0]),
+        sq(v[2]),
+        re(v[0], v[2]),
+    ]
+}
+
+/// The kernel integrals `∫G·K_j df` at each time (absolute, unit gains).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NavKernels {
+    /// Times, s.
+    pub time_s: Vec<f64>,
+    /// `[part][time]`, in the order of [`PARTS`].
+    pub parts: [Vec<f64>; PARTS],
+}
+
+/// Integrates the kernels against `band` at `times` (the rule of [`crate::quad`]: the first
+/// half period, half-period panels over 400 periods, then the period average).
+pub(crate) fn kernels(
+    band: &crate::psd::BandLimitedModel,
+    times: &[f64],
+    nav: &Navigation,
+) -> NavKernels {
+    use crate::psd::Psd;
+    use rayon::prelude::*;
+    let (lh, lv) = (nav.horizontal_lambda2(), nav.vertical_lambda2());
+    let per_time: Vec<[f64; PARTS]> = times
+        .par_iter()
+        .map(|&t| {
+            let mut total = [0.0; PARTS];
+            for term in band.terms.iter().filter(|x| x.lo_hz < x.hi_hz) {
+                let g = |f: f64| term.psd(f);
+                let v = crate::quad::integrate_vector(
+                    &g,
+                    term.lo_hz,
+                    term.hi_hz,
+                    1.0 / t,
+                    &|f| kernel_values(t, f, lh, lv),
+                    &|f| kernel_averages(t, f, lh, lv),
+                );
+                for j in 0..PARTS {
+                    total[j] += v[j];
+                }
+            }
+            total
+        })
+        .collect();
+    NavKernels {
+        time_s: times.to_vec(),
+        parts: std::array::from_fn(|j| per_time.iter().map(|v| v[j]).collect()),
+    }
+}
+
+/// One noise source's gains for [`bounds`]: its kernels, its flat double-integral variance
+/// (for yaw) and its 6×6 output cross-spectral gain (noise scale included).
+pub(crate) struct SourceGains<'a> {
+    pub kernels: &'a NavKernels,
+    pub double_integral: &'a [f64],
+    pub p: [[f64; 6]; 6],
+}
+
+/// The 95 % bounds of the navigation errors.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct NavBounds {
+    pub position: [Vec<f64>; 3],
+    pub tilt_position: [Vec<f64>; 3],
+    pub orientation: [Vec<f64>; 3],
+}
+
+fn mat3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn trace(a: &[[f64; 3]; 3]) -> f64 {
+    a[0][0] + a[1][1] + a[2][2]
+}
+
+/// `1.96·√(second moment)` of the position, its tilt part and the orientation at each time:
+/// the Gaussian noise terms of every source, the initial-condition terms (Gaussian in the
+/// initial errors) and the initial rate error's bias `Ω₀ᵀM_kΩ₀` and cross term
+/// `2Ω₀ᵀM_k δΩ` (their second moments: a Gaussian approximation of a mixture). `quadratic`
+/// holds the estimator's `M_k`.
+pub(crate) fn bounds(
+    sources: &[SourceGains<'_>],
+    quadratic: &[[[f64; 3]; 3]; 6],
+    nav: &Navigation,
+) -> NavBounds {
+    let times = &sources[0].kernels.time_s;
+    let n = times.len();
+    let g = nav.gravity();
+    let inv_r = nav.inverse_radius();
+    let (lh, lv) = (nav.horizontal_lambda2(), nav.vertical_lambda2());
+    let s_w = nav.initial_angular_velocity_error_rad_s;
+    let s_t = nav.initial_tilt_error_rad;
+    let (w2, t2) = (s_w * s_w, s_t * s_t);
+    let mm: Vec<[[f64; 3]; 3]> = (0..3).map(|k| mat3(&quadratic[k], &quadratic[k])).collect();
+    // E[(Ω₀ᵀMΩ₀)²] = σ⁴(tr(M)² + 2tr(M²)).
+    let bias2: Vec<f64> = (0..3)
+        .map(|k| w2 * w2 * (trace(&quadratic[k]).powi(2) + 2.0 * trace(&mm[k])))
+        .collect();
+    let mut pos = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut tilt = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut ori = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    for s in sources {
+        let k = &s.kernels.parts;
+        let p = &s.p;
+        let c: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| p[3 + i][3 + j]));
+        // 4σ²·tr(M_k M_k C): the expected cross term's gain.
+        let cross: Vec<f64> = (0..3)
+            .map(|a| 4.0 * w2 * trace(&mat3(&mm[a], &c)))
+            .collect();
+        for i in 0..n {
+            // x: δa_x with g·δΩ̇_y (+); y: δa_y with g·δΩ̇_x (−).
+            for (a, w, sign) in [(0usize, 4usize, 1.0), (1, 3, -1.0)] {
+                pos[a][i] += p[a][a] * k[0][i]
+                    + g * g * p[w][w] * k[1][i]
+                    + 2.0 * g * sign * p[a][w] * k[3][i]
+                    + cross[a] * k[2][i];
+                tilt[a][i] += g * g * p[w][w] * k[1][i];
+                // θ_y = F1(δΩ̇_y − δa_x/R), θ_x = F1(δΩ̇_x + δa_y/R).
+                let o = w - 3;
+                ori[o][i] +=
+                    k[0][i] * (p[w][w] - 2.0 * sign * p[a][w] * inv_r + p[a][a] * inv_r * inv_r);
+            }
+            pos[2][i] += p[2][2] * k[6][i] + cross[2] * k[7][i];
+            ori[2][i] += p[5][5] * s.double_integral[i];
+        }
+    }
+    for (i, &t) in times.iter().enumerate() {
+        let (s1h, c2h, s3h) = responses(t, lh);
+        let (_, c2v, _) = responses(t, lv);
+        for a in 0..2 {
+            let ic = g * g * (w2 * s3h * s3h + t2 * c2h * c2h);
+            pos[a][i] += ic + bias2[a] * c2h * c2h;
+            tilt[a][i] += ic;
+            ori[a][i] += w2 * s1h * s1h + t2 * (1.0 - lh * c2h).powi(2);
+        }
+        pos[2][i] += bias2[2] * c2v * c2v;
+        ori[2][i] += w2 * t * t;
+    }
+    let p95 =
+        |v: [Vec<f64>; 3]| v.map(|x| x.into_iter().map(|v| 1.96 * v.max(0.0).sqrt()).collect());
+    NavBounds {
+        position: p95(pos),
+        tilt_position: p95(tilt),
+        orientation: p95(ori),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `F_t[h](ω)` by brute force: composite Gauss–Legendre over [0, t] on the response.
+    fn brute(t: f64, w: f64, h: &dyn Fn(f64) -> f64) -> C {
+        let (x, wt) = crate::quad::gauss_legendre_rule(16);
+        let panels = ((w * t) as usize).max(200);
+        let d = t / panels as f64;
+        let mut s = C::new(0.0, 0.0);
+        for p in 0..panels {
+            for (xi, wi) in x.iter().zip(&wt) {
+                let v = d * (p as f64 + 0.5 + 0.5 * xi);
+                s += C::from_polar(1.0, -w * v) * h(v) * (0.5 * d * wi);
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn transforms_match_brute_force_in_every_regime() {
+        // Flat, Schuler below and above the series limit, the vertical (sinh) channel, at
+        // frequencies below, at and above resonance. Brute force is exact to ~1e-13 here.
+        let ws = (STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M).sqrt();
+        for &l2 in &[0.0, ws * ws, -2.0 * ws * ws] {
+            for &t in &[0.5, 100.0, 3000.0, 10000.0] {
+                for &w in &[0.0, 1e-4, ws, 1.7e-3, 0.03, 2.0] {
+                    let (s1, c2, s3) = (
+                        |v: f64| responses(v, l2).0,
+                        |v: f64| responses(v, l2).1,
+                        |v: f64| responses(v, l2).2,
+                    );
+                    let tr = transfer(t, w, l2);
+                    for (what, got, h) in [
+                        ("f1", tr.f1, &s1 as &dyn Fn(f64) -> f64),
+                        ("fc2", tr.fc2, &c2),
+                        ("f3", tr.f3, &s3),
+                    ] {
+                        let want = brute(t, w, h);
+                        let err = (got - want).norm() / want.norm();
+                        assert!(err < 1e-9, "{what} λ²={l2:e} t={t} ω={w}: {got} vs {want}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn averages_are_the_oscillation_means() {
+        // Far above 1/t the mean of |F|² over one period of ω equals |A|² + |B|².
+        let ws2 = STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M;
+        for &l2 in &[0.0, ws2, -2.0 * ws2] {
+            for &t in &[3.0, 5000.0] {
+                let f0 = 500.0 / t;
+                let n = 64;
+                let mut mean = [0.0; PARTS];
+                for j in 0..n {
+                    let f = f0 + (j as f64 + 0.5) / n as f64 / t;
+                    let v = kernel_values(t, f, l2, -2.0 * l2.abs());
+                    for p in 0..PARTS {
+                        mean[p] += v[p] / n as f64;
+                    }
+                }
+                let avg = kernel_averages(t, f0 + 0.5 / t, l2, -2.0 * l2.abs());
+                for p in 0..PARTS {
+                    let scale = avg[p].abs().max(mean[p].abs()).max(1e-300);
+                    // The mean over one period of f differs from the average at its centre by
+                    // the kernel's slope: ~1/(f t) = 2e-3 relative.
+                    assert!(
+                        (mean[p] - avg[p]).abs() <= 5e-3 * scale
+                            || (mean[p] - avg[p]).abs() <= 1e-6 * avg[0].abs().max(avg[1].abs()),
+                        "part {p} λ²={l2:e} t={t}: {} vs {}",
+                        mean[p],
+                        avg[p]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn integrator_follows_the_schuler_and_vertical_closed_forms() {
+        // A constant accelerometer bias b on every axis, at rest, for two Schuler periods at
+        // 1 Hz: δx = b(1 − cos ω_s t)/ω_s² and δz = b(cosh κt − 1)/κ² (κ² = 2ω_s²). The
+        // trapezoidal rule's phase error is (ω_s h)²/12 ≈ 1.3e-7 per radian of ω_s·t, on a
+        // response of amplitude b/ω_s²: twice that bound (1.6e-6·b/ω_s² after one period).
+        let nav = Navigation::on_earth();
+        let ws2 = nav.horizontal_lambda2();
+        let step = Integrator::new(&nav, 1.0);
+        let b = 1e-5;
+        let (mut vp, mut th) = ([[0.0; 3]; 2], [0.0; 3]);
+        let n = (2.0 * 2.0 * PI / ws2.sqrt()) as usize;
+        for i in 1..=n {
+            step.step(&mut vp, &mut th, [[b; 3]; 2], [[0.0; 3]; 2]);
+            if i % 500 == 0 || i == n {
+                let t = i as f64;
+                let x = b * responses(t, ws2).1;
+                let z = b * responses(t, -2.0 * ws2).1;
+                let closed = b * (1.0 - (ws2.sqrt() * t).cos()) / ws2;
+                assert!(
+                    (x - closed).abs() <= 1e-9 * b / ws2,
+                    "response {x} {closed}"
+                );
+                for (got, want) in [(vp[1][0], x), (vp[1][1], x)] {
+                    assert!(
+                        (got - want).abs() <= 2.0 * ws2 / 12.0 * (1.0 + ws2.sqrt() * t) * b / ws2,
+                        "t={t}: {got:e} vs {want:e}"
+                    );
+                }
+                // The unstable vertical mode: the rule's relative error (κh)²/12 = 2.6e-7
+                // per unit of κt.
+                let kt = (2.0 * ws2).sqrt() * t;
+                assert!(
+                    (vp[1][2] - z).abs() <= 3e-7 * (1.0 + kt) * z.abs(),
+                    "vertical t={t}: {:e} vs {z:e}",
+                    vp[1][2]
+                );
+                // The tilt follows: θ_y = −δx/R, θ_x = +δy/R.
+                assert!(
+                    (th[1] + vp[1][0] / EARTH_RADIUS_M).abs()
+                        <= 1e-6 * (vp[1][0] / EARTH_RADIUS_M).abs()
+                );
+                assert!(
+                    (th[0] - vp[1][1] / EARTH_RADIUS_M).abs()
+                        <= 1e-6 * (vp[1][1] / EARTH_RADIUS_M).abs()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn dc_transfer_is_the_bias_response() {
+        // F_t[s₁](0) = ∫₀ᵗ s₁ = c₂(t): a constant bias's position b(1 − cos ω_s t)/ω_s² from
+        // the spectral kernel at f = 0, through both regimes (series below t = 201 s).
+        let ws2 = STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M;
+        for &t in &[1.0, 50.0, 200.0, 202.0, 2500.0, 5063.0, 12000.0] {
+            let closed = (1.0 - (ws2.sqrt() * t).cos()) / ws2;
+            let got = transfer(t, 0.0, ws2).f1;
+            assert!(
+                (got.re - closed).abs() <= 1e-6 * closed && got.im.abs() <= 1e-12 * closed,
+                "t={t}: {got} vs {closed}"
+            );
+        }
+    }
+
+    #[test]
+    fn responses_are_the_closed_forms() {
+        let ws2 = STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M;
+        let w = ws2.sqrt();
+        for &t in &[150.0, 201.0, 5000.0] {
+            let (s1, c2, s3) = responses(t, ws2);
+            let x = w * t;
+            assert!((s1 - x.sin() / w).abs() <= 1e-12 * t);
+            assert!((c2 - (1.0 - x.cos()) / ws2).abs() <= 1e-10 * t * t);
+            let want = (t - x.sin() / w) / ws2;
+            assert!((s3 - want).abs() <= 1e-9 * t.powi(3), "{s3} {want}");
+        }
+    }
+}
