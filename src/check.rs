@@ -8,6 +8,13 @@
 //! * ADEV: for each simulated τ inside `[4/fs, T/16]`, √(mean per-run Allan variance) over the
 //!   engine's ADEV at the same τ, for linear acceleration and angular velocity; uncertainty
 //!   `½·sem/mean` of the variance.
+//! * Bounds (with gravity or initial-condition errors only): at every output time from 20
+//!   samples on, the simulated 95th percentile of |orientation error| (every axis) and, with
+//!   gravity, of the horizontal |position error| over the predicted 95 % bound, with the
+//!   Allan tolerance; uncertainty `0.95/√R` (the sample quantile of |N(0, σ²)|). Where no
+//!   tilt term dominates (the vertical channel; any axis without gravity) the leakage's
+//!   non-Gaussian position errors take over at long times and the Gaussian bound is not a
+//!   prediction of the percentile (docs/validation.md).
 //!
 //! A comparison fails when `|ratio − 1|` exceeds its tolerance: 0.20 for PSD bands and 0.15
 //! for Allan deviations by default — the agreement the engine is built to (docs/validation.md
@@ -39,6 +46,10 @@ pub enum Checked {
     LinearAccelerationAdev,
     /// Angular-velocity Allan deviation at one τ.
     AngularVelocityAdev,
+    /// 95th percentile of |position error| at one time (with gravity or initial errors).
+    PositionErrorP95,
+    /// 95th percentile of |orientation error| at one time (with gravity or initial errors).
+    OrientationErrorP95,
 }
 
 impl Checked {
@@ -49,7 +60,17 @@ impl Checked {
             Checked::AngularAccelerationPsd => "angular_acceleration_psd",
             Checked::LinearAccelerationAdev => "linear_acceleration_adev",
             Checked::AngularVelocityAdev => "angular_velocity_adev",
+            Checked::PositionErrorP95 => "position_error_p95",
+            Checked::OrientationErrorP95 => "orientation_error_p95",
         }
+    }
+
+    /// A bound at one time (else a PSD band or an Allan deviation at one τ).
+    pub fn is_bound(self) -> bool {
+        matches!(
+            self,
+            Checked::PositionErrorP95 | Checked::OrientationErrorP95
+        )
     }
 
     /// A PSD band comparison (else an Allan deviation at one τ).
@@ -298,6 +319,55 @@ pub fn check_sensors(
                     tolerance: adev_tolerance,
                     pass: (ratio - 1.0).abs() <= adev_tolerance,
                 });
+            }
+        }
+    }
+    // With gravity or initial errors the position and orientation errors are Gaussian to first
+    // order (the tilt terms dominate the leakage's): the 95 % bounds are compared at every
+    // output time from 20 samples on. The sample 95th percentile of |N(0, σ²)| from R runs has
+    // a standard error of 0.95/√R of the bound.
+    if settings.navigation.is_active() {
+        for (quantity, sim_q, pred_q) in [
+            (
+                Checked::PositionErrorP95,
+                &sim.position_error_p95_m,
+                &budget.position_error_p95_m,
+            ),
+            (
+                Checked::OrientationErrorP95,
+                &sim.orientation_error_p95_rad,
+                &budget.orientation_error_p95_rad,
+            ),
+        ] {
+            for (a, axis) in Axis::ALL.into_iter().enumerate() {
+                // Positions only where the tilt dominates: the horizontal axes with gravity.
+                if quantity == Checked::PositionErrorP95
+                    && (a == 2 || settings.navigation.gravity_m_s2.is_none())
+                {
+                    continue;
+                }
+                for (i, &time) in sim.time_s.iter().enumerate() {
+                    if time < 20.0 / fs * (1.0 - 1e-9) {
+                        continue;
+                    }
+                    let (s, p) = (sim_q.get(a)[i], pred_q.get(a)[i]);
+                    if p.is_nan() || p <= 0.0 {
+                        return Err(zero_prediction(quantity, axis, model));
+                    }
+                    let ratio = s / p;
+                    comparisons.push(Comparison {
+                        quantity,
+                        axis,
+                        lo: time,
+                        hi: time,
+                        simulated: s,
+                        predicted: p,
+                        ratio,
+                        ratio_sigma: 0.95 * ratio / (sim.runs as f64).sqrt(),
+                        tolerance: adev_tolerance,
+                        pass: (ratio - 1.0).abs() <= adev_tolerance,
+                    });
+                }
             }
         }
     }

@@ -532,7 +532,7 @@ fn trace(a: &[[f64; 3]; 3]) -> f64 {
     a[0][0] + a[1][1] + a[2][2]
 }
 
-/// `1.96·√(second moment)` of the position, its tilt part and the orientation at each time:
+/// `1.95996·√(second moment)` of the position, its tilt part and the orientation at each time:
 /// the Gaussian noise terms of every source, the initial-condition terms (Gaussian in the
 /// initial errors) and the initial rate error's bias `Ω₀ᵀM_kΩ₀` and cross term
 /// `2Ω₀ᵀM_k δΩ` (their second moments: a Gaussian approximation of a mixture). `quadratic`
@@ -595,8 +595,13 @@ pub(crate) fn bounds(
         pos[2][i] += bias2[2] * c2v * c2v;
         ori[2][i] += w2 * t * t;
     }
-    let p95 =
-        |v: [Vec<f64>; 3]| v.map(|x| x.into_iter().map(|v| 1.96 * v.max(0.0).sqrt()).collect());
+    let p95 = |v: [Vec<f64>; 3]| {
+        v.map(|x| {
+            x.into_iter()
+                .map(|v| crate::propagation::P95_FACTOR * v.max(0.0).sqrt())
+                .collect()
+        })
+    };
     NavBounds {
         position: p95(pos),
         tilt_position: p95(tilt),

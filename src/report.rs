@@ -424,7 +424,7 @@ impl Report for crate::check::CheckReport {
         for w in &self.warnings {
             s += &format!("warning: {w}\n");
         }
-        s += "quantity                   axis  band (Hz) or tau (s)        simulated   predicted   ratio ± sigma     tol   \n";
+        s += "quantity                   axis  band (Hz), tau or time (s)  simulated   predicted   ratio ± sigma     tol   \n";
         for c in &self.comparisons {
             let range = if c.quantity.is_psd() {
                 format!("{:.3e}..{:.3e}", c.lo, c.hi)
@@ -480,6 +480,8 @@ impl Report for crate::check::CheckReport {
                 axis: c.axis.as_str(),
                 x_name: if c.quantity.is_psd() {
                     "band_lo_hz"
+                } else if c.quantity.is_bound() {
+                    "time_s"
                 } else {
                     "tau_s"
                 },

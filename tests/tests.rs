@@ -26,6 +26,8 @@ mod geometry;
 mod hardening;
 #[path = "suite/models.rs"]
 mod models;
+#[path = "suite/navigation.rs"]
+mod navigation;
 #[path = "suite/outputs.rs"]
 mod outputs;
 #[cfg(feature = "charts")]

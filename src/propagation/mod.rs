@@ -851,7 +851,14 @@ impl Predictor {
         for a in 0..3 {
             let lv = leak_avar(a, &self.unit_leak_avar, true);
             let mv = match motion {
-                Some(mp) => grid_avar(&self.freq, &mp[a], &self.taus)?,
+                Some(mp) => {
+                    let bias = initial_rate_bias_bin1(
+                        &g.est,
+                        &self.settings.navigation,
+                        &self.settings.record,
+                    );
+                    grid_avar(&self.freq, &without_bias(&mp[a], bias[a]), &self.taus)?
+                }
                 None => zeros.clone(),
             };
             let av = leak_avar(3 + a, angular_leak_vel_avar, false);
@@ -1146,17 +1153,48 @@ pub(crate) fn add_initial_rate_bias(
     if omega0_var == 0.0 {
         return;
     }
-    for (k, series) in mp.iter_mut().enumerate() {
+    let bias = bias_bin1(est, omega0_var, record);
+    for (series, b) in mp.iter_mut().zip(bias) {
+        if let Some(first) = series.first_mut() {
+            *first += b;
+        }
+    }
+}
+
+/// The first bin's PSD of the bias `Ω₀ᵀM_kΩ₀` per linear axis (see [`add_initial_rate_bias`]).
+fn bias_bin1(est: &crate::geometry::Estimator, omega0_var: f64, record: &Record) -> [f64; 3] {
+    std::array::from_fn(|k| {
         let m = &est.quadratic[k];
         let tr: f64 = (0..3).map(|i| m[i][i]).sum();
         let tr2: f64 = (0..3)
             .map(|i| (0..3).map(|j| m[i][j] * m[j][i]).sum::<f64>())
             .sum();
-        let b2 = omega0_var * omega0_var * (tr * tr + 2.0 * tr2);
-        if let Some(first) = series.first_mut() {
-            *first += b2 * record.duration_s() / 3.0;
-        }
+        omega0_var * omega0_var * (tr * tr + 2.0 * tr2) * record.duration_s() / 3.0
+    })
+}
+
+/// [`bias_bin1`] for `nav`'s initial rate error.
+pub(crate) fn initial_rate_bias_bin1(
+    est: &crate::geometry::Estimator,
+    nav: &crate::navigation::Navigation,
+    record: &Record,
+) -> [f64; 3] {
+    bias_bin1(
+        est,
+        nav.initial_angular_velocity_error_rad_s.powi(2),
+        record,
+    )
+}
+
+/// A motion spectrum without the constant bias in its first bin: a constant has no Allan
+/// variance.
+pub(crate) fn without_bias(psd: &[f64], bias: f64) -> std::borrow::Cow<'_, [f64]> {
+    if bias == 0.0 || psd.is_empty() {
+        return std::borrow::Cow::Borrowed(psd);
     }
+    let mut v = psd.to_vec();
+    v[0] = (v[0] - bias).max(0.0);
+    std::borrow::Cow::Owned(v)
 }
 
 /// An initial angular-velocity error with an estimator whose angular rows are quadratic (they

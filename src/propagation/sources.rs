@@ -398,7 +398,11 @@ pub fn predict_sensors(
     let mut allan = AllanStage::default();
     for a in 0..3 {
         let mv = match &motion {
-            Some(m) => grid_avar(&p0.freq, &m[a], &p0.taus)?,
+            Some(m) => {
+                let bias =
+                    super::initial_rate_bias_bin1(&est, &settings.navigation, &settings.record);
+                grid_avar(&p0.freq, &super::without_bias(&m[a], bias[a]), &p0.taus)?
+            }
             None => vec![0.0; n_tau],
         };
         let sum_over = |gain: &dyn Fn(usize) -> f64, unit: &dyn Fn(&Predictor) -> &[f64], i| {
