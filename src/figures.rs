@@ -380,3 +380,65 @@ pub fn psd_figure(title: &str, r: &PsdReport) -> Figure {
         colors::CYCLE[0],
     )))
 }
+
+/// `gfins tolerance`: the 95 % systematic errors over the draws (first order solid, exact
+/// geometry dashed) against the noise's 95 % bounds (grey), for position and orientation on
+/// the x and z axes.
+pub fn tolerance_figure(title: &str, r: &crate::tolerance::ToleranceReport) -> Figure {
+    let t = &r.time_s;
+    let panel = |name: &str, unit: &str, first: &[f64], exact: &[f64], noise: &[f64]| {
+        Chart::uncertainty(name, "95 % |error|", unit)
+            .with(Series::line(
+                "systematic, first order",
+                t.clone(),
+                first.to_vec(),
+                colors::CYCLE[0],
+            ))
+            .with(Series::dashed(
+                "systematic, exact geometry",
+                t.clone(),
+                exact.to_vec(),
+                colors::CYCLE[1],
+            ))
+            .with(Series::line(
+                "noise",
+                t.clone(),
+                noise.to_vec(),
+                colors::REFERENCE,
+            ))
+    };
+    Figure::grid(
+        title,
+        vec![
+            panel(
+                "Position error (x)",
+                "m",
+                &r.position_error_m.p95.x,
+                &r.position_error_exact_p95_m.x,
+                &r.noise_position_error_p95_m.x,
+            ),
+            panel(
+                "Position error (z)",
+                "m",
+                &r.position_error_m.p95.z,
+                &r.position_error_exact_p95_m.z,
+                &r.noise_position_error_p95_m.z,
+            ),
+            panel(
+                "Orientation error (x)",
+                "rad",
+                &r.orientation_error_rad.p95.x,
+                &r.orientation_error_exact_p95_rad.x,
+                &r.noise_orientation_error_p95_rad.x,
+            ),
+            panel(
+                "Orientation error (z)",
+                "rad",
+                &r.orientation_error_rad.p95.z,
+                &r.orientation_error_exact_p95_rad.z,
+                &r.noise_orientation_error_p95_rad.z,
+            ),
+        ],
+        2,
+    )
+}

@@ -45,6 +45,7 @@ pub mod report;
 pub mod simulate;
 pub mod stats;
 pub mod sweep;
+pub mod tolerance;
 
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};

@@ -538,3 +538,214 @@ impl Report for PsdReport {
         ]
     }
 }
+
+impl Report for crate::tolerance::ToleranceReport {
+    fn table(&self) -> String {
+        let i = &self.inputs;
+        let t = &self.tolerances;
+        let mut s = format!(
+            "gfins tolerance: {} ({}), {} s at {} Hz, {}; {} draws, seed {}\n\
+             tolerances: misalignment {} rad, misplacement {} m, scale factor {} ppm \
+             (standard deviations per sensor)\n",
+            i.array.name(),
+            i.array.estimator_kind().as_str(),
+            i.duration_s,
+            i.sample_rate_hz,
+            match i.gravity_m_s2 {
+                Some(g) if i.schuler => format!("gravity {g} m/s², Schuler loop"),
+                Some(g) => format!("gravity {g} m/s², flat Earth"),
+                None => "no gravity".into(),
+            },
+            self.draws,
+            self.seed,
+            t.misalignment_rad,
+            t.misplacement_m,
+            t.scale_factor_ppm
+        );
+        s += "equivalent constant biases (first order, rms over draws)  x          y          z\n";
+        let row = |name: &str, a: &Axes<f64>| {
+            format!("  {name:<52} {} {} {}\n", sci(a.x), sci(a.y), sci(a.z))
+        };
+        s += &row(
+            "all, linear acceleration (m/s²)",
+            &self.linear_acceleration_bias_m_s2.rms,
+        );
+        s += &row(
+            "all, angular acceleration (rad/s²)",
+            &self.angular_acceleration_bias_rad_s2.rms,
+        );
+        for k in &self.kinds {
+            s += &row(
+                &format!("{} {} {}, linear acceleration", k.kind, k.sigma, k.unit),
+                &k.linear_acceleration_bias_m_s2.rms,
+            );
+            s += &row(
+                &format!("{} {} {}, angular acceleration", k.kind, k.sigma, k.unit),
+                &k.angular_acceleration_bias_rad_s2.rms,
+            );
+        }
+        s += "time (s)   95 % |position x|: first order  exact      noise      tolerance factor at which they are equal\n";
+        let n = self.time_s.len();
+        let mut last = usize::MAX;
+        for j in 0..=12 {
+            let idx = ((n - 1) as f64 * j as f64 / 12.0).round() as usize;
+            let idx = ((n - 1) as f64)
+                .powf(idx as f64 / (n - 1).max(1) as f64)
+                .round() as usize;
+            let idx = idx.min(n - 1);
+            if idx == last {
+                continue;
+            }
+            last = idx;
+            s += &format!(
+                "{:>10.4} {:>29} {} {} {}\n",
+                self.time_s[idx],
+                sci(self.position_error_m.p95.x[idx]),
+                sci(self.position_error_exact_p95_m.x[idx]),
+                sci(self.noise_position_error_p95_m.x[idx]),
+                self.equal_noise_scale_position_p95[idx].map_or("-".into(), sci)
+            );
+        }
+        s += &format!(
+            "second order (exact vs first order > {:.0} %) from: x {}, y {}, z {}\n",
+            100.0 * crate::tolerance::SECOND_ORDER_THRESHOLD,
+            opt_s(self.second_order_from_s.x),
+            opt_s(self.second_order_from_s.y),
+            opt_s(self.second_order_from_s.z)
+        );
+        s += "tolerance at which the rms bias equals the noise's Allan deviation (worst axis):\n";
+        s += "   tau (s)";
+        for k in &self.kinds {
+            s += &format!(
+                " {:>20} {:>20}",
+                format!("{} lin ({})", k.kind, k.unit),
+                format!("{} ang ({})", k.kind, k.unit)
+            );
+        }
+        s += "\n";
+        for (j, tau) in self.tau_s.iter().enumerate() {
+            s += &format!("{tau:>10}");
+            for k in &self.kinds {
+                let f = |v: Option<f64>| v.map_or("-".into(), sci);
+                s += &format!(
+                    " {:>20} {:>20}",
+                    f(k.equal_noise_linear_acceleration_adev[j]),
+                    f(k.equal_noise_angular_acceleration_adev[j])
+                );
+            }
+            s += "\n";
+        }
+        s
+    }
+
+    fn fields(&self) -> Vec<Field<'_>> {
+        let t = &self.time_s[..];
+        vec![
+            Field::per_axis(
+                "position_error_rms",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_m.rms,
+            ),
+            Field::per_axis(
+                "position_error_p95",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_m.p95,
+            ),
+            Field::per_axis(
+                "position_error_exact_p95",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_exact_p95_m,
+            ),
+            Field::per_axis(
+                "noise_position_error_p95",
+                "m",
+                "time_s",
+                t,
+                &self.noise_position_error_p95_m,
+            ),
+            Field::per_axis(
+                "orientation_error_p95",
+                "rad",
+                "time_s",
+                t,
+                &self.orientation_error_rad.p95,
+            ),
+            Field::per_axis(
+                "orientation_error_exact_p95",
+                "rad",
+                "time_s",
+                t,
+                &self.orientation_error_exact_p95_rad,
+            ),
+            Field::per_axis(
+                "noise_orientation_error_p95",
+                "rad",
+                "time_s",
+                t,
+                &self.noise_orientation_error_p95_rad,
+            ),
+        ]
+    }
+
+    fn check_finite(&self) -> crate::Result<()> {
+        for f in self.fields() {
+            f.check_finite()?;
+        }
+        let bad = |what: &str, v: f64| -> crate::Result<()> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(crate::Error::NonFinite {
+                    quantity: what.to_string(),
+                    at: "tolerance".into(),
+                    value: v,
+                })
+            }
+        };
+        let spreads = std::iter::once((
+            "linear_acceleration_bias_m_s2",
+            &self.linear_acceleration_bias_m_s2,
+        ))
+        .chain(std::iter::once((
+            "angular_acceleration_bias_rad_s2",
+            &self.angular_acceleration_bias_rad_s2,
+        )))
+        .chain(self.kinds.iter().flat_map(|k| {
+            [
+                (
+                    "linear_acceleration_bias_m_s2",
+                    &k.linear_acceleration_bias_m_s2,
+                ),
+                (
+                    "angular_acceleration_bias_rad_s2",
+                    &k.angular_acceleration_bias_rad_s2,
+                ),
+            ]
+        }));
+        for (what, sp) in spreads {
+            for a in 0..3 {
+                bad(what, *sp.rms.get(a))?;
+                bad(what, *sp.p95.get(a))?;
+            }
+        }
+        let options = self
+            .equal_noise_scale_position_p95
+            .iter()
+            .chain(self.kinds.iter().flat_map(|k| {
+                k.equal_noise_linear_acceleration_adev
+                    .iter()
+                    .chain(&k.equal_noise_angular_acceleration_adev)
+                    .chain(&k.equal_noise_position_p95)
+            }));
+        for v in options.flatten() {
+            bad("equal_noise", *v)?;
+        }
+        Ok(())
+    }
+}

@@ -37,5 +37,7 @@ mod plot;
 mod simulate;
 #[path = "suite/sweep.rs"]
 mod sweep;
+#[path = "suite/tolerance.rs"]
+mod tolerance;
 #[path = "suite/trade_study.rs"]
 mod trade_study;

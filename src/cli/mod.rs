@@ -9,6 +9,7 @@ mod reproduce;
 mod reproduce_command;
 mod simulate;
 mod sweep_cmd;
+mod tolerance_cmd;
 
 use data::*;
 use models::*;
@@ -17,6 +18,7 @@ use predict::*;
 use reproduce_command::*;
 use simulate::*;
 use sweep_cmd::*;
+use tolerance_cmd::*;
 
 use std::path::{Path, PathBuf};
 
@@ -70,6 +72,10 @@ enum Command {
     Arrays(ArraysArgs),
     /// Trade study: one row per design of the Cartesian product of a sweep file's axes.
     Sweep(SweepArgs),
+    /// Mounting tolerances: the systematic errors of misaligned, misplaced and mis-scaled
+    /// sensors (first order and exact geometry) against the noise, and the tolerance at which
+    /// they are equal.
+    Tolerance(ToleranceArgs),
 }
 
 #[derive(Args, Debug)]
@@ -477,6 +483,7 @@ fn dispatch(cmd: Command) -> Result<()> {
         Command::Models => cmd_models(),
         Command::Arrays(a) => cmd_arrays(&a),
         Command::Sweep(a) => cmd_sweep(a),
+        Command::Tolerance(a) => cmd_tolerance(a),
     }
 }
 
