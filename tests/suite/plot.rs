@@ -626,7 +626,7 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
     );
     let progress = String::from_utf8(run.stderr).unwrap();
     assert!(
-        progress.contains("[1/15]") && progress.contains("[15/15]"),
+        progress.contains("[1/16]") && progress.contains("[16/16]"),
         "{progress}"
     );
     for f in [
@@ -640,6 +640,8 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         "fig10-motion",
         "fig11-comparison",
         "fig12-arrays",
+        "fig13-gravity",
+        "fig14-tolerance",
         "validation-hf",
         "validation-lf",
     ] {
@@ -663,6 +665,35 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         let v = design(name);
         assert_eq!(v.len(), 8, "{name}");
         assert_eq!(v[..4], v[4..], "{name}");
+    }
+    // On Earth: 1 m is reached far sooner with gravity; the Schuler loop changes little by
+    // 100 s. The tolerance rows are linear in σ (first order) and exact geometry agrees.
+    let cells = |prefix: &str| -> Vec<Vec<String>> {
+        report
+            .lines()
+            .filter(|l| l.starts_with(prefix))
+            .map(|l| l.split('|').map(|c| c.trim().to_string()).collect())
+            .collect()
+    };
+    let hf = cells("| HF | ");
+    let reach = |case: &str| -> f64 {
+        hf.iter().find(|r| r[2] == case).unwrap()[3]
+            .parse()
+            .unwrap()
+    };
+    assert!(reach("gravity, flat Earth") < 0.2 * reach("no gravity (paper)"));
+    let tol: Vec<&Vec<String>> = hf.iter().filter(|r| r[2].contains("e-")).collect();
+    assert_eq!(tol.len(), 5);
+    for w in tol.windows(2) {
+        let (a, b): (f64, f64) = (w[0][3].parse().unwrap(), w[1][3].parse().unwrap());
+        assert!(
+            (b / a - 10.0).abs() < 1e-2,
+            "first order is linear in σ: {a} {b}"
+        );
+    }
+    for r in &tol {
+        let (first, exact): (f64, f64) = (r[3].parse().unwrap(), r[4].parse().unwrap());
+        assert!((exact / first - 1.0).abs() < 0.01, "{r:?}");
     }
     let cube = design("cube");
     assert!(

@@ -243,7 +243,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         ));
     }
     let staging = Staging::new(&s.out_dir)?;
-    let steps = 15;
+    let steps = 16;
     let mut step = 0;
     let mut say = |m: &str| {
         step += 1;
@@ -338,6 +338,11 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     say("Figure 12 (beyond the paper): the cube against the decoupled 12-sensor designs");
     let (designs_md, fig) = designs(&b)?;
     save("fig12-arrays.png", &fig)?;
+    say("Figures 13-14 (beyond the paper): navigation on Earth and mounting tolerances");
+    let (earth_md, fig13, fig14) = earth(&b)?;
+    save("fig13-gravity.png", &fig13)?;
+    save("fig14-tolerance.png", &fig14)?;
+    let designs_md = designs_md + &earth_md;
     say("validation charts: analytic against simulated");
     save(
         "validation-hf.png",
@@ -432,6 +437,165 @@ fn designs(b: &Bundled) -> Result<(String, Figure)> {
           change.\n\n";
     let fig = fig12(&rest, &moving)?;
     Ok((t, fig))
+}
+
+/// Figure 9 on Earth (HF and LF; without gravity as the paper, with gravity on a flat Earth
+/// and with the Schuler loop), and the systematic position error at 100 s against the axis
+/// misalignment (Figure 14), with the report's section.
+fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
+    use gfins::navigation::Navigation;
+    use gfins::tolerance::{tolerance, ToleranceSettings, Tolerances};
+    let flat = Navigation {
+        schuler: false,
+        ..Navigation::on_earth()
+    };
+    let cases = [
+        ("no gravity (paper)", Navigation::default()),
+        ("gravity, flat Earth", flat),
+        ("gravity, Schuler loop", Navigation::on_earth()),
+    ];
+    let at = |v: &[f64], times: &[f64], t: f64| -> f64 {
+        let i = times
+            .iter()
+            .position(|&x| x >= t)
+            .unwrap_or(times.len() - 1);
+        v[i]
+    };
+    let mut pos =
+        gfins::plot::Chart::uncertainty("Position, 95 % bound (x)", "95 % |x error|", "m")
+            .with_reference(1.0, "1 m");
+    let mut ori =
+        gfins::plot::Chart::uncertainty("Orientation, 95 % bound (x)", "95 % |x error|", "rad")
+            .with_reference(2.0 * std::f64::consts::PI, "2π rad");
+    let mut t = String::from(
+        "## Beyond the paper: navigation on Earth\n\n\
+         The paper's Figure 9 integrates the array's noise on a body at rest without gravity. \
+         On Earth an orientation error θ tilts the 9.80665 m/s² of gravity into the horizontal \
+         channels (`gfins predict --gravity`; theory.md §13): the position error becomes the \
+         fourth integral of the angular-acceleration noise times g, and the Schuler loop \
+         (period 84.4 min) bounds the tilt's growth on the LF record. Analytic 95 % bounds, x \
+         axis (figure `fig13-gravity.png`; `gfins check --gravity` validates them against the \
+         simulator, docs/validation.md):\n\n\
+         | model | case | 1 m reached (s) | position at 100 s (m) | orientation at 100 s (rad) |\n\
+         |---|---|---|---|---|\n",
+    );
+    let mut noise_100 = Vec::new();
+    for (m, name, color) in [(&b.hf, "HF", colors::HF), (&b.lf, "LF", colors::LF)] {
+        for (j, (label, nav)) in cases.iter().enumerate() {
+            let mut st = Settings::new(rec(m));
+            st.navigation = *nav;
+            let p = predict(m, &b.cube, &st)?;
+            let series = |v: &[f64]| v.to_vec();
+            let s = match j {
+                0 => gfins::plot::Series::dashed,
+                1 => gfins::plot::Series::markers,
+                _ => gfins::plot::Series::line,
+            };
+            pos.series.push(s(
+                format!("{name} {label}"),
+                p.time_s.clone(),
+                series(&p.position_error_p95_m.x),
+                color,
+            ));
+            ori.series.push(s(
+                format!("{name} {label}"),
+                p.time_s.clone(),
+                series(&p.orientation_error_p95_rad.x),
+                color,
+            ));
+            t += &format!(
+                "| {name} | {label} | {} | {:.3e} | {:.3e} |\n",
+                p.position_error_p95_reaches_1m_s
+                    .x
+                    .map_or("not reached".into(), |v| format!("{v:.1}")),
+                at(&p.position_error_p95_m.x, &p.time_s, 100.0),
+                at(&p.orientation_error_p95_rad.x, &p.time_s, 100.0),
+            );
+            if j == 2 {
+                noise_100.push((
+                    name,
+                    color,
+                    m,
+                    at(&p.position_error_p95_m.x, &p.time_s, 100.0),
+                ));
+            }
+        }
+    }
+    t += "\nWith gravity the 1 m bound is reached within seconds instead of minutes: the tilt term g²·P_ω̇·∫G|F₃|² (t⁷ for white noise) dominates the linear channel's t³ by orders of magnitude, so the paper's Figure 9 times are those of a gravity-free navigator. The Schuler loop matters only beyond a few hundred seconds (the LF record), where it bounds the tilt and slows the growth; the vertical channel (not shown) keeps the paper's double integral and, with the Schuler model, its 2g/R instability.\n\n";
+    // Figure 14: the systematic position error at 100 s against the misalignment.
+    let sigmas = [1e-8, 1e-7, 1e-6, 1e-5, 1e-4];
+    let mut tol = gfins::plot::Chart::new(
+        "Position error at 100 s (x, 95 %) against axis misalignment, at rest under 1 g",
+        "Misalignment σ (rad)",
+        "95 % |x error| at 100 s (m)",
+        gfins::plot::Scale::Log,
+        gfins::plot::Scale::Log,
+    );
+    tol.legend = gfins::plot::Legend::UpperLeft;
+    t += "Mounting tolerances (`gfins tolerance`, theory.md §14): every sensor's axis tilted by θ ~ N(0, σ²I₃), 200 draws, seed 1, at rest under 1 g with the Schuler loop, the systematic 95 % x-position error at 100 s against the noise's 95 % bound at 100 s (figure `fig14-tolerance.png`):\n\n| model | σ (rad) | systematic, first order (m) | exact geometry (m) | noise (m) |\n|---|---|---|---|---|\n";
+    let mut equal = Vec::new();
+    for (name, color, m, noise) in &noise_100 {
+        let r = rec(m);
+        let short = Record::new(r.sample_rate_hz(), 100.0)?;
+        let (mut first, mut exact) = (Vec::new(), Vec::new());
+        for &sigma in &sigmas {
+            let mut st = ToleranceSettings::new(
+                short,
+                Tolerances {
+                    misalignment_rad: sigma,
+                    ..Default::default()
+                },
+            );
+            st.navigation = Navigation::on_earth();
+            st.draws = 200;
+            let rep = tolerance(
+                &gfins::propagation::sources::SensorModels::uniform(m, 6),
+                &b.cube,
+                &st,
+            )?;
+            let last = rep.time_s.len() - 1;
+            first.push(rep.position_error_m.p95.x[last]);
+            exact.push(rep.position_error_exact_p95_m.x[last]);
+            t += &format!(
+                "| {name} | {sigma:.0e} | {:.3e} | {:.3e} | {noise:.3e} |\n",
+                first.last().copied().unwrap_or(0.0),
+                exact.last().copied().unwrap_or(0.0)
+            );
+        }
+        // First order is linear in σ: the σ at which it equals the noise.
+        equal.push((name, noise / first[0] * sigmas[0]));
+        tol.series.push(gfins::plot::Series::line(
+            format!("{name} systematic, first order"),
+            sigmas.to_vec(),
+            first,
+            *color,
+        ));
+        tol.series.push(gfins::plot::Series::markers(
+            format!("{name} exact geometry"),
+            sigmas.to_vec(),
+            exact,
+            *color,
+        ));
+        tol.series.push(gfins::plot::Series::dashed(
+            format!("{name} noise"),
+            sigmas.to_vec(),
+            vec![*noise; sigmas.len()],
+            *color,
+        ));
+    }
+    t += "\n";
+    for (name, s) in &equal {
+        t += &format!(
+            "{name}: the systematic error equals the noise at σ = {s:.2e} rad of misalignment. "
+        );
+    }
+    t += "A misaligned axis sees a fraction θ of the 1 g specific force, which the estimator turns into linear and angular acceleration biases (g·σ and ~g·σ/ℓ); the angular one is integrated four times into position. Uncalibrated, the misalignment must stay below these σ for the array to navigate at its noise for 100 s; in practice it is calibrated, and they are the residual the calibration must reach.\n\n";
+    let fig13 = Figure::grid(
+        "Figure 9 on Earth: 95 % uncertainty against time with gravity",
+        vec![pos, ori],
+        1,
+    );
+    Ok((t, fig13, Figure::single(tol)))
 }
 
 /// Figure 11: HF, LF and the LF thermal limit against the MEMS IMU and the FOG.
