@@ -215,21 +215,22 @@ const SERIES_TERMS: usize = 7;
 /// factor `6/(λt)² ≈ 100` to cancellation.
 const SERIES_LIMIT: f64 = 1.0 / 16.0;
 
-/// `I_n(y) = ∫₀¹ uⁿ e^{−iyu} du`, n = 0 … 15: forward recurrence `iy·I_n = n·I_{n−1} −
-/// e^{−iy}` where it is stable (|y| ≥ 16), else the same recurrence run backwards from
-/// n = 75 (Miller: the start's error shrinks by `∏ |y|/k < 1e-19`).
-fn moments(y: f64) -> [C; MOMENTS] {
+/// `I_n(y) = ∫₀¹ uⁿ e^{−iyu} du`, n = 0 … `count − 1` (≤ 15): forward recurrence
+/// `iy·I_n = n·I_{n−1} − e^{−iy}` where it is stable (|y| ≥ 16), else the same recurrence run
+/// backwards from n = 36 + 3|y| (Miller: the start's error shrinks by `∏ |y|/k < 1e-28`).
+fn moments(y: f64, count: usize) -> [C; MOMENTS] {
     let e = C::from_polar(1.0, -y);
     let iy = C::new(0.0, y);
     let mut out = [C::new(0.0, 0.0); MOMENTS];
     if y.abs() >= MOMENTS as f64 {
         out[0] = (C::new(1.0, 0.0) - e) / iy;
-        for n in 1..MOMENTS {
+        for n in 1..count {
             out[n] = (out[n - 1] * n as f64 - e) / iy;
         }
     } else {
         let mut i = C::new(0.0, 0.0);
-        for n in (1..=75usize).rev() {
+        let start = 36 + (3.0 * y.abs()).ceil() as usize;
+        for n in (1..=start).rev() {
             i = (iy * i + e) / n as f64;
             if n - 1 < MOMENTS {
                 out[n - 1] = i;
@@ -241,15 +242,27 @@ fn moments(y: f64) -> [C; MOMENTS] {
 
 /// The non-oscillating parts `(A_n, B_n)` of `I_n(y) = A_n e^{−iy} + B_n` (forward
 /// recurrence; for |y| ≥ 16 only).
-fn moment_parts(y: f64) -> [(C, C); MOMENTS] {
+fn moment_parts(y: f64, count: usize) -> [(C, C); MOMENTS] {
     let iy = C::new(0.0, y);
     let mut out = [(C::new(0.0, 0.0), C::new(0.0, 0.0)); MOMENTS];
     out[0] = (-1.0 / iy, 1.0 / iy);
-    for n in 1..MOMENTS {
+    for n in 1..count {
         let (a, b) = out[n - 1];
         out[n] = ((a * n as f64 - 1.0) / iy, b * n as f64 / iy);
     }
     out
+}
+
+/// Terms of the λ-series needed for `|μ| = |λ²|t² ≤ 1/16`: until `|μ|^k/(2k+1)! < 1e-17`.
+fn series_terms(mu: f64) -> usize {
+    let mut p = 1.0;
+    for k in 1..SERIES_TERMS {
+        p *= mu.abs();
+        if p / factorial(2 * k + 1) < 1e-17 {
+            return k;
+        }
+    }
+    SERIES_TERMS
 }
 
 fn factorial(n: usize) -> f64 {
@@ -291,11 +304,12 @@ pub fn transfer(t_s: f64, omega_rad_s: f64, lambda2: f64) -> Transfer {
     let t = t_s;
     let y = omega_rad_s * t;
     let mu = -lambda2 * t * t;
-    let m = moments(y);
     if mu.abs() <= SERIES_LIMIT {
+        let terms = series_terms(mu);
+        let m = moments(y, 2 * terms + 2);
         let (mut f1, mut f3, mut fc2) = (C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0));
         let mut p = 1.0;
-        for k in 0..SERIES_TERMS {
+        for k in 0..terms {
             f1 += m[2 * k + 1] * (p / factorial(2 * k + 1));
             fc2 += m[2 * k + 2] * (p / factorial(2 * k + 2));
             f3 += m[2 * k + 3] * (p / factorial(2 * k + 3));
@@ -315,6 +329,7 @@ pub fn transfer(t_s: f64, omega_rad_s: f64, lambda2: f64) -> Transfer {
     } else {
         C::new((-lambda2).sqrt(), 0.0)
     };
+    let m = moments(y, 2);
     let iw = C::new(0.0, omega_rad_s);
     let e = |rho: C| phi1((rho - iw) * t) * t;
     let (ep, em) = (e(r), e(-r));
@@ -333,12 +348,17 @@ fn transfer_parts(t_s: f64, omega_rad_s: f64, lambda2: f64) -> [(C, C); 3] {
     let t = t_s;
     let y = omega_rad_s * t;
     let mu = -lambda2 * t * t;
-    let m = moment_parts(y);
+    let terms = if mu.abs() <= SERIES_LIMIT {
+        series_terms(mu)
+    } else {
+        1
+    };
+    let m = moment_parts(y, 2 * terms + 2);
     let scale = |(a, b): (C, C), s: f64| (a * s, b * s);
     if mu.abs() <= SERIES_LIMIT {
         let mut out = [(C::new(0.0, 0.0), C::new(0.0, 0.0)); 3];
         let mut p = 1.0;
-        for k in 0..SERIES_TERMS {
+        for k in 0..terms {
             for (j, n) in [(0, 2 * k + 1), (1, 2 * k + 3), (2, 2 * k + 2)] {
                 let c = p / factorial(n);
                 out[j].0 += m[n].0 * c;

@@ -648,6 +648,7 @@ pub fn tolerance(
     };
     let w0 = truth.w[0];
     let base = estimate(&est, &nominal, n, dt, w0);
+    let at_rest = motion.is_rest();
     let out_idx = record.output_indices();
     let nav = s.navigation;
     let [s_theta, s_r, s_ppm] = t.sigmas();
@@ -664,7 +665,7 @@ pub fn tolerance(
                 dr: sensors.iter().map(|_| normal3(s_r)).collect(),
                 s: sensors.iter().map(|_| normal3(s_ppm * 1e-6)[0]).collect(),
             };
-            let da_kind = |kind: usize, idx: usize, out: &mut [f64]| {
+            let da_kind_at = |kind: usize, idx: usize, out: &mut [f64]| {
                 for (i, (o, sen)) in out.iter_mut().zip(sensors).enumerate() {
                     let r = sen.position_m;
                     *o = match kind {
@@ -684,6 +685,18 @@ pub fn tolerance(
                     };
                 }
             };
+            // At rest the readings do not change over the record: computed once.
+            let cached: Option<[Vec<f64>; 3]> = at_rest.then(|| {
+                std::array::from_fn(|kind| {
+                    let mut v = vec![0.0; sensors.len()];
+                    da_kind_at(kind, 0, &mut v);
+                    v
+                })
+            });
+            let da_kind = |kind: usize, idx: usize, out: &mut [f64]| match &cached {
+                Some(c) => out.copy_from_slice(&c[kind]),
+                None => da_kind_at(kind, idx, out),
+            };
             let kinds: [Vec<[f64; 9]>; 3] = std::array::from_fn(|kind| {
                 if t.sigmas()[kind] == 0.0 {
                     vec![[0.0; 9]; n]
@@ -700,12 +713,21 @@ pub fn tolerance(
                 &nav,
                 &out_idx,
             );
-            let perturbed = |idx: usize, out: &mut [f64]| {
+            let perturbed_at = |idx: usize, out: &mut [f64]| {
                 for (i, (o, sen)) in out.iter_mut().zip(sensors).enumerate() {
                     let u = rotate(draw.theta[i], sen.axis);
                     let r = add(sen.position_m, draw.dr[i]);
                     *o = (1.0 + draw.s[i]) * dot(u, specific_force(&truth, idx, r));
                 }
+            };
+            let cached_exact: Option<Vec<f64>> = at_rest.then(|| {
+                let mut v = vec![0.0; sensors.len()];
+                perturbed_at(0, &mut v);
+                v
+            });
+            let perturbed = |idx: usize, out: &mut [f64]| match &cached_exact {
+                Some(c) => out.copy_from_slice(c),
+                None => perturbed_at(idx, out),
             };
             let exact_est = estimate(&est, &perturbed, n, dt, w0);
             let exact = navigate(

@@ -133,9 +133,15 @@ def predict(
     estimator: Optional[str] = None,
     noise_scale: float = 1.0,
     motion: Optional[str] = None,
+    gravity_m_s2: Optional[float] = None,
+    schuler: bool = True,
+    initial_angular_velocity_error_rad_s: float = 0.0,
+    initial_tilt_error_rad: float = 0.0,
 ) -> Result:
     """``gfins predict``: the noise budget of a model on an array (default: the paper's cube
-    of half-size 0.25 m) over a record (default: the model's ``[record]``)."""
+    of half-size 0.25 m) over a record (default: the model's ``[record]``). ``gravity_m_s2``
+    (e.g. 9.80665) navigates on Earth, with the Schuler loop unless ``schuler=False``; the
+    initial errors are standard deviations drawn per realization (the CLI's flags)."""
     m = _model(model)
     text = _gfins.predict_json(
         *m._args(),
@@ -148,6 +154,10 @@ def predict(
         _floats(tau_s),
         leakage,
         None if motion is None else os.fspath(motion),
+        None if gravity_m_s2 is None else float(gravity_m_s2),
+        bool(schuler),
+        float(initial_angular_velocity_error_rad_s),
+        float(initial_tilt_error_rad),
     )
     return _wrap(json.loads(text))
 
@@ -164,6 +174,10 @@ def simulate(
     estimator: Optional[str] = None,
     noise_scale: float = 1.0,
     motion: Optional[str] = None,
+    gravity_m_s2: Optional[float] = None,
+    schuler: bool = True,
+    initial_angular_velocity_error_rad_s: float = 0.0,
+    initial_tilt_error_rad: float = 0.0,
 ) -> Result:
     """``gfins simulate``: the time-domain Monte Carlo of the same design (seeded)."""
     m = _model(model)
@@ -179,6 +193,10 @@ def simulate(
         int(runs),
         int(seed),
         None if motion is None else os.fspath(motion),
+        None if gravity_m_s2 is None else float(gravity_m_s2),
+        bool(schuler),
+        float(initial_angular_velocity_error_rad_s),
+        float(initial_tilt_error_rad),
     )
     return _wrap(json.loads(text))
 

@@ -79,6 +79,23 @@ fn design(
     Ok((array, models, Record::new(fs, t)?))
 }
 
+/// Gravity, the Schuler loop (only with gravity) and initial errors, checked.
+fn navigation(
+    gravity_m_s2: Option<f64>,
+    schuler: bool,
+    w0: f64,
+    tilt0: f64,
+) -> gfins::Result<gfins::navigation::Navigation> {
+    let nav = gfins::navigation::Navigation {
+        gravity_m_s2,
+        schuler: gravity_m_s2.is_some() && schuler,
+        initial_angular_velocity_error_rad_s: w0,
+        initial_tilt_error_rad: tilt0,
+    };
+    nav.validate()?;
+    Ok(nav)
+}
+
 fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
     match s {
         "finite-record" => Ok(LeakageModel::FiniteRecord),
@@ -92,7 +109,7 @@ fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
 
 /// `predict` as JSON (the CLI's `--format json`, every bin).
 #[pyfunction]
-#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion))]
+#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
 #[allow(clippy::too_many_arguments)]
 fn predict_json(
     py: Python<'_>,
@@ -108,6 +125,10 @@ fn predict_json(
     tau_s: Option<Vec<f64>>,
     leakage: String,
     motion: Option<String>,
+    gravity_m_s2: Option<f64>,
+    schuler: bool,
+    initial_angular_velocity_error_rad_s: f64,
+    initial_tilt_error_rad: f64,
 ) -> PyResult<String> {
     py.allow_threads(|| -> gfins::Result<String> {
         let (array_v, models, record) = design(
@@ -126,6 +147,12 @@ fn predict_json(
             leakage: leakage_of(&leakage)?,
             tau_s,
             motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
+            navigation: navigation(
+                gravity_m_s2,
+                schuler,
+                initial_angular_velocity_error_rad_s,
+                initial_tilt_error_rad,
+            )?,
         };
         let mut b = predict_sensors(&models, &array_v, &settings)?;
         b.inputs.model_file = (!model_is_text).then(|| model.clone());
@@ -137,7 +164,7 @@ fn predict_json(
 
 /// `simulate` as JSON.
 #[pyfunction]
-#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion))]
+#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_json(
     py: Python<'_>,
@@ -154,6 +181,10 @@ fn simulate_json(
     runs: usize,
     seed: u64,
     motion: Option<String>,
+    gravity_m_s2: Option<f64>,
+    schuler: bool,
+    initial_angular_velocity_error_rad_s: f64,
+    initial_tilt_error_rad: f64,
 ) -> PyResult<String> {
     py.allow_threads(|| -> gfins::Result<String> {
         let (array_v, models, record) = design(
@@ -172,6 +203,12 @@ fn simulate_json(
         s.seed = seed;
         s.tau_s = tau_s;
         s.motion = motion.map(|m| load_motion(Path::new(&m))).transpose()?;
+        s.navigation = navigation(
+            gravity_m_s2,
+            schuler,
+            initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad,
+        )?;
         let r = simulate_sensors(&models, &array_v, &s, &|_| {})?;
         gfins::io::export::render(&r, gfins::io::Format::Json)
     })

@@ -116,6 +116,23 @@ def test_simulate_equals_the_cli_for_the_same_seed():
     assert got.seed == 7 and got.diverged_runs == 0 and got.warnings == []
 
 
+def test_navigation_on_earth_equals_the_cli():
+    want = cli_json("predict", "lf", "--gravity", "--no-schuler", "--duration-s", "2000",
+                    "--initial-tilt-error-rad", "1e-5", "--tau-s", "1,10")
+    got = gfins.predict("lf", duration_s=2000, tau_s=[1, 10], gravity_m_s2=9.80665,
+                        schuler=False, initial_tilt_error_rad=1e-5)
+    same(got, want)
+    assert got.inputs.gravity_m_s2 == 9.80665 and got.inputs.schuler is False
+    assert np.all(got.position_error_tilt_p95_m.x <= got.position_error_p95_m.x)
+    sim = cli_json("simulate", "lf", "--gravity", "--duration-s", "300", "--runs", "8",
+                   "--seed", "2", "--initial-angular-velocity-error-rad-s", "1e-4")
+    got = gfins.simulate("lf", duration_s=300, runs=8, seed=2, gravity_m_s2=9.80665,
+                         initial_angular_velocity_error_rad_s=1e-4)
+    same(got.position_error_p95_m, sim["position_error_p95_m"], tol=0.0)
+    with pytest.raises(ValueError, match="initial_tilt_error_rad"):
+        gfins.predict("lf", initial_tilt_error_rad=1.0)
+
+
 SWEEP = {
     "model": "lf",
     "record": {"sample_rate_hz": 1.0, "duration_s": 2000.0},
