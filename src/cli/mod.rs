@@ -365,6 +365,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "histogram_times_s" => "--histogram-times-s",
                 "tau_s" => "--tau-s",
                 "sample_rate_hz" => "--sample-rate-hz",
+                "duration_s" => "--duration-s",
                 "noise_scale" => "--noise-scale",
                 "gravity_m_s2" => "--gravity-m-s2",
                 "initial_angular_velocity_error_rad_s" => "--initial-angular-velocity-error-rad-s",

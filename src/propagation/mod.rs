@@ -587,7 +587,23 @@ impl Predictor {
             .as_ref()
             .is_some_and(|k| k.parts.iter().flatten().any(|v| !v.is_finite()))
         {
-            return Err(overflow());
+            return Err(Error::invalid(
+                "duration_s",
+                format!(
+                    "the navigation error bounds overflow f64 over {} s{}: shorten the record{}",
+                    record.duration_s(),
+                    if settings.navigation.schuler_on() {
+                        " (the vertical channel's 2g/R instability grows as e^(t/570 s))"
+                    } else {
+                        ""
+                    },
+                    if settings.navigation.schuler_on() {
+                        " or use --no-schuler"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
         }
         Ok(Predictor {
             model: model.clone(),

@@ -462,4 +462,9 @@ fn cli_gravity_flags_and_keys() {
             crate::cli::fails(&argv, &[msg]);
         }
     }
+    // The unstable vertical channel over a long record overflows: a clear error, no output.
+    crate::cli::fails(
+        &["predict", "lf", "--gravity", "--duration-s", "1e6", "--sample-rate-hz", "0.01"],
+        &["invalid --duration-s", "2g/R", "--no-schuler"],
+    );
 }
