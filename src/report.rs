@@ -32,6 +32,10 @@ fn adev_table(tau_s: &[f64], linear: &Axes<Vec<f64>>, angular: &Axes<Vec<f64>>) 
 }
 
 impl Report for NoiseBudget {
+    fn kalibr(&self) -> Option<crate::Result<String>> {
+        Some(crate::io::kalibr::kalibr_yaml(self))
+    }
+
     fn table(&self) -> String {
         let i = &self.inputs;
         let mut s = String::new();

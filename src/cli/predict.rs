@@ -77,7 +77,7 @@ fn check_output_size(
     motion: bool,
 ) -> Result<()> {
     let bytes_per_value = match format {
-        Format::Table => return Ok(()),
+        Format::Table | Format::Kalibr => return Ok(()),
         Format::Json => 30.0,
         Format::Csv => 64.0,
     };

@@ -24,6 +24,8 @@ pub enum Format {
     Json,
     /// Long-form CSV: `quantity,axis,x_name,x,value,unit`.
     Csv,
+    /// Kalibr's `imu.yaml` (predict only; [`crate::io::kalibr`]).
+    Kalibr,
 }
 
 impl FromStr for Format {
@@ -33,7 +35,10 @@ impl FromStr for Format {
             "table" => Ok(Format::Table),
             "json" => Ok(Format::Json),
             "csv" => Ok(Format::Csv),
-            _ => Err(format!("unknown format `{s}`: expected table, json or csv")),
+            "kalibr" => Ok(Format::Kalibr),
+            _ => Err(format!(
+                "unknown format `{s}`: expected table, json, csv or kalibr (predict only)"
+            )),
         }
     }
 }
@@ -193,6 +198,14 @@ pub trait Report: Serialize {
         Ok(())
     }
 
+    /// Kalibr's `imu.yaml` of the result, for the results that have one (a prediction).
+    ///
+    /// # Errors
+    /// Those of [`crate::io::kalibr::kalibr_yaml`].
+    fn kalibr(&self) -> Option<Result<String>> {
+        None
+    }
+
     /// The long-form rows, collected.
     fn rows(&self) -> Vec<Row> {
         let mut rows = Vec::new();
@@ -220,6 +233,12 @@ pub fn render<R: Report>(report: &R, format: Format) -> Result<String> {
                 s
             })
             .map_err(|e| Error::invalid("json", e.to_string())),
+        Format::Kalibr => report.kalibr().unwrap_or_else(|| {
+            Err(Error::invalid(
+                "format",
+                "kalibr is written by predict only: use table, json or csv",
+            ))
+        }),
         Format::Csv => {
             let mut w = csv::Writer::from_writer(Vec::new());
             report.each_row(&mut |r| {

@@ -5,6 +5,7 @@ pub mod array_file;
 pub mod data_file;
 pub mod device_file;
 pub mod export;
+pub mod kalibr;
 pub mod model_file;
 pub mod motion_file;
 pub mod saved;

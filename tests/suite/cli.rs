@@ -674,7 +674,7 @@ fn check_passes_and_fails_by_tolerance() {
     // 30 s at 1 Hz: no band between 5/T and fs/4, no τ between 4/fs and T/16.
     fails(
         &["check", "lf", "--duration-s", "30", "--runs", "2"],
-        &["duration_s", "nothing to compare"],
+        &["invalid --duration-s", "nothing to compare"],
     );
 }
 

@@ -464,7 +464,40 @@ fn cli_gravity_flags_and_keys() {
     }
     // The unstable vertical channel over a long record overflows: a clear error, no output.
     crate::cli::fails(
-        &["predict", "lf", "--gravity", "--duration-s", "1e6", "--sample-rate-hz", "0.01"],
+        &[
+            "predict",
+            "lf",
+            "--gravity",
+            "--duration-s",
+            "1e6",
+            "--sample-rate-hz",
+            "0.01",
+        ],
         &["invalid --duration-s", "2g/R", "--no-schuler"],
+    );
+}
+
+#[cfg(feature = "cli")]
+#[test]
+fn cli_kalibr_is_for_predict_only() {
+    let out = crate::cli::gfins()
+        .args(["predict", "hf", "--format", "kalibr"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("gyroscope_random_walk: ") && text.contains("update_rate: 100"));
+    crate::cli::fails(
+        &[
+            "simulate",
+            "lf",
+            "--runs",
+            "2",
+            "--duration-s",
+            "100",
+            "--format",
+            "kalibr",
+        ],
+        &["invalid format", "predict only"],
     );
 }

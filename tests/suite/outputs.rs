@@ -245,3 +245,60 @@ fn csv_fields_cover_every_json_series() {
     };
     fields_match_json(&psd, &[]);
 }
+
+#[test]
+fn kalibr_fit_recovers_closed_form_coefficients() {
+    // Exact σ(τ) = √(N²/τ + K²τ/3) on a log grid: both coefficients to 1e-10; a pure white
+    // or pure random-walk curve gives the other coefficient 0.
+    let taus: Vec<f64> = (0..30).map(|i| 0.1 * 1.4f64.powi(i)).collect();
+    let adev = |n: f64, k: f64| -> Vec<f64> {
+        taus.iter()
+            .map(|t| (n * n / t + k * k * t / 3.0).sqrt())
+            .collect()
+    };
+    let (n, k, miss) =
+        gfins::io::kalibr::fit_white_and_random_walk(&taus, &adev(2e-3, 5e-5)).unwrap();
+    assert!((n / 2e-3 - 1.0).abs() < 1e-10 && (k / 5e-5 - 1.0).abs() < 1e-10 && miss < 1e-10);
+    let (n, k, _) = gfins::io::kalibr::fit_white_and_random_walk(&taus, &adev(3e-4, 0.0)).unwrap();
+    assert!((n / 3e-4 - 1.0).abs() < 1e-10 && k < 1e-12);
+    assert!(gfins::io::kalibr::fit_white_and_random_walk(&taus[..1], &[1.0]).is_err());
+}
+
+#[test]
+fn kalibr_export_of_a_white_tensor_array() {
+    // White accelerometer noise G (ASD 1e-6) on tetra12 (tensor estimator, no leakage):
+    // linear acceleration is white with PSD P_aa·G, so Kalibr's density is √(P_aa·G/2); the
+    // angular rate integrates white angular acceleration of PSD P_ωω·G, Kalibr's gyroscope
+    // random walk √(P_ωω·G/2). The band limit lowers the white deviation by 1.5 % at 10
+    // samples, less beyond (measured): 1 % on the fitted density; the other two coefficients
+    // must add less than 2 % to the variance over the fitted τ.
+    let g: f64 = 1e-12;
+    let m = AccelerometerModel::white(g.sqrt()).unwrap();
+    let a = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    let b = predict(&m, &a, &Settings::new(Record::new(10.0, 4000.0).unwrap())).unwrap();
+    let p = b.inputs.gain_matrix;
+    let text = gfins::io::export::render(&b, gfins::io::Format::Kalibr).unwrap();
+    let value = |key: &str| -> f64 {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{key}: ")))
+            .and_then(|v| v.split_whitespace().next())
+            .unwrap_or_else(|| panic!("no {key} in {text}"))
+            .parse()
+            .unwrap()
+    };
+    let na = (p[0][0].max(p[1][1]).max(p[2][2]) * g / 2.0).sqrt();
+    let kg = (p[3][3].max(p[4][4]).max(p[5][5]) * g / 2.0).sqrt();
+    let (n, k) = (
+        value("accelerometer_noise_density"),
+        value("gyroscope_random_walk"),
+    );
+    assert!((n / na - 1.0).abs() < 0.01, "{n} vs {na}");
+    assert!((k / kg - 1.0).abs() < 0.01, "{k} vs {kg}");
+    // A random walk K adds K²τ/3 against N²/τ: at the longest τ (T/4 = 1000 s), below 2 %
+    // when K < √0.06·N/τ.
+    assert!(value("accelerometer_random_walk") < 0.06f64.sqrt() * na / 1000.0);
+    // A white rate density N_g adds N_g²/τ against K²τ/3: at 10 samples (1 s), below 2 % when
+    // N_g < √(0.02/3)·K·τ.
+    assert!(value("gyroscope_noise_density") < (0.02f64 / 3.0).sqrt() * kg);
+    assert_eq!(value("update_rate"), 10.0);
+}
