@@ -204,6 +204,21 @@ pub struct AdevReport {
     pub tau_s: Vec<f64>,
     /// Overlapping Allan deviation, in the unit of the data.
     pub adev: Vec<f64>,
+    /// Confidence of the intervals (two-sided), e.g. 0.683.
+    #[serde(default)]
+    pub confidence: f64,
+    /// Noise type α per τ (`S_y ∝ f^α`, lag-1 autocorrelation; [`crate::allan::confidence`]).
+    #[serde(default)]
+    pub noise_alpha: Vec<Option<i32>>,
+    /// Equivalent degrees of freedom per τ (Greenhall).
+    #[serde(default)]
+    pub edf: Vec<Option<f64>>,
+    /// Lower bound of the confidence interval per τ.
+    #[serde(default)]
+    pub adev_lo: Vec<Option<f64>>,
+    /// Upper bound of the confidence interval per τ.
+    #[serde(default)]
+    pub adev_hi: Vec<Option<f64>>,
     /// What was computed from.
     pub inputs: AdevInputs,
 }
@@ -233,15 +248,78 @@ impl Report for AdevReport {
             self.inputs.samples,
             self.inputs.sample_rate_hz
         );
-        s += "   tau (s)        adev\n";
-        for (t, d) in self.tau_s.iter().zip(&self.adev) {
-            s += &format!("{t:>10} {}\n", sci(*d));
+        s += &format!(
+            "   tau (s)        adev   {:.1} % interval          edf   noise alpha\n",
+            100.0 * self.confidence
+        );
+        let opt = |v: &Vec<Option<f64>>, i: usize| v.get(i).copied().flatten();
+        for (i, (t, d)) in self.tau_s.iter().zip(&self.adev).enumerate() {
+            let ci = match (opt(&self.adev_lo, i), opt(&self.adev_hi, i)) {
+                (Some(lo), Some(hi)) => format!("{}..{}", sci(lo), sci(hi)),
+                _ => "-".into(),
+            };
+            s += &format!(
+                "{t:>10} {} {ci:>21} {:>12} {:>13}\n",
+                sci(*d),
+                opt(&self.edf, i).map_or("-".into(), |e| format!("{e:.1}")),
+                self.noise_alpha
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .map_or("-".into(), |a| a.to_string())
+            );
         }
         s
     }
 
     fn fields(&self) -> Vec<Field<'_>> {
         vec![Field::one("adev", "", "tau_s", &self.tau_s, &self.adev)]
+    }
+
+    /// The deviation, then per τ where they exist the interval, its EDF and the noise type.
+    fn each_row(&self, f: &mut dyn FnMut(Row) -> crate::Result<()>) -> crate::Result<()> {
+        for field in self.fields() {
+            field.each_row(f)?;
+        }
+        let series: [(&'static str, &'static str, Vec<Option<f64>>); 4] = [
+            ("adev_lo", "", self.adev_lo.clone()),
+            ("adev_hi", "", self.adev_hi.clone()),
+            ("edf", "", self.edf.clone()),
+            (
+                "noise_alpha",
+                "",
+                self.noise_alpha.iter().map(|a| a.map(f64::from)).collect(),
+            ),
+        ];
+        for (quantity, unit, values) in series {
+            for (t, v) in self.tau_s.iter().zip(values) {
+                if let Some(value) = v {
+                    f(Row {
+                        quantity,
+                        axis: "",
+                        x_name: "tau_s",
+                        x: *t,
+                        value,
+                        unit,
+                    })?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_finite(&self) -> crate::Result<()> {
+        self.each_row(&mut |r| {
+            if r.value.is_finite() && r.x.is_finite() {
+                Ok(())
+            } else {
+                Err(crate::Error::NonFinite {
+                    quantity: r.quantity.to_string(),
+                    at: format!("tau_s = {}", r.x),
+                    value: r.value,
+                })
+            }
+        })
     }
 }
 

@@ -9,6 +9,7 @@
 //! Closed forms (tested): white `G₀` → `G₀/(2τ)`; `h/f` → `2 ln2 · h`; `h/f²` →
 //! `(2π²/3)·h·τ`. From samples, the overlapping estimator of [`time_domain`].
 
+pub mod confidence;
 mod from_psd;
 pub mod time_domain;
 

@@ -35,6 +35,10 @@ pub(super) struct AdevArgs {
     /// from 1/fs to N/(4 fs)].
     #[arg(long, value_name = "S,S,...", value_delimiter = ',')]
     tau_s: Option<Vec<f64>>,
+    /// Two-sided confidence of the intervals (chi-square with Greenhall's degrees of freedom
+    /// for the noise type identified at each τ).
+    #[arg(long, value_name = "P", default_value_t = 0.683)]
+    confidence: f64,
     #[command(flatten)]
     out: OutputArgs,
 }
@@ -110,11 +114,27 @@ pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
             t
         }
     };
-    let dev = gfins::allan::overlapping_adev(&y, a.sample_rate_hz, &taus)
-        .map_err(|e| with_flag_names(e).context(a.data.display().to_string()))?;
+    if !(a.confidence > 0.0 && a.confidence < 1.0) {
+        return Err(anyhow!(
+            "invalid --confidence: must be a probability in (0, 1), got {}",
+            a.confidence
+        ));
+    }
+    let dev = gfins::allan::confidence::overlapping_adev_with_ci(
+        &y,
+        a.sample_rate_hz,
+        &taus,
+        a.confidence,
+    )
+    .map_err(|e| with_flag_names(e).context(a.data.display().to_string()))?;
     let report = AdevReport {
         tau_s: dev.tau_s,
         adev: dev.adev,
+        confidence: a.confidence,
+        noise_alpha: dev.noise_alpha,
+        edf: dev.edf,
+        adev_lo: dev.adev_lo,
+        adev_hi: dev.adev_hi,
         inputs: data_inputs(&a.data, &a.column, a.sample_rate_hz, y.len()),
     };
     emit(&report, &a.out)

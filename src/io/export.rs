@@ -146,7 +146,7 @@ impl<'a> Field<'a> {
     }
 
     /// Calls `f` with each long-form row of the field, axis by axis.
-    fn each_row(&self, f: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
+    pub(crate) fn each_row(&self, f: &mut dyn FnMut(Row) -> Result<()>) -> Result<()> {
         let series: Vec<(&'static str, &[f64])> = match self.values {
             Values::One(v) => vec![("", v)],
             Values::PerAxis(a) => vec![("x", &a.x[..]), ("y", &a.y[..]), ("z", &a.z[..])],

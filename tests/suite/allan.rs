@@ -199,3 +199,237 @@ fn time_domain_rejects_bad_input() {
     assert!(overlapping_adev(&[1.0; 10], 1.0, &[0.2]).is_err());
     assert!(overlapping_adev(&[1.0; 10], 0.0, &[1.0]).is_err());
 }
+
+/// Reference values of allantools 2024.06 (`allantools/ci.py`, run in the peers' venv on
+/// 2026-12-14): `edf_greenhall(alpha, d=2, m, N, overlapping=True, modified=False)`.
+#[test]
+fn greenhall_edf_matches_allantools() {
+    let rows: [(i32, f64, f64, f64); 39] = [
+        (2, 1.0, 1025.0, 526.378908542208),
+        (2, 4.0, 1025.0, 524.0886749429947),
+        (2, 16.0, 1025.0, 514.9529114805466),
+        (2, 64.0, 1025.0, 478.8864199980161),
+        (2, 256.0, 1025.0, 354.9143627781524),
+        (2, 1.0, 100001.0, 51428.321634013315),
+        (2, 1000.0, 100001.0, 50666.399382773045),
+        (1, 1.0, 1025.0, 650.7267735247558),
+        (1, 4.0, 1025.0, 398.271814120469),
+        (1, 16.0, 1025.0, 195.29947964033835),
+        (1, 64.0, 1025.0, 78.16681010053087),
+        (1, 256.0, 1025.0, 23.247463582341613),
+        (1, 1.0, 100001.0, 63586.55277928933),
+        (1, 1000.0, 100001.0, 1200.7473374792703),
+        (1, 30000.0, 100001.0, 53.18442334036743),
+        (0, 1.0, 1025.0, 800.812906517026),
+        (0, 4.0, 1025.0, 313.47486734987365),
+        (0, 16.0, 1025.0, 88.49151258321412),
+        (0, 64.0, 1025.0, 21.80118316473989),
+        (0, 256.0, 1025.0, 4.003083004892885),
+        (0, 1.0, 100001.0, 78260.29111584449),
+        (0, 1000.0, 100001.0, 147.75534611439883),
+        (0, 30000.0, 100001.0, 3.1524080504367094),
+        (-1, 1.0, 1025.0, 916.750268653779),
+        (-1, 4.0, 1025.0, 289.17017396678773),
+        (-1, 16.0, 1025.0, 73.05878266818182),
+        (-1, 64.0, 1025.0, 16.98361030281907),
+        (-1, 256.0, 1025.0, 3.003046289196113),
+        (-1, 1.0, 100001.0, 89594.74413575631),
+        (-1, 1000.0, 100001.0, 115.54357572543017),
+        (-1, 30000.0, 100001.0, 2.2419889397111903),
+        (-2, 1.0, 1025.0, 780.5994211618065),
+        (-2, 4.0, 1025.0, 232.57361294680516),
+        (-2, 16.0, 1025.0, 57.800486109838225),
+        (-2, 64.0, 1025.0, 13.313427064812336),
+        (-2, 256.0, 1025.0, 2.2389143457398903),
+        (-2, 1.0, 100001.0, 76286.63370527103),
+        (-2, 1000.0, 100001.0, 91.14295421785638),
+        (-2, 30000.0, 100001.0, 1.6609513415790607),
+    ];
+    for (alpha, m, n, want) in rows {
+        let got = gfins::allan::confidence::edf_greenhall(alpha, 2, m, n, true).unwrap();
+        assert_rel(&format!("edf alpha {alpha} m {m} N {n}"), got, want, 1e-9);
+    }
+    // allantools raises for white phase with too few averages; so do we (None).
+    assert!(gfins::allan::confidence::edf_greenhall(2, 2, 30000.0, 100001.0, true).is_none());
+}
+
+/// scipy.stats.chi2.ppf (scipy in the peers' venv, 2026-12-14).
+#[test]
+fn chi_square_quantiles_match_scipy() {
+    for (p, k, want) in [
+        (0.1585, 1.0, 0.03999006879561293),
+        (0.8415, 1.0, 1.9884790397914105),
+        (0.1585, 3.7, 1.2336485219202988),
+        (0.8415, 3.7, 6.184627319912632),
+        (0.025, 50.0, 32.357363695658655),
+        (0.975, 50.0, 71.42019518750642),
+        (0.1585, 1234.5, 1184.7933782199948),
+        (0.8415, 1234.5, 1284.2083817579232),
+        (0.5, 0.3, 0.012469611517980431),
+    ] {
+        let got = gfins::allan::confidence::chi2_quantile(p, k);
+        assert_rel(&format!("chi2 p {p} k {k}"), got, want, 1e-9);
+    }
+}
+
+fn white512() -> Vec<f64> {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/white512.txt"
+    ))
+    .unwrap()
+    .lines()
+    .filter(|l| !l.starts_with('#'))
+    .map(|l| l.parse().unwrap())
+    .collect()
+}
+
+/// allantools 2024.06 `autocorr_noise_id(y, af, data_type="freq")` on tests/data/white512.txt
+/// (white), its cumulative sum (random walk) and its first difference with a leading 0
+/// (blue): (series, af, alpha_int, alpha, rho).
+#[test]
+fn lag1_noise_identification_matches_allantools() {
+    let w = white512();
+    let rw: Vec<f64> = w
+        .iter()
+        .scan(0.0, |s, v| {
+            *s += v;
+            Some(*s)
+        })
+        .collect();
+    let blue: Vec<f64> = (0..w.len())
+        .map(|i| w[i] - if i == 0 { 0.0 } else { w[i - 1] })
+        .collect();
+    let rows: [(&str, usize, i32, f64, f64); 12] = [
+        ("white", 1, 0, 0.053645973043521075, -0.026822986521760538),
+        ("white", 2, 0, 0.09984398138004118, -0.04992199069002059),
+        ("white", 4, 0, 0.09790205101715027, -0.048951025508575136),
+        ("white", 8, 0, 0.0783708811359768, -0.0391854405679884),
+        ("rw", 1, -2, -1.9480636048777755, -0.025968197561112256),
+        ("rw", 2, -2, -2.302994749294216, 0.15149737464710805),
+        ("rw", 4, -2, -2.4230158461914204, 0.21150792309571026),
+        ("rw", 8, -2, -2.4810430143067825, 0.24052150715339124),
+        ("blue", 1, 2, 2.0800726384088417, -1.0400363192044209),
+        ("blue", 2, 2, 1.926329951178115, -0.9631649755890574),
+        ("blue", 4, 2, 1.8122232893659227, -0.9061116446829613),
+        ("blue", 8, 2, 1.9653138351857542, -0.9826569175928771),
+    ];
+    for (name, af, alpha_int, alpha, _rho) in rows {
+        let y = match name {
+            "white" => &w,
+            "rw" => &rw,
+            _ => &blue,
+        };
+        let (ai, a) = gfins::allan::confidence::noise_id(y, af).unwrap();
+        assert_eq!(ai, alpha_int, "{name} af {af}");
+        assert!(
+            (a - alpha).abs() <= 1e-9 * alpha.abs().max(1.0),
+            "{name} af {af}: {a} vs {alpha}"
+        );
+    }
+    assert!(
+        gfins::allan::confidence::noise_id(&w, 20).is_none(),
+        "fewer than 30 averages"
+    );
+}
+
+/// allantools 2024.06 `oadev` on tests/data/white512.txt (rate 1 Hz) with, per τ, the noise
+/// identified at that averaging factor, `edf_greenhall(..., overlapping=True)` and
+/// `confidence_interval(dev, edf, ci=0.683)`: (m, adev, alpha, edf, lo, hi).
+#[test]
+fn adev_confidence_intervals_match_allantools() {
+    let w = white512();
+    let rows: [(usize, f64, i32, f64, f64, f64); 5] = [
+        (
+            1,
+            0.9785241817651397,
+            0,
+            400.11730654635227,
+            0.9456705744927499,
+            1.015055892111635,
+        ),
+        (
+            2,
+            0.677650487264223,
+            0,
+            276.28030148438273,
+            0.650553942383912,
+            0.7084391173497517,
+        ),
+        (
+            4,
+            0.4739039064538677,
+            0,
+            155.96507407112077,
+            0.4491874089401465,
+            0.5032041153007067,
+        ),
+        (
+            8,
+            0.3361961008463704,
+            0,
+            84.08754822554293,
+            0.3129980541385051,
+            0.36545118767826834,
+        ),
+        (
+            16,
+            0.24946374369323807,
+            0,
+            43.23790444311295,
+            0.22645004832236007,
+            0.2812947796485992,
+        ),
+    ];
+    let taus: Vec<f64> = rows.iter().map(|r| r.0 as f64).collect();
+    let r = gfins::allan::confidence::overlapping_adev_with_ci(&w, 1.0, &taus, 0.683).unwrap();
+    for (i, (m, adev, alpha, edf, lo, hi)) in rows.into_iter().enumerate() {
+        assert_rel(&format!("adev m {m}"), r.adev[i], adev, 1e-12);
+        assert_eq!(r.noise_alpha[i], Some(alpha));
+        assert_rel(&format!("edf m {m}"), r.edf[i].unwrap(), edf, 1e-9);
+        assert_rel(&format!("lo m {m}"), r.adev_lo[i].unwrap(), lo, 1e-9);
+        assert_rel(&format!("hi m {m}"), r.adev_hi[i].unwrap(), hi, 1e-9);
+    }
+}
+
+#[cfg(feature = "cli")]
+#[test]
+fn cli_adev_reports_intervals() {
+    let out = crate::cli::gfins()
+        .args([
+            "adev",
+            "tests/data/white512.txt",
+            "--sample-rate-hz",
+            "1",
+            "--format",
+            "json",
+        ])
+        .args(["--tau-s", "1,2,4", "--confidence", "0.95"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["confidence"].as_f64(), Some(0.95));
+    for key in ["edf", "adev_lo", "adev_hi", "noise_alpha"] {
+        assert_eq!(v[key].as_array().unwrap().len(), 3, "{key}");
+    }
+    // A 95 % interval is wider than the 68.3 % one of the same EDF (allantools' values above).
+    let lo = v["adev_lo"][0].as_f64().unwrap();
+    let hi = v["adev_hi"][0].as_f64().unwrap();
+    assert!(lo < 0.9456705744927499 && hi > 1.015055892111635);
+    crate::cli::fails(
+        &[
+            "adev",
+            "tests/data/white512.txt",
+            "--sample-rate-hz",
+            "1",
+            "--confidence",
+            "1.5",
+        ],
+        &["invalid --confidence"],
+    );
+}

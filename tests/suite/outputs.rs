@@ -205,7 +205,14 @@ fn fields_match_json<R: gfins::io::export::Report>(r: &R, extra: &[&str]) {
         })
         .sum();
     let csv = gfins::io::export::render(r, gfins::io::Format::Csv).unwrap();
-    assert_eq!(csv.lines().count(), points + 1, "CSV rows (with header)");
+    let rows = r.rows().len();
+    assert_eq!(csv.lines().count(), rows + 1, "CSV rows (with header)");
+    // Every point of every field, and rows of their own only for the `extra` series.
+    if extra.is_empty() {
+        assert_eq!(rows, points);
+    } else {
+        assert!(rows >= points);
+    }
 }
 
 #[test]
@@ -233,9 +240,21 @@ fn csv_fields_cover_every_json_series() {
     let adev = gfins::report::AdevReport {
         tau_s: vec![1.0, 2.0],
         adev: vec![0.5, 0.25],
+        confidence: 0.683,
+        noise_alpha: vec![Some(0), Some(0)],
+        edf: vec![Some(10.0), None],
+        adev_lo: vec![Some(0.4), None],
+        adev_hi: vec![Some(0.7), None],
         inputs: inputs.clone(),
     };
-    fields_match_json(&adev, &[]);
+    // The intervals are CSV rows where they exist (not fields: they may be null).
+    fields_match_json(&adev, &["adev_lo", "adev_hi", "edf", "noise_alpha"]);
+    let rows = gfins::io::export::Report::rows(&adev);
+    assert_eq!(rows.iter().filter(|r| r.quantity == "adev_lo").count(), 1);
+    assert_eq!(
+        rows.iter().filter(|r| r.quantity == "noise_alpha").count(),
+        2
+    );
     let psd = gfins::report::PsdReport {
         frequency_hz: vec![0.0, 0.25, 0.5],
         psd: vec![4.0, 1.0, 0.25],

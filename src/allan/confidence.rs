@@ -1,0 +1,362 @@
+//! Confidence intervals of the overlapping Allan deviation of a measured series (NIST SP 1065
+//! §5.3–5.4): the noise type at each τ by the lag-1 autocorrelation method (Riley & Greenhall
+//! 2004), its equivalent degrees of freedom by Greenhall's algorithm (Greenhall & Riley, "Uncertainty
+//! of stability variances based on finite differences", 2004), and chi-square bounds
+//! `σ²·edf/χ²_{1−p/2}` … `σ²·edf/χ²_{p/2}` (SP 1065 Eq. 45).
+//!
+//! Noise types are the exponent α of the rate's PSD, `S_y ∝ f^α`: 2 white phase (a differenced
+//! white rate), 1 flicker phase, 0 white rate, −1 flicker rate, −2 random-walk rate. The
+//! translation follows allantools 2024.06 (`ci.py`: `autocorr_noise_id` for frequency data,
+//! `edf_greenhall` for the unmodified variances, `confidence_interval`), and is tested against
+//! its values (tests/suite/allan.rs).
+
+/// Lag-1 autocorrelation `Σ(x_n − x̄)(x_{n+1} − x̄)/Σ(x_n − x̄)²`.
+fn lag1_acf(x: &[f64]) -> f64 {
+    let mu = x.iter().sum::<f64>() / x.len() as f64;
+    let a: f64 = x.windows(2).map(|w| (w[0] - mu) * (w[1] - mu)).sum();
+    let b: f64 = x.iter().map(|v| (v - mu) * (v - mu)).sum();
+    a / b
+}
+
+/// `x` less its least-squares line over the index.
+fn detrend_linear(x: &[f64]) -> Vec<f64> {
+    let n = x.len() as f64;
+    let tm = (n - 1.0) / 2.0;
+    let xm = x.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let d = i as f64 - tm;
+        sxy += d * (v - xm);
+        sxx += d * d;
+    }
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    x.iter()
+        .enumerate()
+        .map(|(i, v)| v - (xm + slope * (i as f64 - tm)))
+        .collect()
+}
+
+/// The noise type at averaging factor `m` of a rate series `y`: the series averaged over
+/// blocks of `m`, detrended, then differenced until its lag-1 autocorrelation's
+/// `ρ = r₁/(1 + r₁)` is below 0.25 (at most twice); α = −round(2ρ) − 2d. Returns
+/// `(α, the unrounded −2(ρ + d))`, or `None` when fewer than 30 block averages remain.
+pub fn noise_id(y: &[f64], m: usize) -> Option<(i32, f64)> {
+    let m = m.max(1);
+    let blocks = y.len() / m;
+    if blocks < 30 {
+        return None;
+    }
+    let avg: Vec<f64> = (0..blocks)
+        .map(|b| y[b * m..(b + 1) * m].iter().sum::<f64>() / m as f64)
+        .collect();
+    let mut x = detrend_linear(&avg);
+    let mut d = 0i32;
+    loop {
+        let r1 = lag1_acf(&x);
+        let rho = r1 / (1.0 + r1);
+        if rho < 0.25 || d >= 2 {
+            let alpha = -(2.0 * rho).round_ties_even() as i32 - 2 * d;
+            return Some((alpha, -2.0 * (rho + d as f64)));
+        }
+        x = x.windows(2).map(|w| w[1] - w[0]).collect();
+        d += 1;
+    }
+}
+
+/// Greenhall's `sw(t)` for noise type α.
+fn sw(t: f64, alpha: i32) -> f64 {
+    let lg = |p: i32| {
+        if t == 0.0 {
+            0.0
+        } else {
+            t.powi(p) * t.abs().ln()
+        }
+    };
+    match alpha {
+        2 => -t.abs(),
+        1 => lg(2),
+        0 => t.abs().powi(3),
+        -1 => lg(4),
+        -2 => t.abs().powi(5),
+        -3 => lg(6),
+        -4 => t.abs().powi(7),
+        _ => f64::NAN,
+    }
+}
+
+/// `sx(t, F)`; `F = None` is F = ∞ (`sw(t, α + 2)`).
+fn sx(t: f64, f: Option<f64>, alpha: i32) -> f64 {
+    match f {
+        None => sw(t, alpha + 2),
+        Some(f) => f * f * (2.0 * sw(t, alpha) - sw(t - 1.0 / f, alpha) - sw(t + 1.0 / f, alpha)),
+    }
+}
+
+/// `sz(t, F)` for the difference order `d` (1 first difference, 2 Allan, 3 Hadamard).
+fn sz(t: f64, f: Option<f64>, alpha: i32, d: usize) -> f64 {
+    let s = |k: f64| sx(t + k, f, alpha);
+    match d {
+        1 => 2.0 * s(0.0) - s(-1.0) - s(1.0),
+        2 => 6.0 * s(0.0) - 4.0 * s(-1.0) - 4.0 * s(1.0) + s(-2.0) + s(2.0),
+        _ => {
+            20.0 * s(0.0) - 15.0 * s(-1.0) - 15.0 * s(1.0) + 6.0 * s(-2.0) + 6.0 * s(2.0)
+                - s(-3.0)
+                - s(3.0)
+        }
+    }
+}
+
+fn basic_sum(j: f64, m: f64, s: f64, f: Option<f64>, alpha: i32, d: usize) -> f64 {
+    let first = sz(0.0, f, alpha, d).powi(2);
+    let second = (1.0 - j / m) * sz(j / s, f, alpha, d).powi(2);
+    let third: f64 = (1..j as usize)
+        .map(|k| {
+            let k = k as f64;
+            2.0 * (1.0 - k / m) * sz(k / s, f, alpha, d).powi(2)
+        })
+        .sum();
+    first + second + third
+}
+
+fn table2(alpha: i32, d: usize) -> Option<(f64, f64)> {
+    let t: [[(f64, f64); 3]; 6] = [
+        [(1.5, 0.5), (35.0 / 18.0, 1.0), (231.0 / 100.0, 1.5)],
+        [(78.6, 25.2), (790.0, 410.0), (9950.0, 6520.0)],
+        [
+            (2.0 / 3.0, 1.0 / 6.0),
+            (2.0 / 3.0, 1.0 / 3.0),
+            (7.0 / 9.0, 0.5),
+        ],
+        [(-1.0, -1.0), (0.852, 0.375), (0.997, 0.617)],
+        [(-1.0, -1.0), (1.079, 0.368), (1.033, 0.607)],
+        [(-1.0, -1.0), (-1.0, -1.0), (1.053, 0.553)],
+    ];
+    let v = *t.get((2 - alpha) as usize)?.get(d - 1)?;
+    (v.0 > 0.0).then_some(v)
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).map(|i| (n - i) as f64 / (i + 1) as f64).product()
+}
+
+/// Equivalent degrees of freedom of the unmodified variance of difference order `d` (2: Allan)
+/// at averaging factor `m` from `n_phase` phase points (a rate series of N samples has N + 1),
+/// overlapping (stride 1) or not, for noise type α. `None` where Greenhall's algorithm has no
+/// case (α outside −3..2 for d = 2, or white phase with fewer than d + 1 averages).
+pub fn edf_greenhall(alpha: i32, d: usize, m: f64, n_phase: f64, overlapping: bool) -> Option<f64> {
+    if !(1..=3).contains(&d) || f64::from(alpha) + 2.0 * d as f64 <= 1.0 || alpha > 2 {
+        return None;
+    }
+    let f = m;
+    let s = if overlapping { m } else { 1.0 };
+    let l = m / f + m * d as f64;
+    let big_m = 1.0 + (s * (n_phase - l) / m).floor();
+    if big_m < 1.0 {
+        return None;
+    }
+    let j = big_m.min((d as f64 + 1.0) * s);
+    let j_max = 100.0;
+    let r = big_m / s;
+    let inv = match alpha {
+        a if a <= 0 => {
+            if j <= j_max {
+                let mp = (m * (d as f64 + 1.0) <= j_max).then_some(m);
+                basic_sum(j, big_m, s, mp, a, d) / (sz(0.0, mp, a, d).powi(2) * big_m)
+            } else if r > d as f64 + 1.0 {
+                let (a0, a1) = table2(a, d)?;
+                (a0 - a1 / r) / r
+            } else {
+                let mp = j_max / r;
+                basic_sum(j_max, j_max, mp, None, a, d) / (sz(0.0, None, a, d).powi(2) * j_max)
+            }
+        }
+        1 => {
+            let (b0, b1) = [(6.0, 4.0), (15.23, 12.0), (47.8, 40.0)][d - 1];
+            if j <= j_max {
+                basic_sum(j, big_m, s, Some(m), 1, d) / (sz(0.0, Some(m), 1, d).powi(2) * big_m)
+            } else if r > d as f64 + 1.0 {
+                let (a0, a1) = table2(1, d)?;
+                (a0 - a1 / r) / ((b0 + b1 * m.ln()).powi(2) * r)
+            } else {
+                let mp = j_max / r;
+                basic_sum(j_max, j_max, mp, Some(mp), 1, d) / ((b0 + b1 * m.ln()).powi(2) * j_max)
+            }
+        }
+        _ => {
+            if r.ceil() <= d as f64 {
+                return None;
+            }
+            let a0 = binomial(4 * d, 2 * d) / binomial(2 * d, d).powi(2);
+            let a1 = d as f64 / 2.0;
+            (a0 - a1 / r) / big_m
+        }
+    };
+    let edf = 1.0 / inv;
+    (edf.is_finite() && edf > 0.0).then_some(edf)
+}
+
+/// `ln Γ(x)`, x > 0 (Lanczos, g = 7, 9 coefficients: ~1e-15 relative).
+fn ln_gamma(x: f64) -> f64 {
+    const G: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection.
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = G[0];
+    let t = x + 7.5;
+    for (i, g) in G.iter().enumerate().skip(1) {
+        a += g / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// Regularized lower incomplete gamma `P(a, x)` (series below a + 1, Lentz's continued
+/// fraction above).
+fn gamma_p(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let lead = a * x.ln() - x - ln_gamma(a);
+    if x < a + 1.0 {
+        let (mut sum, mut term, mut n) = (1.0 / a, 1.0 / a, a);
+        for _ in 0..10_000 {
+            n += 1.0;
+            term *= x / n;
+            sum += term;
+            if term.abs() < sum.abs() * 1e-17 {
+                break;
+            }
+        }
+        (sum.ln() + lead).exp()
+    } else {
+        let tiny = 1e-300;
+        let mut b = x + 1.0 - a;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..10_000 {
+            let an = -(i as f64) * (i as f64 - a);
+            b += 2.0;
+            d = an * d + b;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = b + an / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            let del = d * c;
+            h *= del;
+            if (del - 1.0).abs() < 1e-16 {
+                break;
+            }
+        }
+        1.0 - (lead.exp() * h)
+    }
+}
+
+/// The chi-square quantile `χ²_p(k)`: `P(k/2, x/2) = p`, by bisection (60 halvings after
+/// bracketing: relative 1e-15).
+pub fn chi2_quantile(p: f64, k: f64) -> f64 {
+    let cdf = |x: f64| gamma_p(0.5 * k, 0.5 * x);
+    let (mut lo, mut hi) = (0.0, k.max(1.0));
+    while cdf(hi) < p {
+        lo = hi;
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if cdf(mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-15 * hi {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The bounds `(lo, hi)` of a deviation `dev` with `edf` degrees of freedom at confidence
+/// `confidence` (two-sided): `dev·√(edf/χ²_{1−q})`, `dev·√(edf/χ²_q)`, q = (1 − confidence)/2.
+pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> (f64, f64) {
+    let q = confidence.min(1.0 - confidence) / 2.0;
+    let (chi_lo, chi_hi) = (chi2_quantile(q, edf), chi2_quantile(1.0 - q, edf));
+    (dev * (edf / chi_hi).sqrt(), dev * (edf / chi_lo).sqrt())
+}
+
+/// Overlapping Allan deviations with their noise types, degrees of freedom and confidence
+/// intervals.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AdevWithCi {
+    /// Averaging times used (multiples of 1/fs), s.
+    pub tau_s: Vec<f64>,
+    /// Overlapping Allan deviation.
+    pub adev: Vec<f64>,
+    /// Noise type α per τ (`S_y ∝ f^α`); where fewer than 30 block averages remain, the last
+    /// identified type (null before any).
+    pub noise_alpha: Vec<Option<i32>>,
+    /// Equivalent degrees of freedom (null where Greenhall's algorithm has no case).
+    pub edf: Vec<Option<f64>>,
+    /// Lower bound of the interval.
+    pub adev_lo: Vec<Option<f64>>,
+    /// Upper bound of the interval.
+    pub adev_hi: Vec<Option<f64>>,
+}
+
+/// [`crate::allan::overlapping_adev`] with, per τ, the noise type ([`noise_id`]), the EDF of
+/// the overlapping estimator ([`edf_greenhall`], d = 2, N + 1 phase points) and the interval at
+/// `confidence` ([`confidence_interval`]).
+///
+/// # Errors
+/// As [`crate::allan::overlapping_adev`]; [`crate::Error::InvalidParameter`] naming
+/// `confidence` unless it is in (0, 1).
+pub fn overlapping_adev_with_ci(
+    y: &[f64],
+    fs: f64,
+    taus: &[f64],
+    confidence: f64,
+) -> crate::Result<AdevWithCi> {
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(crate::Error::invalid(
+            "confidence",
+            format!("must be a probability in (0, 1), got {confidence}"),
+        ));
+    }
+    let dev = crate::allan::overlapping_adev(y, fs, taus)?;
+    let mut last = None;
+    let mut out = AdevWithCi {
+        tau_s: dev.tau_s.clone(),
+        adev: dev.adev.clone(),
+        noise_alpha: Vec::new(),
+        edf: Vec::new(),
+        adev_lo: Vec::new(),
+        adev_hi: Vec::new(),
+    };
+    for (t, d) in dev.tau_s.iter().zip(&dev.adev) {
+        let m = (t * fs).round().max(1.0) as usize;
+        if let Some((a, _)) = noise_id(y, m) {
+            last = Some(a);
+        }
+        let edf = last.and_then(|a| edf_greenhall(a, 2, m as f64, y.len() as f64 + 1.0, true));
+        let ci = edf.map(|e| confidence_interval(*d, e, confidence));
+        out.noise_alpha.push(last);
+        out.edf.push(edf);
+        out.adev_lo.push(ci.map(|c| c.0));
+        out.adev_hi.push(ci.map(|c| c.1));
+    }
+    Ok(out)
+}
