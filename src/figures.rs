@@ -58,8 +58,8 @@ fn line<T>(e: &Entry<'_, T>, suffix: &str, x: &[f64], y: &[f64]) -> Series {
 /// The six panels of a noise budget for one or more `predict` outputs: linear-acceleration
 /// ASD (total solid, leakage dashed, motion up-conversion as markers; the single accelerometer
 /// in grey for one model), angular acceleration ASD, linear-acceleration and angular-velocity
-/// Allan deviations, and the 95 % position and orientation bounds with the paper's 1 m and
-/// 2π rad references.
+/// Allan deviations (with dashed the 68 % interval one record would show), and the 95 %
+/// position and orientation bounds with the paper's 1 m and 2π rad references.
 ///
 /// # Errors
 /// [`Error::Parse`] when there is no budget to draw.
@@ -109,6 +109,27 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<
         w_adev
             .series
             .push(line(e, "", &b.tau_s, &b.angular_velocity_adev.x));
+        // The 68 % interval one record of this length would show (dashed, no legend entry).
+        if let Some(iv) = &b.adev_intervals {
+            for (chart, lo, hi) in [
+                (
+                    &mut lin_adev,
+                    &iv.linear_acceleration_adev_lo.x,
+                    &iv.linear_acceleration_adev_hi.x,
+                ),
+                (
+                    &mut w_adev,
+                    &iv.angular_velocity_adev_lo.x,
+                    &iv.angular_velocity_adev_hi.x,
+                ),
+            ] {
+                for v in [lo, hi] {
+                    chart
+                        .series
+                        .push(Series::dashed("", b.tau_s.clone(), v.clone(), e.color));
+                }
+            }
+        }
         pos.series
             .push(line(e, "", &b.time_s, &b.position_error_p95_m.x));
         ori.series

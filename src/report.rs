@@ -193,6 +193,43 @@ impl Report for NoiseBudget {
                 &self.orientation_error_p95_rad,
             ),
         ]);
+        if let Some(tilt) = &self.position_error_tilt_p95_m {
+            fields.push(Field::per_axis(
+                "position_error_tilt_p95_m",
+                "m",
+                "time_s",
+                t,
+                tilt,
+            ));
+        }
+        if let Some(iv) = &self.adev_intervals {
+            for (name, unit, v) in [
+                (
+                    "linear_acceleration_adev_lo",
+                    "m/s^2",
+                    &iv.linear_acceleration_adev_lo,
+                ),
+                (
+                    "linear_acceleration_adev_hi",
+                    "m/s^2",
+                    &iv.linear_acceleration_adev_hi,
+                ),
+                ("linear_acceleration_edf", "", &iv.linear_acceleration_edf),
+                (
+                    "angular_velocity_adev_lo",
+                    "rad/s",
+                    &iv.angular_velocity_adev_lo,
+                ),
+                (
+                    "angular_velocity_adev_hi",
+                    "rad/s",
+                    &iv.angular_velocity_adev_hi,
+                ),
+                ("angular_velocity_edf", "", &iv.angular_velocity_edf),
+            ] {
+                fields.push(Field::per_axis(name, unit, "tau_s", tau, v));
+            }
+        }
         fields
     }
 }

@@ -360,3 +360,44 @@ pub fn overlapping_adev_with_ci(
     }
     Ok(out)
 }
+
+/// The interval a single record of `samples` samples at `fs` would show around predicted
+/// deviations `adev` at `tau_s`: the noise type from the local log-log slope of the predicted
+/// Allan variance (`σ² ∝ τ^μ`, `α = round(−μ − 1)` clamped to the rate types −2…0 — bluer
+/// slopes are taken as white, whose EDF is the smaller, so the interval the wider), Greenhall's
+/// EDF for the overlapping estimator, and chi-square bounds. Returns `(lo, hi, edf, α)` per τ.
+pub fn predicted_interval(
+    tau_s: &[f64],
+    adev: &[f64],
+    fs: f64,
+    samples: u64,
+    confidence: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<i32>) {
+    let n = tau_s.len();
+    let ln_var = |i: usize| 2.0 * adev[i].max(f64::MIN_POSITIVE).ln();
+    let slope = |i: usize| -> f64 {
+        if n < 2 {
+            return -1.0;
+        }
+        let (a, b) = if i == 0 {
+            (0, 1)
+        } else if i == n - 1 {
+            (n - 2, n - 1)
+        } else {
+            (i - 1, i + 1)
+        };
+        (ln_var(b) - ln_var(a)) / (tau_s[b].ln() - tau_s[a].ln())
+    };
+    let mut out = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for i in 0..n {
+        let alpha = ((-slope(i) - 1.0).round() as i32).clamp(-2, 0);
+        let m = (tau_s[i] * fs).round().max(1.0);
+        let edf = edf_greenhall(alpha, 2, m, samples as f64 + 1.0, true).unwrap_or(1.0);
+        let (lo, hi) = confidence_interval(adev[i], edf, confidence);
+        out.0.push(lo);
+        out.1.push(hi);
+        out.2.push(edf);
+        out.3.push(alpha);
+    }
+    out
+}

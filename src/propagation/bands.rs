@@ -71,6 +71,7 @@ impl NoiseBudget {
             linear_acceleration_adev: self.linear_acceleration_adev.clone(),
             angular_velocity_adev: self.angular_velocity_adev.clone(),
             angular_acceleration_adev: self.angular_acceleration_adev.clone(),
+            adev_intervals: self.adev_intervals.clone(),
             leakage_crossover_hz: self.leakage_crossover_hz.clone(),
             time_s: self.time_s.clone(),
             position_error_p95_m: self.position_error_p95_m.clone(),

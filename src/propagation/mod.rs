@@ -259,6 +259,10 @@ pub struct NoiseBudget {
     pub angular_velocity_adev: Axes<Vec<f64>>,
     /// Angular-acceleration Allan deviation, rad/s².
     pub angular_acceleration_adev: Axes<Vec<f64>>,
+    /// The 68.3 % interval one record of this length would show around the predicted
+    /// deviations ([`crate::allan::confidence::predicted_interval`]).
+    #[serde(flatten)]
+    pub adev_intervals: Option<AdevIntervals>,
     /// Highest frequency at which the leakage PSD reaches the direct PSD (None: never on the
     /// grid), Hz.
     pub leakage_crossover_hz: Axes<Option<f64>>,
@@ -290,6 +294,64 @@ pub struct NoiseBudget {
     pub warnings: Vec<String>,
     /// Everything the prediction used.
     pub inputs: Inputs,
+}
+
+/// Single-record confidence intervals of the predicted Allan deviations, per axis and τ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdevIntervals {
+    /// Two-sided confidence (0.683).
+    pub adev_interval_confidence: f64,
+    /// Linear acceleration: lower bound, m/s².
+    pub linear_acceleration_adev_lo: Axes<Vec<f64>>,
+    /// Linear acceleration: upper bound, m/s².
+    pub linear_acceleration_adev_hi: Axes<Vec<f64>>,
+    /// Linear acceleration: equivalent degrees of freedom.
+    pub linear_acceleration_edf: Axes<Vec<f64>>,
+    /// Angular velocity: lower bound, rad/s.
+    pub angular_velocity_adev_lo: Axes<Vec<f64>>,
+    /// Angular velocity: upper bound, rad/s.
+    pub angular_velocity_adev_hi: Axes<Vec<f64>>,
+    /// Angular velocity: equivalent degrees of freedom.
+    pub angular_velocity_edf: Axes<Vec<f64>>,
+}
+
+/// Two-sided confidence of [`NoiseBudget::adev_intervals`].
+pub const INTERVAL_CONFIDENCE: f64 = 0.683;
+
+impl AdevIntervals {
+    /// The intervals of a budget's deviations over its record.
+    pub fn of(tau_s: &[f64], lin: &Axes<Vec<f64>>, ang: &Axes<Vec<f64>>, record: &Record) -> Self {
+        let run = |v: &Axes<Vec<f64>>| {
+            let r: [_; 3] = std::array::from_fn(|a| {
+                crate::allan::confidence::predicted_interval(
+                    tau_s,
+                    v.get(a),
+                    record.sample_rate_hz(),
+                    record.samples(),
+                    INTERVAL_CONFIDENCE,
+                )
+            });
+            let pick = |k: usize| -> Axes<Vec<f64>> {
+                Axes::from_fn(|a| match k {
+                    0 => r[a].0.clone(),
+                    1 => r[a].1.clone(),
+                    _ => r[a].2.clone(),
+                })
+            };
+            (pick(0), pick(1), pick(2))
+        };
+        let (llo, lhi, ledf) = run(lin);
+        let (alo, ahi, aedf) = run(ang);
+        AdevIntervals {
+            adev_interval_confidence: INTERVAL_CONFIDENCE,
+            linear_acceleration_adev_lo: llo,
+            linear_acceleration_adev_hi: lhi,
+            linear_acceleration_edf: ledf,
+            angular_velocity_adev_lo: alo,
+            angular_velocity_adev_hi: ahi,
+            angular_velocity_edf: aedf,
+        }
+    }
 }
 
 /// The numbers a trade study tabulates for one design ([`Predictor::summary`]): each equals
@@ -983,7 +1045,7 @@ impl Predictor {
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         let [aa, ab, ac] = allan.angular_acceleration;
-        NoiseBudget {
+        let mut b = NoiseBudget {
             accelerometer_asd: sqrt_all(accelerometer),
             angular_acceleration_asd: axes(angular_acceleration),
             angular_velocity_asd: axes(angular_velocity),
@@ -1006,6 +1068,7 @@ impl Predictor {
                 y: ab,
                 z: ac,
             },
+            adev_intervals: None,
             leakage_crossover_hz: crossover,
             angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
             feedback_index: kappa,
@@ -1021,7 +1084,14 @@ impl Predictor {
             frequency_band_upper_hz: None,
             tau_s: self.taus.clone(),
             inputs,
-        }
+        };
+        b.adev_intervals = Some(AdevIntervals::of(
+            &b.tau_s,
+            &b.linear_acceleration_adev,
+            &b.angular_velocity_adev,
+            &record,
+        ));
+        b
     }
 
     /// Unit Allan variance of the integrated leakage (local form with the windows' coverage).

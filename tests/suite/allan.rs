@@ -433,3 +433,38 @@ fn cli_adev_reports_intervals() {
         &["invalid --confidence"],
     );
 }
+
+#[test]
+fn predicted_single_record_intervals_match_the_simulated_spread() {
+    // White accelerometer noise on tetra12 (no leakage: linear acceleration is white): the
+    // overlapping Allan variance of one record is ≈ σ²·χ²_edf/edf, relative standard deviation
+    // √(2/edf). The simulator's per-run spread of the Allan variance over 400 runs, sem·√R/mean,
+    // estimates it with an SE of ~4 % (a χ² variance's sample std): 15 % (measured 0.93–1.10
+    // at τ = 1, 4, 16, 64 s).
+    let m = gfins::AccelerometerModel::white(1e-6).unwrap();
+    let a = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    let record = gfins::Record::new(1.0, 1024.0).unwrap();
+    let taus = vec![1.0, 4.0, 16.0, 64.0];
+    let mut st = gfins::Settings::new(record);
+    st.tau_s = Some(taus.clone());
+    let b = gfins::predict(&m, &a, &st).unwrap();
+    let iv = b.adev_intervals.as_ref().unwrap();
+    let mut s = gfins::simulate::SimulationSettings::new(record);
+    s.runs = 400;
+    s.seed = 8;
+    s.tau_s = Some(taus.clone());
+    let sim = gfins::simulate::simulate(&m, &a, &s, &|_| {}).unwrap();
+    for (i, tau) in taus.iter().enumerate() {
+        let ms = &sim.linear_acceleration_avar.x[i];
+        let spread = ms.sem * (s.runs as f64).sqrt() / ms.mean;
+        let edf = iv.linear_acceleration_edf.x[i];
+        let want = (2.0 / edf).sqrt();
+        assert!(
+            (spread / want - 1.0).abs() < 0.15,
+            "tau {tau}: spread {spread} vs √(2/edf) {want} (edf {edf})"
+        );
+        // The interval brackets the deviation.
+        let d = b.linear_acceleration_adev.x[i];
+        assert!(iv.linear_acceleration_adev_lo.x[i] < d && d < iv.linear_acceleration_adev_hi.x[i]);
+    }
+}
