@@ -267,27 +267,88 @@ fn gamma_p(a: f64, x: f64) -> f64 {
     }
 }
 
-/// The chi-square quantile `χ²_p(k)`: `P(k/2, x/2) = p`, by bisection (60 halvings after
-/// bracketing: relative 1e-15).
+/// The standard normal quantile (Acklam's rational approximation, relative error 1.2e-9; only
+/// a starting point here).
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let tail = |q: f64| {
+        let q = (-2.0 * q.ln()).sqrt();
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail(p)
+    } else if p > 1.0 - 0.02425 {
+        -tail(1.0 - p)
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// The chi-square quantile `χ²_p(k)`: `P(k/2, x/2) = p`, by Newton's method from the
+/// Wilson–Hilferty approximation, kept inside a bisection bracket (relative 1e-14).
 pub fn chi2_quantile(p: f64, k: f64) -> f64 {
-    let cdf = |x: f64| gamma_p(0.5 * k, 0.5 * x);
-    let (mut lo, mut hi) = (0.0, k.max(1.0));
-    while cdf(hi) < p {
-        lo = hi;
-        hi *= 2.0;
-    }
+    let h = 0.5 * k;
+    let cdf = |x: f64| gamma_p(h, 0.5 * x);
+    let ln_norm = h * 2f64.ln() + ln_gamma(h);
+    let pdf = |x: f64| ((h - 1.0) * x.ln() - 0.5 * x - ln_norm).exp();
+    let z = normal_quantile(p);
+    let c = 2.0 / (9.0 * k);
+    let mut x = (k * (1.0 - c + z * c.sqrt()).powi(3)).max(1e-300);
+    let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
     for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if cdf(mid) < p {
-            lo = mid;
+        let f = cdf(x) - p;
+        if f < 0.0 {
+            lo = lo.max(x);
         } else {
-            hi = mid;
+            hi = hi.min(x);
         }
-        if hi - lo <= 1e-15 * hi {
-            break;
+        let step = f / pdf(x);
+        let mut next = x - step;
+        if !(next > lo && next < hi && next.is_finite()) {
+            next = if hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                2.0 * x.max(1.0)
+            };
         }
+        if (next - x).abs() <= 1e-14 * x {
+            return next;
+        }
+        x = next;
     }
-    0.5 * (lo + hi)
+    x
 }
 
 /// The bounds `(lo, hi)` of a deviation `dev` with `edf` degrees of freedom at confidence

@@ -322,7 +322,7 @@ impl AdevIntervals {
     /// The intervals of a budget's deviations over its record.
     pub fn of(tau_s: &[f64], lin: &Axes<Vec<f64>>, ang: &Axes<Vec<f64>>, record: &Record) -> Self {
         let run = |v: &Axes<Vec<f64>>| {
-            let r: [_; 3] = std::array::from_fn(|a| {
+            let one = |a: usize| {
                 crate::allan::confidence::predicted_interval(
                     tau_s,
                     v.get(a),
@@ -330,7 +330,18 @@ impl AdevIntervals {
                     record.samples(),
                     INTERVAL_CONFIDENCE,
                 )
-            });
+            };
+            // Axes with the same deviations (the cube's, by symmetry) share their interval.
+            let x = one(0);
+            let y = if v.y == v.x { x.clone() } else { one(1) };
+            let z = if v.z == v.x {
+                x.clone()
+            } else if v.z == v.y {
+                y.clone()
+            } else {
+                one(2)
+            };
+            let r = [x, y, z];
             let pick = |k: usize| -> Axes<Vec<f64>> {
                 Axes::from_fn(|a| match k {
                     0 => r[a].0.clone(),
