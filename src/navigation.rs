@@ -693,13 +693,16 @@ mod tests {
                     }
                 }
                 let avg = kernel_averages(t, f0 + 0.5 / t, l2, -2.0 * l2.abs());
+                // Each part against its own scale: a square against itself, a cross term
+                // Re(F G*) against √(|F|²|G|²), its Cauchy–Schwarz bound. The mean over one
+                // period of f differs from the average at its centre by the kernel's slope:
+                // ~1/(f t) = 2e-3 relative.
+                let own = [0, 1, 2, 0, 0, 1, 6, 7, 6];
+                let other = [0, 1, 2, 1, 2, 2, 6, 7, 7];
                 for p in 0..PARTS {
-                    let scale = avg[p].abs().max(mean[p].abs()).max(1e-300);
-                    // The mean over one period of f differs from the average at its centre by
-                    // the kernel's slope: ~1/(f t) = 2e-3 relative.
+                    let scale = (avg[own[p]] * avg[other[p]]).sqrt();
                     assert!(
-                        (mean[p] - avg[p]).abs() <= 5e-3 * scale
-                            || (mean[p] - avg[p]).abs() <= 1e-6 * avg[0].abs().max(avg[1].abs()),
+                        scale > 0.0 && (mean[p] - avg[p]).abs() <= 5e-3 * scale,
                         "part {p} λ²={l2:e} t={t}: {} vs {}",
                         mean[p],
                         avg[p]

@@ -35,7 +35,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::geometry::{Estimator, SensorArray, Vec3};
+use crate::geometry::{cross, dot, Estimator, SensorArray, Vec3};
 use crate::motion::Motion;
 use crate::navigation::{Integrator, Navigation};
 use crate::propagation::sources::{predict_sensors, SensorModels};
@@ -231,18 +231,6 @@ struct Run {
     bias_ang: [f64; 3],
     pos: Vec<[f64; 3]>,
     ori: Vec<[f64; 3]>,
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 fn add(a: Vec3, b: Vec3) -> Vec3 {
