@@ -32,8 +32,12 @@ fn adev_table(tau_s: &[f64], linear: &Axes<Vec<f64>>, angular: &Axes<Vec<f64>>) 
 }
 
 impl Report for NoiseBudget {
-    fn kalibr(&self) -> Option<crate::Result<String>> {
-        Some(crate::io::kalibr::kalibr_yaml(self))
+    fn imu_yaml(
+        &self,
+        stack: crate::io::kalibr::ImuStack,
+        opts: &crate::io::kalibr::ImuExport,
+    ) -> Option<crate::Result<String>> {
+        Some(crate::io::kalibr::imu_yaml(self, stack, opts))
     }
 
     fn table(&self) -> String {

@@ -17,6 +17,8 @@ mod convolution;
 mod engine;
 #[path = "suite/estimators.rs"]
 mod estimators;
+#[path = "suite/exports.rs"]
+mod exports;
 #[path = "suite/fit.rs"]
 mod fit;
 #[path = "suite/fuzz.rs"]

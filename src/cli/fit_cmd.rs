@@ -69,9 +69,10 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
             ));
         }
     }
-    if matches!(a.format, Format::Kalibr) {
+    if a.format.imu_stack().is_some() {
         return Err(anyhow!(
-            "invalid --format kalibr: fit writes table, json or csv"
+            "invalid --format {}: fit writes table, json or csv",
+            a.format.name()
         ));
     }
     let terms = a

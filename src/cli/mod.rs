@@ -122,7 +122,8 @@ enum PlotCommand {
 #[derive(Args, Debug)]
 struct OutputArgs {
     /// Output format: table (summary), json (everything) or csv (long form:
-    /// quantity,axis,x_name,x,value,unit).
+    /// quantity,axis,x_name,x,value,unit); predict also writes the array as a virtual IMU for
+    /// Kalibr, VINS-Fusion or OpenVINS (kalibr, vins, openvins).
     #[arg(long, value_name = "FORMAT", default_value = "table")]
     format: Format,
     /// Write to this file (atomically) instead of standard output.
@@ -370,6 +371,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "segment_len" => "--segment-s",
                 "histogram_times_s" => "--histogram-times-s",
                 "tau_s" => "--tau-s",
+                "inflate" => "--kalibr-inflate",
                 "sample_rate_hz" => "--sample-rate-hz",
                 "duration_s" => "--duration-s",
                 "noise_scale" => "--noise-scale",
@@ -601,7 +603,16 @@ impl ScenarioArgs {
 }
 
 fn emit<R: Report>(report: &R, out: &OutputArgs) -> Result<()> {
-    let text = render(report, out.format)?;
+    emit_with(report, out, &gfins::io::kalibr::ImuExport::default())
+}
+
+/// [`emit`] with the options of the IMU noise formats.
+fn emit_with<R: Report>(
+    report: &R,
+    out: &OutputArgs,
+    imu: &gfins::io::kalibr::ImuExport,
+) -> Result<()> {
+    let text = gfins::io::export::render_with(report, out.format, imu).map_err(with_flag_names)?;
     match &out.output {
         Some(p) => write_atomic(p, text.as_bytes())?,
         None => write_stdout(&text)?,

@@ -24,6 +24,15 @@ pub(super) struct PredictArgs {
     /// 4096 bands above. Allan deviations and bounds always use every bin.
     #[arg(long, value_name = "N|all|auto", default_value = "auto")]
     frequency_points: FrequencyPoints,
+    /// With --format kalibr|vins|openvins: how each sensor's white density N and random walk
+    /// K are chosen: `bound`, the smallest pair whose deviation lies on or above the predicted
+    /// one at every τ from 10 samples on, or `least-squares`, the closest pair [default: bound].
+    #[arg(long, value_name = "bound|least-squares")]
+    kalibr_fit: Option<gfins::io::kalibr::ImuFit>,
+    /// With --format kalibr|vins|openvins: multiply every density by K (1 to 1e6), as
+    /// practitioners inflate Kalibr's values for unmodelled effects [default: 1].
+    #[arg(long, value_name = "K")]
+    kalibr_inflate: Option<f64>,
     #[command(flatten)]
     out: OutputArgs,
 }
@@ -77,7 +86,7 @@ fn check_output_size(
     motion: bool,
 ) -> Result<()> {
     let bytes_per_value = match format {
-        Format::Table | Format::Kalibr => return Ok(()),
+        Format::Table | Format::Kalibr | Format::Vins | Format::OpenVins => return Ok(()),
         Format::Json => 30.0,
         Format::Csv => 64.0,
     };
@@ -103,6 +112,7 @@ fn check_output_size(
 }
 
 pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
+    let imu = imu_export(&a)?;
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.motion.as_deref());
     a.out.check_inputs(&inputs)?;
@@ -148,5 +158,31 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     warn(&budget.warnings, &a.out);
-    emit(&budget, &a.out)
+    emit_with(&budget, &a.out, &imu)
+}
+
+/// The IMU export options, refused with a format that has no IMU noise file.
+fn imu_export(a: &PredictArgs) -> Result<gfins::io::kalibr::ImuExport> {
+    let mut imu = gfins::io::kalibr::ImuExport::default();
+    if a.out.format.imu_stack().is_none() {
+        for (flag, given) in [
+            ("--kalibr-fit", a.kalibr_fit.is_some()),
+            ("--kalibr-inflate", a.kalibr_inflate.is_some()),
+        ] {
+            if given {
+                return Err(anyhow!(
+                    "invalid {flag}: it applies to --format kalibr, vins or openvins, not {}",
+                    a.out.format.name()
+                ));
+            }
+        }
+    }
+    if let Some(f) = a.kalibr_fit {
+        imu.fit = f;
+    }
+    if let Some(k) = a.kalibr_inflate {
+        imu.inflate = k;
+    }
+    imu.validate().map_err(with_flag_names)?;
+    Ok(imu)
 }

@@ -26,6 +26,36 @@ pub enum Format {
     Csv,
     /// Kalibr's `imu.yaml` (predict only; [`crate::io::kalibr`]).
     Kalibr,
+    /// VINS-Fusion's IMU noise parameters (predict only).
+    Vins,
+    /// OpenVINS' `imu.yaml` (predict only).
+    #[serde(rename = "openvins")]
+    OpenVins,
+}
+
+impl Format {
+    /// The name as `--format` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Table => "table",
+            Format::Json => "json",
+            Format::Csv => "csv",
+            Format::Kalibr => "kalibr",
+            Format::Vins => "vins",
+            Format::OpenVins => "openvins",
+        }
+    }
+
+    /// The estimation stack of an IMU noise format (`None` for table, JSON and CSV).
+    pub fn imu_stack(self) -> Option<crate::io::kalibr::ImuStack> {
+        use crate::io::kalibr::ImuStack;
+        match self {
+            Format::Kalibr => Some(ImuStack::Kalibr),
+            Format::Vins => Some(ImuStack::Vins),
+            Format::OpenVins => Some(ImuStack::OpenVins),
+            Format::Table | Format::Json | Format::Csv => None,
+        }
+    }
 }
 
 impl FromStr for Format {
@@ -36,8 +66,11 @@ impl FromStr for Format {
             "json" => Ok(Format::Json),
             "csv" => Ok(Format::Csv),
             "kalibr" => Ok(Format::Kalibr),
+            "vins" => Ok(Format::Vins),
+            "openvins" => Ok(Format::OpenVins),
             _ => Err(format!(
-                "unknown format `{s}`: expected table, json, csv or kalibr (predict only)"
+                "unknown format `{s}`: expected table, json, csv, or kalibr, vins or openvins \
+                 (predict only)"
             )),
         }
     }
@@ -203,11 +236,16 @@ pub trait Report: Serialize {
         Ok(())
     }
 
-    /// Kalibr's `imu.yaml` of the result, for the results that have one (a prediction).
+    /// The IMU noise file of the result for `stack`, for the results that have one (a
+    /// prediction).
     ///
     /// # Errors
-    /// Those of [`crate::io::kalibr::kalibr_yaml`].
-    fn kalibr(&self) -> Option<Result<String>> {
+    /// Those of [`crate::io::kalibr::imu_yaml`].
+    fn imu_yaml(
+        &self,
+        _stack: crate::io::kalibr::ImuStack,
+        _opts: &crate::io::kalibr::ImuExport,
+    ) -> Option<Result<String>> {
         None
     }
 
@@ -229,33 +267,47 @@ pub trait Report: Serialize {
 /// [`Error::NonFinite`] when a number of the report is not finite ([`Report::check_finite`]);
 /// [`Error::InvalidParameter`] if serialisation fails (it does not for gfins types).
 pub fn render<R: Report>(report: &R, format: Format) -> Result<String> {
+    render_with(report, format, &crate::io::kalibr::ImuExport::default())
+}
+
+/// [`render`] with the options of the IMU noise formats.
+///
+/// # Errors
+/// As [`render`]; for the IMU formats, those of [`crate::io::kalibr::imu_yaml`].
+pub fn render_with<R: Report>(
+    report: &R,
+    format: Format,
+    imu: &crate::io::kalibr::ImuExport,
+) -> Result<String> {
     report.check_finite()?;
-    match format {
-        Format::Table => Ok(report.table()),
-        Format::Json => serde_json::to_string_pretty(report)
-            .map(|mut s| {
-                s.push('\n');
-                s
-            })
-            .map_err(|e| Error::invalid("json", e.to_string())),
-        Format::Kalibr => report.kalibr().unwrap_or_else(|| {
-            Err(Error::invalid(
-                "format",
-                "kalibr is written by predict only: use table, json or csv",
-            ))
-        }),
-        Format::Csv => {
-            let mut w = csv::Writer::from_writer(Vec::new());
-            report.each_row(&mut |r| {
-                w.serialize(r)
-                    .map_err(|e| Error::invalid("csv", e.to_string()))
-            })?;
-            let bytes = w
-                .into_inner()
-                .map_err(|e| Error::invalid("csv", e.to_string()))?;
-            String::from_utf8(bytes).map_err(|e| Error::invalid("csv", e.to_string()))
-        }
-    }
+    let Some(stack) = format.imu_stack() else {
+        return match format {
+            Format::Json => serde_json::to_string_pretty(report)
+                .map(|mut s| {
+                    s.push('\n');
+                    s
+                })
+                .map_err(|e| Error::invalid("json", e.to_string())),
+            Format::Csv => {
+                let mut w = csv::Writer::from_writer(Vec::new());
+                report.each_row(&mut |r| {
+                    w.serialize(r)
+                        .map_err(|e| Error::invalid("csv", e.to_string()))
+                })?;
+                let bytes = w
+                    .into_inner()
+                    .map_err(|e| Error::invalid("csv", e.to_string()))?;
+                String::from_utf8(bytes).map_err(|e| Error::invalid("csv", e.to_string()))
+            }
+            _ => Ok(report.table()),
+        };
+    };
+    report.imu_yaml(stack, imu).unwrap_or_else(|| {
+        Err(Error::invalid(
+            "format",
+            "kalibr, vins and openvins are written by predict only: use table, json or csv",
+        ))
+    })
 }
 
 /// Writes `contents` to `path` atomically: a temporary file with an unpredictable name,
