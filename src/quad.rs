@@ -38,6 +38,12 @@ pub enum Kernel {
         /// Time t in s.
         time_s: f64,
     },
+    /// Variance gain of the integral from zero, `v(t) = ∫₀ᵗ x du`:
+    /// `|∫₀ᵗ e^{iωu} du|² = (2 − 2cos ωt)/ω²`, → `t²` at f → 0 (white G₀: `G₀t/2`).
+    SingleIntegral {
+        /// Time t in s.
+        time_s: f64,
+    },
     /// Time-weighted mean square of `∫₀ᵗ x dt'`: `∫W(t)·sin²(πft)/(πf)² dt / ∫W`
     /// `= (1 − Ĉ_W(f))/(2π²f²)` with `Ĉ_W` the weight's normalised cosine transform; it tends
     /// to `E_W[t²]` at f → 0. With [`TimeWeight::uniform`] it is the record average
@@ -153,6 +159,16 @@ impl Kernel {
                     (2.0 - 2.0 * x.cos() + x * x - 2.0 * x * x.sin()) / w.powi(4)
                 }
             }
+            Kernel::SingleIntegral { time_s: t } => {
+                let w = 2.0 * PI * f_hz;
+                let x = w * t;
+                if x < 0.05 {
+                    let x2 = x * x;
+                    t * t * (1.0 - x2 / 12.0 + x2 * x2 / 360.0)
+                } else {
+                    (2.0 - 2.0 * x.cos()) / (w * w)
+                }
+            }
             Kernel::WeightedMeanSquare { weight } => {
                 if 2.0 * PI * f_hz * weight.span_s() < 0.05 {
                     let (m2, m4) = weight.moments();
@@ -181,6 +197,7 @@ impl Kernel {
                 let w = 2.0 * PI * f_hz;
                 (2.0 + w * w * t * t) / w.powi(4)
             }
+            Kernel::SingleIntegral { .. } => 2.0 / (2.0 * PI * f_hz).powi(2),
         }
     }
 
@@ -188,7 +205,9 @@ impl Kernel {
     fn period_hz(&self) -> Option<f64> {
         match *self {
             Kernel::Allan { tau_s, .. } => Some(1.0 / tau_s),
-            Kernel::DoubleIntegral { time_s } => Some(1.0 / time_s),
+            Kernel::DoubleIntegral { time_s } | Kernel::SingleIntegral { time_s } => {
+                Some(1.0 / time_s)
+            }
             Kernel::WeightedMeanSquare { weight } => Some(1.0 / weight.span_s()),
         }
     }
@@ -204,11 +223,12 @@ pub(crate) enum Family {
     Allan,
     AllanIntegrated,
     DoubleIntegral,
+    SingleIntegral,
     UniformMeanSquare,
     HannMeanSquare,
 }
 
-const FAMILIES: usize = 5;
+const FAMILIES: usize = 6;
 
 impl Kernel {
     /// `(s, q, family)` when the kernel has the scaling form above.
@@ -222,6 +242,7 @@ impl Kernel {
                 (tau_s, 0, Family::Allan)
             }),
             Kernel::DoubleIntegral { time_s } => Some((time_s, 4, Family::DoubleIntegral)),
+            Kernel::SingleIntegral { time_s } => Some((time_s, 2, Family::SingleIntegral)),
             Kernel::WeightedMeanSquare {
                 weight: TimeWeight::Trapezoid { a_s, b_s },
             } if a_s == 0.0 => Some((b_s, 2, Family::UniformMeanSquare)),
@@ -245,6 +266,7 @@ impl Family {
                 integrated: true,
             },
             Family::DoubleIntegral => Kernel::DoubleIntegral { time_s: 1.0 },
+            Family::SingleIntegral => Kernel::SingleIntegral { time_s: 1.0 },
             Family::UniformMeanSquare => Kernel::WeightedMeanSquare {
                 weight: TimeWeight::uniform(1.0),
             },
@@ -642,6 +664,7 @@ mod tests {
                     integrated: true,
                 },
                 Kernel::DoubleIntegral { time_s: s },
+                Kernel::SingleIntegral { time_s: s },
                 Kernel::WeightedMeanSquare {
                     weight: TimeWeight::uniform(s),
                 },

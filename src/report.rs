@@ -89,6 +89,13 @@ impl Report for NoiseBudget {
                 s += ",";
             }
         }
+        s += "\nleakage onset (leakage rms = direct rms in the time domain):";
+        for (a, name) in AXES.iter().enumerate() {
+            s += &format!(" {name} {}", opt_s(*self.leakage_onset_s.get(a)));
+            if a < 2 {
+                s += ",";
+            }
+        }
         s += "\n";
         if self.feedback_index > 0.0 {
             s += &format!(

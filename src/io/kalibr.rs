@@ -273,7 +273,9 @@ fn bound(rows: &[[f64; 2]]) -> [f64; 2] {
 fn ratio_range(rows: &[[f64; 2]], x: [f64; 2]) -> (f64, f64) {
     rows.iter()
         .map(|r| (r[0] * x[0] + r[1] * x[1]).sqrt())
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
 }
 
 /// The pair of one sensor by `fit`, with no coefficient 0 (see [`FLOOR_VARIANCE_FRACTION`]).
@@ -452,16 +454,11 @@ pub fn imu_yaml(b: &NoiseBudget, stack: ImuStack, opts: &ImuExport) -> Result<St
     );
     head += &describe("accelerometer", &acc, opts.fit);
     head += &describe("gyroscope", &gyr, opts.fit);
-    if k != 1.0 {
-        head += &format!("# Every density is inflated by {k} (--kalibr-inflate).\n");
+    if k > 1.0 {
+        head += &format!("# Every density is multiplied by the inflation factor {k}.\n");
     }
     let f = yaml_float;
-    let (an, aw, gn, gw) = (
-        f(k * acc.n),
-        f(k * acc.k),
-        f(k * gyr.n),
-        f(k * gyr.k),
-    );
+    let (an, aw, gn, gw) = (f(k * acc.n), f(k * acc.k), f(k * gyr.n), f(k * gyr.k));
     let rate = f(i.sample_rate_hz);
     Ok(match stack {
         ImuStack::Kalibr => format!(

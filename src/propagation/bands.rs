@@ -74,6 +74,7 @@ impl NoiseBudget {
             angular_acceleration_adev: self.angular_acceleration_adev.clone(),
             adev_intervals: self.adev_intervals.clone(),
             leakage_crossover_hz: self.leakage_crossover_hz.clone(),
+            leakage_onset_s: self.leakage_onset_s.clone(),
             time_s: self.time_s.clone(),
             position_error_p95_m: self.position_error_p95_m.clone(),
             position_error_tilt_p95_m: self.position_error_tilt_p95_m.clone(),

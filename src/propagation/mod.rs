@@ -272,6 +272,13 @@ pub struct NoiseBudget {
     /// Highest frequency at which the leakage PSD reaches the direct PSD (None: never on the
     /// grid), Hz.
     pub leakage_crossover_hz: Axes<Option<f64>>,
+    /// First time at which the leakage's rms in the linear acceleration reaches the direct
+    /// term's, s (None: not within the record, or no quadratic term): the leakage `nᵀM_k n`
+    /// with the angular-velocity error `n` of covariance `Σ(t) = C·v(t)` integrated from zero
+    /// (`v` the single-integral kernel, as the bounds), rms `√(2tr(M_kΣM_kΣ) + tr(M_kΣ)²)`,
+    /// against `√(P_kk·Σ_k G_n(f_k)Δf)`, the direct term's rms in the record's band.
+    #[serde(default)]
+    pub leakage_onset_s: Axes<Option<f64>>,
     /// Times of the position and orientation bounds, s.
     pub time_s: Vec<f64>,
     /// 95 % bound of |position error| per axis from the direct (Gaussian) term, m:
@@ -491,6 +498,10 @@ pub struct Predictor {
     time_s: Vec<f64>,
     /// Variance of the double integral from zero of the model (absolute) at `time_s`.
     unit_var: Vec<f64>,
+    /// Variance of the single integral from zero (absolute) at `time_s`.
+    single_var: Vec<f64>,
+    /// The model's power in the record's band, `Σ_k G_n(f_k)·Δf` (absolute).
+    band_power: f64,
     /// The navigation kernels at `time_s`, when gravity or initial errors are on.
     nav: Option<crate::navigation::NavKernels>,
 }
@@ -681,9 +692,11 @@ impl Predictor {
             unit_lin,
             unit_int,
             unit_var,
+            single_var,
             time_s,
             ..
         } = quads;
+        let band_power = gn.iter().sum::<f64>() * df;
         let nav = settings
             .navigation
             .is_active()
@@ -735,6 +748,8 @@ impl Predictor {
             angular_leak_vel_avar: std::sync::OnceLock::new(),
             time_s,
             unit_var,
+            single_var,
+            band_power,
             nav,
         })
     }
@@ -1044,6 +1059,16 @@ impl Predictor {
         };
         let record = self.settings.record;
         let (kappa, warnings) = self.feedback(g);
+        let leakage_onset_s = leakage_onset(
+            &g.est,
+            &self.time_s,
+            &[OnsetSource {
+                c: g.c.map(|r| r.map(|v| v * g.k2)),
+                p_linear: std::array::from_fn(|k| g.p[k][k] * g.k2),
+                single_var: &self.single_var,
+                band_power: self.band_power,
+            }],
+        );
         let inputs = Inputs {
             model_file: None,
             array_file: None,
@@ -1130,6 +1155,7 @@ impl Predictor {
             },
             adev_intervals: None,
             leakage_crossover_hz: crossover,
+            leakage_onset_s,
             angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
             feedback_index: kappa,
             warnings,
@@ -1423,6 +1449,9 @@ struct ModelQuadratures {
     /// Times of the bounds and the variance of the double integral from zero at each.
     time_s: Vec<f64>,
     unit_var: Vec<f64>,
+    /// The variance of the single integral from zero at each time (the angular-velocity
+    /// error's, for unit gain).
+    single_var: Vec<f64>,
 }
 
 /// The model's integrals; the mean squares only for a finite record, and the per-τ window
@@ -1450,10 +1479,15 @@ fn model_quadratures(
     // Position and orientation, Gaussian part: the double integral from zero of the direct
     // errors, exact finite-time kernel.
     let time_s = record.output_times_s();
-    let unit_var = time_s
+    let (unit_var, single_var) = time_s
         .par_iter()
-        .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
-        .collect();
+        .map(|&t| {
+            (
+                band.integrate(&Kernel::DoubleIntegral { time_s: t }),
+                band.integrate(&Kernel::SingleIntegral { time_s: t }),
+            )
+        })
+        .unzip();
     ModelQuadratures {
         v_bar: mean_square(TimeWeight::uniform(t_rec)),
         hann_mean_square: finite
@@ -1463,6 +1497,7 @@ fn model_quadratures(
         unit_int,
         time_s,
         unit_var,
+        single_var,
     }
 }
 
@@ -1582,6 +1617,57 @@ pub(crate) fn check_motion(m: &crate::motion::Motion, record: &Record) -> Result
         }
     }
     Ok(())
+}
+
+/// One noise source's part in [`leakage_onset`]: its angular covariance gain `C` and linear
+/// direct gains `P_kk` (noise scale included), its single-integral variance at the output
+/// times and its power in the record's band (both absolute, unit gain).
+pub(crate) struct OnsetSource<'a> {
+    pub c: [[f64; 3]; 3],
+    pub p_linear: [f64; 3],
+    pub single_var: &'a [f64],
+    pub band_power: f64,
+}
+
+/// [`NoiseBudget::leakage_onset_s`] of an estimator driven by independent `sources`: the
+/// angular-velocity error covariance is `Σ(t) = Σ_s C_s v_s(t)`, the direct variance
+/// `Σ_s P_s,kk·power_s`.
+pub(crate) fn leakage_onset(
+    est: &crate::geometry::Estimator,
+    time_s: &[f64],
+    sources: &[OnsetSource<'_>],
+) -> Axes<Option<f64>> {
+    Axes::from_fn(|k| {
+        if !est.has_quadratic(k) {
+            return None;
+        }
+        let direct = sources
+            .iter()
+            .map(|s| s.p_linear[k] * s.band_power)
+            .sum::<f64>()
+            .sqrt();
+        let m = &est.quadratic[k];
+        let rms: Vec<f64> = (0..time_s.len())
+            .map(|i| {
+                let sigma: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                    std::array::from_fn(|b| {
+                        sources.iter().map(|s| s.c[a][b] * s.single_var[i]).sum()
+                    })
+                });
+                let ms: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                    std::array::from_fn(|b| (0..3).map(|j| m[a][j] * sigma[j][b]).sum())
+                });
+                let tr1: f64 = (0..3).map(|a| ms[a][a]).sum();
+                let tr2: f64 = (0..3)
+                    .map(|a| (0..3).map(|b| ms[a][b] * ms[b][a]).sum::<f64>())
+                    .sum();
+                (2.0 * tr2 + tr1 * tr1).max(0.0).sqrt()
+            })
+            .collect();
+        (direct > 0.0 && rms.iter().all(|v| v.is_finite()))
+            .then(|| crossing_time_s(time_s, &rms, direct))
+            .flatten()
+    })
 }
 
 /// The first time at which `values` reaches `level` (linear interpolation), if it does.

@@ -489,6 +489,15 @@ pub fn predict_sensors(
         .collect();
     b.leakage_crossover_hz =
         super::Axes::from_fn(|a| crossover_hz(&p0.freq, &direct[a], &leak_psd[a]));
+    let onset: Vec<super::OnsetSource<'_>> = (0..n_src)
+        .map(|s| super::OnsetSource {
+            c: c[s],
+            p_linear: std::array::from_fn(|k| p[s][k][k]),
+            single_var: &single[s].single_var,
+            band_power: single[s].band_power,
+        })
+        .collect();
+    b.leakage_onset_s = super::leakage_onset(&est, &p0.time_s, &onset);
     // The sensors have different models: no single set of components describes them.
     b.accelerometer_components.clear();
     b.inputs.sensor_models = Some(models.clone());

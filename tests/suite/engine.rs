@@ -412,3 +412,60 @@ fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
         Err(Error::InvalidParameter { .. })
     ));
 }
+
+#[test]
+fn leakage_onset_of_the_white_cube_is_the_closed_form() {
+    // White G₀ on the cube: the angular-velocity error integrated from zero has variance
+    // v(t) = G₀(t/2 − 1/(π²fs)) per unit gain (the band limit at fs/2 removes ∫_{fs/2}^∞
+    // 2/(2πf)² df), C = I/(2ℓ²), and the leakage's rms is √(2tr(MΣMΣ)) = v/(2ℓ); the direct
+    // term's rms is √(G₀fs/4). They meet at t = 2ℓ√(fs/G₀) + 2/(π²fs) = 50.203 s for
+    // ASD 1e-2, fs 1 Hz, ℓ = 0.25 m. v is linear in t there, so the interpolated crossing is
+    // exact up to the oscillating remainder of the band edge, O(1/(π²fs²t)) ~ 2e-3 s: 0.01 s.
+    // The noise scale k moves it as 1/k (leakage ∝ k², direct ∝ k).
+    let g0: f64 = 1e-4;
+    let m = AccelerometerModel::white(g0.sqrt()).unwrap();
+    let b = run(&m, 0.25, 1.0, 1024.0, LeakageModel::FiniteRecord);
+    let want = 2.0 * 0.25 * (1.0 / g0).sqrt() + 2.0 / (PI * PI);
+    for a in 0..3 {
+        let t = b.leakage_onset_s.get(a).expect("onset within the record");
+        assert!((t - want).abs() < 0.01, "axis {a}: {t} vs {want}");
+    }
+    let mut s = Settings::new(Record::new(1.0, 1024.0).unwrap());
+    s.leakage = LeakageModel::FiniteRecord;
+    let p = gfins::Predictor::new(&m, &s).unwrap();
+    let b2 = p
+        .budget_scaled(&SensorArray::cube(0.25).unwrap(), 2.0)
+        .unwrap();
+    let want2 = 2.0 * 0.25 * (1.0 / (4.0 * g0)).sqrt() + 2.0 / (PI * PI);
+    assert!((b2.leakage_onset_s.x.unwrap() - want2).abs() < 0.01);
+    // No quadratic term, no onset: the tensor estimator; and none within a short record.
+    let t12 = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    assert_eq!(p.budget(&t12).unwrap().leakage_onset_s.x, None);
+    let short = run(&m, 0.25, 1.0, 40.0, LeakageModel::FiniteRecord);
+    assert_eq!(short.leakage_onset_s.x, None);
+}
+
+#[test]
+fn leakage_onset_of_a_split_design_equals_the_uniform_one() {
+    // The same model given to two groups of sensors goes through the multi-source path; the
+    // covariance Σ(t) = Σ_s C_s v_s(t) and the direct power are sums over the sources, so the
+    // onset must equal the single-model one to rounding (1e-12 relative).
+    use gfins::propagation::sources::{predict_sensors, SensorModels};
+    let m = AccelerometerModel::white(1e-2).unwrap();
+    let cube = SensorArray::cube(0.25).unwrap();
+    let s = Settings::new(Record::new(1.0, 1024.0).unwrap());
+    let uniform = predict(&m, &cube, &s).unwrap();
+    let split = SensorModels {
+        models: vec![m.clone(), m.clone()],
+        of_sensor: vec![0, 1, 0, 1, 0, 1],
+    };
+    assert!(!split.is_uniform());
+    let b = predict_sensors(&split, &cube, &s).unwrap();
+    for a in 0..3 {
+        let (u, v) = (
+            uniform.leakage_onset_s.get(a).unwrap(),
+            b.leakage_onset_s.get(a).unwrap(),
+        );
+        assert!((u / v - 1.0).abs() < 1e-12, "axis {a}: {u} vs {v}");
+    }
+}

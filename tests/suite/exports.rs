@@ -60,14 +60,20 @@ fn bound_recovers_an_exact_curve_and_is_the_least_pair_above_a_bumpy_one() {
     let taus: Vec<f64> = (0..40).map(|i| 0.1 * 1.3f64.powi(i)).collect();
     // An exact N²/τ + K²τ/3 is its own bound (every ratio 1): both coefficients to 1e-9.
     let f = fit_noise(&taus, &curve(&taus, 2e-3, 5e-5, 0.0), ImuFit::Bound).unwrap();
-    assert!((f.n / 2e-3 - 1.0).abs() < 1e-9 && (f.k / 5e-5 - 1.0).abs() < 1e-9, "{f:?}");
+    assert!(
+        (f.n / 2e-3 - 1.0).abs() < 1e-9 && (f.k / 5e-5 - 1.0).abs() < 1e-9,
+        "{f:?}"
+    );
     assert!((f.ratio_min - 1.0).abs() < 1e-9 && (f.ratio_max - 1.0).abs() < 1e-9);
     // A curve ±30 % off that shape: the pair is on or above it everywhere (to rounding) and
     // no pair on a fine scan of N² (with the least feasible K² for each) has a smaller
     // total over-estimate Σ model/σ².
     let adev = curve(&taus, 2e-3, 5e-5, 0.3);
     let f = fit_noise(&taus, &adev, ImuFit::Bound).unwrap();
-    assert!(f.ratio_min >= 1.0 - 1e-12 && f.floored == (false, false), "{f:?}");
+    assert!(
+        f.ratio_min >= 1.0 - 1e-12 && f.floored == (false, false),
+        "{f:?}"
+    );
     let objective = |x0: f64, x1: f64| -> f64 {
         taus.iter()
             .zip(&adev)
@@ -155,8 +161,14 @@ fn white_noise_cube_exports_the_ieee952_closed_forms() {
         ] {
             let text = gfins::io::export::render_with(&b, format, &opts).unwrap();
             let (n, k) = (value(&text, acc_n), value(&text, gyr_w));
-            assert!((n / (g / 4.0).sqrt() - 1.0).abs() < 0.03, "{fit:?} {format:?}: {n}");
-            assert!((k / (4.0 * g).sqrt() - 1.0).abs() < 0.03, "{fit:?} {format:?}: {k}");
+            assert!(
+                (n / (g / 4.0).sqrt() - 1.0).abs() < 0.03,
+                "{fit:?} {format:?}: {n}"
+            );
+            assert!(
+                (k / (4.0 * g).sqrt() - 1.0).abs() < 0.03,
+                "{fit:?} {format:?}: {k}"
+            );
         }
     }
     // The bounding pair lies on or above the predicted deviation at every τ it covers.
@@ -202,17 +214,35 @@ fn bound_lies_on_or_above_the_bundled_models_deviations() {
 fn cli_imu_formats_options_and_errors() {
     let run = |args: &[&str]| -> String {
         let out = crate::cli::gfins().args(args).output().unwrap();
-        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         String::from_utf8(out.stdout).unwrap()
     };
     let plain = run(&["predict", "lf", "--format", "vins"]);
-    let inflated = run(&["predict", "lf", "--format", "vins", "--kalibr-inflate", "10"]);
+    let inflated = run(&[
+        "predict",
+        "lf",
+        "--format",
+        "vins",
+        "--kalibr-inflate",
+        "10",
+    ]);
     for key in ["acc_n", "gyr_n", "acc_w", "gyr_w"] {
         let (a, b) = (value(&plain, key), value(&inflated, key));
         assert!((b / a - 10.0).abs() < 1e-12, "{key}: {a} {b}");
     }
     assert_eq!(value(&inflated, "g_norm"), 9.80665);
-    let ls = run(&["predict", "lf", "--format", "kalibr", "--kalibr-fit", "least-squares"]);
+    let ls = run(&[
+        "predict",
+        "lf",
+        "--format",
+        "kalibr",
+        "--kalibr-fit",
+        "least-squares",
+    ]);
     assert!(ls.contains("Fit (least-squares)") && plain.contains("Fit (bound)"));
     // The bound's random walk is above least squares' (the +½ slope at long τ).
     assert!(value(&ls, "accelerometer_random_walk") < value(&plain, "acc_w"));
@@ -221,11 +251,25 @@ fn cli_imu_formats_options_and_errors() {
         &["invalid --kalibr-fit", "kalibr, vins or openvins"],
     );
     crate::cli::fails(
-        &["predict", "lf", "--format", "openvins", "--kalibr-inflate", "0.5"],
+        &[
+            "predict",
+            "lf",
+            "--format",
+            "openvins",
+            "--kalibr-inflate",
+            "0.5",
+        ],
         &["invalid --kalibr-inflate", "between 1 and 1e6"],
     );
     crate::cli::fails(
-        &["predict", "lf", "--format", "kalibr", "--kalibr-fit", "median"],
+        &[
+            "predict",
+            "lf",
+            "--format",
+            "kalibr",
+            "--kalibr-fit",
+            "median",
+        ],
         &["--kalibr-fit", "bound or least-squares"],
     );
     crate::cli::fails(

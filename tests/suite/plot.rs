@@ -714,10 +714,10 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
             .collect()
     };
     let rows = numbered(8);
-    // The recalibration table: the 12 engine rows on both models, each saying how it moved;
+    // The recalibration table: the 17 engine rows on both models, each saying how it moved;
     // the HF angular-velocity deviation and the HF 1 m crossing move closer to the paper.
     let recal = numbered(6);
-    assert_eq!(recal.len(), 12, "{report}");
+    assert_eq!(recal.len(), 17, "{report}");
     for r in &recal {
         assert!(["no", "closer", "further", "—"].contains(&r[6]), "{r:?}");
     }
@@ -727,8 +727,10 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
     }
     // The paper's reported values (8), thermal limit (3), crossover (2), Cauchy onset (2), growth laws (2),
     // Figure 10 lines (4), Figure 11 statements (4), Eq. 6, the 1000x thermal ratio, engine
-    // bounds (2).
-    assert_eq!(rows.len(), 28, "{report}");
+    // bounds (2); then the abstract's and Section 4's: thermal-limit angular velocity at 1 s
+    // and 1 h, the gyro crossings (2), the abstract's 10 s, the leakage onsets (2), the
+    // Discussion's thermal limit.
+    assert_eq!(rows.len(), 36, "{report}");
     let find = |q: &str| {
         rows.iter()
             .find(|r| r[2].contains(q))
@@ -746,6 +748,12 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
         let ratio: f64 = find(q)[7].parse().unwrap();
         assert!((ratio - 1.0).abs() < 0.2, "{q}: {ratio}");
     }
+    // The Discussion's 1e-11 against the bundled 5e-11; the HF leakage onset is an engine
+    // number (55.8 s measured) against the paper's "~50 s" read off Figure 5: 20 %, its
+    // one-significant-figure rounding.
+    assert_eq!(find("Thermal limit of the LF accelerometer")[7], "5.00");
+    let onset: f64 = find("HF linear acceleration diverges")[7].parse().unwrap();
+    assert!((onset - 1.0).abs() < 0.2, "HF onset ratio {onset}");
     // The Figure 10 lines are found at their frequencies even with 24 runs (they stand
     // 100x above the noise).
     for r in rows.iter().filter(|r| r[2].starts_with("Fig. 10")) {

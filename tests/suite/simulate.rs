@@ -443,3 +443,53 @@ fn generator_levels_scale_exactly_for_any_psd_level() {
         }
     }
 }
+
+#[test]
+fn leakage_rms_at_the_onset_matches_the_simulator() {
+    // At predict's leakage_onset_s the leakage's rms equals the direct term's rms √(G₀fs/4).
+    // White cube, ASD 1e-2, fs 1 Hz, T 1024 s: the onset is at 50.2 s, and the leakage's rms
+    // grows as the angular-velocity variance, v(t) = G₀(t − 2/π²)/2 in the engine; the
+    // navigator as built integrates by the trapezoid rule, whose variance after n samples is
+    // G₀(n − ½)/2 (a third of a sample from the engine's: the sampled-kernel difference). So
+    // at the trace sample t = 50 s (every 10th sample kept) the simulated ensemble mean square
+    // of the estimated linear acceleration over the direct variance must be
+    // 1 + ((50 − ½)/(onset − 2/π²))² = 1.980 (direct and leakage are uncorrelated).
+    // 8000 runs, three axes pooled: the leakage's square has variance 8× its mean² (a product
+    // of Gaussians), ~16 000 effectively independent values (the axes share factors): sd
+    // ≈ 0.022 on the ratio; seeds 41, 42, 43 gave 1.942, 1.960, 1.962. 0.08 is 3.5σ.
+    let g0: f64 = 1e-4;
+    let m = AccelerometerModel::white(g0.sqrt()).unwrap();
+    let cube = SensorArray::cube(0.25).unwrap();
+    let rec = Record::new(1.0, 1024.0).unwrap();
+    let onset = gfins::predict(&m, &cube, &gfins::Settings::new(rec))
+        .unwrap()
+        .leakage_onset_s
+        .x
+        .unwrap();
+    let mut s = SimulationSettings::new(rec);
+    s.runs = 8000;
+    s.seed = 41;
+    s.trace_runs = 8000;
+    s.trace_points = 103;
+    let r = simulate(&m, &cube, &s, &quiet).unwrap();
+    let i = r
+        .trace_time_s
+        .iter()
+        .position(|&t| (t - 50.0).abs() < 1e-9)
+        .expect("a trace sample at 50 s");
+    let (mut sum, mut n) = (0.0, 0.0);
+    for tr in &r.traces {
+        for a in 0..3 {
+            let v = tr.linear_acceleration_m_s2.get(a)[i];
+            sum += v * v;
+            n += 1.0;
+        }
+    }
+    let ratio = sum / n / (g0 / 4.0);
+    let c = 2.0 / (std::f64::consts::PI * std::f64::consts::PI);
+    let want = 1.0 + ((50.0 - 0.5) / (onset - c)).powi(2);
+    assert!(
+        (ratio - want).abs() < 0.08,
+        "mean square / direct = {ratio}, want {want}"
+    );
+}

@@ -40,6 +40,8 @@ pub(super) struct Numbers<'a> {
     pub p_lf: &'a NoiseBudget,
     pub p_lf_stat: &'a NoiseBudget,
     pub p_lft: &'a NoiseBudget,
+    /// The thermal limit on a record of 4 h (τ = 1 h at T/4).
+    pub p_lft_hour: &'a NoiseBudget,
     pub s_hf: &'a SimulationReport,
     pub s_lf: &'a SimulationReport,
     pub s_lf_motion: &'a SimulationReport,
@@ -55,6 +57,8 @@ pub(super) enum Pred {
     Hf,
     Lf,
     LfStationary,
+    LfThermal,
+    LfThermalHour,
 }
 
 /// A simulation at rest of [`Numbers`].
@@ -105,11 +109,21 @@ pub(super) enum Ours {
     LfBeatsMemsTo,
     /// Last τ where the thermal-limit angular velocity crosses the FOG.
     ThermalFogTo,
+    /// Angular-velocity ADEV (x) at τ (s).
+    AngularAdevAt(Pred, f64),
+    /// End of the τ interval where the GF-INS angular velocity beats the MEMS gyro.
+    GyroBeatsMemsTo(Pred),
+    /// predict's leakage onset (x).
+    LeakageOnset(Pred),
+    /// The thermal-limit model's ASD at 1 Hz.
+    ThermalAsd1Hz,
 }
 
 const CALIBRATED: &str = "The measured curves of Figure 2 are not public; the bundled model (read-out floor + red excess) was fitted to the paper's numbers together, these among them (section Recalibration).";
 const SHAPE: &str = "Position and orientation grow with the integrated low-frequency noise, which our fitted models carry only approximately (Figure 2's curves are not public below 0.1 Hz); this is where the models, not the method, differ from the paper (section Recalibration).";
 const PEAK: &str = "Frequency of the highest simulated linear-acceleration ASD bin within ±25 % of the line (bins 0.1 mHz apart); the engine predicts the same lines (Eq. 18 generalised to a convolution).";
+const GYRO: &str = "τ where the GF-INS angular-velocity ADEV rises through the ADIS16490 gyro's (IEEE 952 terms from its data sheet: angle random walk 0.09°/√h, bias instability 1.8°/h). The GF-INS angular velocity integrates a red angular acceleration: its deviation rises with τ and crosses the gyro's once; ours is within the paper's \"a few seconds\".";
+const ONSET: &str = "predict's leakage_onset_s: the time at which the leakage's rms in the linear acceleration reaches the direct term's (the angular-velocity error integrated from zero, as the bounds), which is where the time series of Figure 5 leave their initial band.";
 const MEMS: &str = "τ where the GF-INS linear-acceleration ADEV crosses the ADIS16490 accelerometer's (IEEE 952 terms from its data sheet; rate random walk not stated, so the MEMS curve stays flat at long τ).";
 
 /// A number the paper states.
@@ -188,6 +202,20 @@ pub(super) const CLAIMS: &[Claim] = &[
     claim("LF beats the MEMS accelerometer up to", "Sec. 5, Fig. 11", "hundreds of s (~300 s)", 300.0, "s", Ours::LfBeatsMemsTo, MEMS),
     claim("Thermal-limit GF-INS angular velocity comparable to the FOG up to", "Sec. 5, Fig. 11", "~1000 s", 1000.0, "s", Ours::ThermalFogTo,
         "τ where the thermal-limit GF-INS angular-velocity ADEV rises through the Astrix gyro's. The Astrix NS values are stand-ins (Astrix 120 data sheet; flagged in models/astrix-ns.toml)."),
+    claim("Thermal-limit GF-INS angular-velocity ADEV at τ = 1 s", "Abstract", "around 1e-10", 1e-10, "rad/s", Ours::AngularAdevAt(Pred::LfThermal, 1.0),
+        "The thermal limit 5e-11/√f through the cube's angular PSD gain 1/(2ℓ²) = 8 (√8 = 2.83 in deviation) and one integration, on the LF record (1 Hz, 10 000 s). With Eq. 6 as printed (a gain 4× lower, row 1) it would be half, 1.4e-10: the paper's value is consistent with its Eq. 6."),
+    claim("Thermal-limit GF-INS angular-velocity ADEV at τ = 1 h (record T = 14 400 s = 4τ)", "Abstract", "5e-7", 5e-7, "rad/s", Ours::AngularAdevAt(Pred::LfThermalHour, 3600.0),
+        "On the shortest record whose τ reach 1 h at T/4 (fs = 1 Hz). The angular velocity of a flicker angular acceleration (PSD ∝ f⁻³ from the term's lowest frequency 1/T) depends on the record at long τ: the same command gives 4.5e-7 on T = 57 600 s and 5.6e-7 on T = 144 000 s (`gfins predict lf-thermal --duration-s T --tau-s 1,3600`), so the paper's 5e-7 corresponds to a record of about a day."),
+    claim("HF angular velocity better than the MEMS gyro up to", "Abstract, Sec. 5", "a few seconds (~3 s)", 3.0, "s", Ours::GyroBeatsMemsTo(Pred::Hf),
+        "τ where the GF-INS angular-velocity ADEV rises through the ADIS16490 gyro's (angle random walk 0.09°/√h = 2.6e-5 rad/s at 1 s). By the paper's own 1 s values (HF 5e-4 rad/s) the HF array is 19× worse than that gyro at 1 s, so the crossing must lie well below a second (5e-4·τ = 2.6e-5/√τ gives 0.14 s): \"a few seconds\" holds for LF (next row), not for HF."),
+    claim("LF angular velocity better than the MEMS gyro up to", "Abstract, Sec. 5", "a few seconds (~3 s)", 3.0, "s", Ours::GyroBeatsMemsTo(Pred::Lf), GYRO),
+    claim("HF beats the MEMS accelerometer up to (abstract)", "Abstract", "shorter than 10 s", 10.0, "s", Ours::HfBeatsMemsTo,
+        "The same crossing as row 26, against the abstract's \"shorter than 10 s\" (Section 5 says \"a few seconds\", row 26): ours lies between the two statements."),
+    claim("HF linear acceleration diverges after (leakage onset)", "Sec. 4.1, Fig. 5", "~50 s", 50.0, "s", Ours::LeakageOnset(Pred::Hf), ONSET),
+    claim("LF linear acceleration corrupted for t > (leakage onset)", "Sec. 4.1, Fig. 5", "t > 2000 s", 2000.0, "s", Ours::LeakageOnset(Pred::Lf),
+        "As for HF. Our LF model carries more noise below ~10 mHz than Figure 2's curve must (the simulated 1 m crossing comes at 0.50 of the paper's, row 14), so the angular-velocity error and its leakage grow sooner, as the position and orientation rows 14–16 show (0.35–0.54 of the paper's times)."),
+    claim("Thermal limit of the LF accelerometer (ASD at 1 Hz)", "Discussion (vs Secs. 2 and 5)", "1e-11", 1e-11, "m/s²/√Hz", Ours::ThermalAsd1Hz,
+        "The Discussion writes 1e-11; Sections 2 and 5 write 5e-11/√f (and its flat Allan deviation ≃5e-11), Section 2 with its reference [23]. The bundled lf-thermal uses 5e-11/√f: two sections state it, one with its source, and Figure 11's blue traces are computed from it; 1e-11 matches neither and looks like the order of magnitude rounded down."),
 ];
 
 /// The report's rows: every claim with ours measured.
@@ -212,6 +240,8 @@ pub(super) fn measure(what: Ours, n: &Numbers<'_>) -> f64 {
         Pred::Hf => n.p_hf,
         Pred::Lf => n.p_lf,
         Pred::LfStationary => n.p_lf_stat,
+        Pred::LfThermal => n.p_lft,
+        Pred::LfThermalHour => n.p_lft_hour,
     };
     let sim = |s: Sim| match s {
         Sim::Hf => n.s_hf,
@@ -274,6 +304,21 @@ pub(super) fn measure(what: Ours, n: &Numbers<'_>) -> f64 {
             &n.p_lf.linear_acceleration_adev.x,
             &mems(n.p_lf),
         )),
+        Ours::AngularAdevAt(p, tau) => {
+            let b = pred(p);
+            at(&b.tau_s, &b.angular_velocity_adev.x, tau)
+        }
+        Ours::GyroBeatsMemsTo(p) => {
+            let b = pred(p);
+            better_interval(
+                &b.tau_s,
+                &b.angular_velocity_adev.x,
+                &device_adev(n.adis, Quantity::AngularVelocity, &b.tau_s),
+            )
+            .1
+        }
+        Ours::LeakageOnset(p) => pred(p).leakage_onset_s.x.unwrap_or(f64::NAN),
+        Ours::ThermalAsd1Hz => asd_at_1hz(n.lft),
         Ours::ThermalFogTo => last(crossings(
             &n.p_lft.tau_s,
             &n.p_lft.angular_velocity_adev.x,

@@ -95,13 +95,15 @@ fn rec(m: &AccelerometerModel) -> Record {
     m.record().expect("bundled models have a [record]")
 }
 
-/// The five predictions: HF, LF, LF thermal limit (finite record), LF stationary, LF with
+/// The six predictions: HF, LF, LF thermal limit (finite record, and on a 4 h record for τ = 1 h), LF stationary, LF with
 /// the paper's motion.
 struct Predictions {
     hf: NoiseBudget,
     lf: NoiseBudget,
     lf_stationary: NoiseBudget,
     lft: NoiseBudget,
+    /// The thermal limit on a 4 h record, τ = 1 s and 1 h.
+    lft_hour: NoiseBudget,
     lf_motion: NoiseBudget,
 }
 
@@ -117,6 +119,11 @@ fn predict_all(b: &Bundled) -> Result<Predictions> {
         lf: run(&b.lf, LeakageModel::FiniteRecord, None)?,
         lf_stationary: run(&b.lf, LeakageModel::Stationary, None)?,
         lft: run(&b.lft, LeakageModel::FiniteRecord, None)?,
+        lft_hour: {
+            let mut st = Settings::new(Record::new(rec(&b.lft).sample_rate_hz(), 14_400.0)?);
+            st.tau_s = Some(vec![1.0, 3600.0]);
+            predict(&b.lft, &b.cube, &st)?
+        },
         lf_motion: run(&b.lf, LeakageModel::FiniteRecord, Some(b.motion.clone()))?,
     })
 }
@@ -364,6 +371,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         p_lf: &p.lf,
         p_lf_stat: &p.lf_stationary,
         p_lft: &p.lft,
+        p_lft_hour: &p.lft_hour,
         s_hf: &s_hf,
         s_lf: &s_lf,
         s_lf_motion: &s_lf_motion,
@@ -384,6 +392,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         p_lf: &single.lf,
         p_lf_stat: &single.lf_stationary,
         p_lft: &single.lft,
+        p_lft_hour: &single.lft_hour,
         s_hf: &s_hf,
         s_lf: &s_lf,
         s_lf_motion: &s_lf_motion,
@@ -425,7 +434,9 @@ fn recalibration_markdown(
          | # | quantity | paper | single power law | floor + excess | moved |\n\
          |---|---|---|---|---|---|\n",
     );
-    let engine_rows = [2usize, 3, 4, 5, 6, 9, 10, 12, 15, 25, 26, 27];
+    let engine_rows = [
+        2usize, 3, 4, 5, 6, 9, 10, 12, 15, 25, 26, 27, 31, 32, 33, 34, 35,
+    ];
     for &i in &engine_rows {
         let (a, b) = (&after[i - 1], &before[i - 1]);
         let d = |r: &claims::ReportRow| r.ratio().ln().abs();
