@@ -624,6 +624,16 @@ fn fit_once(y: &[f64], fs_hz: f64, taus: &[f64], terms: &[FitTerm]) -> Result<Ie
 /// Default number of parametric-bootstrap replicas of [`fit_series`].
 pub const DEFAULT_BOOTSTRAP: usize = 200;
 
+/// Fewest replicas of a bootstrap: the standard deviation of n replicas is itself uncertain
+/// by ~1/√(2(n − 1)) (24 % at 10; one replica would give σ = 0 and call every coefficient
+/// resolved).
+pub const MIN_BOOTSTRAP: usize = 10;
+
+/// Most replica-samples of a bootstrap (replicas × series length): each replica draws and
+/// fits a series, ~26 ns a replica-sample of wall time on this project's 2-core machine (200
+/// replicas of 1e5 samples: 0.53 s, `gfins fit`), so the limit is about a minute.
+pub const MAX_BOOTSTRAP_WORK: f64 = 2e9;
+
 /// Fits a rate series (`fs_hz` samples per second): overlapping Allan deviations at octave τ
 /// from 1/fs to N/(8 fs), weighted by the degrees of freedom of the noise type the fit finds
 /// dominant at each τ (iterated from the lag-1 identification of
@@ -657,6 +667,27 @@ pub fn fit_series(
                 y.len(),
                 taus.len(),
                 terms.len()
+            ),
+        ));
+    }
+    if replicas != 0 && replicas < MIN_BOOTSTRAP {
+        return Err(Error::invalid(
+            "replicas",
+            format!(
+                "a bootstrap needs at least {MIN_BOOTSTRAP} replicas for its standard deviations \
+                 to mean anything, got {replicas} (0 keeps the covariance)"
+            ),
+        ));
+    }
+    let work = replicas as f64 * y.len() as f64;
+    if work > MAX_BOOTSTRAP_WORK {
+        return Err(Error::invalid(
+            "replicas",
+            format!(
+                "{replicas} replicas of {} samples are {work:.3e} replica-samples, more than \
+                 the limit of {MAX_BOOTSTRAP_WORK:e}: use at most {} replicas",
+                y.len(),
+                (MAX_BOOTSTRAP_WORK / y.len().max(1) as f64).floor()
             ),
         ));
     }

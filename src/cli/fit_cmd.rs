@@ -91,6 +91,9 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
     }
     let flagged = |e: gfins::Error| -> anyhow::Error {
         let msg = e.to_string();
+        if let Some(m) = msg.strip_prefix("invalid replicas: ") {
+            return anyhow!("invalid --bootstrap: {m}");
+        }
         let msg = msg
             .strip_prefix("terms: ")
             .map(|m| format!("invalid --terms: {m}"))

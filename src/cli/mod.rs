@@ -22,6 +22,7 @@ use simulate::*;
 use sweep_cmd::*;
 use tolerance_cmd::*;
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
@@ -280,11 +281,15 @@ impl ScenarioArgs {
     /// The command's model, the array, the record and every sensor's model (the command's
     /// unless the array file names another).
     fn resolve(&self) -> Result<(AccelerometerModel, SensorArray, Record, SensorModels)> {
-        let model = load_model(&self.model)?.scaled(self.noise_scale)?;
+        let model = load_model(&self.model)?
+            .scaled(self.noise_scale)
+            .map_err(with_flag_names)?;
         let record = self.record.resolve(&model, &self.model)?;
         let (array, spec) = self.array.resolve_spec()?;
         let models = match spec {
-            Some(spec) => spec.sensor_models(&model, self.noise_scale)?,
+            Some(spec) => spec
+                .sensor_models(&model, self.noise_scale)
+                .map_err(with_flag_names)?,
             None => SensorModels::uniform(&model, array.sensors().len()),
         };
         Ok((model, array, record, models))
@@ -424,6 +429,30 @@ fn usage_error_line(e: &clap::Error) -> String {
     first.to_string()
 }
 
+/// `--flag -1e-4` → `--flag=-1e-4`. clap takes a value that starts with `-` only where it
+/// looks like a plain negative number (`-1`, `-0.5`) and the command allows them, not
+/// `-1e-4` or a list `-1,10`, and then reports "unexpected argument '-1'" without naming the
+/// flag. Joining every value that reads as numbers (comma-separated) to the long flag before it
+/// lets the flag's own check refuse it by name (`invalid --misalignment-rad: must be ... >= 0`),
+/// on every command.
+fn join_negative_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
+    let numeric = |s: &str| {
+        s.len() > 1 && s.starts_with('-') && s.split(',').all(|p| p.trim().parse::<f64>().is_ok())
+    };
+    let mut out: Vec<OsString> = Vec::new();
+    for a in args {
+        if let (Some(v), Some(prev)) = (a.to_str(), out.last().and_then(|p| p.to_str())) {
+            if numeric(v) && prev.len() > 2 && prev.starts_with("--") && !prev.contains('=') {
+                let joined = format!("{prev}={v}");
+                *out.last_mut().expect("checked above") = joined.into();
+                continue;
+            }
+        }
+        out.push(a);
+    }
+    out
+}
+
 /// Parses the arguments and runs; returns the exit code.
 pub fn run() -> i32 {
     // An interrupted run removes its temporary files and directories, then exits 130.
@@ -432,7 +461,7 @@ pub fn run() -> i32 {
         eprintln!("error: interrupted; partial outputs removed");
         std::process::exit(130);
     });
-    let cli = match Cli::try_parse() {
+    let cli = match Cli::try_parse_from(join_negative_values(std::env::args_os())) {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;

@@ -58,23 +58,32 @@ pub(super) fn cmd_arrays(args: &ArraysArgs) -> Result<()> {
                 "mu"
             );
             for r in &rows {
-                let g = &r.gains;
-                out += &format!(
+                let (Some(g), Some(cond), Some(mu)) =
+                    (&r.gains, r.condition_number, r.feedback_coefficient)
+                else {
+                    // No estimator for this design: no numbers, and the reason below.
+                    out += &format!(
+                        "{:<8} {:<20} {:>2} {:<11} (no estimator: see below)\n",
+                        r.name, r.file, r.sensors, r.estimator
+                    );
+                    continue;
+                };
+                out +=
+                    &format!(
                     "{:<8} {:<20} {:>2} {:<11} {:>8.3} {:>9.4} {:>9.4} {:>9.4} {:>10.4} {:>10.4} \
                      {:>10.4} {:>8.4}\n",
-                    r.name,
-                    r.file,
-                    r.sensors,
-                    r.estimator,
-                    r.condition_number,
-                    g[0],
-                    g[1],
-                    g[2],
-                    g[3],
-                    g[4],
-                    g[5],
-                    r.feedback_coefficient
+                    r.name, r.file, r.sensors, r.estimator, cond, g[0], g[1], g[2], g[3], g[4],
+                    g[5], mu
                 );
+            }
+            let mut errors = rows
+                .iter()
+                .filter_map(|r| Some((&r.name, r.error.as_ref()?)));
+            if let Some((name, e)) = errors.next() {
+                out += &format!("\n{name}: {e}\n");
+                for (name, e) in errors {
+                    out += &format!("{name}: {e}\n");
+                }
             }
             out += "\nP_k: PSD gain of output k over one sensor's PSD (the diagonal of E Eᵀ; \
                     linear rows dimensionless,\nangular rows 1/m²); mu: feedback coefficient of \
@@ -96,12 +105,13 @@ struct ArrayInfo {
     file: String,
     sensors: usize,
     estimator: String,
-    condition_number: f64,
+    /// `None` (JSON null) where the array has no estimator of this kind (then `error`).
+    condition_number: Option<f64>,
     /// Diagonal of `E Eᵀ`: a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z.
-    gains: [f64; 6],
+    gains: Option<[f64; 6]>,
     /// PSD gain of `|Ω|² = −tr(W)/2` (tensor estimator), 1/m².
     rate_squared_gain: Option<f64>,
-    feedback_coefficient: f64,
+    feedback_coefficient: Option<f64>,
     error: Option<String>,
 }
 
@@ -111,21 +121,21 @@ fn array_info(name: &str, file: &str, array: &SensorArray) -> ArrayInfo {
         file: file.into(),
         sensors: array.sensors().len(),
         estimator: array.estimator_kind().to_string(),
-        condition_number: f64::NAN,
-        gains: [f64::NAN; 6],
+        condition_number: None,
+        gains: None,
         rate_squared_gain: None,
-        feedback_coefficient: f64::NAN,
+        feedback_coefficient: None,
         error: None,
     };
     match array.estimator() {
         Ok(est) => {
             let p = est.gain_matrix();
-            info.condition_number = est.condition_number;
-            info.gains = std::array::from_fn(|k| p[k][k]);
+            info.condition_number = Some(est.condition_number);
+            info.gains = Some(std::array::from_fn(|k| p[k][k]));
             info.rate_squared_gain = est
                 .rate_squared_weights()
                 .map(|w| w.iter().map(|v| v * v).sum());
-            info.feedback_coefficient = est.feedback_coefficient();
+            info.feedback_coefficient = Some(est.feedback_coefficient());
         }
         Err(e) => info.error = Some(e.to_string()),
     }

@@ -370,16 +370,33 @@ pub fn fit_budget(b: &NoiseBudget, fit: ImuFit) -> Result<(NoiseFit, NoiseFit, (
         .collect();
     let taus: Vec<f64> = keep.iter().map(|&j| b.tau_s[j]).collect();
     if taus.len() < 2 {
-        return Err(Error::invalid(
-            "tau_s",
-            format!(
-                "the IMU noise fit needs at least two averaging times of {MIN_TAU_SAMPLES} \
-                 samples or more (tau >= {} s), and the budget has {}: lengthen the record \
-                 (duration_s) or give more averaging times",
-                MIN_TAU_SAMPLES / b.inputs.sample_rate_hz,
-                taus.len()
-            ),
-        ));
+        // The record's own τ (1/fs to T/4) are too short: the record is; else the τ given.
+        let defaults = crate::record::Record::new(b.inputs.sample_rate_hz, b.inputs.duration_s)
+            .map(|r| r.default_taus() == b.tau_s)
+            .unwrap_or(false);
+        let min_tau = MIN_TAU_SAMPLES / b.inputs.sample_rate_hz;
+        return Err(if defaults {
+            Error::invalid(
+                "duration_s",
+                format!(
+                    "the IMU noise fit needs two averaging times of {MIN_TAU_SAMPLES} samples \
+                     or more (tau >= {min_tau} s) within T/4: a record of at least {} s at \
+                     {} Hz",
+                    8.0 * min_tau,
+                    b.inputs.sample_rate_hz
+                ),
+            )
+        } else {
+            Error::invalid(
+                "tau_s",
+                format!(
+                    "the IMU noise fit needs two averaging times of {MIN_TAU_SAMPLES} samples \
+                     or more (tau >= {min_tau} s); {} of the {} given reach it",
+                    taus.len(),
+                    b.tau_s.len()
+                ),
+            )
+        });
     }
     let acc = fit_noise(&taus, &largest(&b.linear_acceleration_adev, &keep), fit)?;
     let gyr = fit_noise(&taus, &largest(&b.angular_velocity_adev, &keep), fit)?;

@@ -624,7 +624,12 @@ impl Predictor {
                             );
                             (Some(d), Some(periodogram), Some(avar))
                         },
-                        || model_quadratures(&band, &record, &taus, finite, !exact_fits),
+                        || {
+                            // With the structure function the single integral's variance is
+                            // 2D(t) at the output times; without it, a quadrature per time.
+                            let single = !(finite && exact_fits);
+                            model_quadratures(&band, &record, &taus, finite, !exact_fits, single)
+                        },
                     )
                 },
             );
@@ -697,6 +702,15 @@ impl Predictor {
             ..
         } = quads;
         let band_power = gn.iter().sum::<f64>() * df;
+        // Var Ω(t) = 2D(t) (absolute) where the structure function was computed.
+        let single_var = match &structure {
+            Some(d) => record
+                .output_indices()
+                .iter()
+                .map(|&i| 2.0 * scale * d[i])
+                .collect(),
+            None => single_var,
+        };
         let nav = settings
             .navigation
             .is_active()
@@ -1462,6 +1476,7 @@ fn model_quadratures(
     taus: &[f64],
     finite: bool,
     windows: bool,
+    single: bool,
 ) -> ModelQuadratures {
     let t_rec = record.duration_s();
     let mean_square = |w: TimeWeight| band.integrate(&Kernel::WeightedMeanSquare { weight: w });
@@ -1484,7 +1499,11 @@ fn model_quadratures(
         .map(|&t| {
             (
                 band.integrate(&Kernel::DoubleIntegral { time_s: t }),
-                band.integrate(&Kernel::SingleIntegral { time_s: t }),
+                if single {
+                    band.integrate(&Kernel::SingleIntegral { time_s: t })
+                } else {
+                    0.0
+                },
             )
         })
         .unzip();

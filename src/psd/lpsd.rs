@@ -40,6 +40,9 @@ pub enum LpsdWindow {
     },
 }
 
+/// Lowest peak side-lobe level of a Kaiser window, dB: the rectangular window's (α = 0).
+pub const MIN_PSLL_DB: f64 = 13.3;
+
 impl LpsdWindow {
     /// Kaiser α from the peak side-lobe level (Heinzel's polynomial fit).
     fn kaiser_alpha(psll_db: f64) -> f64 {
@@ -201,7 +204,7 @@ fn plan(n: usize, fs: f64, overlap: f64, s: &LpsdSettings) -> Vec<(f64, f64, f64
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming `frequencies` (< 2), `averages` (< 1), `min_bins`
-/// (not ≥ 1), `overlap` (outside [0, 1)), `psll_db` (not in (0, 400]), `fs_hz` or
+/// (not ≥ 1), `overlap` (outside [0, 1)), `psll_db` (not in [13.3, 400]), `fs_hz` or
 /// `samples` (fewer than 16).
 pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
     if !(fs_hz.is_finite() && fs_hz > 0.0) {
@@ -229,10 +232,16 @@ pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
         ));
     }
     if let LpsdWindow::Kaiser { psll_db } = s.window {
-        if !(psll_db > 0.0 && psll_db <= 400.0) {
+        // A Kaiser window of α = 0 is the rectangular one, whose side lobes are 13.26 dB
+        // down: no Kaiser window has a higher side-lobe level (and Heinzel's fits give a
+        // negative recommended overlap below ~11 dB).
+        if !((MIN_PSLL_DB..=400.0).contains(&psll_db)) {
             return Err(Error::invalid(
                 "psll_db",
-                format!("must be in (0, 400] dB, got {psll_db}"),
+                format!(
+                    "must be in [{MIN_PSLL_DB}, 400] dB (the rectangular window, a Kaiser window \
+                     of alpha = 0, already has its side lobes 13.3 dB down), got {psll_db}"
+                ),
             ));
         }
     }

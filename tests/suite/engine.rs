@@ -443,6 +443,31 @@ fn leakage_onset_of_the_white_cube_is_the_closed_form() {
     assert_eq!(p.budget(&t12).unwrap().leakage_onset_s.x, None);
     let short = run(&m, 0.25, 1.0, 40.0, LeakageModel::FiniteRecord);
     assert_eq!(short.leakage_onset_s.x, None);
+    // The finite record takes v(t) = 2D(t) from the structure function (5e-9 relative), the
+    // stationary treatment integrates the kernel per time: the two agree to 1e-7.
+    let st = run(&m, 0.25, 1.0, 1024.0, LeakageModel::Stationary);
+    let (a, b) = (st.leakage_onset_s.x.unwrap(), b.leakage_onset_s.x.unwrap());
+    assert!((a / b - 1.0).abs() < 1e-7, "{a} vs {b}");
+    // And on a coloured model (a red term with a corner), where v(t) is not linear.
+    let red = parse_red();
+    let (f, s) = (
+        run(&red, 0.25, 1.0, 2048.0, LeakageModel::FiniteRecord),
+        run(&red, 0.25, 1.0, 2048.0, LeakageModel::Stationary),
+    );
+    let (a, b) = (f.leakage_onset_s.x.unwrap(), s.leakage_onset_s.x.unwrap());
+    assert!((a / b - 1.0).abs() < 1e-7, "{a} vs {b}");
+}
+
+/// White floor plus a red f⁻² excess below 0.05 Hz.
+fn parse_red() -> AccelerometerModel {
+    gfins::io::parse_model(
+        "name = \"red\"\nprovenance = \"test\"\n[[term]]\nkind = \"power_law\"\n\
+         asd_at_1hz = 1e-2\nexponent = 0.0\n[[term]]\nkind = \"power_law\"\n\
+         asd_at_1hz = 2e-4\nexponent = -2.0\nf_max_hz = 0.05\n",
+        "red.toml",
+        None,
+    )
+    .unwrap()
 }
 
 #[test]

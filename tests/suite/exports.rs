@@ -272,9 +272,21 @@ fn cli_imu_formats_options_and_errors() {
         ],
         &["--kalibr-fit", "bound or least-squares"],
     );
+    // A record too short for two τ of 10 samples blames the record, given τ blame the τ.
     crate::cli::fails(
         &["predict", "lf", "--format", "kalibr", "--duration-s", "30"],
-        &["two averaging times", "10 samples"],
+        &["invalid --duration-s", "10 samples", "at least 80 s"],
+    );
+    crate::cli::fails(
+        &[
+            "predict",
+            "hf",
+            "--format",
+            "vins",
+            "--tau-s",
+            "0.01,0.05,0.1",
+        ],
+        &["invalid --tau-s", "tau >= 0.1 s", "1 of the 3 given"],
     );
     crate::cli::fails(
         &["fit", "--from-adev", "x.csv", "--format", "openvins"],

@@ -657,3 +657,173 @@ fn limits_hold_under_a_memory_cap() {
         assert!(err.contains(needle), "{args}: {err}");
     }
 }
+
+// Issue 27 (hardening, round three): one test per class, on instances other than the issue's.
+
+#[test]
+fn negative_numbers_reach_the_flag_that_refuses_them() {
+    // clap takes `-1` after a flag only where a command allows negative numbers, and never
+    // `-3e2` or a list `-1e1,10`; the CLI joins such a value to its flag, so the flag's own
+    // check names it (class 18), on every command. Library field names never leak
+    // (`noise_scale` for `--noise-scale`, class 17).
+    for (args, flag) in [
+        (
+            &["tolerance", "lf", "--scale-factor-ppm", "-3e2"][..],
+            "invalid --scale-factor-ppm",
+        ),
+        (
+            &[
+                "predict",
+                "lf",
+                "--initial-tilt-error-rad",
+                "-1e-3",
+                "--gravity",
+            ][..],
+            "invalid --initial-tilt-error-rad",
+        ),
+        (
+            &["arrays", "--half-size-m", "-2.5e-1"][..],
+            "invalid --half-size-m",
+        ),
+        (
+            &["predict", "lf", "--tau-s", "-1e1,10"][..],
+            "invalid --tau-s",
+        ),
+        (
+            &["predict", "lf", "--noise-scale", "-2e-3"][..],
+            "invalid --noise-scale",
+        ),
+        (
+            &["simulate", "lf", "--runs", "-5", "--duration-s", "100"][..],
+            "'--runs <R>'",
+        ),
+        (
+            &["predict", "lf", "--no-schuler", "-1e-3"][..],
+            "'--no-schuler'",
+        ),
+    ] {
+        fails(args, &[flag]);
+    }
+}
+
+#[test]
+fn arrays_without_an_estimator_print_the_reason_not_nan() {
+    // The cube has 6 sensors: no tensor estimator. Its row says so and the reason follows the
+    // table (class 8); the JSON carries nulls and the error, never NaN.
+    let out = gfins()
+        .args(["arrays", "--estimator", "tensor", "--half-size-m", "0.1"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(!text.to_lowercase().contains("nan"), "{text}");
+    assert!(text.contains("(no estimator: see below)"), "{text}");
+    assert!(text.contains("cube: sensor array cube") && text.contains("at least 12 sensors"));
+    // face12's angular gain is the cube's 8 m⁻² at ℓ = 0.25 m, ∝ 1/ℓ²: 50 at 0.1 m.
+    let face12 = text.lines().find(|l| l.starts_with("face12")).unwrap();
+    assert_eq!(
+        face12.split_whitespace().nth(8),
+        Some("50.0000"),
+        "{face12}"
+    );
+    let out = gfins()
+        .args(["arrays", "--estimator", "tensor", "--format", "json"])
+        .output()
+        .unwrap();
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cube = &rows[0];
+    assert_eq!(cube["name"], "cube");
+    assert!(cube["gains"].is_null() && cube["condition_number"].is_null());
+    assert!(cube["error"].as_str().unwrap().contains("12 sensors"));
+    assert!(rows[1]["gains"][0].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn a_kaiser_side_lobe_level_no_window_has_names_itself() {
+    // Below 13.3 dB (the rectangular window's side lobes) no Kaiser window exists and the
+    // recommended-overlap fit goes negative: the error names --psll-db, not an --overlap the
+    // user never gave (class 16). At the bound it runs.
+    let dir = tempfile::tempdir().unwrap();
+    let data: String = (0..512)
+        .map(|i| format!("{}\n", ((i * 7919) % 1000) as f64 / 1000.0 - 0.5))
+        .collect();
+    let csv = write(dir.path(), "y.csv", &data);
+    let csv = csv.to_str().unwrap();
+    let base = [
+        "psd",
+        csv,
+        "--sample-rate-hz",
+        "10",
+        "--log-frequency",
+        "20",
+        "--window",
+        "kaiser",
+        "--psll-db",
+    ];
+    for bad in ["12", "0.5", "401"] {
+        let args: Vec<&str> = base.iter().copied().chain([bad]).collect();
+        fails(&args, &["invalid --psll-db", "13.3"]);
+    }
+    let args: Vec<&str> = base.iter().copied().chain(["13.3"]).collect();
+    let out = gfins().args(&args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn a_bootstrap_is_large_enough_to_mean_something_and_bounded() {
+    // Fewer than MIN_BOOTSTRAP replicas would report a σ of (almost) nothing and call every
+    // coefficient resolved (class 7); more than MAX_BOOTSTRAP_WORK replica-samples would run
+    // for hours (class 15). Both are refused by --bootstrap's name before any output exists;
+    // 0 keeps the covariance.
+    let dir = tempfile::tempdir().unwrap();
+    let data: String = (0..20_000)
+        .map(|i| format!("{}\n", (((i * 7919) % 1009) as f64 - 504.0) * 1e-3))
+        .collect();
+    let csv = write(dir.path(), "y.csv", &data);
+    let out = dir.path().join("m.toml");
+    let (csv, out_s) = (csv.to_str().unwrap(), out.to_str().unwrap());
+    for (n, needle) in [
+        ("3", "at least 10 replicas"),
+        ("9", "at least 10"),
+        ("200000", "at most 100000 replicas"),
+    ] {
+        fails(
+            &[
+                "fit",
+                csv,
+                "--sample-rate-hz",
+                "10",
+                "--bootstrap",
+                n,
+                "-o",
+                out_s,
+            ],
+            &["invalid --bootstrap", needle],
+        );
+        assert!(!out.exists());
+    }
+    let ok = gfins()
+        .args([
+            "fit",
+            csv,
+            "--sample-rate-hz",
+            "10",
+            "--bootstrap",
+            "0",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(v["bootstrap_replicas"], 0);
+}
