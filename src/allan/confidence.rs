@@ -353,8 +353,12 @@ pub fn chi2_quantile(p: f64, k: f64) -> f64 {
 
 /// The bounds `(lo, hi)` of a deviation `dev` with `edf` degrees of freedom at confidence
 /// `confidence` (two-sided): `dev·√(edf/χ²_{1−q})`, `dev·√(edf/χ²_q)`, q = (1 − confidence)/2.
+///
+/// allantools' `confidence_interval` takes `q = min(c, 1 − c)/2`, so that 0.01 gives the 99 %
+/// interval; here a confidence is what it says (0.01 gives the narrow 1 % interval), equal to
+/// allantools for every confidence ≥ 0.5.
 pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> (f64, f64) {
-    let q = confidence.min(1.0 - confidence) / 2.0;
+    let q = (1.0 - confidence) / 2.0;
     let (chi_lo, chi_hi) = (chi2_quantile(q, edf), chi2_quantile(1.0 - q, edf));
     (dev * (edf / chi_hi).sqrt(), dev * (edf / chi_lo).sqrt())
 }

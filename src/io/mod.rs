@@ -21,13 +21,42 @@ pub use saved::{parse_output, read_output, Output};
 
 use std::path::Path;
 
+/// Largest text input read (a model, array, motion, sweep or data file), bytes: 1 GiB, ~45
+/// million samples of a data CSV. A pipe is read up to it, not beyond.
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
 /// Reads a text file, without the UTF-8 byte-order mark that some editors put first (it would
-/// otherwise be an invisible part of the first key, number or header).
+/// otherwise be an invisible part of the first key, number or header). A device (`/dev/zero`,
+/// a terminal) is refused before anything is read, and no input is read beyond
+/// [`MAX_TEXT_BYTES`].
 ///
 /// # Errors
-/// The I/O error of reading it.
+/// The I/O error of reading it; `InvalidInput` for a device, `InvalidData` beyond the limit.
 pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
-    let text = std::fs::read_to_string(path)?;
+    use std::io::{Error, ErrorKind, Read};
+    let file = std::fs::File::open(path)?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = file.metadata()?.file_type();
+        if t.is_char_device() || t.is_block_device() {
+            return Err(Error::new(
+                ErrorKind::InvalidInput,
+                "is a device, not a text file",
+            ));
+        }
+    }
+    let mut text = String::new();
+    file.take(MAX_TEXT_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_TEXT_BYTES {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!(
+                "is larger than the limit of {} GiB for a text input",
+                MAX_TEXT_BYTES >> 30
+            ),
+        ));
+    }
     Ok(match text.strip_prefix('\u{feff}') {
         Some(rest) => rest.to_string(),
         None => text,

@@ -254,6 +254,21 @@ pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
     }
     let n = y.len();
     let points = plan(n, fs_hz, overlap, s);
+    let work: f64 = points
+        .iter()
+        .map(|&(_, _, _, l, _)| segments(n, l, overlap).0 as f64 * l as f64)
+        .sum();
+    if work > MAX_WORK {
+        return Err(Error::invalid(
+            "overlap",
+            format!(
+                "{overlap} on {n} samples means {work:.2e} multiply-adds over {} frequencies, \
+                 more than the limit of {MAX_WORK:e}: lower the overlap or the number of \
+                 frequencies",
+                points.len()
+            ),
+        ));
+    }
     use rayon::prelude::*;
     let rows: Vec<(f64, f64, f64, usize)> = points
         .par_iter()
@@ -282,10 +297,18 @@ pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
     Ok(out)
 }
 
-/// Number of segments of length `l` and their spacing (as the reference implementation).
+/// Most multiply-adds of one LPSD (segments × segment length, summed over the frequencies):
+/// about 12 s on this project's 2-core machine (1.58e10 of them, overlap 0.99995 on 1e5
+/// samples, took 18.4 s with `gfins psd --log-frequency 50`).
+pub const MAX_WORK: f64 = 1e10;
+
+/// Number of segments of length `l` and their spacing (as the reference implementation), at
+/// most one segment per sample of shift: an overlap so close to 1 that the spacing falls below
+/// a sample would only repeat the last segment (the reference's rounding clamps them there).
 fn segments(n: usize, l: usize, overlap: f64) -> (usize, f64) {
     let ovfact = 1.0 / (1.0 - overlap);
-    let navg = (round_half_up((n - l) as f64 * ovfact / l as f64 + 1.0) as usize).max(1);
+    let navg =
+        (round_half_up((n - l) as f64 * ovfact / l as f64 + 1.0) as usize).clamp(1, n - l + 1);
     let shift = if navg == 1 {
         1.0
     } else {

@@ -827,3 +827,83 @@ fn a_bootstrap_is_large_enough_to_mean_something_and_bounded() {
     let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
     assert_eq!(v["bootstrap_replicas"], 0);
 }
+
+#[test]
+fn a_device_given_as_a_text_input_is_refused_before_reading() {
+    // /dev/zero read 4 GB of NULs before failing (class 15): every text input (model, array,
+    // motion, sweep, data, ADEV table) now goes through one reader that refuses a device at
+    // once and reads nothing beyond MAX_TEXT_BYTES. Bounded in time: each must fail within
+    // the 10 s that reading even 1 GiB would not need.
+    for dev in ["/dev/urandom", "/dev/full"] {
+        for args in [
+            &["predict", dev][..],
+            &["simulate", "lf", "--array", dev, "--runs", "2"][..],
+            &["predict", "lf", "--motion", dev][..],
+            &["sweep", dev][..],
+            &["psd", dev, "--sample-rate-hz", "1"][..],
+            &["fit", "--from-adev", dev][..],
+            &["plot", "json", dev, "-o", "/tmp/never-written.png"][..],
+        ] {
+            let started = std::time::Instant::now();
+            fails(args, &[dev, "is a device, not a text file"]);
+            assert!(started.elapsed() < Duration::from_secs(10), "{args:?}");
+        }
+    }
+}
+
+#[test]
+fn a_confidence_below_one_half_is_that_confidence() {
+    // `--confidence 0.01` gave the 99 % interval (allantools' min(c, 1 − c) convention;
+    // class 7). With ~400 degrees of freedom the chi-square interval's width is, to
+    // ~1/√edf = 5 %, proportional to the normal quantile z((1 + c)/2) (standard normal
+    // table: z(0.505) = 0.012533, z(0.6) = 0.253347, z(0.75) = 0.674490, z(0.8415) = 1.000359,
+    // z(0.975) = 1.959964): each width over the 68.3 % one must follow.
+    let dev = 0.31;
+    let edf = 409.0;
+    let width = |c: f64| {
+        // (A central interval of the chi-square sits around its median, edf − 2/3, so a
+        // 1 % interval lies just above the estimate: only lo < hi is asked of every c.)
+        let (lo, hi) = gfins::allan::confidence::confidence_interval(dev, edf, c);
+        assert!(lo < hi, "{c}: {lo} {hi}");
+        hi - lo
+    };
+    let w683 = width(0.683);
+    for (c, z) in [
+        (0.01, 0.012533),
+        (0.2, 0.253347),
+        (0.5, 0.674490),
+        (0.95, 1.959964),
+    ] {
+        let r = width(c) / w683 / (z / 1.000359);
+        assert!(
+            (r - 1.0).abs() < 0.05,
+            "confidence {c}: width ratio off by {r}"
+        );
+    }
+}
+
+#[test]
+fn an_overlap_near_one_neither_repeats_segments_nor_runs_for_minutes() {
+    // Class 15: with an overlap of 1 − 1e-9 the reference plan asks for ~1e9 segments per
+    // frequency, all but n − L + 1 of them the last one repeated. Segments are now at most
+    // one per sample of shift, and a plan beyond psd::lpsd::MAX_WORK is refused by name.
+    use gfins::psd::lpsd::{lpsd, LpsdSettings};
+    let y: Vec<f64> = (0..3000)
+        .map(|i| (((i * 7919) % 1009) as f64 - 504.0) * 1e-3)
+        .collect();
+    let mut s = LpsdSettings::new(50);
+    s.overlap = Some(1.0 - 1e-9);
+    let started = std::time::Instant::now();
+    let r = lpsd(&y, 1.0, &s).unwrap();
+    assert!(started.elapsed() < Duration::from_secs(10));
+    for (k, l) in r.averages.iter().zip(&r.segment_len) {
+        assert!(*k <= y.len() - l + 1, "{k} segments of {l} in {}", y.len());
+    }
+    let long: Vec<f64> = (0..200_000).map(|i| ((i % 17) as f64).sin()).collect();
+    s.overlap = Some(0.99999);
+    let e = lpsd(&long, 1.0, &s).unwrap_err().to_string();
+    assert!(
+        e.contains("invalid overlap") && e.contains("multiply-adds"),
+        "{e}"
+    );
+}
