@@ -45,6 +45,15 @@ use crate::simulate::rng::Stream;
 
 /// Largest number of draws accepted.
 pub const MAX_DRAWS: usize = 1_000_000;
+
+/// Largest scale-factor tolerance, ppm: 1e5 (0.1). The analysis is first order in each
+/// relative error, as in the misalignment angle (at most 0.1 rad): a scale-factor error ε
+/// enters as (1 + ε), so the same 0.1.
+pub const MAX_SCALE_FACTOR_PPM: f64 = 1e5;
+
+/// Largest misplacement tolerance, as a fraction of the smallest distance of a sensor from
+/// the centre: 0.1, the same first-order reasoning (the lever arm r enters as r + δr).
+pub const MAX_MISPLACEMENT_FRACTION: f64 = 0.1;
 /// Largest `draws × samples` accepted (each draw runs the record four times).
 pub const MAX_WORK: u64 = 2_000_000_000;
 /// Relative difference between the exact-geometry and first-order 95 % bounds from which
@@ -562,6 +571,34 @@ pub fn tolerance(
                 "must be at most {} rad (small angles), got {}",
                 crate::navigation::MAX_TILT_ERROR_RAD,
                 t.misalignment_rad
+            ),
+        ));
+    }
+    if t.scale_factor_ppm > MAX_SCALE_FACTOR_PPM {
+        return Err(Error::invalid(
+            "scale_factor_ppm",
+            format!(
+                "must be at most {MAX_SCALE_FACTOR_PPM:e} ppm (0.1: the analysis is first order \
+                 in the scale-factor error, as in the misalignment), got {}",
+                t.scale_factor_ppm
+            ),
+        ));
+    }
+    let lever_m = array
+        .sensors()
+        .iter()
+        .map(|x| x.position_m.iter().map(|c| c * c).sum::<f64>().sqrt())
+        .filter(|&r| r > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if lever_m.is_finite() && t.misplacement_m > MAX_MISPLACEMENT_FRACTION * lever_m {
+        return Err(Error::invalid(
+            "misplacement_m",
+            format!(
+                "must be at most {} m ({MAX_MISPLACEMENT_FRACTION} of the smallest sensor \
+                 distance from the centre, {lever_m} m: the analysis is first order in the \
+                 misplacement), got {}",
+                MAX_MISPLACEMENT_FRACTION * lever_m,
+                t.misplacement_m
             ),
         ));
     }

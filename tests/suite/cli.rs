@@ -235,7 +235,10 @@ fn bad_numbers_on_the_command_line() {
     );
     fails(&["predict", "lf", "--tau-s", "0.1"], &["--tau-s"]);
     fails(&["predict", "lf", "--tau-s", "1,x"], &["--tau-s"]);
-    fails(&["predict", "lf", "--noise-scale", "0"], &["noise_scale"]);
+    fails(
+        &["predict", "lf", "--noise-scale", "0"],
+        &["invalid --noise-scale"],
+    );
     fails(&["predict", "lf", "--leakage", "sometimes"], &["sometimes"]);
     fails(&["predict", "lf", "--format", "xml"], &["xml"]);
     fails(

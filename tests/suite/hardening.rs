@@ -907,3 +907,52 @@ fn an_overlap_near_one_neither_repeats_segments_nor_runs_for_minutes() {
         "{e}"
     );
 }
+
+#[test]
+fn tolerances_stay_inside_the_first_order_analysis() {
+    // Class 12: the misalignment was capped at 0.1 rad because the analysis is first order;
+    // the scale factor (1 + ε) and the lever arm (r + δr) get the same 0.1: 1e5 ppm, and 0.1 of
+    // the smallest sensor distance from the centre (0.025 m on the 0.25 m cube, 0.01 m at
+    // 0.1 m). The values just inside run.
+    let base = [
+        "tolerance",
+        "lf",
+        "--gravity",
+        "--draws",
+        "2",
+        "--duration-s",
+        "50",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    for (extra, needle) in [
+        (
+            &["--scale-factor-ppm", "2e5"][..],
+            "invalid --scale-factor-ppm",
+        ),
+        (
+            &["--misplacement-m", "0.03"][..],
+            "invalid --misplacement-m",
+        ),
+        (
+            &["--misplacement-m", "0.011", "--half-size-m", "0.1"][..],
+            "0.1 of the smallest sensor distance",
+        ),
+    ] {
+        let args = with(extra);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        fails(&args, &[needle]);
+    }
+    for extra in [
+        &["--scale-factor-ppm", "1e5"][..],
+        &["--misplacement-m", "0.025"][..],
+    ] {
+        let out = gfins().args(with(extra)).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
