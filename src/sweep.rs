@@ -195,12 +195,12 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
             "a sweep needs model = \"NAME\" (a bundled model or a model file)",
         ));
     }
-    // Axes in the order written (by their position in the file).
+    // Axes in the order written: the TOML table keeps it (toml's preserve_order), for bare and
+    // quoted keys, a [axes] section or an inline `axes = {...}` alike.
     let mut axes = Vec::new();
     if let Some(table) = &raw.axes {
-        let mut entries: Vec<(&String, &toml::Value)> = table.get_ref().iter().collect();
+        let entries: Vec<(&String, &toml::Value)> = table.get_ref().iter().collect();
         let axes_start = table.span().start;
-        entries.sort_by_key(|(k, _)| line_of_key(text, axes_start, k).unwrap_or(usize::MAX));
         let axes_line = line(table.span());
         for (key, v) in entries {
             let where_ = format!(
@@ -230,6 +230,20 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
             "needs at least one finite averaging time > 0 s",
         ));
     }
+    // Each τ names columns (`..._tau_<τ>s`): a repeated one would repeat column names.
+    if let Some((i, t)) = tau_s
+        .iter()
+        .enumerate()
+        .find(|(i, t)| tau_s[..*i].iter().any(|u| u.to_string() == t.to_string()))
+    {
+        return Err(Error::parse(
+            format!("{file}: outputs.tau_s"),
+            format!(
+                "{t} s is given twice (value {}): each τ names its columns",
+                i + 1
+            ),
+        ));
+    }
     let designs: f64 = axes.iter().map(|(_, v)| v.len() as f64).product();
     if designs > MAX_DESIGNS as f64 {
         return Err(Error::parse(
@@ -249,9 +263,11 @@ fn line_of_key(text: &str, from: usize, key: &str) -> Option<usize> {
     let mut off = from;
     for l in text[from..].lines() {
         let t = l.trim_start();
-        if t.strip_prefix(key)
-            .is_some_and(|r| r.trim_start().starts_with('='))
-        {
+        let quoted = [format!("\"{key}\""), format!("'{key}'")];
+        let rest = t
+            .strip_prefix(key)
+            .or_else(|| quoted.iter().find_map(|q| t.strip_prefix(q.as_str())));
+        if rest.is_some_and(|r| r.trim_start().starts_with('=')) {
             return Some(crate::io::line_col(text, off).0);
         }
         off += l.len() + 1;

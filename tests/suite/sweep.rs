@@ -258,3 +258,37 @@ fn bad_sweep_files_are_one_line_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn axes_keep_the_order_written_however_the_keys_are_spelled() {
+    // Issue 27, class 10: a quoted key or an inline `axes = {...}` table came out in
+    // alphabetical order, and a repeated τ repeated its column names.
+    let names = |s: &SweepSpec| -> Vec<String> { s.axes.iter().map(|(k, _)| k.clone()).collect() };
+    let want = ["noise_scale", "leakage", "half_size_m"];
+    for text in [
+        "model = \"lf\"\n[axes]\n\"noise_scale\" = [1.0, 2.0]\n'leakage' = [\"stationary\"]\n\
+         half_size_m = [0.1]\n",
+        "model = \"lf\"\naxes = { noise_scale = [1.0, 2.0], leakage = [\"stationary\"], \
+         \"half_size_m\" = [0.1] }\n",
+    ] {
+        assert_eq!(names(&spec(text)), want, "{text}");
+    }
+    let e = parse_sweep(
+        "model = \"lf\"\n[axes]\nnoise_scale = [1.0]\n[outputs]\ntau_s = [1.0, 10.0, 10]\n",
+        "s.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("s.toml: outputs.tau_s") && e.contains("10 s is given twice"),
+        "{e}"
+    );
+    // A quoted unknown axis is reported on its own line.
+    let e = parse_sweep("model = \"lf\"\n[axes]\n\"noise\" = [1.0]\n", "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("s.toml:3: axes.noise") && e.contains("unknown axis"),
+        "{e}"
+    );
+}
