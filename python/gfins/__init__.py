@@ -47,6 +47,43 @@ def _wrap(v: Any) -> Any:
     return v
 
 
+_BARE_KEY = set("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
+
+
+def _toml_key(k: Any) -> str:
+    """A key as TOML writes it: bare when it can be, else quoted (never raw text, so a key
+    cannot start a table of its own)."""
+    if not isinstance(k, str):
+        raise TypeError(f"a gfins file's keys are strings, got {k!r}")
+    return k if k and set(k) <= _BARE_KEY else json.dumps(k)
+
+
+def _bool(v: Any, name: str) -> bool:
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    raise TypeError(f"invalid {name}: must be True or False, got {v!r}")
+
+
+def _int(v: Any, name: str) -> int:
+    if isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"invalid {name}: must be an integer, got {v!r}")
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)) and float(v).is_integer():
+        return int(v)
+    raise TypeError(f"invalid {name}: must be an integer, got {v!r}")
+
+
+def _schuler(schuler: Any, gravity_m_s2: Any) -> bool:
+    on = _bool(schuler, "schuler")
+    if not on and gravity_m_s2 is None:
+        raise ValueError(
+            "invalid schuler: False turns the Schuler loop off, which exists only with "
+            "gravity: give gravity_m_s2 (e.g. 9.80665)"
+        )
+    return on
+
+
 def _toml_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -55,7 +92,7 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, Mapping):
-        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
     if isinstance(v, Iterable):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise ValueError(f"cannot write {v!r} in a gfins file")
@@ -70,10 +107,19 @@ class Model:
     "exponent": 0.0}``). A model pickles (it is its text and where its files are)."""
 
     def __init__(self, source: Union[str, os.PathLike], *, _text: bool = False, _dir=None):
-        self._source = os.fspath(source)
-        self._text = _text
-        self._dir = None if _dir is None else os.fspath(_dir)
-        info = json.loads(_gfins.model_json(self._source, self._text, self._dir))
+        source = os.fspath(source)
+        if not _text and source not in _gfins.bundled_models and os.path.isfile(source):
+            # A file is read once, here: the model is its text and its directory (absolute),
+            # so later calls, a changed file or a worker in another directory see the same.
+            path = os.path.abspath(source)
+            with open(path, encoding="utf-8-sig") as f:
+                source, _text = f.read(), path
+            _dir = os.path.dirname(path)
+        self._source = source
+        # The name of the text in messages (the file it came from), or False for a name.
+        self._text = "<model>" if _text is True else _text
+        self._dir = None if _dir is None else os.path.abspath(os.fspath(_dir))
+        info = json.loads(_gfins.model_json(self._source, self._label(), self._dir))
         self.name: str = info["name"]
         self.provenance: str = info["provenance"]
         self.record = info.get("record")
@@ -98,11 +144,14 @@ class Model:
             lines += ["[record]", f"sample_rate_hz = {float(fs)!r}", f"duration_s = {float(t)!r}"]
         for term in terms:
             lines.append("[[term]]")
-            lines += [f"{k} = {_toml_value(v)}" for k, v in term.items()]
+            lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in term.items()]
         return cls.from_toml("\n".join(lines) + "\n")
 
+    def _label(self):
+        return self._text or None
+
     def _args(self):
-        return self._source, self._text, self._dir
+        return self._source, self._label(), self._dir
 
     def __getstate__(self):
         return {"source": self._source, "text": self._text, "dir": self._dir}
@@ -155,7 +204,7 @@ def predict(
         leakage,
         None if motion is None else os.fspath(motion),
         None if gravity_m_s2 is None else float(gravity_m_s2),
-        bool(schuler),
+        _schuler(schuler, gravity_m_s2),
         float(initial_angular_velocity_error_rad_s),
         float(initial_tilt_error_rad),
     )
@@ -190,11 +239,11 @@ def simulate(
         None if sample_rate_hz is None else float(sample_rate_hz),
         None if duration_s is None else float(duration_s),
         _floats(tau_s),
-        int(runs),
-        int(seed),
+        _int(runs, "runs"),
+        _int(seed, "seed"),
         None if motion is None else os.fspath(motion),
         None if gravity_m_s2 is None else float(gravity_m_s2),
-        bool(schuler),
+        _schuler(schuler, gravity_m_s2),
         float(initial_angular_velocity_error_rad_s),
         float(initial_tilt_error_rad),
     )
@@ -208,9 +257,9 @@ def sweep_toml(spec: Mapping[str, Any]) -> str:
     for k, v in spec.items():
         if isinstance(v, Mapping) and k in ("record", "axes", "outputs"):
             tables.append(f"[{k}]")
-            tables += [f"{a} = {_toml_value(b)}" for a, b in v.items()]
+            tables += [f"{_toml_key(a)} = {_toml_value(b)}" for a, b in v.items()]
         else:
-            top.append(f"{k} = {_toml_value(v)}")
+            top.append(f"{_toml_key(k)} = {_toml_value(v)}")
     return "\n".join(top + tables) + "\n"
 
 

@@ -20,11 +20,16 @@ fn err(e: impl std::fmt::Display) -> PyErr {
 
 /// A model from a bundled name, a file path, or TOML text (`is_text`; files it names are
 /// relative to `dir`).
-fn model_of(model: &str, is_text: bool, dir: Option<&str>) -> gfins::Result<AccelerometerModel> {
-    if is_text {
-        parse_model(model, "<model>", dir.map(Path::new))
-    } else {
-        load_model(Path::new(model))
+/// A model from a bundled name or a path (`text` None), or from TOML text named `text` in
+/// messages (the file it was read from, or `<model>`).
+fn model_of(
+    model: &str,
+    text: Option<&str>,
+    dir: Option<&str>,
+) -> gfins::Result<AccelerometerModel> {
+    match text {
+        Some(label) => parse_model(model, label, dir.map(Path::new)),
+        None => load_model(Path::new(model)),
     }
 }
 
@@ -32,7 +37,7 @@ fn model_of(model: &str, is_text: bool, dir: Option<&str>) -> gfins::Result<Acce
 #[allow(clippy::too_many_arguments)]
 fn design(
     model: &str,
-    model_is_text: bool,
+    model_text_name: Option<&str>,
     model_dir: Option<&str>,
     array: Option<&str>,
     half_size_m: Option<f64>,
@@ -41,7 +46,7 @@ fn design(
     sample_rate_hz: Option<f64>,
     duration_s: Option<f64>,
 ) -> gfins::Result<(SensorArray, SensorModels, Record)> {
-    let model = model_of(model, model_is_text, model_dir)?.scaled(noise_scale)?;
+    let model = model_of(model, model_text_name, model_dir)?.scaled(noise_scale)?;
     let (array, models) = match array {
         None => {
             let a = SensorArray::cube(half_size_m.unwrap_or(0.25))?;
@@ -109,12 +114,12 @@ fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
 
 /// `predict` as JSON (the CLI's `--format json`, every bin).
 #[pyfunction]
-#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
+#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
 #[allow(clippy::too_many_arguments)]
 fn predict_json(
     py: Python<'_>,
     model: String,
-    model_is_text: bool,
+    model_text_name: Option<String>,
     model_dir: Option<String>,
     array: Option<String>,
     half_size_m: Option<f64>,
@@ -133,7 +138,7 @@ fn predict_json(
     py.allow_threads(|| -> gfins::Result<String> {
         let (array_v, models, record) = design(
             &model,
-            model_is_text,
+            model_text_name.as_deref(),
             model_dir.as_deref(),
             array.as_deref(),
             half_size_m,
@@ -155,7 +160,12 @@ fn predict_json(
             )?,
         };
         let mut b = predict_sensors(&models, &array_v, &settings)?;
-        b.inputs.model_file = (!model_is_text).then(|| model.clone());
+        // The file a model came from: its path, or the file its text was read from.
+        b.inputs.model_file = match model_text_name.as_deref() {
+            None => Some(model.clone()),
+            Some("<model>") => None,
+            Some(file) => Some(file.to_string()),
+        };
         b.inputs.array_file = array.clone();
         gfins::io::export::render(&b, gfins::io::Format::Json)
     })
@@ -164,12 +174,12 @@ fn predict_json(
 
 /// `simulate` as JSON.
 #[pyfunction]
-#[pyo3(signature = (model, model_is_text, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
+#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_json(
     py: Python<'_>,
     model: String,
-    model_is_text: bool,
+    model_text_name: Option<String>,
     model_dir: Option<String>,
     array: Option<String>,
     half_size_m: Option<f64>,
@@ -189,7 +199,7 @@ fn simulate_json(
     py.allow_threads(|| -> gfins::Result<String> {
         let (array_v, models, record) = design(
             &model,
-            model_is_text,
+            model_text_name.as_deref(),
             model_dir.as_deref(),
             array.as_deref(),
             half_size_m,
@@ -231,8 +241,8 @@ fn sweep_json(py: Python<'_>, spec: String, dir: Option<String>) -> PyResult<Str
 /// A model as JSON (its terms, as gfins reads them), from a name, a path or TOML text.
 #[pyfunction]
 #[pyo3(signature = (model, is_text, dir))]
-fn model_json(model: String, is_text: bool, dir: Option<String>) -> PyResult<String> {
-    let m = model_of(&model, is_text, dir.as_deref()).map_err(err)?;
+fn model_json(model: String, is_text: Option<String>, dir: Option<String>) -> PyResult<String> {
+    let m = model_of(&model, is_text.as_deref(), dir.as_deref()).map_err(err)?;
     serde_json::to_string(&m).map_err(err)
 }
 
@@ -243,5 +253,8 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The bundled model names: a name among them always means the bundled file.
+    let names: Vec<&str> = gfins::io::bundled_models().iter().map(|b| b.name).collect();
+    m.add("bundled_models", names)?;
     Ok(())
 }

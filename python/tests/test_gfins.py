@@ -186,3 +186,57 @@ def test_sweep_split_across_a_dask_cluster_is_the_single_process_result():
             np.testing.assert_array_equal(joined, base[k], err_msg=k)
         else:
             assert sum((r[k] for r in results), []) == base[k], k
+
+
+def test_arguments_are_the_types_they_say(tmp_path):
+    # Issue 27, class 11: a truthy string was a Schuler loop, a float a run count, and
+    # schuler=False without gravity passed where the CLI refuses --no-schuler.
+    for bad in ["off", 0, None]:
+        with pytest.raises(TypeError, match="schuler"):
+            gfins.predict("lf", gravity_m_s2=9.8, schuler=bad, duration_s=200)
+    with pytest.raises(ValueError, match="schuler.*gravity"):
+        gfins.predict("lf", schuler=False, duration_s=200)
+    for bad in [3.5, "4", True]:
+        with pytest.raises(TypeError, match="runs"):
+            gfins.simulate("lf", runs=bad, duration_s=100)
+    r = gfins.simulate("lf", runs=np.int64(3), seed=2.0, duration_s=100)
+    assert r.runs == 3 and r.seed == 2
+
+
+def test_keys_cannot_inject_toml(tmp_path):
+    # A key is written bare or quoted, never as raw text: this one would have opened a
+    # [record] table of its own; now it is one (unknown) key of the term.
+    key = "exponent = 0.0\n[record]\nsample_rate_hz"
+    with pytest.raises(ValueError, match="unknown field") as e:
+        gfins.Model.from_terms("w", [{"kind": "power_law", "psd_at_1hz": 1e-12, key: 5.0}])
+    # The whole text is one field's name (its newlines shown as spaces), on the term's line.
+    assert "unknown field `exponent = 0.0 [record] sample_rate_hz`" in str(e.value)
+    with pytest.raises(ValueError, match="axis"):
+        gfins.sweep({"model": "lf", "axes": {"noise_scale]\n[record": [1.0]}})
+    with pytest.raises(TypeError, match="keys are strings"):
+        gfins.Model.from_terms("w", [{1: 2.0}])
+
+
+def test_a_file_model_is_read_once_and_travels_with_its_text(tmp_path, monkeypatch):
+    # A file Model re-read its path at every call and pickled it relative: a worker after
+    # chdir failed or read another file. It is now its text and its absolute directory.
+    d = tmp_path / "a"
+    d.mkdir()
+    text = (ROOT / "models" / "lf.toml").read_text()
+    (d / "m.toml").write_text(text)
+    monkeypatch.chdir(d)
+    m = gfins.Model("m.toml")
+    want = gfins.predict(m, tau_s=[1, 10]).linear_acceleration_adev.x
+    blob = pickle.dumps(m)
+    (d / "m.toml").write_text(text.replace("asd_at_1hz", "asd_at_1hz_typo"))
+    other = tmp_path / "b"
+    other.mkdir()
+    monkeypatch.chdir(other)
+    back = pickle.loads(blob)
+    got = gfins.predict(back, tau_s=[1, 10]).linear_acceleration_adev.x
+    assert np.array_equal(got, want)
+    assert np.array_equal(gfins.predict(m, tau_s=[1, 10]).linear_acceleration_adev.x, want)
+    # Errors in a file model still name the file.
+    (other / "bad.toml").write_text("name = 1\n")
+    with pytest.raises(ValueError, match="bad.toml"):
+        gfins.Model("bad.toml")
