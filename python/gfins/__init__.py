@@ -186,11 +186,15 @@ def predict(
     schuler: bool = True,
     initial_angular_velocity_error_rad_s: float = 0.0,
     initial_tilt_error_rad: float = 0.0,
+    frequency_points: Union[int, str] = "auto",
 ) -> Result:
     """``gfins predict``: the noise budget of a model on an array (default: the paper's cube
     of half-size 0.25 m) over a record (default: the model's ``[record]``). ``gravity_m_s2``
     (e.g. 9.80665) navigates on Earth, with the Schuler loop unless ``schuler=False``; the
-    initial errors are standard deviations drawn per realization (the CLI's flags)."""
+    initial errors are standard deviations drawn per realization (the CLI's flags).
+    ``frequency_points`` is the CLI's ``--frequency-points``: ``"auto"`` (every bin up to
+    65 536 bins, 4096 log-spaced bands above), ``"all"`` or a number of bands; the spectra
+    are refused beyond the CLI's 2 GiB of JSON."""
     m = _model(model)
     text = _gfins.predict_json(
         *m._args(),
@@ -207,6 +211,9 @@ def predict(
         _schuler(schuler, gravity_m_s2),
         float(initial_angular_velocity_error_rad_s),
         float(initial_tilt_error_rad),
+        str(_int(frequency_points, "frequency_points"))
+        if not isinstance(frequency_points, str)
+        else frequency_points,
     )
     return _wrap(json.loads(text))
 

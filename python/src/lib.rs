@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 
 use gfins::geometry::EstimatorKind;
 use gfins::io::{load_array_spec, load_model, load_motion, parse_model};
+use gfins::propagation::bands::{check_output_size, FrequencyPoints};
 use gfins::propagation::sources::{predict_sensors, SensorModels};
 use gfins::simulate::{simulate_sensors, SimulationSettings};
 use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
@@ -114,7 +115,7 @@ fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
 
 /// `predict` as JSON (the CLI's `--format json`, every bin).
 #[pyfunction]
-#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
+#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad, frequency_points))]
 #[allow(clippy::too_many_arguments)]
 fn predict_json(
     py: Python<'_>,
@@ -134,8 +135,12 @@ fn predict_json(
     schuler: bool,
     initial_angular_velocity_error_rad_s: f64,
     initial_tilt_error_rad: f64,
+    frequency_points: String,
 ) -> PyResult<String> {
     py.allow_threads(|| -> gfins::Result<String> {
+        let points: FrequencyPoints = frequency_points
+            .parse()
+            .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
         let (array_v, models, record) = design(
             &model,
             model_text_name.as_deref(),
@@ -147,6 +152,8 @@ fn predict_json(
             sample_rate_hz,
             duration_s,
         )?;
+        // The CLI's limit on the JSON it would write (the result arrives as that JSON).
+        check_output_size(&record, points, gfins::io::Format::Json, motion.is_some())?;
         let settings = Settings {
             record,
             leakage: leakage_of(&leakage)?,
@@ -160,6 +167,9 @@ fn predict_json(
             )?,
         };
         let mut b = predict_sensors(&models, &array_v, &settings)?;
+        if let Some(n) = points.bands(b.frequency_hz.len()) {
+            b = b.banded(n);
+        }
         // The file a model came from: its path, or the file its text was read from.
         b.inputs.model_file = match model_text_name.as_deref() {
             None => Some(model.clone()),

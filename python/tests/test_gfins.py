@@ -240,3 +240,19 @@ def test_a_file_model_is_read_once_and_travels_with_its_text(tmp_path, monkeypat
     (other / "bad.toml").write_text("name = 1\n")
     with pytest.raises(ValueError, match="bad.toml"):
         gfins.Model("bad.toml")
+
+
+def test_long_records_get_the_clis_frequency_points_and_limit():
+    # Issue 27, class 13: duration_s=1.6e7 (8e6 bins) built 5 GB of JSON and panicked. The
+    # default is the CLI's auto banding (4096 bands above 65 536 bins), and every bin of it
+    # is refused by name like the CLI's --frequency-points all.
+    with pytest.raises(ValueError, match="frequency_points.*more than the limit of 2 GiB"):
+        gfins.predict("lf", duration_s=1.6e7, frequency_points="all", tau_s=[1])
+    r = gfins.predict("lf-thermal", duration_s=4e5, tau_s=[1, 10])
+    assert len(r.frequency_hz) <= 4096 and r.inputs.frequency_points == 4096
+    want = cli_json("predict", "lf-thermal", "--duration-s", "4e5", "--tau-s", "1,10")
+    same(r, want)
+    few = gfins.predict("lf", frequency_points=50, tau_s=[1])
+    assert len(few.frequency_hz) <= 50
+    with pytest.raises(ValueError, match="frequency_points"):
+        gfins.predict("lf", frequency_points="many")

@@ -377,6 +377,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "histogram_times_s" => "--histogram-times-s",
                 "tau_s" => "--tau-s",
                 "inflate" => "--kalibr-inflate",
+                "frequency_points" => "--frequency-points",
                 "sample_rate_hz" => "--sample-rate-hz",
                 "duration_s" => "--duration-s",
                 "noise_scale" => "--noise-scale",

@@ -23,7 +23,7 @@ pub(super) struct PredictArgs {
     /// log-spaced bands, with each band's edges), or `auto`: every bin up to 65536 bins,
     /// 4096 bands above. Allan deviations and bounds always use every bin.
     #[arg(long, value_name = "N|all|auto", default_value = "auto")]
-    frequency_points: FrequencyPoints,
+    frequency_points: gfins::propagation::bands::FrequencyPoints,
     /// With --format kalibr|vins|openvins: how each sensor's white density N and random walk
     /// K are chosen: `bound`, the smallest pair whose deviation lies on or above the predicted
     /// one at every τ from 10 samples on, or `least-squares`, the closest pair [default: bound].
@@ -37,92 +37,19 @@ pub(super) struct PredictArgs {
     out: OutputArgs,
 }
 
-/// `--frequency-points`.
-#[derive(Debug, Clone, Copy)]
-pub(super) enum FrequencyPoints {
-    Auto,
-    All,
-    Bands(usize),
-}
-
-impl std::str::FromStr for FrequencyPoints {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "auto" => Ok(FrequencyPoints::Auto),
-            "all" => Ok(FrequencyPoints::All),
-            _ => match s.parse::<usize>() {
-                Ok(n) if n >= 1 => Ok(FrequencyPoints::Bands(n)),
-                _ => Err(format!(
-                    "expected a number of bands >= 1, `all` or `auto`, got `{s}`"
-                )),
-            },
-        }
-    }
-}
-
-impl FrequencyPoints {
-    /// Number of bands for a budget of `bins` bins (`None`: every bin).
-    fn bands(self, bins: usize) -> Option<usize> {
-        use gfins::propagation::bands::{AUTO_BANDS, AUTO_BANDS_ABOVE_BINS};
-        match self {
-            FrequencyPoints::All => None,
-            FrequencyPoints::Bands(n) => Some(n),
-            FrequencyPoints::Auto => (bins > AUTO_BANDS_ABOVE_BINS).then_some(AUTO_BANDS),
-        }
-    }
-}
-
-/// Largest JSON or CSV output `predict` writes, bytes (2 GiB).
-pub(super) const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
-
-/// Refuses, before predicting, a JSON or CSV output whose spectra would exceed
-/// [`MAX_OUTPUT_BYTES`]: up to 21 series per frequency point (the accelerometer, five spectra
-/// per axis, the motion term and band edges), ~30 bytes a value in JSON, ~64 a CSV row.
-fn check_output_size(
-    record: &Record,
-    points: FrequencyPoints,
-    format: Format,
-    motion: bool,
-) -> Result<()> {
-    let bytes_per_value = match format {
-        Format::Table | Format::Kalibr | Format::Vins | Format::OpenVins => return Ok(()),
-        Format::Json => 30.0,
-        Format::Csv => 64.0,
-    };
-    let bins = record.bins()?;
-    let n = points.bands(bins).map_or(bins, |b| b.min(bins)) as f64;
-    let series = 16.0 + if motion { 3.0 } else { 0.0 } + 2.0;
-    let bytes = n * series * bytes_per_value;
-    if bytes > MAX_OUTPUT_BYTES {
-        return Err(anyhow!(
-            "invalid --frequency-points: {} spectra of {} points would write ~{:.1} GB of {}, \
-             more than the limit of {:.0} GiB; give --frequency-points N (e.g. 4096) or auto",
-            series,
-            n,
-            bytes / 1e9,
-            match format {
-                Format::Csv => "CSV",
-                _ => "JSON",
-            },
-            MAX_OUTPUT_BYTES / (1u64 << 30) as f64
-        ));
-    }
-    Ok(())
-}
-
 pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     let imu = imu_export(&a)?;
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.motion.as_deref());
     a.out.check_inputs(&inputs)?;
     let (_, array, record, models) = a.scenario.resolve()?;
-    check_output_size(
+    gfins::propagation::bands::check_output_size(
         &record,
         a.frequency_points,
         a.out.format,
         a.motion.is_some(),
-    )?;
+    )
+    .map_err(with_flag_names)?;
     let tau_s = match (&a.tau_s, a.out.format) {
         (Some(t), _) => Some(t.clone()),
         (None, Format::Table) => {

@@ -160,3 +160,83 @@ mod tests {
         assert!((got / expected - 1.0).abs() < 0.01, "{got} vs {expected}");
     }
 }
+
+/// How many points a budget's spectra keep in an output (`--frequency-points`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrequencyPoints {
+    /// Every bin up to [`AUTO_BANDS_ABOVE_BINS`], [`AUTO_BANDS`] bands above.
+    #[default]
+    Auto,
+    /// Every bin.
+    All,
+    /// At most this many log-spaced bands.
+    Bands(usize),
+}
+
+impl std::str::FromStr for FrequencyPoints {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(FrequencyPoints::Auto),
+            "all" => Ok(FrequencyPoints::All),
+            _ => match s.parse::<usize>() {
+                Ok(n) if n >= 1 => Ok(FrequencyPoints::Bands(n)),
+                _ => Err(format!(
+                    "expected a number of bands >= 1, `all` or `auto`, got `{s}`"
+                )),
+            },
+        }
+    }
+}
+
+impl FrequencyPoints {
+    /// Number of bands for a budget of `bins` bins (`None`: every bin).
+    pub fn bands(self, bins: usize) -> Option<usize> {
+        match self {
+            FrequencyPoints::All => None,
+            FrequencyPoints::Bands(n) => Some(n),
+            FrequencyPoints::Auto => (bins > AUTO_BANDS_ABOVE_BINS).then_some(AUTO_BANDS),
+        }
+    }
+}
+
+/// Largest JSON or CSV output of a prediction, bytes (2 GiB).
+pub const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
+
+/// Refuses, before predicting, a JSON or CSV output whose spectra would exceed
+/// [`MAX_OUTPUT_BYTES`]: up to 21 series per frequency point (the accelerometer, five spectra
+/// per axis, the motion term and band edges), ~30 bytes a value in JSON, ~64 a CSV row.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] naming `frequency_points`; those of
+/// [`crate::record::Record::bins`].
+pub fn check_output_size(
+    record: &crate::record::Record,
+    points: FrequencyPoints,
+    format: crate::io::Format,
+    motion: bool,
+) -> crate::Result<()> {
+    use crate::io::Format;
+    let bytes_per_value = match format {
+        Format::Json => 30.0,
+        Format::Csv => 64.0,
+        Format::Table | Format::Kalibr | Format::Vins | Format::OpenVins => return Ok(()),
+    };
+    let bins = record.bins()?;
+    let n = points.bands(bins).map_or(bins, |b| b.min(bins)) as f64;
+    let series = 16.0 + if motion { 3.0 } else { 0.0 } + 2.0;
+    let bytes = n * series * bytes_per_value;
+    if bytes > MAX_OUTPUT_BYTES {
+        return Err(crate::Error::invalid(
+            "frequency_points",
+            format!(
+                "{series} spectra of {n} points would write ~{:.1} GB of {}, more than the limit \
+                 of {:.0} GiB; give a number of bands (e.g. 4096) or auto",
+                bytes / 1e9,
+                if format == Format::Csv { "CSV" } else { "JSON" },
+                MAX_OUTPUT_BYTES / (1u64 << 30) as f64
+            ),
+        ));
+    }
+    Ok(())
+}
