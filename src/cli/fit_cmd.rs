@@ -61,6 +61,11 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
             refuse_inputs(flag, o, &[input])?;
         }
     }
+    // Every output is checked before anything is written (one failing must not leave the
+    // other replaced).
+    for p in [&a.output, &a.report].into_iter().flatten() {
+        gfins::io::export::check_output(p)?;
+    }
     if let (Some(o), Some(r)) = (&a.output, &a.report) {
         if same_file(o, r) || o == r {
             return Err(anyhow!(

@@ -101,8 +101,12 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     report.inputs.motion_file = a.motion.as_ref().map(|p| p.display().to_string());
-    // Render first: nothing is written when a number is not finite.
+    // Render first: nothing is written when a number is not finite; and both outputs are
+    // checked before either is written.
     let text = gfins::io::export::render(&report, a.out.format)?;
+    for p in [&a.chart, &a.out.output].into_iter().flatten() {
+        gfins::io::export::check_output(p)?;
+    }
     if let Some(c) = &a.chart {
         let title = format!(
             "Mounting tolerances: {} on {} (misalignment {} rad, misplacement {} m, scale factor {} ppm)",

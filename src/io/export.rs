@@ -310,25 +310,25 @@ pub fn render_with<R: Report>(
     })
 }
 
-/// Writes `contents` to `path` atomically: a temporary file with an unpredictable name,
-/// created exclusively in the target's directory (`tempfile`, never following a planted
-/// link), written, synced and renamed over `path`. An existing `path` keeps its permissions;
-/// one that is not a regular file (a symbolic link, device, FIFO or directory) or that is
-/// read-only is refused, untouched. On any error the temporary file is removed and `path` is
-/// unchanged.
+fn output_dir(path: &Path) -> std::path::PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    }
+}
+
+/// The checks [`write_atomic`] makes before it writes, on their own: a command with two
+/// outputs checks both before writing either. Returns the existing file's metadata.
 ///
 /// # Errors
-/// [`Error::Io`] naming `path`.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+/// [`Error::Io`] naming `path` when it is not a file path, is a symbolic link, is not a
+/// regular file (a directory, device or FIFO), is read-only, or its directory does not exist.
+pub fn check_output(path: &Path) -> Result<Option<std::fs::Metadata>> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
     };
     let refuse = |why: &str| io(std::io::Error::other(why.to_string()));
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
     if path.file_name().is_none() {
         return Err(refuse("not a file path"));
     }
@@ -353,6 +353,28 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
             return Err(refuse("is read-only; refusing to replace it"));
         }
     }
+    if !output_dir(path).is_dir() {
+        return Err(refuse("its directory does not exist"));
+    }
+    Ok(existing)
+}
+
+/// Writes `contents` to `path` atomically: a temporary file with an unpredictable name,
+/// created exclusively in the target's directory (`tempfile`, never following a planted
+/// link), written, synced and renamed over `path`. An existing `path` keeps its permissions;
+/// one that is not a regular file (a symbolic link, device, FIFO or directory) or that is
+/// read-only is refused, untouched. On any error the temporary file is removed and `path` is
+/// unchanged.
+///
+/// # Errors
+/// [`Error::Io`] naming `path`.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let existing = check_output(path)?;
+    let dir = output_dir(path);
     let mut tmp = tempfile::Builder::new()
         .prefix(".gfins-")
         .suffix(".tmp")

@@ -956,3 +956,68 @@ fn tolerances_stay_inside_the_first_order_analysis() {
         );
     }
 }
+
+#[test]
+fn a_command_with_two_outputs_checks_both_before_writing_either() {
+    // Class 3: `fit -o M --report R` wrote M, then failed on R; `tolerance --chart C -o O`
+    // likewise wrote C first. Both outputs are now checked before either is written.
+    use std::os::unix::fs::{symlink, PermissionsExt};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let data: String = (0..4000)
+        .map(|i| format!("{}\n", (((i * 7919) % 1009) as f64 - 504.0) * 1e-3))
+        .collect();
+    let csv = write(d, "y.csv", &data);
+    let model = write(d, "prev.toml", "# a previous model\n");
+    let before = snapshot(&model);
+    let target = write(d, "target.txt", "precious");
+    let link = d.join("report-link.txt");
+    symlink(&target, &link).unwrap();
+    let ro = write(d, "ro.txt", "read-only");
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let (csv, model_s) = (csv.to_str().unwrap(), model.to_str().unwrap());
+    for (report, why) in [(&link, "symbolic link"), (&ro, "read-only")] {
+        let r = report.to_str().unwrap();
+        fails(
+            &[
+                "fit",
+                csv,
+                "--sample-rate-hz",
+                "10",
+                "--bootstrap",
+                "0",
+                "-o",
+                model_s,
+                "--report",
+                r,
+            ],
+            &[r, why],
+        );
+        assert_eq!(snapshot(&model), before, "the model file was replaced");
+    }
+    let chart = d.join("tol.png");
+    let missing = d.join("no-such-dir").join("t.json");
+    fails(
+        &[
+            "tolerance",
+            "lf",
+            "--gravity",
+            "--draws",
+            "2",
+            "--duration-s",
+            "50",
+            "--misalignment-rad",
+            "1e-4",
+            "--chart",
+            chart.to_str().unwrap(),
+            "-o",
+            missing.to_str().unwrap(),
+        ],
+        &["t.json", "directory does not exist"],
+    );
+    assert!(
+        !chart.exists(),
+        "the chart was written before the output was checked"
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "precious");
+}
