@@ -80,6 +80,57 @@ pub struct Motion {
 }
 
 impl Motion {
+    /// The motion with every amplitude and sampled angular velocity multiplied by `k`, each
+    /// checked after scaling (a scale can take an amplitude past [`MAX_AMPLITUDE`] or to
+    /// infinity, which would otherwise pass as a motion or vanish from it).
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] naming `motion_scale` for a `k` that is not finite
+    /// and ≥ 0, or a scaled amplitude beyond [`MAX_AMPLITUDE`].
+    pub fn scaled(&self, k: f64) -> crate::Result<Motion> {
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(crate::Error::invalid(
+                "motion_scale",
+                format!("must be finite and >= 0, got {k}"),
+            ));
+        }
+        let mut m = self.clone();
+        let too_big = |v: f64| !(v.is_finite() && v.abs() <= MAX_AMPLITUDE);
+        for s in m
+            .angular_acceleration
+            .iter_mut()
+            .chain(m.linear_acceleration.iter_mut())
+        {
+            s.amplitude *= k;
+            if too_big(s.amplitude) {
+                return Err(crate::Error::invalid(
+                    "motion_scale",
+                    format!(
+                        "{k} takes the amplitude of {}'s {} Hz term to {:e}, beyond \
+                         {MAX_AMPLITUDE:e}",
+                        self.name, s.frequency_hz, s.amplitude
+                    ),
+                ));
+            }
+        }
+        if let Some(sm) = &mut m.sampled {
+            for w in sm.omega_rad_s.iter_mut().flatten() {
+                *w *= k;
+                if too_big(*w) {
+                    return Err(crate::Error::invalid(
+                        "motion_scale",
+                        format!(
+                            "{k} takes the sampled angular velocity of {} to {w:e}, beyond \
+                             {MAX_AMPLITUDE:e}",
+                            self.name
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(m)
+    }
+
     /// True angular acceleration at `t_s`.
     pub fn angular_acceleration(&self, t_s: f64) -> Vec3 {
         let mut v = sum(&self.angular_acceleration, |s| s.value(t_s));

@@ -542,26 +542,23 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             }
         };
         let motion_scale = num(d, "motion_scale").unwrap_or(1.0);
-        if !(motion_scale.is_finite() && motion_scale >= 0.0) {
-            return Err(in_design(
-                i,
-                Error::invalid(
-                    "motion_scale",
-                    format!("must be finite and >= 0, got {motion_scale}"),
-                ),
-            ));
-        }
-        let motion = text(d, "motion").map(|mo| {
-            let mut m = motions[mo].clone();
-            for s in m
-                .angular_acceleration
-                .iter_mut()
-                .chain(m.linear_acceleration.iter_mut())
-            {
-                s.amplitude *= motion_scale;
+        let motion = match text(d, "motion") {
+            Some(mo) => Some(
+                motions[mo]
+                    .scaled(motion_scale)
+                    .map_err(|e| in_design(i, e))?,
+            ),
+            None if num(d, "motion_scale").is_some() => {
+                return Err(in_design(
+                    i,
+                    Error::invalid(
+                        "motion_scale",
+                        "scales a motion, and the design has none: give motion = \"FILE.toml\"",
+                    ),
+                ))
             }
-            m
-        });
+            None => None,
+        };
         let key = EngineKey {
             model: m.to_string(),
             fs_bits: fs.to_bits(),

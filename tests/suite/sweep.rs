@@ -292,3 +292,33 @@ fn axes_keep_the_order_written_however_the_keys_are_spelled() {
         "{e}"
     );
 }
+
+#[test]
+fn a_scaled_motion_is_checked_after_scaling() {
+    // Issue 27, class 5: motion_scale = 1e300 silently removed the motion and ~1e150 passed
+    // the 1e100 amplitude limit; motion_scale without a motion was ignored. The paper's
+    // motion (amplitudes ~1e-3) scaled by 1e104 and 1e200 is beyond the limit, named by design.
+    let dir = tempfile::tempdir().unwrap();
+    let motion = std::fs::read_to_string("models/motion-paper.toml").unwrap();
+    std::fs::write(dir.path().join("m.toml"), motion).unwrap();
+    let run = |text: &str| -> Result<gfins::sweep::SweepTable, gfins::Error> {
+        let mut s = parse_sweep(text, "s.toml")?;
+        s.dir = Some(dir.path().to_path_buf());
+        run_sweep(&s, &quiet)
+    };
+    let base = "model = \"lf\"\nmotion = \"m.toml\"\n[record]\nsample_rate_hz = 1.0\n\
+                duration_s = 400.0\n[axes]\n";
+    for scale in ["1e104", "1e200"] {
+        let e = run(&format!("{base}motion_scale = [1.0, {scale}]\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("design 2") && e.contains("motion_scale"), "{e}");
+        assert!(e.contains("beyond 1e100"), "{e}");
+    }
+    let e = run("model = \"lf\"\n[axes]\nmotion_scale = [2.0]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("motion_scale") && e.contains("has none"), "{e}");
+    // A zero scale is the design at rest, and runs.
+    assert!(run(&format!("{base}motion_scale = [0.0]\n")).is_ok());
+}
