@@ -660,6 +660,19 @@ fn limits_hold_under_a_memory_cap() {
 
 // Issue 27 (hardening, round three): one test per class, on instances other than the issue's.
 
+/// A deterministic zero-mean series (a multiplicative congruence, uniform on ±0.5).
+fn series(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| (((i * 7919) % 1009) as f64 - 504.0) * 1e-3)
+        .collect()
+}
+
+/// [`series`] written one value a line to `dir/y.csv`.
+fn series_csv(dir: &Path, n: usize) -> PathBuf {
+    let text: String = series(n).iter().map(|v| format!("{v}\n")).collect();
+    write(dir, "y.csv", &text)
+}
+
 #[test]
 fn negative_numbers_reach_the_flag_that_refuses_them() {
     // clap takes `-1` after a flag only where a command allows negative numbers, and never
@@ -744,10 +757,7 @@ fn a_kaiser_side_lobe_level_no_window_has_names_itself() {
     // recommended-overlap fit goes negative: the error names --psll-db, not an --overlap the
     // user never gave (class 16). At the bound it runs.
     let dir = tempfile::tempdir().unwrap();
-    let data: String = (0..512)
-        .map(|i| format!("{}\n", ((i * 7919) % 1000) as f64 / 1000.0 - 0.5))
-        .collect();
-    let csv = write(dir.path(), "y.csv", &data);
+    let csv = series_csv(dir.path(), 512);
     let csv = csv.to_str().unwrap();
     let base = [
         "psd",
@@ -780,10 +790,7 @@ fn a_bootstrap_is_large_enough_to_mean_something_and_bounded() {
     // for hours (class 15). Both are refused by --bootstrap's name before any output exists;
     // 0 keeps the covariance.
     let dir = tempfile::tempdir().unwrap();
-    let data: String = (0..20_000)
-        .map(|i| format!("{}\n", (((i * 7919) % 1009) as f64 - 504.0) * 1e-3))
-        .collect();
-    let csv = write(dir.path(), "y.csv", &data);
+    let csv = series_csv(dir.path(), 20_000);
     let out = dir.path().join("m.toml");
     let (csv, out_s) = (csv.to_str().unwrap(), out.to_str().unwrap());
     for (n, needle) in [
@@ -888,9 +895,7 @@ fn an_overlap_near_one_neither_repeats_segments_nor_runs_for_minutes() {
     // frequency, all but n − L + 1 of them the last one repeated. Segments are now at most
     // one per sample of shift, and a plan beyond psd::lpsd::MAX_WORK is refused by name.
     use gfins::psd::lpsd::{lpsd, LpsdSettings};
-    let y: Vec<f64> = (0..3000)
-        .map(|i| (((i * 7919) % 1009) as f64 - 504.0) * 1e-3)
-        .collect();
+    let y = series(3000);
     let mut s = LpsdSettings::new(50);
     s.overlap = Some(1.0 - 1e-9);
     let started = std::time::Instant::now();
@@ -964,10 +969,7 @@ fn a_command_with_two_outputs_checks_both_before_writing_either() {
     use std::os::unix::fs::{symlink, PermissionsExt};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let data: String = (0..4000)
-        .map(|i| format!("{}\n", (((i * 7919) % 1009) as f64 - 504.0) * 1e-3))
-        .collect();
-    let csv = write(d, "y.csv", &data);
+    let csv = series_csv(d, 4000);
     let model = write(d, "prev.toml", "# a previous model\n");
     let before = snapshot(&model);
     let target = write(d, "target.txt", "precious");
