@@ -18,6 +18,18 @@ pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 const WHITE: &str = "name = \"white\"\nprovenance = \"test\"\n[record]\nsample_rate_hz = 1.0\n\
                      duration_s = 256.0\n[[term]]\nkind = \"power_law\"\nasd_at_1hz = 1e-3\nexponent = 0.0\n";
 
+/// Runs and expects success (the stderr in the message otherwise); its stdout.
+pub fn succeeds<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> String {
+    let out = gfins().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?}: {}",
+        args.iter().map(|a| a.as_ref()).collect::<Vec<_>>(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
 /// Runs and expects failure with a one-line message containing every `needle`.
 pub fn fails(args: &[&str], needles: &[&str]) {
     let out = gfins().args(args).output().unwrap();

@@ -212,15 +212,7 @@ fn bound_lies_on_or_above_the_bundled_models_deviations() {
 #[cfg(feature = "cli")]
 #[test]
 fn cli_imu_formats_options_and_errors() {
-    let run = |args: &[&str]| -> String {
-        let out = crate::cli::gfins().args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
+    let run = |args: &[&str]| crate::cli::succeeds(args);
     let plain = run(&["predict", "lf", "--format", "vins"]);
     let inflated = run(&[
         "predict",

@@ -775,12 +775,7 @@ fn a_kaiser_side_lobe_level_no_window_has_names_itself() {
         fails(&args, &["invalid --psll-db", "13.3"]);
     }
     let args: Vec<&str> = base.iter().copied().chain(["13.3"]).collect();
-    let out = gfins().args(&args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::cli::succeeds(&args);
 }
 
 #[test]
@@ -953,12 +948,7 @@ fn tolerances_stay_inside_the_first_order_analysis() {
         &["--scale-factor-ppm", "1e5"][..],
         &["--misplacement-m", "0.025"][..],
     ] {
-        let out = gfins().args(with(extra)).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{extra:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        crate::cli::succeeds(&with(extra));
     }
 }
 
