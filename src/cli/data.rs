@@ -77,7 +77,7 @@ pub(super) struct AdevArgs {
 
 pub(super) fn cmd_psd(a: PsdArgs) -> Result<()> {
     a.out.check_inputs(&[&a.data])?;
-    let y = read_series(&a.data, a.column.as_deref())?;
+    let y = read_series_named(&a.data, a.column.as_deref())?;
     check_sample_rate(a.sample_rate_hz)?;
     if let Some(n) = a.log_frequency {
         use gfins::psd::lpsd::{lpsd, LpsdSettings, LpsdWindow};
@@ -163,7 +163,7 @@ pub(super) fn check_sample_rate(fs: f64) -> Result<()> {
 
 pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
     a.out.check_inputs(&[&a.data])?;
-    let y = read_series(&a.data, a.column.as_deref())?;
+    let y = read_series_named(&a.data, a.column.as_deref())?;
     check_sample_rate(a.sample_rate_hz)?;
     let taus = match &a.tau_s {
         Some(t) => t.clone(),
@@ -201,4 +201,14 @@ pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
         inputs: data_inputs(&a.data, &a.column, a.sample_rate_hz, y.len()),
     };
     emit(&report, &a.out)
+}
+
+/// [`read_series`] with the column option named as the command line spells it.
+pub(super) fn read_series_named(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
+    read_series(path, column).map_err(|e| {
+        anyhow!(
+            "{}",
+            e.to_string().replace("the column option", "--column NAME")
+        )
+    })
 }

@@ -110,7 +110,7 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
             let fs = a
                 .sample_rate_hz
                 .ok_or_else(|| anyhow!("a series needs --sample-rate-hz (its sample rate, Hz)"))?;
-            let y = read_series(data, a.column.as_deref())?;
+            let y = super::data::read_series_named(data, a.column.as_deref())?;
             let fit = fit_series(&y, fs, &terms, a.bootstrap, a.seed).map_err(flagged)?;
             let record = gfins::Record::new(fs, y.len() as f64 / fs).ok();
             let inputs = FitInputs {

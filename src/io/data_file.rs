@@ -39,7 +39,23 @@ pub fn read_series(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
                 if t.is_empty() || t.starts_with('#') {
                     continue;
                 }
-                out.push(number(t, i as u64 + 1)?);
+                match number(t, i as u64 + 1) {
+                    Ok(v) => out.push(v),
+                    // A first line of names is a CSV header: say which column option to give.
+                    Err(_) if out.is_empty() && t.contains(',') => {
+                        let names: Vec<String> =
+                            t.split(',').map(|c| format!("`{}`", c.trim())).collect();
+                        return Err(Error::parse(
+                            format!("{name}:{}", i + 1),
+                            format!(
+                                "`{t}` is not a number but a CSV header: name the column to \
+                                 read (the column option; the header has {})",
+                                names.join(", ")
+                            ),
+                        ));
+                    }
+                    Err(e) => return Err(e),
+                }
             }
         }
         Some(col) => {

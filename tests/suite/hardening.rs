@@ -1013,3 +1013,28 @@ fn a_command_with_two_outputs_checks_both_before_writing_either() {
     );
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "precious");
 }
+
+#[test]
+fn a_csv_header_without_a_column_names_the_option_and_the_columns() {
+    // Class 19: `t,rate,other` is not a number said nothing of --column. A first line of
+    // names now says which option to give and lists the header's columns; a bad number
+    // further down is still reported as one, on its line.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = write(dir.path(), "h.csv", "time_s, accel_x\n0,1e-6\n1,2e-6\n");
+    for cmd in ["psd", "adev", "fit"] {
+        fails(
+            &[cmd, csv.to_str().unwrap(), "--sample-rate-hz", "1"],
+            &[
+                "h.csv:1",
+                "CSV header",
+                "--column NAME",
+                "`time_s`, `accel_x`",
+            ],
+        );
+    }
+    let bad = write(dir.path(), "b.txt", "1.0\n2.0\n3,0\n");
+    fails(
+        &["adev", bad.to_str().unwrap(), "--sample-rate-hz", "1"],
+        &["b.txt:3", "`3,0` is not a number"],
+    );
+}
