@@ -808,25 +808,17 @@ fn a_bootstrap_is_large_enough_to_mean_something_and_bounded() {
         );
         assert!(!out.exists());
     }
-    let ok = gfins()
-        .args([
-            "fit",
-            csv,
-            "--sample-rate-hz",
-            "10",
-            "--bootstrap",
-            "0",
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    let ok = crate::cli::succeeds(&[
+        "fit",
+        csv,
+        "--sample-rate-hz",
+        "10",
+        "--bootstrap",
+        "0",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&ok).unwrap();
     assert_eq!(v["bootstrap_replicas"], 0);
 }
 
