@@ -424,12 +424,10 @@ impl SweepSpec {
         d
     }
 
-    fn resolve(&self, name: &str) -> PathBuf {
-        let p = Path::new(name);
-        match &self.dir {
-            Some(d) if p.is_relative() && !p.exists() && d.join(p).exists() => d.join(p),
-            _ => p.to_path_buf(),
-        }
+    /// A file the sweep names, relative to the sweep file (`bundled`: the short names that
+    /// mean a bundled file instead).
+    fn resolve(&self, name: &str, bundled: &[crate::io::BundledFile]) -> PathBuf {
+        crate::io::beside(self.dir.as_deref(), name, bundled)
     }
 }
 
@@ -492,18 +490,20 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
     for (i, d) in designs.iter().enumerate() {
         let m = text(d, "model").unwrap_or("lf").to_string();
         if let std::collections::hash_map::Entry::Vacant(slot) = models.entry(m) {
-            let model = load_model(&spec.resolve(slot.key())).map_err(|e| in_design(i, e))?;
+            let model = load_model(&spec.resolve(slot.key(), crate::io::bundled_models()))
+                .map_err(|e| in_design(i, e))?;
             slot.insert(model);
         }
         if let Some(a) = text(d, "array") {
             if !arrays.contains_key(a) {
-                let s = load_array_spec(&spec.resolve(a)).map_err(|e| in_design(i, e))?;
+                let s = load_array_spec(&spec.resolve(a, crate::io::bundled_arrays()))
+                    .map_err(|e| in_design(i, e))?;
                 arrays.insert(a.to_string(), s);
             }
         }
         if let Some(mo) = text(d, "motion") {
             if !motions.contains_key(mo) {
-                let m = load_motion(&spec.resolve(mo)).map_err(|e| in_design(i, e))?;
+                let m = load_motion(&spec.resolve(mo, &[])).map_err(|e| in_design(i, e))?;
                 motions.insert(mo.to_string(), m);
             }
         }

@@ -483,6 +483,9 @@ pub fn run() -> i32 {
             return 2;
         }
     };
+    // No output of a run replaces a file the run read (at any depth: a model named by a sweep,
+    // a measured spectrum named by a model, a hard link to either).
+    gfins::io::guard_inputs();
     match dispatch(cli.command) {
         Ok(()) => 0,
         Err(e) if e.downcast_ref::<BrokenPipe>().is_some() => 141,

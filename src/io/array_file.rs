@@ -135,17 +135,11 @@ impl ArraySpec {
                     let idx = match names.iter().position(|n| n == name) {
                         Some(j) => j + 1,
                         None => {
-                            let path = match (&self.dir, Path::new(name)) {
-                                (Some(d), p) if p.is_relative() && !p.exists() => {
-                                    let joined = d.join(p);
-                                    if joined.exists() {
-                                        joined
-                                    } else {
-                                        p.to_path_buf()
-                                    }
-                                }
-                                (_, p) => p.to_path_buf(),
-                            };
+                            let path = crate::io::beside(
+                                self.dir.as_deref(),
+                                name,
+                                crate::io::bundled_models(),
+                            );
                             let model = crate::io::load_model(&path)
                                 .and_then(|m| m.scaled(scale))
                                 .map_err(|e| {

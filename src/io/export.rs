@@ -322,7 +322,9 @@ fn output_dir(path: &Path) -> std::path::PathBuf {
 ///
 /// # Errors
 /// [`Error::Io`] naming `path` when it is not a file path, is a symbolic link, is not a
-/// regular file (a directory, device or FIFO), is read-only, or its directory does not exist.
+/// regular file (a directory, device or FIFO), is read-only, is a file this run read as an
+/// input ([`crate::io::guard_inputs`]: the CLI's model, array, sweep, data or measured file,
+/// or a hard link to one), or its directory does not exist.
 pub fn check_output(path: &Path) -> Result<Option<std::fs::Metadata>> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -351,6 +353,16 @@ pub fn check_output(path: &Path) -> Result<Option<std::fs::Metadata>> {
         }
         if m.permissions().readonly() {
             return Err(refuse("is read-only; refusing to replace it"));
+        }
+        if let Some(input) = crate::io::read_as_input(m) {
+            let how = if input == path {
+                String::new()
+            } else {
+                format!(" (read as {})", input.display())
+            };
+            return Err(refuse(&format!(
+                "is an input of this run{how}; refusing to replace it with an output"
+            )));
         }
     }
     if !output_dir(path).is_dir() {

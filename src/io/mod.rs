@@ -46,6 +46,7 @@ pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
             ));
         }
     }
+    note_input(&file, path);
     let mut text = String::new();
     file.take(MAX_TEXT_BYTES + 1).read_to_string(&mut text)?;
     if text.len() as u64 > MAX_TEXT_BYTES {
@@ -61,6 +62,84 @@ pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
         Some(rest) => rest.to_string(),
         None => text,
     })
+}
+
+/// The files this process has read as inputs, by device and inode (so a hard link or a
+/// symbolic link to one is the same file), with the name each was read by.
+fn inputs_read() -> &'static std::sync::Mutex<Vec<((u64, u64), std::path::PathBuf)>> {
+    static READ: std::sync::OnceLock<std::sync::Mutex<Vec<((u64, u64), std::path::PathBuf)>>> =
+        std::sync::OnceLock::new();
+    READ.get_or_init(Default::default)
+}
+
+static GUARD_INPUTS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// From now on, every file read as an input (a model, array, motion, sweep, device or data
+/// file, and every file those name, at any depth) is remembered, and [`export::check_output`]
+/// refuses to replace it. The command-line tool turns this on for its whole run; a library
+/// user who wants the same protection calls it once. Off by default, so that a long-lived
+/// program (a notebook that writes a model, reads it, refits and writes it again) is not
+/// refused its own files.
+pub fn guard_inputs() {
+    GUARD_INPUTS.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+#[cfg(unix)]
+fn file_id(m: &std::fs::Metadata) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    Some((m.dev(), m.ino()))
+}
+
+#[cfg(not(unix))]
+fn file_id(_: &std::fs::Metadata) -> Option<(u64, u64)> {
+    None
+}
+
+fn note_input(file: &std::fs::File, path: &Path) {
+    if !GUARD_INPUTS.load(std::sync::atomic::Ordering::Relaxed) {
+        return;
+    }
+    if let Some(id) = file.metadata().ok().as_ref().and_then(file_id) {
+        let mut v = inputs_read().lock().unwrap_or_else(|e| e.into_inner());
+        if !v.iter().any(|(i, _)| *i == id) {
+            v.push((id, path.to_path_buf()));
+        }
+    }
+}
+
+/// The name an input was read by, when the file `m` describes is one this process has read
+/// (with [`guard_inputs`] on).
+pub(crate) fn read_as_input(m: &std::fs::Metadata) -> Option<std::path::PathBuf> {
+    let id = file_id(m)?;
+    let v = inputs_read().lock().unwrap_or_else(|e| e.into_inner());
+    v.iter().find(|(i, _)| *i == id).map(|(_, p)| p.clone())
+}
+
+/// Where a file named inside another file is: a bundled short name (`lf`, `cube`) is left as
+/// it is (it means the bundled file); a relative path is taken relative to `dir`, the
+/// directory of the file that names it, whatever the current directory holds; an absolute
+/// path is itself. A repository path of a bundled file (`models/lf.toml`) that does not exist
+/// beside the naming file still means the bundled copy.
+pub(crate) fn beside(
+    dir: Option<&Path>,
+    name: &str,
+    bundled: &[BundledFile],
+) -> std::path::PathBuf {
+    let p = Path::new(name);
+    if bundled.iter().any(|b| b.name == name) {
+        return p.to_path_buf();
+    }
+    match dir {
+        Some(d) if p.is_relative() && !d.as_os_str().is_empty() => {
+            let joined = d.join(p);
+            if !joined.exists() && bundled.iter().any(|b| Path::new(b.path) == p) {
+                p.to_path_buf()
+            } else {
+                joined
+            }
+        }
+        _ => p.to_path_buf(),
+    }
 }
 
 /// Reads a text file as [`read_text`] does (no byte-order mark), with the path in the error.

@@ -1030,3 +1030,187 @@ fn a_csv_header_without_a_column_names_the_option_and_the_columns() {
         &["b.txt:3", "`3,0` is not a number"],
     );
 }
+
+/// The cube's array file with `model = "<name>"` on every other sensor.
+fn cube_with_sensor_model(name: &str) -> String {
+    let cube = std::fs::read_to_string("arrays/cube.toml").unwrap();
+    let mut parts = cube.split("[[sensor]]");
+    let mut text = parts.next().unwrap().replace("\"cube\"", "\"mixed\"");
+    for (i, p) in parts.enumerate() {
+        text += "[[sensor]]";
+        text += p.trim_end();
+        text += &if i % 2 == 1 {
+            format!("\nmodel = \"{name}\"\n\n")
+        } else {
+            "\n\n".to_string()
+        };
+    }
+    text
+}
+
+/// Issue 27, classes 1 and 2: a file that any input names, at any depth (a sweep's model,
+/// array and motion; an array's per-sensor model; a model's measured spectrum), and a hard
+/// link to one, is an input: no output replaces it, and it is left as it was.
+#[cfg(unix)]
+#[test]
+fn no_output_replaces_a_file_an_input_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let spectrum = write(
+        d,
+        "spectrum.csv",
+        "frequency_hz,psd\n1e-4,1e-12\n1,1e-12\n100,1e-12\n",
+    );
+    let measured = write(
+        d,
+        "measured.toml",
+        "name = \"measured\"\nprovenance = \"test\"\n[record]\nsample_rate_hz = 10.0\n\
+         duration_s = 1000.0\n[[term]]\nkind = \"measured\"\nfile = \"spectrum.csv\"\n",
+    );
+    let quiet = write(d, "quiet.toml", WHITE);
+    let array = write(d, "mixed.toml", &cube_with_sensor_model("quiet.toml"));
+    let motion = write(
+        d,
+        "motion.toml",
+        &std::fs::read_to_string("models/motion-paper.toml").unwrap(),
+    );
+    let sweep = write(
+        d,
+        "s.toml",
+        "model = \"measured.toml\"\narray = \"mixed.toml\"\nmotion = \"motion.toml\"\n\
+         [axes]\nhalf_size_m = [0.1, 0.2]\n",
+    );
+    let linked = d.join("linked.csv");
+    std::fs::hard_link(&quiet, &linked).unwrap();
+    let chart = d.join("chart.svg");
+    std::fs::hard_link(&spectrum, &chart).unwrap();
+    let guarded = [
+        &spectrum, &measured, &quiet, &array, &motion, &sweep, &linked, &chart,
+    ];
+    let before: Vec<Snapshot> = guarded.iter().map(|p| snapshot(p)).collect();
+    let listing = entries(d);
+    let s = sweep.to_str().unwrap();
+    let m = measured.to_str().unwrap();
+    let a = array.to_str().unwrap();
+    for target in [&spectrum, &measured, &quiet, &array, &motion, &linked] {
+        let t = target.to_str().unwrap();
+        fails(
+            &["sweep", s, "-o", t],
+            &[t, "is an input of this run", "refusing to replace it"],
+        );
+    }
+    // predict: the measured spectrum its model names, the per-sensor model its array names
+    // (and the hard link to it, named as what it was read as).
+    for (target, needle) in [
+        (&spectrum, "spectrum.csv"),
+        (&quiet, "quiet.toml"),
+        (&linked, "(read as"),
+    ] {
+        fails(
+            &["predict", m, "--array", a, "-o", target.to_str().unwrap()],
+            &["is an input of this run", needle],
+        );
+    }
+    // The same in the other formats and commands that write a table.
+    fails(
+        &[
+            "predict",
+            m,
+            "--format",
+            "json",
+            "-o",
+            spectrum.to_str().unwrap(),
+        ],
+        &["spectrum.csv", "is an input of this run"],
+    );
+    fails(
+        &[
+            "plot",
+            "predict",
+            m,
+            "--array",
+            a,
+            "-o",
+            chart.to_str().unwrap(),
+        ],
+        &["chart.svg", "is an input of this run", "(read as"],
+    );
+    let after: Vec<Snapshot> = guarded.iter().map(|p| snapshot(p)).collect();
+    assert_eq!(after, before);
+    assert_eq!(entries(d), listing);
+    // Another output path in the same directory is written.
+    let out = d.join("out.csv");
+    crate::cli::succeeds(&["sweep", s, "-o", out.to_str().unwrap()]);
+    assert!(std::fs::read_to_string(&out)
+        .unwrap()
+        .starts_with("half_size_m,"));
+}
+
+/// Issue 27, class 4: a relative name inside a file (a sweep's model, array and motion; an
+/// array's per-sensor model) is the file beside the one that names it, even when the
+/// current directory holds a file of that name.
+#[test]
+fn names_inside_files_are_found_beside_the_file_that_names_them() {
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join("d");
+    let decoys = root.path().join("decoys");
+    let empty = root.path().join("empty");
+    for p in [&d, &decoys, &empty] {
+        std::fs::create_dir(p).unwrap();
+    }
+    write(&d, "m.toml", WHITE);
+    write(&d, "q.toml", &WHITE.replace("1e-3", "3e-3"));
+    write(&d, "a.toml", &cube_with_sensor_model("q.toml"));
+    let motion = std::fs::read_to_string("models/motion-paper.toml").unwrap();
+    write(&d, "mo.toml", &motion);
+    let sweep = write(
+        &d,
+        "s.toml",
+        "model = \"m.toml\"\narray = \"a.toml\"\nmotion = \"mo.toml\"\n\
+         [axes]\nhalf_size_m = [0.1, 0.2]\n",
+    );
+    // Files of the same names in the current directory, each a different design.
+    write(&decoys, "m.toml", &WHITE.replace("1e-3", "1e-6"));
+    write(&decoys, "q.toml", &WHITE.replace("1e-3", "1e-9"));
+    write(
+        &decoys,
+        "a.toml",
+        &std::fs::read_to_string("arrays/tetra12.toml").unwrap(),
+    );
+    write(
+        &decoys,
+        "mo.toml",
+        &motion.replace("amplitude", "amplitude_was"),
+    );
+    let run = |cwd: &Path, args: &[&str]| -> Vec<u8> {
+        let out = gfins().current_dir(cwd).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?} in {}: {}",
+            cwd.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let s = sweep.to_str().unwrap();
+    let reference = run(&empty, &["sweep", s]);
+    assert_eq!(run(&decoys, &["sweep", s]), reference);
+    assert_eq!(run(&d, &["sweep", "s.toml"]), reference);
+    let a = d.join("a.toml");
+    let args = [
+        "predict",
+        "lf",
+        "--format",
+        "json",
+        "--array",
+        a.to_str().unwrap(),
+    ];
+    let reference = run(&empty, &args);
+    assert_eq!(run(&decoys, &args), reference);
+    // And the per-sensor model really is d/q.toml: three times the base model's level.
+    let v: serde_json::Value = serde_json::from_slice(&reference).unwrap();
+    let models = v["inputs"]["sensor_models"]["models"].as_array().unwrap();
+    assert_eq!(models.len(), 2, "{models:?}");
+    let psd = models[1]["terms"][0]["psd_at_1hz"].as_f64().unwrap();
+    assert!((psd / 9e-6 - 1.0).abs() < 1e-12, "{psd}");
+}
