@@ -66,9 +66,10 @@ pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
 
 /// The files this process has read as inputs, by device and inode (so a hard link or a
 /// symbolic link to one is the same file), with the name each was read by.
-fn inputs_read() -> &'static std::sync::Mutex<Vec<((u64, u64), std::path::PathBuf)>> {
-    static READ: std::sync::OnceLock<std::sync::Mutex<Vec<((u64, u64), std::path::PathBuf)>>> =
-        std::sync::OnceLock::new();
+type InputsRead = std::sync::Mutex<Vec<((u64, u64), std::path::PathBuf)>>;
+
+fn inputs_read() -> &'static InputsRead {
+    static READ: std::sync::OnceLock<InputsRead> = std::sync::OnceLock::new();
     READ.get_or_init(Default::default)
 }
 
