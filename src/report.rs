@@ -1078,7 +1078,7 @@ impl Report for LpsdReport {
                 "{:>16.6e} {}  {}  {:>9}\n",
                 l.frequency_hz[i],
                 sci(self.asd[i]),
-                sci(l.psd_std[i]),
+                l.psd_std[i].map_or_else(|| format!("{:>10}", "-"), sci),
                 l.averages[i]
             );
         }
@@ -1091,13 +1091,6 @@ impl Report for LpsdReport {
             Field::one("psd", "unit^2/Hz", "frequency_hz", f, &self.lpsd.psd),
             Field::one("asd", "unit/sqrt(Hz)", "frequency_hz", f, &self.asd),
             Field::one(
-                "psd_std",
-                "unit^2/Hz",
-                "frequency_hz",
-                f,
-                &self.lpsd.psd_std,
-            ),
-            Field::one(
                 "resolution_hz",
                 "Hz",
                 "frequency_hz",
@@ -1106,5 +1099,42 @@ impl Report for LpsdReport {
             ),
             Field::one("enbw_hz", "Hz", "frequency_hz", f, &self.lpsd.enbw_hz),
         ]
+    }
+
+    /// The fields' rows, then `psd_std` where it is known (two or more averages).
+    fn each_row<'s>(
+        &'s self,
+        f: &mut dyn FnMut(Row<'s>) -> crate::Result<()>,
+    ) -> crate::Result<()> {
+        for field in self.fields() {
+            field.each_row(f)?;
+        }
+        for (x, v) in self.lpsd.frequency_hz.iter().zip(&self.lpsd.psd_std) {
+            if let Some(value) = *v {
+                f(Row {
+                    quantity: "psd_std",
+                    axis: "",
+                    x_name: "frequency_hz",
+                    x: *x,
+                    value,
+                    unit: "unit^2/Hz",
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    fn check_finite(&self) -> crate::Result<()> {
+        self.each_row(&mut |r| {
+            if r.value.is_finite() && r.x.is_finite() {
+                Ok(())
+            } else {
+                Err(crate::Error::NonFinite {
+                    quantity: r.quantity.to_string(),
+                    at: format!("frequency_hz = {}", r.x),
+                    value: r.value,
+                })
+            }
+        })
     }
 }

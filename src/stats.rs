@@ -2,6 +2,66 @@
 
 use serde::{Deserialize, Serialize};
 
+/// `y` scaled to unit size when its largest magnitude is beyond 1e±100, with the power of
+/// two `k` it was divided by (`y = k·y'`; 1 and `y` itself, borrowed, otherwise). Dividing by a
+/// power of two is exact, so a scale-free analysis (a deviation, a spectrum, a noise type) of
+/// `y'` rescaled by `k` (or `k²`) is the analysis of `y` without overflow or underflow in its
+/// squares; ordinary data are used bit for bit as they are.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] naming `data` when the largest magnitude is subnormal
+/// (below 2.2e-308, where f64 keeps fewer significant digits than an analysis needs).
+pub fn rescaled(y: &[f64]) -> crate::Result<(std::borrow::Cow<'_, [f64]>, f64)> {
+    let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if peak > 0.0 && peak < f64::MIN_POSITIVE {
+        return Err(crate::Error::invalid(
+            "data",
+            format!(
+                "the largest sample magnitude is {peak:e}, subnormal (below f64's normal range \
+                 from 2.2e-308), so the samples have lost their significant digits: rescale \
+                 the data (a smaller unit) before writing them"
+            ),
+        ));
+    }
+    if !(peak > 1e100 || (peak > 0.0 && peak < 1e-100)) || !peak.is_finite() {
+        return Ok((std::borrow::Cow::Borrowed(y), 1.0));
+    }
+    let k = power_of_two(peak.log2().round() as i32);
+    Ok((
+        std::borrow::Cow::Owned(y.iter().map(|v| v / k).collect()),
+        k,
+    ))
+}
+
+/// `2^e` exactly, for `e` in f64's normal exponent range (clamped to it).
+fn power_of_two(e: i32) -> f64 {
+    let e = e.clamp(-1022, 1023);
+    f64::from_bits(((e + 1023) as u64) << 52)
+}
+
+/// [`rescaled`] for an analysis that reports the square of the data's scale (a spectrum).
+///
+/// # Errors
+/// As [`rescaled`]; naming `data` when the square of the data's magnitude is outside f64's
+/// normal range (beyond ~1e±154), so that no spectrum of them can be written.
+pub fn rescaled_for_squares(y: &[f64]) -> crate::Result<(std::borrow::Cow<'_, [f64]>, f64)> {
+    let (z, k) = rescaled(y)?;
+    let k2 = k * k;
+    if !(k2.is_normal() && k2.is_finite()) {
+        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        return Err(crate::Error::invalid(
+            "data",
+            format!(
+                "the largest sample magnitude is {peak:e}: its square, the scale of the \
+                 spectrum, is outside f64's range (1e±308), so no PSD of these data can be \
+                 written; rescale the data (another unit) first (the Allan deviation, which \
+                 scales as the data, can be computed as they are)"
+            ),
+        ));
+    }
+    Ok((z, k))
+}
+
 /// Linear-interpolated quantile `q ∈ [0, 1]` of sorted data.
 pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {

@@ -41,6 +41,12 @@ fn detrend_linear(x: &[f64]) -> Vec<f64> {
 /// `ρ = r₁/(1 + r₁)` is below 0.25 (at most twice); α = −round(2ρ) − 2d. Returns
 /// `(α, the unrounded −2(ρ + d))`, or `None` when fewer than 30 block averages remain.
 pub fn noise_id(y: &[f64], m: usize) -> Option<(i32, f64)> {
+    // The type is scale-free: data beyond 1e±100 are scaled first (their squares would leave
+    // f64's range and give a NaN autocorrelation).
+    let Ok((y, _)) = crate::stats::rescaled(y) else {
+        return None;
+    };
+    let y = &y[..];
     let m = m.max(1);
     let blocks = y.len() / m;
     if blocks < 30 {

@@ -186,6 +186,20 @@ pub struct Ieee952Fit {
 }
 
 impl Ieee952Fit {
+    /// The fit of the data multiplied by `k` (a power of two, so exactly): every coefficient,
+    /// uncertainty, bias and deviation scales as the data; residuals and χ² do not change.
+    fn rescaled(mut self, k: f64) -> Self {
+        for c in &mut self.coefficients {
+            c.value *= k;
+            c.sigma *= k;
+            c.bootstrap_bias *= k;
+        }
+        for v in self.adev.iter_mut().chain(&mut self.adev_fit) {
+            *v *= k;
+        }
+        self
+    }
+
     /// The fitted value of `term` (0 when not fitted or not resolved).
     pub fn value(&self, term: FitTerm) -> f64 {
         self.coefficients
@@ -402,6 +416,22 @@ pub fn fit_ieee952(
     edf: Option<&[f64]>,
     terms: &[FitTerm],
 ) -> Result<Ieee952Fit> {
+    // The coefficients scale as the deviation: deviations beyond 1e±100 (whose variances
+    // would leave f64's range) are fitted at unit size and the result rescaled, exactly.
+    let (unit, k) = crate::stats::rescaled(adev).map_err(|e| match e {
+        Error::InvalidParameter { message, .. } => Error::invalid("adev", message),
+        other => other,
+    })?;
+    fit_ieee952_unit(tau_s, &unit, edf, terms).map(|f| f.rescaled(k))
+}
+
+/// [`fit_ieee952`] of deviations of ordinary size.
+fn fit_ieee952_unit(
+    tau_s: &[f64],
+    adev: &[f64],
+    edf: Option<&[f64]>,
+    terms: &[FitTerm],
+) -> Result<Ieee952Fit> {
     if terms.is_empty() {
         return Err(Error::invalid("terms", "no term to fit"));
     }
@@ -591,6 +621,16 @@ fn octave_taus(samples: usize, fs_hz: f64) -> Vec<f64> {
 /// from the noise type the fit finds dominant at each τ.
 fn fit_once(y: &[f64], fs_hz: f64, taus: &[f64], terms: &[FitTerm]) -> Result<Ieee952Fit> {
     let dev = crate::allan::overlapping_adev(y, fs_hz, taus)?;
+    if let Some(i) = dev.adev.iter().position(|d| *d <= 0.0) {
+        return Err(Error::invalid(
+            "data",
+            format!(
+                "the Allan deviation at tau {} s is 0: the data do not vary between averages \
+                 of that length (a constant series), so there is no noise to fit",
+                num(dev.tau_s[i])
+            ),
+        ));
+    }
     let mut last = 0;
     let edf0: Vec<f64> = dev
         .tau_s
@@ -651,6 +691,20 @@ pub const MAX_BOOTSTRAP_WORK: f64 = 2e9;
 /// As [`fit_ieee952`] and [`crate::allan::overlapping_adev`]; [`Error::InvalidParameter`]
 /// naming `samples` for a series too short to fit.
 pub fn fit_series(
+    y: &[f64],
+    fs_hz: f64,
+    terms: &[FitTerm],
+    replicas: usize,
+    seed: u64,
+) -> Result<Ieee952Fit> {
+    // Data beyond 1e±100 are fitted (and bootstrapped) at unit size and the coefficients
+    // rescaled: each scales as the data, exactly for the power of two k.
+    let (unit, k) = crate::stats::rescaled(y)?;
+    fit_series_unit(&unit, fs_hz, terms, replicas, seed).map(|f| f.rescaled(k))
+}
+
+/// [`fit_series`] of data of ordinary size.
+fn fit_series_unit(
     y: &[f64],
     fs_hz: f64,
     terms: &[FitTerm],

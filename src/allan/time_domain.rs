@@ -63,18 +63,8 @@ pub fn overlapping_adev(y: &[f64], fs_hz: f64, tau_s: &[f64]) -> Result<AllanDev
     // Data of extreme magnitude (beyond 1e±100) are scaled to unit size first, so that the
     // squared differences neither overflow nor underflow: σ(k·y) = k·σ(y), exactly for a power
     // of two. Ordinary data are used as they are (bit for bit the unscaled result).
-    let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let rescale = (peak > 1e100 || (peak > 0.0 && peak < 1e-100))
-        .then(|| 2f64.powi(peak.log2().round() as i32));
-    let scale = rescale.unwrap_or(1.0);
-    let scaled: Vec<f64>;
-    let y = match rescale {
-        None => y,
-        Some(k) => {
-            scaled = y.iter().map(|v| v / k).collect();
-            &scaled
-        }
-    };
+    let (y, scale) = crate::stats::rescaled(y)?;
+    let y = &y[..];
     let phase = phase_from_rate(y, fs_hz);
     let sums = second_difference_sums(&phase, &ms);
     let adev: Vec<f64> = ms

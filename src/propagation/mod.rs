@@ -1594,7 +1594,8 @@ fn overflow() -> Error {
     Error::invalid(
         "model",
         "the propagated spectra overflow the range of f64 (the leakage is the square of the \
-         angular-velocity noise): check the PSD level and exponent of the model",
+         angular-velocity noise): the model's noise is too large for this record and array \
+         (lower its levels or noise_scale, or shorten the record)",
     )
 }
 

@@ -42,9 +42,13 @@ pub fn welch(x: &[f64], fs_hz: f64, segment_len: usize) -> Result<(Vec<f64>, Vec
             format!("sample {} is not a finite number ({})", i + 1, x[i]),
         ));
     }
+    // Data beyond 1e±100 are estimated at unit size and the spectrum rescaled by k² (exact
+    // for the power of two k; their squares would leave f64's range).
+    let (x, k) = crate::stats::rescaled_for_squares(x)?;
     let mut w = Welch::new(segment_len, fs_hz);
     let mut psd = vec![0.0; w.bins()];
-    w.accumulate(x, &mut psd);
+    w.accumulate(&x, &mut psd);
+    psd.iter_mut().for_each(|p| *p *= k * k);
     Ok((w.frequencies_hz(), psd))
 }
 

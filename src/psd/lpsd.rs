@@ -142,8 +142,9 @@ pub struct Lpsd {
     pub frequency_hz: Vec<f64>,
     /// One-sided PSD, `[unit]²/Hz`.
     pub psd: Vec<f64>,
-    /// Standard deviation of one segment's PSD estimate over the segments, `[unit]²/Hz`.
-    pub psd_std: Vec<f64>,
+    /// Standard deviation of one segment's PSD estimate over the segments, `[unit]²/Hz`;
+    /// `None` (null) where only one segment is averaged: one estimate has no spread to show.
+    pub psd_std: Vec<Option<f64>>,
     /// Resolution `r_j = fs/L_j`, Hz.
     pub resolution_hz: Vec<f64>,
     /// Segment length `L_j`, samples.
@@ -269,6 +270,10 @@ pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
             ),
         ));
     }
+    // Data beyond 1e±100 are estimated at unit size and rescaled by k² (exact for the power
+    // of two k): the periodograms square them.
+    let (y, k) = crate::stats::rescaled_for_squares(y)?;
+    let (y, scale2) = (&y[..], k * k);
     use rayon::prelude::*;
     let rows: Vec<(f64, f64, f64, usize)> = points
         .par_iter()
@@ -287,8 +292,8 @@ pub fn lpsd(y: &[f64], fs_hz: f64, s: &LpsdSettings) -> Result<Lpsd> {
     // `k`: the segments actually averaged (the plan's K can differ by rounding).
     for (&(f, r, _, l, _), &(g, sd, enbw, k)) in points.iter().zip(&rows) {
         out.frequency_hz.push(f);
-        out.psd.push(g);
-        out.psd_std.push(sd);
+        out.psd.push(g * scale2);
+        out.psd_std.push((k >= 2).then_some(sd * scale2));
         out.resolution_hz.push(r);
         out.segment_len.push(l);
         out.averages.push(k);

@@ -27,9 +27,10 @@ pub struct MeasuredSpectrum {
     frequency_hz: Vec<f64>,
     psd: Vec<f64>,
     extrapolate: Extrapolation,
-    /// Standard deviation of each PSD value, when the file gives one (`psd_std`).
+    /// Standard deviation of each PSD value, when the file gives one (`psd_std`; null at a
+    /// point where it is unknown, e.g. an LPSD frequency of one average).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    psd_std: Option<Vec<f64>>,
+    psd_std: Option<Vec<Option<f64>>>,
     #[serde(skip)]
     ln_f: Vec<f64>,
     #[serde(skip)]
@@ -43,7 +44,7 @@ struct MeasuredFields {
     psd: Vec<f64>,
     extrapolate: Extrapolation,
     #[serde(default)]
-    psd_std: Option<Vec<f64>>,
+    psd_std: Option<Vec<Option<f64>>>,
 }
 
 impl TryFrom<MeasuredFields> for MeasuredSpectrum {
@@ -75,7 +76,8 @@ impl MeasuredSpectrum {
 
     /// Standard deviation of each PSD value (`psd_std` of an LPSD output), if known. The engine
     /// uses the PSD values; the uncertainty is kept for the user (and the `inputs` echo).
-    pub fn psd_std(&self) -> Option<&[f64]> {
+    /// `None` at a point where it is unknown.
+    pub fn psd_std(&self) -> Option<&[Option<f64>]> {
         self.psd_std.as_deref()
     }
 
@@ -84,7 +86,7 @@ impl MeasuredSpectrum {
     /// # Errors
     /// [`Error::Parse`] naming the source when the length differs or a value is not finite and
     /// ≥ 0.
-    pub fn with_psd_std(mut self, std: Vec<f64>) -> Result<Self> {
+    pub fn with_psd_std(mut self, std: Vec<Option<f64>>) -> Result<Self> {
         if std.len() != self.psd.len() {
             return Err(Error::parse(
                 &self.source,
@@ -95,10 +97,16 @@ impl MeasuredSpectrum {
                 ),
             ));
         }
-        if let Some(i) = std.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+        if let Some(i) = std
+            .iter()
+            .position(|v| v.is_some_and(|v| !(v.is_finite() && v >= 0.0)))
+        {
             return Err(Error::parse(
                 format!("{}: point {}", self.source, i + 1),
-                format!("psd_std must be finite and >= 0, got {}", std[i]),
+                format!(
+                    "psd_std must be finite and >= 0, got {}",
+                    std[i].unwrap_or(f64::NAN)
+                ),
             ));
         }
         self.psd_std = Some(std);
@@ -268,7 +276,12 @@ impl MeasuredSpectrum {
             }
             g.push(if is_asd { v * v } else { v });
             if let Some(c) = scol {
-                sd.push(cell(c, "psd_std")?);
+                // An empty cell: unknown at this point (an LPSD frequency of one average).
+                sd.push(if rec.get(c).unwrap_or("").trim().is_empty() {
+                    None
+                } else {
+                    Some(cell(c, "psd_std")?)
+                });
             }
             lines.push(line);
         }
@@ -331,13 +344,32 @@ impl MeasuredSpectrum {
         if fs.is_empty() {
             return Ok(m);
         }
-        if fs != m.frequency_hz {
-            return Err(Error::parse(
-                name,
-                "the psd_std rows are not on the psd rows' frequencies",
-            ));
+        // psd_std rows are written where the std is known (an LPSD point of one average has
+        // none): each must be at a psd row's frequency, in order.
+        let mut std = vec![None; m.frequency_hz.len()];
+        let mut j = 0;
+        for (f, v) in fs.iter().zip(&sd) {
+            match m.frequency_hz[j..]
+                .iter()
+                .position(|g| g.to_bits() == f.to_bits())
+            {
+                Some(k) => {
+                    j += k;
+                    std[j] = Some(*v);
+                    j += 1;
+                }
+                None => {
+                    return Err(Error::parse(
+                        name,
+                        format!(
+                            "a psd_std row at {f:e} Hz is not at a psd row's frequency (or is \
+                             out of order)"
+                        ),
+                    ))
+                }
+            }
         }
-        m.with_psd_std(sd)
+        m.with_psd_std(std)
     }
 
     /// Lowest measured frequency in Hz.

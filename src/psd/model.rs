@@ -176,7 +176,9 @@ impl Term {
                     m.extrapolate(),
                 )?;
                 Shape::Measured(match m.psd_std() {
-                    Some(sd) => s.with_psd_std(sd.iter().map(|v| v * factor).collect())?,
+                    Some(sd) => {
+                        s.with_psd_std(sd.iter().map(|v| v.map(|v| v * factor)).collect())?
+                    }
                     None => s,
                 })
             }
@@ -231,6 +233,19 @@ pub fn check_noise_scale(factor: f64) -> Result<()> {
         ))
     }
 }
+
+/// Smallest largest-PSD-in-band a model may have, (m/s²)²/Hz (a model of exactly zero noise
+/// is allowed). Below it the direct terms' products with the kernels (down to ~1e-20) leave
+/// f64's normal range, and the ADEVs come out 0; above it they are exact to rounding (the
+/// leakage, the PSD's square, then underflows, correctly negligible beside the direct term).
+/// Measured: `gfins predict lf --noise-scale 1e-140` scales every ADEV by exactly 1e-140.
+pub const MIN_BAND_PSD: f64 = 1e-250;
+
+/// Largest PSD in band a model may have, (m/s²)²/Hz: the leakage squares the PSD, and with
+/// the kernels it overflows f64 not far above this (`gfins predict lf --noise-scale 1e80`,
+/// a largest PSD of 3e151, overflowed before this limit). An ASD of 1e50 m/s²/√Hz is no
+/// accelerometer.
+pub const MAX_BAND_PSD: f64 = 1e100;
 
 /// Most terms a model may have (see docs/limits.md).
 pub const MAX_TERMS: usize = 256;
@@ -478,6 +493,40 @@ impl AccelerometerModel {
                 scale,
                 tables: Default::default(),
             });
+        }
+        if !(scale.is_normal() && scale > 0.0) {
+            return Err(Error::invalid(
+                "noise_scale",
+                format!(
+                    "{}: the noise scale {:e} squared ({scale:e}) is outside f64's normal range",
+                    self.name, self.asd_scale
+                ),
+            ));
+        }
+        if has_power {
+            let band = BandLimitedModel {
+                terms: terms.clone(),
+            };
+            let (lo, hi) = (record.resolution_hz(), record.nyquist_hz());
+            let peak = (0..=64)
+                .map(|k| band.psd(lo * (hi / lo).powf(f64::from(k) / 64.0)))
+                .fold(0.0_f64, f64::max);
+            if peak > 0.0 && !(MIN_BAND_PSD..=MAX_BAND_PSD).contains(&peak) {
+                return Err(Error::invalid(
+                    "model",
+                    format!(
+                        "{}: its largest PSD in the record's band is {peak:.3e} (m/s^2)^2/Hz{}, \
+                         outside [{MIN_BAND_PSD:e}, {MAX_BAND_PSD:e}]: the engine squares the \
+                         PSD (the leakage term), which would underflow or overflow f64",
+                        self.name,
+                        if (self.asd_scale - 1.0).abs() < f64::EPSILON {
+                            String::new()
+                        } else {
+                            format!(" after the noise scale {:e}", self.asd_scale)
+                        }
+                    ),
+                ));
+            }
         }
         if !has_power {
             return Err(Error::invalid(

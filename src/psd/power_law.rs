@@ -74,7 +74,17 @@ impl PowerLaw {
                 format!("must be finite and >= 0 m/s^2/sqrt(Hz), got {asd_at_1hz}"),
             ));
         }
-        PowerLaw::new(asd_at_1hz * asd_at_1hz, exponent)
+        let psd = asd_at_1hz * asd_at_1hz;
+        if asd_at_1hz > 0.0 && !psd.is_normal() {
+            return Err(Error::invalid(
+                "asd_at_1hz",
+                format!(
+                    "its square {asd_at_1hz:e}^2 is outside f64's normal range (the PSD would \
+                     be {psd:e})"
+                ),
+            ));
+        }
+        PowerLaw::new(psd, exponent)
     }
 }
 

@@ -274,14 +274,30 @@ impl Resonator {
         self.validate()?;
         let four_kt = 4.0 * BOLTZMANN_J_K * self.temperature_k;
         let w0 = self.angular_resonance_rad_s();
-        match self.damping {
-            Damping::Viscous { quality_factor: q } => {
-                PowerLaw::new(four_kt * w0 / (self.mass_kg * q), 0.0)
-            }
-            Damping::Structural { loss_angle: phi } => {
-                PowerLaw::new(four_kt * w0 * w0 * phi / (self.mass_kg * 2.0 * PI), -1.0)
-            }
+        let (level, exponent, fields) = match self.damping {
+            Damping::Viscous { quality_factor: q } => (
+                four_kt * w0 / (self.mass_kg * q),
+                0.0,
+                "4kT(2 pi resonance_hz)/(mass_kg quality_factor)",
+            ),
+            Damping::Structural { loss_angle: phi } => (
+                four_kt * w0 * w0 * phi / (self.mass_kg * 2.0 * PI),
+                -1.0,
+                "4kT(2 pi resonance_hz)^2 loss_angle/(2 pi mass_kg)",
+            ),
+        };
+        // Name the fields written, not the derived level.
+        if !level.is_finite() || (level > 0.0 && !level.is_normal()) {
+            return Err(Error::invalid(
+                "mass_kg",
+                format!(
+                    "the thermal PSD {fields} = {} (m/s^2)^2/Hz is outside f64's range: check \
+                     mass_kg, resonance_hz, temperature_k and the damping",
+                    num(level)
+                ),
+            ));
         }
+        PowerLaw::new(level, exponent)
     }
 
     /// The read-out terms: white, and the 1/f excess when a corner is given.
@@ -291,8 +307,29 @@ impl Resonator {
     pub fn readout(&self) -> Result<Vec<Readout>> {
         self.validate()?;
         let sx = self.readout_displacement_asd_m * self.readout_displacement_asd_m;
-        if sx == 0.0 {
+        if sx == 0.0 && self.readout_displacement_asd_m == 0.0 {
             return Ok(Vec::new());
+        }
+        if !(sx.is_normal() && sx.is_finite()) {
+            return Err(Error::invalid(
+                "readout_displacement_asd_m",
+                format!(
+                    "its square {:e}^2 is outside f64's normal range",
+                    self.readout_displacement_asd_m
+                ),
+            ));
+        }
+        if let Some(fc) = self.readout_corner_hz {
+            if !(sx * fc).is_finite() {
+                return Err(Error::invalid(
+                    "readout_corner_hz",
+                    format!(
+                        "the 1/f read-out level readout_displacement_asd_m^2 x readout_corner_hz \
+                         = {:e} m^2 overflows f64",
+                        sx * fc
+                    ),
+                ));
+            }
         }
         let mut out = vec![Readout::new(sx, 0.0, self.resonance_hz, self.damping)?];
         if let Some(fc) = self.readout_corner_hz {

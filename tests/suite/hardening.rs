@@ -272,15 +272,22 @@ fn no_non_finite_or_meaningless_result_is_written() {
         &["simulate", w, "--runs", "4", "--motion", hm, "-o", o],
         &["motion.toml:", "amplitude"],
     );
-    // A level whose spectra overflow: refused by predict, and by simulate's output guard.
+    // A level whose spectra overflow: refused by predict and simulate alike, at the model,
+    // before any work (issue 27, class 6: the models' domain).
     let loud = model_with(
         d,
         "loud.toml",
         "kind = \"power_law\"\npsd_at_1hz = 1e307\nexponent = 0.0",
     );
     let l = loud.to_str().unwrap();
-    fails(&["predict", l, "-o", o], &["model"]);
-    fails(&["simulate", l, "--runs", "4", "-o", o], &["not finite"]);
+    let needles = [
+        "model",
+        "largest PSD",
+        "1.000e307",
+        "outside [1e-250, 1e100]",
+    ];
+    fails(&["predict", l, "-o", o], &needles);
+    fails(&["simulate", l, "--runs", "4", "-o", o], &needles);
     // A noise-free model has nothing to check against.
     let silent = model_with(
         d,
@@ -1213,4 +1220,198 @@ fn names_inside_files_are_found_beside_the_file_that_names_them() {
     assert_eq!(models.len(), 2, "{models:?}");
     let psd = models[1]["terms"][0]["psd_at_1hz"].as_f64().unwrap();
     assert!((psd / 9e-6 - 1.0).abs() < 1e-12, "{psd}");
+}
+
+/// Issue 27, class 6: the scale-free analyses of data (deviation, noise type, intervals,
+/// Welch and LPSD spectra, the IEEE 952 fit and its bootstrap) of data at 1e±200 are those of
+/// the same data at unit size, rescaled; what f64 cannot hold is refused by name.
+#[test]
+fn extreme_magnitudes_are_rescaled_or_refused_never_zero() {
+    use gfins::allan::confidence::overlapping_adev_with_ci;
+    use gfins::allan::fit::{fit_ieee952, fit_series, FitTerm};
+    use gfins::psd::lpsd::{lpsd, LpsdSettings};
+    let mut rng = crate::util::Rng::new(27);
+    let y: Vec<f64> = (0..4096).map(|_| rng.normal()).collect();
+    let close = |a: f64, b: f64, what: &str| {
+        assert!((a / b - 1.0).abs() < 1e-12, "{what}: {a:e} vs {b:e}");
+    };
+    let taus = [1.0, 4.0, 16.0, 64.0, 256.0];
+    let terms = [FitTerm::White, FitTerm::Flicker, FitTerm::RandomWalk];
+    let base = overlapping_adev_with_ci(&y, 1.0, &taus, 0.683).unwrap();
+    let (f0, p0) = gfins::psd::welch(&y, 1.0, 512).unwrap();
+    let l0 = lpsd(&y, 1.0, &LpsdSettings::new(30)).unwrap();
+    let fit0 = fit_series(&y, 1.0, &terms, 20, 5).unwrap();
+    // 1e±150 keep their squares (1e±300) normal; the deviation alone goes further.
+    for k in [1e200, 1e150, 3e-120, 1e-150] {
+        let z: Vec<f64> = y.iter().map(|v| v * k).collect();
+        let d = overlapping_adev_with_ci(&z, 1.0, &taus, 0.683).unwrap();
+        assert_eq!(d.noise_alpha, base.noise_alpha, "{k}");
+        assert_eq!(d.edf, base.edf, "{k}");
+        for i in 0..taus.len() {
+            close(d.adev[i], k * base.adev[i], "adev");
+            close(
+                d.adev_lo[i].unwrap(),
+                k * base.adev_lo[i].unwrap(),
+                "adev_lo",
+            );
+        }
+        let fit = fit_series(&z, 1.0, &terms, 20, 5).unwrap();
+        for (c, c0) in fit.coefficients.iter().zip(&fit0.coefficients) {
+            assert_eq!(c.resolved, c0.resolved, "{k} {}", c.symbol);
+            if c0.value > 0.0 {
+                close(c.value, k * c0.value, &c.symbol);
+            }
+            close(c.sigma, k * c0.sigma, &c.symbol);
+        }
+        let table = fit_ieee952(&base.tau_s, &d.adev, None, &terms).unwrap();
+        let table0 = fit_ieee952(&base.tau_s, &base.adev, None, &terms).unwrap();
+        for (c, c0) in table.coefficients.iter().zip(&table0.coefficients) {
+            if c0.value > 0.0 {
+                close(c.value, k * c0.value, &c.symbol);
+            }
+        }
+        if !(k * k).is_normal() {
+            let e = gfins::psd::welch(&z, 1.0, 512).unwrap_err().to_string();
+            assert!(e.contains("data") && e.contains("square"), "{e}");
+            continue;
+        }
+        let (f, p) = gfins::psd::welch(&z, 1.0, 512).unwrap();
+        assert_eq!(f, f0);
+        for (a, b) in p.iter().zip(&p0).skip(1) {
+            close(*a, k * k * b, "welch");
+        }
+        let l = lpsd(&z, 1.0, &LpsdSettings::new(30)).unwrap();
+        for i in 0..l.psd.len() {
+            close(l.psd[i], k * k * l0.psd[i], "lpsd");
+            if let (Some(a), Some(b)) = (l.psd_std[i], l0.psd_std[i]) {
+                close(a, k * k * b, "psd_std");
+            }
+        }
+    }
+    // Refused by name: a spectrum whose scale (the square) f64 cannot hold, subnormal data,
+    // a constant series in the fit.
+    let tiny: Vec<f64> = y.iter().map(|v| v * 1e-300).collect();
+    let e = gfins::psd::welch(&tiny, 1.0, 512).unwrap_err().to_string();
+    assert!(e.contains("data") && e.contains("square"), "{e}");
+    let e = lpsd(&tiny, 1.0, &LpsdSettings::new(30))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("data") && e.contains("square"), "{e}");
+    assert!(overlapping_adev_with_ci(&tiny, 1.0, &taus, 0.683).is_ok());
+    let sub: Vec<f64> = y.iter().map(|v| v * 1e-310).collect();
+    let e = gfins::allan::overlapping_adev(&sub, 1.0, &taus)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("data") && e.contains("subnormal"), "{e}");
+    let e = fit_series(&vec![3.0; 4096], 1.0, &terms, 0, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("data") && e.contains("constant"), "{e}");
+}
+
+/// Issue 27, class 6, the model side: the engine is not scale-free (the leakage squares the
+/// PSD), so a level whose square leaves f64 is refused by name, and inside the domain the
+/// ADEVs scale exactly (the direct terms dominate) instead of coming out 0.
+#[test]
+fn model_levels_outside_f64_are_refused_and_inside_scale_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let adev_x = |args: &[&str]| -> (Vec<f64>, Vec<f64>) {
+        let mut a = args.to_vec();
+        a.extend(["--format", "json"]);
+        let v: serde_json::Value = serde_json::from_str(&crate::cli::succeeds(&a)).unwrap();
+        let x = |k: &str| -> Vec<f64> {
+            v[k]["x"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        (x("linear_acceleration_adev"), x("angular_velocity_adev"))
+    };
+    // The angular velocity is a direct term: exactly linear in the noise scale. The linear
+    // acceleration's leakage share scales as the noise scale itself (it is the PSD's
+    // square), so below ~1e-20 it is gone to rounding and the deviation is exactly linear too.
+    let (_, ang) = adev_x(&["predict", "hf"]);
+    let (mid, _) = adev_x(&["predict", "hf", "--noise-scale", "1e-60"]);
+    let (qlin, qang) = adev_x(&["predict", "hf", "--noise-scale", "1e-120"]);
+    for (a, b) in qang.iter().zip(&ang) {
+        assert!(
+            *a > 0.0 && (a / b / 1e-120 - 1.0).abs() < 1e-9,
+            "{a:e} vs {b:e}"
+        );
+    }
+    for (a, b) in qlin.iter().zip(&mid) {
+        assert!(
+            *a > 0.0 && (a / b / 1e-60 - 1.0).abs() < 1e-9,
+            "{a:e} vs {b:e}"
+        );
+    }
+    let tiny = model_with(
+        d,
+        "tiny.toml",
+        "kind = \"power_law\"\nasd_at_1hz = 1e-170\nexponent = 0.0",
+    );
+    fails(
+        &["predict", tiny.to_str().unwrap()],
+        &["tiny.toml", "asd_at_1hz", "normal range"],
+    );
+    let faint = model_with(
+        d,
+        "faint.toml",
+        "kind = \"power_law\"\npsd_at_1hz = 1e-260\nexponent = 0.0",
+    );
+    for cmd in ["predict", "simulate"] {
+        fails(
+            &[cmd, faint.to_str().unwrap()],
+            &[
+                "model",
+                "largest PSD",
+                "1.000e-260",
+                "outside [1e-250, 1e100]",
+            ],
+        );
+    }
+    fails(
+        &["predict", "lf", "--noise-scale", "1e-160"],
+        &["--noise-scale", "normal range"],
+    );
+    // Resonator terms name the fields written, not derived ones (class 16).
+    let resonator = |extra: &str| {
+        format!(
+            "kind = \"resonator\"\nmass_kg = 1e-3\nresonance_hz = 5.0\nquality_factor = 1e5\n\
+             temperature_k = 300.0\n{extra}"
+        )
+    };
+    for (extra, needle) in [
+        (
+            "readout_displacement_asd_m = 1e170",
+            "readout_displacement_asd_m",
+        ),
+        (
+            "readout_displacement_asd_m = 1e-170",
+            "readout_displacement_asd_m",
+        ),
+        (
+            "readout_displacement_asd_m = 1e10\nreadout_corner_hz = 1e300\n",
+            "readout_corner_hz",
+        ),
+    ] {
+        let m = model_with(d, "r.toml", &resonator(extra));
+        let out = gfins()
+            .args(["predict", m.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(needle),
+            "{extra}: {err}"
+        );
+        assert!(!err.contains("displacement_psd_at_1hz"), "{err}");
+    }
+    fails(
+        &["predict", "lf", "--noise-scale", "1e60"],
+        &["model", "largest PSD", "after the noise scale 1e60"],
+    );
 }

@@ -44,13 +44,15 @@ fn matches_the_lpsd_package() {
         assert!((ours.frequency_hz[i] / f[i] - 1.0).abs() < 1e-12, "f[{i}]");
         let (a, b) = (ours.psd[i], reference.psd_values()[i]);
         let k = ours.averages[i];
+        // One segment has no spread to report (issue 27, class 7); two or more have one.
+        assert_eq!(ours.psd_std[i].is_some(), k >= 2, "{i} (K = {k})");
         if k == 1 {
             assert!((a / b - 1.0).abs() < 1e-6, "{i}: {a} vs {b}");
         } else {
             // The two means differ by one segment's share, (X₀ − mean)/K, of SD ≈ psd_std/K:
             // well inside the standard error psd_std/√(K − 1); 4 of it leaves room for the
             // package's float32 output and the overlap's correlation.
-            let se = ours.psd_std[i] / (k as f64 - 1.0).sqrt();
+            let se = ours.psd_std[i].unwrap() / (k as f64 - 1.0).sqrt();
             assert!(
                 (a - b).abs() <= 4.0 * se,
                 "{i} (K = {k}): {a} vs {b}, se {se}"
@@ -78,7 +80,11 @@ fn white_noise_level_and_spread() {
         let idx: Vec<usize> = (0..r.psd.len()).filter(|&i| r.averages[i] >= 100).collect();
         assert!(idx.len() > 50, "{window:?}: {} points", idx.len());
         let level = idx.iter().map(|&i| r.psd[i]).sum::<f64>() / idx.len() as f64;
-        let spread = idx.iter().map(|&i| r.psd_std[i] / r.psd[i]).sum::<f64>() / idx.len() as f64;
+        let spread = idx
+            .iter()
+            .map(|&i| r.psd_std[i].unwrap() / r.psd[i])
+            .sum::<f64>()
+            / idx.len() as f64;
         // Each point's mean of K ≥ 100 exponential segments has relative SD ≈ 0.1 (a little
         // more with 50 % overlap); neighbouring points share data, so the > 50 points give the
         // level to ~1.5 %: 3 % is 2σ. One segment's |DFT|² has sd/mean = 1; its estimate from
@@ -142,7 +148,11 @@ fn cli_output_loads_as_a_measured_term() {
     assert_eq!(spec.frequency_hz().len(), direct.frequency_hz.len());
     for i in 0..direct.psd.len() {
         assert!((spec.psd_values()[i] / direct.psd[i] - 1.0).abs() < 1e-12);
-        assert!((spec.psd_std().unwrap()[i] - direct.psd_std[i]).abs() <= 1e-12 * direct.psd[i]);
+        // The round trip keeps the std where it is known and leaves it unknown elsewhere.
+        match (spec.psd_std().unwrap()[i], direct.psd_std[i]) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-12 * direct.psd[i], "{i}"),
+            (a, b) => assert_eq!(a, b, "{i}"),
+        }
     }
     assert!((spec.psd(direct.frequency_hz[3]) / direct.psd[3] - 1.0).abs() < 1e-12);
     for (args, needle) in [

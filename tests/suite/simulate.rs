@@ -423,14 +423,15 @@ fn gaussian_deviates_have_normal_moments_and_tails() {
 
 #[test]
 fn generator_levels_scale_exactly_for_any_psd_level() {
-    // The f32 shaping is normalised: scaling the model's ASD by 1e80 (and 1e-80) scales the
+    // The f32 shaping is normalised: scaling the model's ASD by 1e40 (and 1e-80) scales the
     // simulated angular-acceleration ASD (a direct term) by the same factor, to f64 rounding.
+    // (1e40 takes lf's largest PSD to 3e71, inside the models' domain [1e-250, 1e100].)
     let lf = load_model("lf".as_ref()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
     let mut s = SimulationSettings::new(Record::new(1.0, 500.0).unwrap());
     s.runs = 3;
     let base = simulate(&lf, &cube, &s, &quiet).unwrap();
-    for k in [1e80, 1e-80] {
+    for k in [1e40, 1e-80] {
         let big = simulate(&lf.clone().scaled(k).unwrap(), &cube, &s, &quiet).unwrap();
         for (a, b) in base
             .angular_acceleration_asd
