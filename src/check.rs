@@ -110,9 +110,21 @@ pub struct Comparison {
     pub ratio_sigma: f64,
     /// Tolerance applied.
     pub tolerance: f64,
-    /// `|ratio − 1| ≤ tolerance`.
+    /// `|ratio − 1| ≤ tolerance`; for a cancelled output, that the simulation cancels too.
     pub pass: bool,
+    /// The design cancels this output exactly (a fully common-mode noise on a symmetric
+    /// array): its prediction is round-off, below [`CANCELLED_FRACTION`] of the largest axis
+    /// of the same quantity at the same point, and it passes when the simulated value is round-off too. The
+    /// ratio of two round-offs says nothing.
+    #[serde(default)]
+    pub cancelled: bool,
 }
+
+/// Below this fraction of the largest axis of the same quantity at the same band, τ or time,
+/// an output is taken as cancelled by the design (its square for a PSD). Round-off in the
+/// gains is ~1e-16 of them, so round-off is never this large, and a real output this small
+/// would need a design 1e9 times more sensitive on one axis than on another.
+pub const CANCELLED_FRACTION: f64 = 1e-9;
 
 /// The result of `gfins check`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -154,6 +166,41 @@ fn zero_prediction(quantity: Checked, axis: Axis, model: &AccelerometerModel) ->
             model.name()
         ),
     )
+}
+
+/// Marks the outputs the design cancels ([`Comparison::cancelled`]): at each point (a band,
+/// τ or time) of each quantity, the axes predicted below [`CANCELLED_FRACTION`] of the
+/// largest axis there (its square for a spectrum). Such a comparison passes when its
+/// simulated value is as small beside the largest simulated axis there.
+fn mark_cancelled(comparisons: &mut [Comparison]) {
+    let same = |a: &Comparison, b: &Comparison| {
+        a.quantity == b.quantity
+            && a.lo.to_bits() == b.lo.to_bits()
+            && a.hi.to_bits() == b.hi.to_bits()
+    };
+    let marks: Vec<Option<bool>> = comparisons
+        .iter()
+        .map(|c| {
+            let (pmax, smax) = comparisons
+                .iter()
+                .filter(|o| same(o, c))
+                .fold((0.0f64, 0.0f64), |(p, s), o| {
+                    (p.max(o.predicted), s.max(o.simulated))
+                });
+            let frac = if c.quantity.is_psd() {
+                CANCELLED_FRACTION * CANCELLED_FRACTION
+            } else {
+                CANCELLED_FRACTION
+            };
+            (pmax > 0.0 && c.predicted < frac * pmax).then(|| c.simulated <= frac * smax)
+        })
+        .collect();
+    for (c, m) in comparisons.iter_mut().zip(marks) {
+        if let Some(pass) = m {
+            c.cancelled = true;
+            c.pass = pass;
+        }
+    }
 }
 
 fn interp_loglog(x: &[f64], y: &[f64], at: f64) -> f64 {
@@ -264,10 +311,10 @@ pub fn check_sensors(
                     .map(|&f| interp_loglog(&budget.frequency_hz, &pred, f))
                     .sum::<f64>()
                     / bins.len() as f64;
-                if p.is_nan() || p <= 0.0 {
+                if p.is_nan() || p < 0.0 {
                     return Err(zero_prediction(quantity, axis, model));
                 }
-                let ratio = ms.mean / p;
+                let ratio = if p > 0.0 { ms.mean / p } else { 0.0 };
                 comparisons.push(Comparison {
                     quantity,
                     axis,
@@ -276,9 +323,10 @@ pub fn check_sensors(
                     simulated: ms.mean,
                     predicted: p,
                     ratio,
-                    ratio_sigma: ms.sem / p,
+                    ratio_sigma: if p > 0.0 { ms.sem / p } else { 0.0 },
                     tolerance: psd_tolerance,
                     pass: (ratio - 1.0).abs() <= psd_tolerance,
+                    cancelled: false,
                 });
             }
         }
@@ -303,10 +351,10 @@ pub fn check_sensors(
                 let ms = sim_avar.get(a)[i];
                 let s = ms.mean.sqrt();
                 let p = pred_adev.get(a)[i];
-                if p.is_nan() || p <= 0.0 {
+                if p.is_nan() || p < 0.0 {
                     return Err(zero_prediction(quantity, axis, model));
                 }
-                let ratio = s / p;
+                let ratio = if p > 0.0 { s / p } else { 0.0 };
                 comparisons.push(Comparison {
                     quantity,
                     axis,
@@ -315,9 +363,14 @@ pub fn check_sensors(
                     simulated: s,
                     predicted: p,
                     ratio,
-                    ratio_sigma: 0.5 * ratio * ms.sem / ms.mean,
+                    ratio_sigma: if ms.mean > 0.0 {
+                        0.5 * ratio * ms.sem / ms.mean
+                    } else {
+                        0.0
+                    },
                     tolerance: adev_tolerance,
                     pass: (ratio - 1.0).abs() <= adev_tolerance,
+                    cancelled: false,
                 });
             }
         }
@@ -351,10 +404,10 @@ pub fn check_sensors(
                         continue;
                     }
                     let (s, p) = (sim_q.get(a)[i], pred_q.get(a)[i]);
-                    if p.is_nan() || p <= 0.0 {
+                    if p.is_nan() || p < 0.0 {
                         return Err(zero_prediction(quantity, axis, model));
                     }
-                    let ratio = s / p;
+                    let ratio = if p > 0.0 { s / p } else { 0.0 };
                     comparisons.push(Comparison {
                         quantity,
                         axis,
@@ -366,6 +419,7 @@ pub fn check_sensors(
                         ratio_sigma: 0.95 * ratio / (sim.runs as f64).sqrt(),
                         tolerance: adev_tolerance,
                         pass: (ratio - 1.0).abs() <= adev_tolerance,
+                        cancelled: false,
                     });
                 }
             }
@@ -380,6 +434,11 @@ pub fn check_sensors(
                  record"
             ),
         ));
+    }
+    mark_cancelled(&mut comparisons);
+    if let Some(c) = comparisons.iter().find(|c| !(c.predicted > 0.0)) {
+        // Every output of its kind is zero: nothing is left to compare.
+        return Err(zero_prediction(c.quantity, c.axis, model));
     }
     let in_domain =
         budget.feedback_index <= crate::geometry::FEEDBACK_INDEX_LIMIT && sim.diverged_runs == 0;
@@ -412,4 +471,57 @@ pub fn check_sensors(
         budget,
         simulation: sim,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(quantity: Checked, predicted: f64, simulated: f64) -> Comparison {
+        Comparison {
+            quantity,
+            axis: Axis::X,
+            lo: 1.0,
+            hi: 1.0,
+            simulated,
+            predicted,
+            ratio: simulated / predicted,
+            ratio_sigma: 0.0,
+            tolerance: 0.15,
+            pass: (simulated / predicted - 1.0).abs() <= 0.15,
+            cancelled: false,
+        }
+    }
+
+    #[test]
+    fn cancelled_outputs_pass_only_when_both_sides_cancel() {
+        let mut c = vec![
+            row(Checked::LinearAccelerationAdev, 1e-3, 1.01e-3),
+            // Round-off on both sides: cancelled, passes although the ratio is 0.5.
+            row(Checked::LinearAccelerationAdev, 2e-20, 1e-20),
+            // The prediction cancels but the simulation does not: fails.
+            row(Checked::LinearAccelerationAdev, 2e-20, 1e-4),
+            // A small but real output (1e-6 of the largest) is compared as usual.
+            row(Checked::LinearAccelerationAdev, 1e-9, 2e-9),
+            // Spectra are judged against the square: 1e-30 of the largest is round-off...
+            row(Checked::LinearAccelerationPsd, 1.0, 1.0),
+            row(Checked::LinearAccelerationPsd, 1e-30, 3e-30),
+            // ...1e-12 is not.
+            row(Checked::LinearAccelerationPsd, 1e-12, 3e-12),
+        ];
+        mark_cancelled(&mut c);
+        let got: Vec<(bool, bool)> = c.iter().map(|c| (c.cancelled, c.pass)).collect();
+        assert_eq!(
+            got,
+            [
+                (false, true),
+                (true, true),
+                (true, false),
+                (false, false),
+                (false, true),
+                (true, true),
+                (false, false)
+            ]
+        );
+    }
 }

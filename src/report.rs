@@ -571,15 +571,19 @@ impl Report for crate::check::CheckReport {
             } else {
                 format!("{}", c.lo)
             };
+            let ratio = if c.cancelled {
+                // Both sides are round-off of an output the design cancels.
+                format!("{:<13}", "cancels")
+            } else {
+                format!("{:.3} ± {:.3}", c.ratio, c.ratio_sigma)
+            };
             s += &format!(
-                "{:<26} {:<4}  {:<26} {} {}  {:.3} ± {:.3}  {:.2}  {}\n",
+                "{:<26} {:<4}  {:<26} {} {}  {ratio}  {:.2}  {}\n",
                 c.quantity,
                 c.axis,
                 range,
                 sci(c.simulated),
                 sci(c.predicted),
-                c.ratio,
-                c.ratio_sigma,
                 c.tolerance,
                 if c.pass { "ok" } else { "FAIL" }
             );

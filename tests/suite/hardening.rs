@@ -1415,3 +1415,50 @@ fn model_levels_outside_f64_are_refused_and_inside_scale_exactly() {
         &["model", "largest PSD", "after the noise scale 1e60"],
     );
 }
+
+/// Issue 27, class 9: outputs a design cancels exactly (fully common-mode noise on the cube:
+/// the linear x and angular x, z axes) are round-off on both sides; `check` marks them
+/// cancelled instead of failing on the ratio of two round-offs, and still compares the rest.
+#[test]
+fn check_of_a_fully_common_mode_model_compares_what_does_not_cancel() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model_with(
+        dir.path(),
+        "cm.toml",
+        "kind = \"power_law\"\nasd_at_1hz = 1e-3\nexponent = 0.0\ncommon_mode_fraction = 1.0",
+    );
+    let out = crate::cli::succeeds(&[
+        "check",
+        m.to_str().unwrap(),
+        "--runs",
+        "8",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["pass"], true);
+    let rows = v["comparisons"].as_array().unwrap();
+    let cancelled: Vec<&serde_json::Value> =
+        rows.iter().filter(|c| c["cancelled"] == true).collect();
+    let compared = rows.len() - cancelled.len();
+    assert!(
+        !cancelled.is_empty() && compared >= 10,
+        "{} {compared}",
+        cancelled.len()
+    );
+    for c in &cancelled {
+        // Both sides are ~1e-16 of the outputs that do not cancel.
+        assert!(c["predicted"].as_f64().unwrap() < 1e-15, "{c}");
+        assert!(c["simulated"].as_f64().unwrap() < 1e-15, "{c}");
+    }
+    assert!(rows
+        .iter()
+        .any(|c| c["quantity"] == "linear_acceleration_adev"
+            && c["axis"] == "x"
+            && c["cancelled"] == true));
+    let table = crate::cli::succeeds(&["check", m.to_str().unwrap(), "--runs", "8"]);
+    assert!(
+        table.contains("cancels") && table.contains("PASS"),
+        "{table}"
+    );
+}
