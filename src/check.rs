@@ -192,7 +192,7 @@ fn mark_cancelled(comparisons: &mut [Comparison]) {
             } else {
                 CANCELLED_FRACTION
             };
-            (pmax > 0.0 && c.predicted < frac * pmax).then(|| c.simulated <= frac * smax)
+            (pmax > 0.0 && c.predicted < frac * pmax).then_some(c.simulated <= frac * smax)
         })
         .collect();
     for (c, m) in comparisons.iter_mut().zip(marks) {
@@ -436,8 +436,11 @@ pub fn check_sensors(
         ));
     }
     mark_cancelled(&mut comparisons);
-    if let Some(c) = comparisons.iter().find(|c| !(c.predicted > 0.0)) {
-        // Every output of its kind is zero: nothing is left to compare.
+    if let Some(c) = comparisons
+        .iter()
+        .find(|c| c.predicted <= 0.0 && !c.cancelled)
+    {
+        // Every axis of this output is zero: nothing is left to compare.
         return Err(zero_prediction(c.quantity, c.axis, model));
     }
     let in_domain =
