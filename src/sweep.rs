@@ -40,6 +40,14 @@ use crate::propagation::{DesignSummary, LeakageModel, Predictor, Settings};
 use crate::psd::AccelerometerModel;
 use crate::record::Record;
 
+/// Memory of a prepared engine per frequency bin, bytes: `gfins predict lf --duration-s
+/// 1.6e7` (8 million bins) peaks at 1.67 GB, 200 B a bin; 256 leaves room.
+pub const ENGINE_BYTES_PER_BIN: f64 = 256.0;
+
+/// Most memory of prepared engines a sweep holds at once, bytes (1 GiB): engines beyond it
+/// are prepared after the designs of the earlier ones are done and those engines dropped.
+pub const ENGINE_BATCH_BYTES: f64 = (1u64 << 30) as f64;
+
 /// Most designs a sweep may have (a 1000 × 1000 product).
 pub const MAX_DESIGNS: usize = 1_000_000;
 
@@ -584,78 +592,160 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         design_key.push(k);
     }
     let first_design = |k: usize| design_key.iter().position(|&x| x == k).unwrap_or(0);
-    let engines: Vec<Predictor> = keys
-        .par_iter()
-        .zip(&settings)
+    // Memory: each prepared engine holds ~ENGINE_BYTES_PER_BIN per frequency bin. Engines are
+    // prepared in batches of at most ENGINE_BATCH_BYTES (one engine alone when larger), their
+    // designs evaluated, and the batch dropped before the next; a design with per-sensor
+    // models prepares its own engine on each thread. The peak goes through the estimate
+    // before any work.
+    let engine_bytes: Vec<f64> = settings
+        .iter()
         .enumerate()
-        .map(|(k, (key, s))| {
-            Predictor::new(&models[&key.model], s).map_err(|e| in_design(first_design(k), e))
+        .map(|(k, s)| {
+            s.record
+                .bins()
+                .map(|b| b as f64 * ENGINE_BYTES_PER_BIN)
+                .map_err(|e| in_design(first_design(k), e))
         })
         .collect::<Result<_>>()?;
+    let mut batches: Vec<Vec<usize>> = Vec::new();
+    let mut held = f64::INFINITY;
+    for (k, &b) in engine_bytes.iter().enumerate() {
+        if held + b > ENGINE_BATCH_BYTES {
+            batches.push(Vec::new());
+            held = 0.0;
+        }
+        held += b;
+        if let Some(last) = batches.last_mut() {
+            last.push(k);
+        }
+    }
+    let batch_peak = batches
+        .iter()
+        .map(|ks| ks.iter().map(|&k| engine_bytes[k]).sum::<f64>())
+        .fold(0.0, f64::max);
+    let per_sensor_peak = designs
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| {
+            text(d, "array").is_some_and(|a| arrays[a].sensor_models.iter().any(Option::is_some))
+        })
+        .map(|(i, _)| engine_bytes[design_key[i]])
+        .fold(0.0, f64::max)
+        * 2.0
+        * rayon::current_num_threads() as f64;
+    let need = batch_peak + per_sensor_peak;
+    if need > crate::simulate::MAX_MEMORY_BYTES as f64 {
+        return Err(Error::TooLarge {
+            unit: "bytes of memory",
+            what: format!(
+                "a sweep of {n} designs over {} distinct record{} (the largest engine {:.0} \
+                 MB{})",
+                settings.len(),
+                if settings.len() == 1 { "" } else { "s" },
+                engine_bytes.iter().fold(0.0f64, |a, &b| a.max(b)) / 1e6,
+                if per_sensor_peak > 0.0 {
+                    format!(
+                        ", prepared again on each of {} threads for per-sensor models",
+                        rayon::current_num_threads()
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+            needed: need.min(u64::MAX as f64) as u64,
+            limit: crate::simulate::MAX_MEMORY_BYTES,
+            hint: "shorten the records, lower the sample rates, or use fewer threads".into(),
+        });
+    }
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let rows: Vec<Vec<Cell>> = (0..n)
-        .into_par_iter()
-        .map(|i| -> Result<Vec<Cell>> {
-            let d = &designs[i];
-            let engine = &engines[design_key[i]];
-            let half = num(d, "half_size_m");
-            let spec_a = text(d, "array").map(|a| &arrays[a]);
-            let array = match spec_a {
-                Some(s) => s.at_size(half),
-                None => SensorArray::cube(half.unwrap_or(0.25)),
+    let evaluate = |i: usize, engine: &Predictor| -> Result<Vec<Cell>> {
+        let d = &designs[i];
+
+        let half = num(d, "half_size_m");
+        let spec_a = text(d, "array").map(|a| &arrays[a]);
+        let array = match spec_a {
+            Some(s) => s.at_size(half),
+            None => SensorArray::cube(half.unwrap_or(0.25)),
+        }
+        .map_err(|e| in_design(i, e))?;
+        let array = match text(d, "estimator") {
+            Some(e) => {
+                array.with_estimator(e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?)
             }
-            .map_err(|e| in_design(i, e))?;
-            let array = match text(d, "estimator") {
-                Some(e) => {
-                    array.with_estimator(e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?)
-                }
-                None => array,
-            };
-            let k = num(d, "noise_scale").unwrap_or(1.0);
-            let per_sensor = spec_a.filter(|s| s.sensor_models.iter().any(Option::is_some));
-            let summary = match per_sensor {
-                None => engine.summary(&array, k),
-                Some(s) => {
-                    let base = engine.model().clone().scaled(k)?;
-                    let sm = s.sensor_models(&base, k)?;
-                    predict_sensors(&sm, &array, engine.settings()).map(|b| DesignSummary::of(&b))
-                }
+            None => array,
+        };
+        let k = num(d, "noise_scale").unwrap_or(1.0);
+        let per_sensor = spec_a.filter(|s| s.sensor_models.iter().any(Option::is_some));
+        let summary = match per_sensor {
+            None => engine.summary(&array, k),
+            Some(s) => {
+                let base = engine.model().clone().scaled(k)?;
+                let sm = s.sensor_models(&base, k)?;
+                predict_sensors(&sm, &array, engine.settings()).map(|b| DesignSummary::of(&b))
             }
-            .map_err(|e| in_design(i, e))?;
-            let mut row: Vec<Cell> = spec
-                .axes
-                .iter()
-                .map(|(name, _)| match get(d, name) {
-                    Some(Value::Num(v)) => Cell::Num(*v),
-                    Some(Value::Text(s)) => Cell::Text(s.clone()),
-                    None => Cell::Empty,
-                })
-                .collect();
-            for q in [
-                &summary.linear_acceleration_adev,
-                &summary.angular_velocity_adev,
-            ] {
-                for a in 0..3 {
-                    row.extend(q.get(a).iter().map(|&v| Cell::Num(v)));
-                }
+        }
+        .map_err(|e| in_design(i, e))?;
+        let mut row: Vec<Cell> = spec
+            .axes
+            .iter()
+            .map(|(name, _)| match get(d, name) {
+                Some(Value::Num(v)) => Cell::Num(*v),
+                Some(Value::Text(s)) => Cell::Text(s.clone()),
+                None => Cell::Empty,
+            })
+            .collect();
+        for q in [
+            &summary.linear_acceleration_adev,
+            &summary.angular_velocity_adev,
+        ] {
+            for a in 0..3 {
+                row.extend(q.get(a).iter().map(|&v| Cell::Num(v)));
             }
-            for q in [
-                &summary.position_error_p95_reaches_1m_s,
-                &summary.orientation_error_p95_reaches_2pi_s,
-                &summary.leakage_crossover_hz,
-            ] {
-                for a in 0..3 {
-                    row.push(q.get(a).map_or(Cell::Empty, Cell::Num));
-                }
+        }
+        for q in [
+            &summary.position_error_p95_reaches_1m_s,
+            &summary.orientation_error_p95_reaches_2pi_s,
+            &summary.leakage_crossover_hz,
+        ] {
+            for a in 0..3 {
+                row.push(q.get(a).map_or(Cell::Empty, Cell::Num));
             }
-            row.push(Cell::Text(summary.warnings.join("; ")));
-            let c = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if c % 256 == 0 || c == n {
-                progress(c);
-            }
-            Ok(row)
-        })
-        .collect::<Result<_>>()?;
+        }
+        row.push(Cell::Text(summary.warnings.join("; ")));
+        let c = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if c % 256 == 0 || c == n {
+            progress(c);
+        }
+        Ok(row)
+    };
+    let mut rows: Vec<Option<Vec<Cell>>> = vec![None; n];
+    for ks in &batches {
+        let engines: Vec<(usize, Predictor)> = ks
+            .par_iter()
+            .map(|&k| {
+                let key = &keys[k];
+                Predictor::new(&models[&key.model], &settings[k])
+                    .map(|p| (k, p))
+                    .map_err(|e| in_design(first_design(k), e))
+            })
+            .collect::<Result<_>>()?;
+        let mine: Vec<usize> = (0..n).filter(|&i| ks.contains(&design_key[i])).collect();
+        let done_rows: Vec<(usize, Vec<Cell>)> = mine
+            .par_iter()
+            .map(|&i| {
+                let engine = engines
+                    .iter()
+                    .find(|(k, _)| *k == design_key[i])
+                    .map(|(_, p)| p)
+                    .ok_or_else(|| Error::invalid("sweep", "internal: no engine for a design"))?;
+                evaluate(i, engine).map(|r| (i, r))
+            })
+            .collect::<Result<_>>()?;
+        for (i, r) in done_rows {
+            rows[i] = Some(r);
+        }
+    }
+    let rows: Vec<Vec<Cell>> = rows.into_iter().flatten().collect();
     let mut columns: Vec<String> = spec.axes.iter().map(|(k, _)| k.clone()).collect();
     columns.extend(output_columns(&spec.tau_s));
     Ok(SweepTable { columns, rows })

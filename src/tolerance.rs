@@ -54,8 +54,17 @@ pub const MAX_SCALE_FACTOR_PPM: f64 = 1e5;
 /// Largest misplacement tolerance, as a fraction of the smallest distance of a sensor from
 /// the centre: 0.1, the same first-order reasoning (the lever arm r enters as r + δr).
 pub const MAX_MISPLACEMENT_FRACTION: f64 = 0.1;
-/// Largest `draws × samples` accepted (each draw runs the record four times).
-pub const MAX_WORK: u64 = 2_000_000_000;
+/// Largest `draws × samples` accepted (each draw runs the record five times): 3e8, about a
+/// minute on 2 cores (`gfins tolerance lf --gravity --misalignment-rad 1e-4
+/// --sample-rate-hz 1 --duration-s 1000 --draws 20000`: 2e7 sample-draws in 3.7 s).
+pub const MAX_WORK: u64 = 300_000_000;
+
+/// Memory kept per draw and output time, bytes: five runs, each a position and an orientation
+/// error of 3 f64 (240 B), with their vectors' growth and the transposes the percentiles
+/// sort. Measured (peak RSS, 20 000 and 80 000 draws of `gfins tolerance lf --gravity
+/// --misalignment-rad 1e-4 --sample-rate-hz 1`): 454 B per draw and point at 200 s (72
+/// output times), 465 B at 20 s (19).
+const BYTES_PER_DRAW_POINT: f64 = 480.0;
 /// Relative difference between the exact-geometry and first-order 95 % bounds from which
 /// second order "matters" ([`ToleranceReport::second_order_from_s`]).
 pub const SECOND_ORDER_THRESHOLD: f64 = 0.1;
@@ -631,6 +640,20 @@ pub fn tolerance(
             needed: n64.saturating_mul(s.draws as u64),
             limit: MAX_WORK,
             hint: "lower --draws, --sample-rate-hz or --duration-s".into(),
+        });
+    }
+    let points = record.output_indices().len() as f64;
+    let need = s.draws as f64 * (points * BYTES_PER_DRAW_POINT + 1024.0);
+    if need > crate::simulate::MAX_MEMORY_BYTES as f64 {
+        return Err(Error::TooLarge {
+            unit: "bytes of memory",
+            what: format!(
+                "{} draws, each keeping {points} output times of five runs",
+                s.draws
+            ),
+            needed: need as u64,
+            limit: crate::simulate::MAX_MEMORY_BYTES,
+            hint: "lower --draws".into(),
         });
     }
     // The noise alone, on the same inputs.

@@ -1462,3 +1462,101 @@ fn check_of_a_fully_common_mode_model_compares_what_does_not_cancel() {
         "{table}"
     );
 }
+
+/// Issue 27, classes 14 and 15: memory and work go through their estimates before any work
+/// (a sweep's engines, prepared again per thread for per-sensor models; tolerance draws that
+/// keep every output time), and the tolerance work limit is about a minute.
+#[test]
+fn sweeps_and_tolerances_estimate_memory_before_working() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "mixed.toml", &cube_with_sensor_model("hf"));
+    let sweep = write(
+        d,
+        "s.toml",
+        "model = \"lf\"\narray = \"mixed.toml\"\n[record]\nsample_rate_hz = 1.0\n\
+         duration_s = 1.6e7\n[axes]\nhalf_size_m = [0.1, 0.2]\n",
+    );
+    let start = std::time::Instant::now();
+    fails(
+        &["sweep", sweep.to_str().unwrap(), "--threads", "4"],
+        &[
+            "bytes of memory",
+            "per-sensor models",
+            "4 threads",
+            "limit of 8589934592",
+        ],
+    );
+    fails(
+        &[
+            "tolerance",
+            "lf",
+            "--gravity",
+            "--misalignment-rad",
+            "1e-4",
+            "--sample-rate-hz",
+            "1",
+            "--duration-s",
+            "200",
+            "--draws",
+            "300000",
+        ],
+        &[
+            "300000 draws",
+            "72 output times",
+            "bytes of memory",
+            "--draws",
+        ],
+    );
+    fails(
+        &[
+            "tolerance",
+            "lf",
+            "--gravity",
+            "--misalignment-rad",
+            "1e-4",
+            "--sample-rate-hz",
+            "1",
+            "--duration-s",
+            "2000",
+            "--draws",
+            "200000",
+        ],
+        &["sample-draws", "limit of 300000000"],
+    );
+    // Refused before any work: three refusals in well under the seconds any of them would run.
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+/// Issue 27, class 14: a sweep over records too large to keep together prepares them in
+/// batches and drops each batch; the rows are those of the same designs swept one by one.
+#[test]
+fn a_sweep_over_many_records_matches_single_designs() {
+    // 6 records of 1e6 bins at 1 Hz, 256 MB estimated each: batches of four and two engines
+    // (at most 1 GiB held); rows 1 and 5 (one of each batch) against the design swept alone.
+    let durations: Vec<String> = (0..6)
+        .map(|i| format!("{}.0", 2e6 + 1e4 * i as f64))
+        .collect();
+    let text = format!(
+        "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 1000.0\n[axes]\n\
+         duration_s = [{}]\n",
+        durations.join(", ")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let all = crate::cli::succeeds(&[
+        "sweep",
+        write(dir.path(), "all.toml", &text).to_str().unwrap(),
+    ]);
+    let rows: Vec<&str> = all.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6);
+    for (i, dur) in durations.iter().enumerate().step_by(4) {
+        let one = text.replace(&format!("[{}]", durations.join(", ")), &format!("[{dur}]"));
+        let p = write(dir.path(), "one.toml", &one);
+        let single = crate::cli::succeeds(&["sweep", p.to_str().unwrap()]);
+        assert_eq!(single.lines().nth(1).unwrap(), rows[i], "{dur}");
+    }
+}
