@@ -49,7 +49,7 @@ pub enum Error {
     #[error("chart: {0}")]
     Plot(String),
     /// A result that is not a finite number (an overflow, or 0/0): refused rather than written.
-    #[error("{quantity} is not finite ({value}) at {at}: the inputs lead outside f64's range; nothing was written (check the model's level, --noise-scale, the motion's amplitudes and the record)")]
+    #[error("{quantity} is not finite ({value}) at {at}: the inputs lead outside f64's range; nothing was written (check the model's level, `noise_scale`, the motion's amplitudes and the record)")]
     NonFinite {
         /// The output quantity (`linear_acceleration_adev (x)`).
         quantity: String,

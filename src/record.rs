@@ -121,7 +121,7 @@ impl Record {
                 ),
                 needed: k.min(u64::MAX as f64) as u64,
                 limit: MAX_BINS,
-                hint: "lower --sample-rate-hz or --duration-s".into(),
+                hint: "lower `sample_rate_hz` or `duration_s`".into(),
             });
         }
         Ok(k as usize)

@@ -153,7 +153,25 @@ pub fn load_sweep(path: &Path) -> Result<SweepSpec> {
 /// # Errors
 /// As [`load_sweep`].
 pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
-    let raw: SweepFile = toml::from_str(text).map_err(|e| crate::io::toml_error(file, text, &e))?;
+    let raw: SweepFile = toml::from_str(text).map_err(|e| {
+        match crate::io::toml_error(file, text, &e) {
+            // A record's fields written at the top: say where they go.
+            Error::Parse { location, message }
+                if ["`sample_rate_hz`", "`duration_s`"]
+                    .iter()
+                    .any(|k| message.starts_with(&format!("unknown field {k}"))) =>
+            {
+                Error::parse(
+                    location,
+                    format!(
+                        "{message}; sample_rate_hz and duration_s go in the [record] table \
+                         (or are axes, under [axes])"
+                    ),
+                )
+            }
+            other => other,
+        }
+    })?;
     let line = |span: std::ops::Range<usize>| crate::io::line_col(text, span.start).0;
     let at = |span: std::ops::Range<usize>, key: &str| format!("{file}:{}: {key}", line(span));
     let scalar = |key: &str, v: &toml::Spanned<toml::Value>| -> Result<Value> {
@@ -511,7 +529,24 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         }
         if let Some(mo) = text(d, "motion") {
             if !motions.contains_key(mo) {
-                let m = load_motion(&spec.resolve(mo, &[])).map_err(|e| in_design(i, e))?;
+                let path = spec.resolve(mo, &[]);
+                if path
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+                {
+                    return Err(in_design(
+                        i,
+                        Error::invalid(
+                            "motion",
+                            format!(
+                                "{mo}: a sweep's motion is a TOML file of sinusoids; a CSV \
+                                 angular velocity is sampled at one rate, which the designs \
+                                 of a sweep may vary"
+                            ),
+                        ),
+                    ));
+                }
+                let m = load_motion(&path).map_err(|e| in_design(i, e))?;
                 motions.insert(mo.to_string(), m);
             }
         }
@@ -654,7 +689,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             ),
             needed: need.min(u64::MAX as f64) as u64,
             limit: crate::simulate::MAX_MEMORY_BYTES,
-            hint: "shorten the records, lower the sample rates, or use fewer threads".into(),
+            hint: "shorten the records, lower the sample rates, or use fewer `threads`".into(),
         });
     }
     let done = std::sync::atomic::AtomicUsize::new(0);

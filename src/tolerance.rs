@@ -614,7 +614,7 @@ pub fn tolerance(
     if t.sigmas().iter().all(|&v| v == 0.0) {
         return Err(Error::invalid(
             "tolerances",
-            "give at least one of --misalignment-rad, --misplacement-m, --scale-factor-ppm",
+            "give at least one of `misalignment_rad`, `misplacement_m`, `scale_factor_ppm`",
         ));
     }
     if !(2..=MAX_DRAWS).contains(&s.draws) {
@@ -639,7 +639,7 @@ pub fn tolerance(
             what: format!("{} draws of {} samples", s.draws, n64),
             needed: n64.saturating_mul(s.draws as u64),
             limit: MAX_WORK,
-            hint: "lower --draws, --sample-rate-hz or --duration-s".into(),
+            hint: "lower `draws`, `sample_rate_hz` or `duration_s`".into(),
         });
     }
     let points = record.output_indices().len() as f64;
@@ -653,7 +653,7 @@ pub fn tolerance(
             ),
             needed: need as u64,
             limit: crate::simulate::MAX_MEMORY_BYTES,
-            hint: "lower --draws".into(),
+            hint: "lower `draws`".into(),
         });
     }
     // The noise alone, on the same inputs.

@@ -158,7 +158,10 @@ impl ArrayArgs {
         let (array, spec) = match &self.array {
             Some(p) => {
                 let spec = load_array_spec(p)?;
-                (spec.at_size(self.half_size_m)?, Some(spec))
+                (
+                    spec.at_size(self.half_size_m).map_err(with_flag_names)?,
+                    Some(spec),
+                )
             }
             None => (
                 SensorArray::cube(self.half_size_m.unwrap_or(0.25))
@@ -210,7 +213,7 @@ impl RecordArgs {
                     path.display()
                 )
             })?;
-        Ok(Record::new(fs, t)?)
+        Record::new(fs, t).map_err(with_flag_names)
     }
 }
 
@@ -368,6 +371,30 @@ impl MonteCarloArgs {
 }
 
 /// A library error with the simulator's setting names turned into the flags that set them.
+/// The library's parameter names, as its messages quote them (`` `duration_s` ``), and the
+/// flags that set them.
+const FLAG_OF: &[(&str, &str)] = &[
+    ("`sample_rate_hz`", "--sample-rate-hz"),
+    ("`duration_s`", "--duration-s"),
+    ("`noise_scale`", "--noise-scale"),
+    ("`runs`", "--runs"),
+    ("`threads`", "--threads"),
+    ("`draws`", "--draws"),
+    ("`schuler = false`", "--no-schuler"),
+    ("`half_size_m`", "--half-size-m"),
+    ("`misalignment_rad`", "--misalignment-rad"),
+    ("`misplacement_m`", "--misplacement-m"),
+    ("`scale_factor_ppm`", "--scale-factor-ppm"),
+];
+
+/// A message with the library's quoted parameter names (`` `duration_s` ``) replaced by
+/// their flags.
+fn flag_names_in(msg: &str) -> String {
+    FLAG_OF
+        .iter()
+        .fold(msg.to_string(), |m, (name, flag)| m.replace(name, flag))
+}
+
 fn with_flag_names(e: gfins::Error) -> anyhow::Error {
     match e {
         gfins::Error::InvalidParameter { field, message } => {
@@ -381,6 +408,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "sample_rate_hz" => "--sample-rate-hz",
                 "duration_s" => "--duration-s",
                 "noise_scale" => "--noise-scale",
+                "half_size_m" => "--half-size-m",
                 "gravity_m_s2" => "--gravity-m-s2",
                 "initial_angular_velocity_error_rad_s" => "--initial-angular-velocity-error-rad-s",
                 "initial_tilt_error_rad" => "--initial-tilt-error-rad",
@@ -486,6 +514,10 @@ pub fn run() -> i32 {
     // No output of a run replaces a file the run read (at any depth: a model named by a sweep,
     // a measured spectrum named by a model, a hard link to either).
     gfins::io::guard_inputs();
+    // Library messages name their parameters in backticks (`duration_s`); on the command line
+    // they are the flags, except in a sweep, whose designs are written with the library's names
+    // (its one flag of the kind, --threads, is still named).
+    let sweep = matches!(cli.command, Command::Sweep(_));
     match dispatch(cli.command) {
         Ok(()) => 0,
         Err(e) if e.downcast_ref::<BrokenPipe>().is_some() => 141,
@@ -502,6 +534,11 @@ pub fn run() -> i32 {
                     msg = format!("{msg}: {c}");
                 }
             }
+            msg = if sweep {
+                msg.replace("`threads`", "--threads")
+            } else {
+                flag_names_in(&msg)
+            };
             eprintln!("error: {}", msg.replace('\n', " "));
             1
         }

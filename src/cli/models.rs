@@ -32,7 +32,9 @@ pub(super) fn cmd_arrays(args: &ArraysArgs) -> Result<()> {
     let mut rows = Vec::new();
     for b in gfins::io::bundled_arrays() {
         let spec = gfins::io::parse_array_spec(b.text, b.path)?;
-        let array = spec.at_size(args.half_size_m)?;
+        let array = spec
+            .at_size(args.half_size_m)
+            .map_err(super::with_flag_names)?;
         let array = match &args.estimator {
             Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
             None => array,

@@ -87,7 +87,7 @@ impl ArraySpec {
     /// The array drawn at `half_size_m` (None: as written).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `--half-size-m` when the file states no
+    /// [`Error::InvalidParameter`] naming `half_size_m` when the file states no
     /// `half_size_m` to rescale from, or the size is not a finite length > 0.
     pub fn at_size(&self, half_size_m: Option<f64>) -> Result<SensorArray> {
         let Some(to) = half_size_m else {
@@ -95,7 +95,7 @@ impl ArraySpec {
         };
         let Some(from) = self.half_size_m else {
             return Err(Error::invalid(
-                "--half-size-m",
+                "half_size_m",
                 format!(
                     "{} states no half_size_m, so its positions cannot be rescaled; edit the \
                      positions or add half_size_m = <the size they are written for>",
@@ -111,7 +111,7 @@ impl ArraySpec {
             .unwrap_or_default();
         let name = format!("{base} (half-size {} m)", crate::error::num(to));
         self.array.rescaled(from, to, name).map_err(|e| match e {
-            Error::InvalidParameter { message, .. } => Error::invalid("--half-size-m", message),
+            Error::InvalidParameter { message, .. } => Error::invalid("half_size_m", message),
             other => other,
         })
     }

@@ -55,7 +55,8 @@ pub fn load_motion(path: &Path) -> Result<Motion> {
     {
         return Err(Error::parse(
             path.display().to_string(),
-            "a sampled angular velocity needs its sample rate: use load_motion_csv",
+            "a CSV motion is an angular velocity sampled at the record's rate, read with that \
+             rate (io::load_motion_csv; the CLI's --motion does this), not a TOML motion file",
         ));
     }
     let file = path.display().to_string();

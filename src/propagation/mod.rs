@@ -540,7 +540,7 @@ impl Predictor {
                     what: "a sampled motion's exact periodogram".into(),
                     needed: record.samples(),
                     limit: EXACT_MAX_SAMPLES,
-                    hint: "shorten --duration-s or describe the motion by sinusoids".into(),
+                    hint: "shorten `duration_s` or describe the motion by sinusoids".into(),
                 });
             }
         }
@@ -574,7 +574,7 @@ impl Predictor {
                         String::new()
                     } else {
                         format!(
-                            " times the noise scale² ({:e}², --noise-scale)",
+                            " times the noise scale² ({:e}², `noise_scale`)",
                             model.asd_scale()
                         )
                     }
@@ -730,7 +730,7 @@ impl Predictor {
                         ""
                     },
                     if settings.navigation.schuler_on() {
-                        " or use --no-schuler"
+                        " or turn off the Schuler loop (`schuler = false`)"
                     } else {
                         ""
                     }

@@ -624,7 +624,7 @@ fn make_plan(
             ),
             needed: n64,
             limit: MAX_SAMPLES,
-            hint: "lower --sample-rate-hz or --duration-s".into(),
+            hint: "lower `sample_rate_hz` or `duration_s`".into(),
         });
     }
     let n = n64 as usize;
@@ -705,7 +705,7 @@ fn make_plan(
             ),
             needed: need.min(u64::MAX as f64) as u64,
             limit: MAX_MEMORY_BYTES,
-            hint: "lower --runs, --duration-s, --sample-rate-hz or --threads".into(),
+            hint: "lower `runs`, `duration_s`, `sample_rate_hz` or `threads`".into(),
         });
     }
     // PSD bands: 3 per decade from the first non-zero bin to Nyquist.

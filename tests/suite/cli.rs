@@ -231,11 +231,11 @@ fn bad_numbers_on_the_command_line() {
     );
     fails(
         &["predict", "lf", "--sample-rate-hz", "0"],
-        &["sample_rate_hz"],
+        &["invalid --sample-rate-hz"],
     );
     fails(
         &["predict", "lf", "--sample-rate-hz", "-5"],
-        &["sample_rate_hz"],
+        &["invalid --sample-rate-hz"],
     );
     fails(
         &["predict", "lf", "--duration-s", "1"],

@@ -1560,3 +1560,72 @@ fn a_sweep_over_many_records_matches_single_designs() {
         assert_eq!(single.lines().nth(1).unwrap(), rows[i], "{dur}");
     }
 }
+
+/// Issue 27, class 17: messages name what the user wrote. The CLI's name the flags (library
+/// hints quote the library's parameters, which the CLI maps); a sweep's name the sweep file's
+/// keys, since that is what its designs are written in, and say where a misplaced key goes.
+#[test]
+fn messages_name_what_the_user_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The same library limit, on the command line and in a sweep.
+    fails(
+        &["predict", "lf", "--duration-s", "1e9"],
+        &["lower --sample-rate-hz or --duration-s"],
+    );
+    let big = write(
+        d,
+        "big.toml",
+        "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 1e9\n[axes]\n\
+         half_size_m = [0.1]\n",
+    );
+    let out = gfins()
+        .args(["sweep", big.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("lower `sample_rate_hz` or `duration_s`"),
+        "{err}"
+    );
+    assert!(!err.contains("--duration-s"), "{err}");
+    fails(
+        &["simulate", "lf", "--runs", "100000000"],
+        &["--runs", "--threads", "bytes of memory"],
+    );
+    fails(
+        &["tolerance", "lf", "--gravity"],
+        &[
+            "--misalignment-rad",
+            "--misplacement-m",
+            "--scale-factor-ppm",
+        ],
+    );
+    // A record written at the top of a sweep; a CSV motion in a sweep.
+    let top = write(
+        d,
+        "top.toml",
+        "model = \"lf\"\nsample_rate_hz = 2.0\n[axes]\nhalf_size_m = [0.1]\n",
+    );
+    fails(
+        &["sweep", top.to_str().unwrap()],
+        &["top.toml:2", "sample_rate_hz", "[record] table"],
+    );
+    write(d, "w.csv", "0.0,0.0,0.0\n");
+    let csv = write(
+        d,
+        "csv.toml",
+        "model = \"lf\"\nmotion = \"w.csv\"\n[axes]\nhalf_size_m = [0.1]\n",
+    );
+    fails(
+        &["sweep", csv.to_str().unwrap()],
+        &["design 1", "w.csv", "TOML file of sinusoids"],
+    );
+    let e = gfins::io::load_motion(&d.join("w.csv"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("sampled at the record's rate") && !e.contains("use load_motion_csv"),
+        "{e}"
+    );
+}

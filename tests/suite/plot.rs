@@ -541,7 +541,7 @@ fn plot_json_draws_saved_outputs() {
     );
     fails(
         &["plot", "predict", "lf", "-o", os, "--duration-s", "-5"],
-        &["duration_s"],
+        &["invalid --duration-s"],
     );
     fails(
         &[
