@@ -594,6 +594,19 @@ pub fn simulate_sensors(
     })
 }
 
+/// The checks [`simulate`] makes before any work (settings, record, memory estimate), on their
+/// own: a command that runs several simulations checks them all before starting the first.
+///
+/// # Errors
+/// As [`simulate`] before it starts.
+pub fn validate(
+    model: &AccelerometerModel,
+    array: &SensorArray,
+    settings: &SimulationSettings,
+) -> Result<()> {
+    make_plan(model, array, settings, false).map(|_| ())
+}
+
 /// `sources`: per-sensor models or common-mode noise, whose draws need a second buffer of
 /// `sensors` series per thread (counted in the memory estimate).
 fn make_plan(

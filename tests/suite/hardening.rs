@@ -1629,3 +1629,31 @@ fn messages_name_what_the_user_wrote() {
         "{e}"
     );
 }
+
+/// Issue 27, class 16: `reproduce` checks its three simulations (runs, memory) before the
+/// first of its 16 steps, and names the one flag the user can change.
+#[test]
+fn reproduce_refuses_its_runs_before_any_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    let o = out.to_str().unwrap();
+    for (runs, needles) in [
+        ("1", &["invalid --runs", "at least 2"][..]),
+        ("0", &["invalid --runs", "at least 2"][..]),
+        ("100000000", &["bytes of memory", "lower --runs"][..]),
+    ] {
+        let r = gfins()
+            .args(["reproduce", "--out", o, "--runs", runs])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{runs}: {err}");
+        assert!(!err.contains("[1/16]"), "{runs}: a step ran: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{runs}: {n} not in {err}");
+        }
+        assert!(!err.contains("--duration-s"), "{err}");
+        assert!(!out.exists(), "{runs}: {o} was created");
+    }
+    assert!(entries(dir.path()).is_empty());
+}

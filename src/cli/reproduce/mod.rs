@@ -139,6 +139,22 @@ fn simulate_one(
     hist: Vec<f64>,
     motion: Option<Motion>,
 ) -> Result<SimulationReport> {
+    simulate(
+        m,
+        &b.cube,
+        &sim_settings(m, runs, seed, hist, motion),
+        &|_| {},
+    )
+}
+
+/// The settings of [`simulate_one`].
+fn sim_settings(
+    m: &AccelerometerModel,
+    runs: usize,
+    seed: u64,
+    hist: Vec<f64>,
+    motion: Option<Motion>,
+) -> SimulationSettings {
     let r = rec(m);
     let mut st = SimulationSettings::new(r);
     st.runs = runs;
@@ -151,7 +167,7 @@ fn simulate_one(
         1500
     };
     st.motion = motion;
-    simulate(m, &b.cube, &st, &|_| {})
+    st
 }
 
 /// The last sample time of a model's record.
@@ -239,12 +255,10 @@ impl Staging {
 /// Runs everything; `progress` gets one line per step.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for `runs` = 0; I/O errors of the output directory; errors of
+/// [`Error::InvalidParameter`] for `runs` < 2, and the simulator's other refusals (its memory
+/// estimate), all before the first step; I/O errors of the output directory; errors of
 /// the engine and simulator (none expected on the bundled inputs).
 pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<ReproduceOutput> {
-    if s.runs == 0 {
-        return Err(Error::invalid("--runs", "need at least 1 realization"));
-    }
     if s.seed.checked_add(2).is_none() {
         return Err(Error::invalid(
             "--seed",
@@ -262,6 +276,41 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         progress(&format!("[{step}/{steps}] {m}"));
     };
     let b = Bundled::load()?;
+    // The three simulations' settings and memory, checked before the first step.
+    let hf_hist = vec![50.0, 100.0, 200.0, 300.0, 400.0, last_sample_s(&b.hf)];
+    let lf_end = last_sample_s(&b.lf);
+    let lf_hist = vec![500.0, 1000.0, 2000.0, 4000.0, 6000.0, lf_end];
+    for (m, hist, motion) in [
+        (&b.hf, &hf_hist, None),
+        (&b.lf, &lf_hist, None),
+        (&b.lf, &vec![lf_end], Some(b.motion.clone())),
+    ] {
+        gfins::simulate::validate(
+            m,
+            &b.cube,
+            &sim_settings(m, s.runs, s.seed, hist.clone(), motion),
+        )
+        .map_err(|e| match e {
+            Error::InvalidParameter { field, message } if field == "runs" => {
+                Error::invalid("--runs", message)
+            }
+            // The records are the paper's: only --runs is the user's to lower.
+            Error::TooLarge {
+                unit,
+                what,
+                needed,
+                limit,
+                ..
+            } => Error::TooLarge {
+                unit,
+                what,
+                needed,
+                limit,
+                hint: "lower --runs".into(),
+            },
+            other => other,
+        })?;
+    }
     say("predicting HF, LF, LF thermal limit (finite record) and LF (stationary leakage)");
     let p = predict_all(&b)?;
 
@@ -287,15 +336,12 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
         "simulating HF at rest ({} runs, seed {})",
         s.runs, s.seed
     ));
-    let hf_hist = vec![50.0, 100.0, 200.0, 300.0, 400.0, last_sample_s(&b.hf)];
     let s_hf = simulate_one(&b, &b.hf, s.runs, s.seed, hf_hist, None)?;
     say(&format!(
         "simulating LF at rest ({} runs, seed {})",
         s.runs,
         s.seed + 1
     ));
-    let lf_end = last_sample_s(&b.lf);
-    let lf_hist = vec![500.0, 1000.0, 2000.0, 4000.0, 6000.0, lf_end];
     let s_lf = simulate_one(&b, &b.lf, s.runs, s.seed + 1, lf_hist, None)?;
     say(&format!(
         "simulating LF with the paper's motion ({} runs, seed {})",
