@@ -580,8 +580,14 @@ fn describe_null_space(mut rows: Vec<Vec<f64>>, names: &[&str]) -> String {
                 if v.abs() < 1e-9 {
                     continue;
                 }
-                let mag = format!("{:.3}", v.abs());
-                let mag = mag.trim_end_matches('0').trim_end_matches('.');
+                // Three significant digits: 0.25, 1.5e-4 (a fixed 3 decimals printed a small
+                // coefficient of a near-planar array as 0).
+                let mag = if v.abs() >= 0.01 {
+                    let m = format!("{:.3}", v.abs());
+                    m.trim_end_matches('0').trim_end_matches('.').to_string()
+                } else {
+                    format!("{:.2e}", v.abs())
+                };
                 let coef = if mag == "1" {
                     String::new()
                 } else {

@@ -851,7 +851,7 @@ impl SweepTable {
             .iter()
             .map(str::to_string)
             .collect();
-        let mut rows = Vec::new();
+        let mut raw: Vec<csv::StringRecord> = Vec::new();
         for (i, rec) in r.records().enumerate() {
             let rec = rec.map_err(|e| Error::parse(format!("{file}:{}", i + 2), e.to_string()))?;
             if rec.len() != columns.len() {
@@ -860,20 +860,40 @@ impl SweepTable {
                     format!("{} cells, the header has {}", rec.len(), columns.len()),
                 ));
             }
-            rows.push(
-                rec.iter()
-                    .map(|c| {
-                        if c.is_empty() {
-                            Cell::Empty
-                        } else {
-                            match c.parse::<f64>() {
-                                Ok(v) if v.is_finite() => Cell::Num(v),
-                                _ => Cell::Text(c.to_string()),
-                            }
+            raw.push(rec);
+        }
+        // A column with a finite number in it is numeric: a NaN or an infinity there (which
+        // gfins never writes) is named by its line, not read as text.
+        let numeric: Vec<bool> = (0..columns.len())
+            .map(|j| {
+                raw.iter()
+                    .any(|r| r[j].parse::<f64>().is_ok_and(f64::is_finite))
+            })
+            .collect();
+        let mut rows = Vec::with_capacity(raw.len());
+        for (i, rec) in raw.iter().enumerate() {
+            let mut row = Vec::with_capacity(columns.len());
+            for (j, c) in rec.iter().enumerate() {
+                row.push(if c.is_empty() {
+                    Cell::Empty
+                } else {
+                    match c.parse::<f64>() {
+                        Ok(v) if v.is_finite() => Cell::Num(v),
+                        Ok(_) if numeric[j] => {
+                            return Err(Error::parse(
+                                format!("{file}:{}", i + 2),
+                                format!(
+                                    "column {}: `{c}` is not a finite number (gfins writes \
+                                     none; an unreached value is an empty cell)",
+                                    columns[j]
+                                ),
+                            ))
                         }
-                    })
-                    .collect(),
-            );
+                        _ => Cell::Text(c.to_string()),
+                    }
+                });
+            }
+            rows.push(row);
         }
         if rows.is_empty() {
             return Err(Error::parse(file, "no rows: not a gfins sweep table"));

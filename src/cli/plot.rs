@@ -422,24 +422,14 @@ pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
     };
     // Groups in order of first appearance.
     let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for r in &t.rows {
+    for (i, r) in t.rows.iter().enumerate() {
         let Cell::Num(x) = r[xi] else {
-            return Err(anyhow!(
-                "invalid --x {}: column {:?} is not numeric",
-                a.x,
-                a.x
-            ));
+            return Err(not_numeric("--x", &a.x, &file, i, &r[xi]));
         };
         let y = match r[yi] {
             Cell::Num(y) => y,
             Cell::Empty => continue, // not reached
-            Cell::Text(_) => {
-                return Err(anyhow!(
-                    "invalid --y {}: column {:?} is not numeric",
-                    a.y,
-                    a.y
-                ))
-            }
+            Cell::Text(_) => return Err(not_numeric("--y", &a.y, &file, i, &r[yi])),
         };
         let g = si.map_or(String::new(), |s| key(&r[s]));
         match groups.iter_mut().find(|(k, _)| *k == g) {
@@ -505,6 +495,24 @@ pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
     save_chart(&fig, &a.chart)
 }
 
+/// A sweep table's cell that a chart needs as a number and is not, named by its line.
+fn not_numeric(
+    flag: &str,
+    column: &str,
+    file: &str,
+    row: usize,
+    cell: &gfins::sweep::Cell,
+) -> anyhow::Error {
+    let what = match cell {
+        gfins::sweep::Cell::Text(s) => format!("`{s}`"),
+        _ => "an empty cell".to_string(),
+    };
+    anyhow!(
+        "invalid {flag} {column}: {file}:{} has {what} in column {column:?}, not a number",
+        row + 2
+    )
+}
+
 /// `plot sweep --heatmap`: column `zi` over the axes `xi` and `yi`.
 fn plot_heatmap(
     a: &PlotSweepArgs,
@@ -523,25 +531,19 @@ fn plot_heatmap(
             ));
         }
     }
-    let num = |c: &Cell, flag: &str, name: &str| match c {
+    let num = |c: &Cell, flag: &str, name: &str, i: usize| match c {
         Cell::Num(v) => Ok(*v),
-        _ => Err(anyhow!(
-            "invalid {flag} {name}: column {name:?} is not numeric"
-        )),
+        _ => Err(not_numeric(flag, name, file, i, c)),
     };
     let mut xs: Vec<f64> = Vec::new();
     let mut ys: Vec<f64> = Vec::new();
     let mut pts = Vec::new();
-    for r in &t.rows {
-        let (x, y) = (num(&r[xi], "--x", &a.x)?, num(&r[yi], "--y", &a.y)?);
+    for (i, r) in t.rows.iter().enumerate() {
+        let (x, y) = (num(&r[xi], "--x", &a.x, i)?, num(&r[yi], "--y", &a.y, i)?);
         let z = match &r[zi] {
             Cell::Num(v) => Some(*v),
             Cell::Empty => None,
-            Cell::Text(_) => {
-                return Err(anyhow!(
-                    "invalid --heatmap {z_name}: column {z_name:?} is not numeric"
-                ))
-            }
+            c @ Cell::Text(_) => return Err(not_numeric("--heatmap", z_name, file, i, c)),
         };
         xs.push(x);
         ys.push(y);

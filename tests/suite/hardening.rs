@@ -1657,3 +1657,104 @@ fn reproduce_refuses_its_runs_before_any_step() {
     }
     assert!(entries(dir.path()).is_empty());
 }
+
+/// Issue 27, class 19: a sweep table edited to hold a NaN or an infinity is refused at its
+/// line (gfins writes neither); a chart's non-numeric cell is named by its line; a
+/// near-planar array's unseen combinations keep their small coefficients.
+#[test]
+fn hints_name_the_row_and_keep_small_coefficients() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sweep = write(
+        d,
+        "s.toml",
+        "model = \"lf\"\n[axes]\nhalf_size_m = [0.1, 0.2, 0.3]\n",
+    );
+    let table = d.join("t.csv");
+    crate::cli::succeeds(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "-o",
+        table.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&table).unwrap();
+    let y = "linear_acceleration_adev_x_tau_1s";
+    let svg = d.join("c.svg");
+    for (row, col, bad) in [(2, 1, "NaN"), (3, 0, "inf"), (1, 1, "-inf")] {
+        let mut lines: Vec<Vec<String>> = text
+            .lines()
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
+        lines[row][col] = bad.to_string();
+        let edited: String = lines.iter().map(|l| l.join(",") + "\n").collect();
+        let p = write(d, "edited.csv", &edited);
+        fails(
+            &[
+                "plot",
+                "sweep",
+                p.to_str().unwrap(),
+                "--x",
+                "half_size_m",
+                "--y",
+                y,
+                "-o",
+                svg.to_str().unwrap(),
+            ],
+            &[
+                &format!("edited.csv:{}", row + 1),
+                &format!("`{bad}` is not a finite number"),
+            ],
+        );
+    }
+    fails(
+        &[
+            "plot",
+            "sweep",
+            table.to_str().unwrap(),
+            "--x",
+            "warnings",
+            "--y",
+            y,
+            "-o",
+            svg.to_str().unwrap(),
+        ],
+        &["invalid --x warnings", "t.csv:2", "not a number"],
+    );
+    assert!(!svg.exists());
+    // Sensors in the plane z = 1e-4 x with in-plane axes: the unseen acceleration is along
+    // the plane's normal (−1e-4, 0, 1), and its small coefficient is printed, not 0.
+    let e = 1e-4;
+    let pts = [
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (-1.0, 0.0),
+        (0.0, -1.0),
+        (0.7, 0.7),
+        (-0.7, 0.7),
+    ];
+    let axes = [
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+    ];
+    let mut a = String::from("name = \"tilted\"\n");
+    for ((x, y), (ax, ay)) in pts.iter().zip(axes) {
+        a += &format!(
+            "[[sensor]]\nposition_m = [{x:?}, {y:?}, {:?}]\naxis = [{ax:?}, {ay:?}, {:?}]\n",
+            e * x,
+            e * ax
+        );
+    }
+    let p = write(d, "tilted.toml", &a);
+    fails(
+        &["predict", "lf", "--array", p.to_str().unwrap()],
+        &[
+            "rank 3 of 6",
+            "-1.00e-4 a_x + a_z",
+            "wdot_x + 1.00e-4 wdot_z",
+        ],
+    );
+}
