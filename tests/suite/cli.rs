@@ -1429,7 +1429,7 @@ fn plot_sweep_draws_one_line_per_series() {
             "-o",
             "x.svg",
         ],
-        &["invalid --x", "not numeric"],
+        &["invalid --x", "not a number"],
     );
 }
 

@@ -139,6 +139,166 @@ proptest! {
     }
 }
 
+const SWEEP: &str = "model = \"lf\"\narray = \"cube\"\nleakage = \"finite-record\"\n\
+noise_scale = 1.0\n[record]\nsample_rate_hz = 1.0\nduration_s = 200.0\n[outputs]\ntau_s = [1.0, 10.0]\n\
+[axes]\nhalf_size_m = [0.1, 0.25]\nnoise_scale = { from = 0.5, to = 2.0, points = 3, scale = \"log\" }\n\
+estimator = [\"integrating\"]\n";
+
+const ADEV_TABLE: &str = "tau_s,adev,edf\n1,1e-3,500\n2,7.1e-4,300\n4,5e-4,150\n8,3.6e-4,80\n\
+16,2.6e-4,40\n32,1.9e-4,20\n";
+
+/// Numbers a generated setting takes: ordinary, extreme, zero, negative, non-finite.
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => 1e-6..10.0f64,
+        1 => prop::sample::select(vec![0.0, -1.0, 1e-320, 1e300, f64::NAN, f64::INFINITY, -0.0, 0.999_999_999]),
+    ]
+}
+
+/// A sweep cannot be run faster than its designs: cases that parse are run only when small.
+const RUN_DESIGNS: usize = 8;
+
+proptest! {
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Issue 27: the sweep parser never panics; what it accepts has axes of finite values
+    /// (or text), at most MAX_DESIGNS designs and written order; a small accepted sweep runs
+    /// or fails with an error, and its table holds only finite numbers.
+    #[test]
+    fn sweep_parser_never_panics_and_keeps_its_invariants(e in edits()) {
+        let text = mutate(SWEEP, &e);
+        if let Ok(spec) = gfins::sweep::parse_sweep(&text, "s.toml") {
+            prop_assert!(spec.designs() >= 1 && spec.designs() <= gfins::sweep::MAX_DESIGNS);
+            for (name, values) in &spec.axes {
+                prop_assert!(!values.is_empty(), "{name}");
+                for v in values {
+                    if let gfins::sweep::Value::Num(x) = v {
+                        prop_assert!(x.is_finite(), "{name} {x}");
+                    }
+                }
+            }
+            prop_assert!(spec.tau_s.iter().all(|t| t.is_finite() && *t > 0.0));
+            if spec.designs() <= RUN_DESIGNS {
+                if let Ok(t) = gfins::sweep::run_sweep(&spec, &|_| {}) {
+                    prop_assert_eq!(t.rows.len(), spec.designs());
+                    for r in &t.rows {
+                        for c in r {
+                            if let gfins::sweep::Cell::Num(x) = c {
+                                prop_assert!(x.is_finite());
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The fit's table reader and the fit never panic; an accepted table gives coefficients
+    /// and uncertainties that are finite and >= 0.
+    #[test]
+    fn fit_table_reader_and_fit_never_panic(e in edits(), which in 0..4usize) {
+        use gfins::allan::fit::{fit_ieee952, FitTerm};
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, mutate(ADEV_TABLE, &e)).unwrap();
+        if let Ok(t) = gfins::io::data_file::read_adev_table(&p) {
+            prop_assert!(t.tau_s.windows(2).all(|w| w[0] < w[1]));
+            let terms = [
+                &[FitTerm::White][..],
+                &[FitTerm::White, FitTerm::RandomWalk],
+                &[FitTerm::White, FitTerm::Flicker, FitTerm::RandomWalk],
+                &[FitTerm::Quantization, FitTerm::White, FitTerm::Flicker, FitTerm::RandomWalk, FitTerm::RateRamp],
+            ][which];
+            if let Ok(f) = fit_ieee952(&t.tau_s, &t.adev, t.edf.as_deref(), terms) {
+                for c in &f.coefficients {
+                    prop_assert!(c.value.is_finite() && c.value >= 0.0, "{} {}", c.symbol, c.value);
+                    prop_assert!(c.sigma.is_finite() && c.sigma >= 0.0, "{} {}", c.symbol, c.sigma);
+                }
+                prop_assert!(f.chi2.is_finite());
+            }
+        }
+    }
+
+    /// LPSD never panics on any settings; an accepted estimate has increasing frequencies, a
+    /// finite PSD >= 0, and a spread exactly where two or more segments were averaged.
+    #[test]
+    fn lpsd_settings_never_panic_and_keep_their_invariants(
+        frequencies in 0..80usize,
+        averages in 0..200usize,
+        min_bins in wild(),
+        overlap in prop::option::of(wild()),
+        psll in prop::option::of(prop_oneof![0.0..500.0f64, Just(f64::NAN)]),
+        n in 0..600usize,
+        seed in any::<u64>(),
+        scale in prop::sample::select(vec![1.0, 1e-120, 1e140, 1e-300]),
+    ) {
+        use gfins::psd::lpsd::{lpsd, LpsdSettings, LpsdWindow};
+        let mut rng = crate::util::Rng::new(seed);
+        let y: Vec<f64> = (0..n).map(|_| scale * rng.normal()).collect();
+        let s = LpsdSettings {
+            frequencies,
+            averages,
+            min_bins,
+            overlap,
+            window: psll.map_or(LpsdWindow::Hann, |psll_db| LpsdWindow::Kaiser { psll_db }),
+        };
+        if let Ok(l) = lpsd(&y, 2.0, &s) {
+            prop_assert!(l.frequency_hz.windows(2).all(|w| w[0] < w[1]));
+            for i in 0..l.psd.len() {
+                prop_assert!(l.psd[i].is_finite() && l.psd[i] >= 0.0, "{}", l.psd[i]);
+                prop_assert_eq!(l.psd_std[i].is_some(), l.averages[i] >= 2);
+                prop_assert!(l.psd_std[i].is_none_or(|v| v.is_finite() && v >= 0.0));
+            }
+        }
+    }
+}
+
+proptest! {
+    // Each case runs a (small) tolerance analysis: fewer cases.
+    #![proptest_config(ProptestConfig { failure_persistence: None, cases: 48, ..ProptestConfig::default() })]
+
+    /// The tolerance settings never make the analysis panic; what it accepts it answers in
+    /// finite numbers only.
+    #[test]
+    fn tolerance_settings_never_panic_and_answer_finitely(
+        misalignment in wild(),
+        misplacement in wild(),
+        ppm in wild(),
+        draws in 0..40usize,
+        fs in prop::sample::select(vec![1.0, 10.0, 0.0, f64::NAN]),
+        t in prop::sample::select(vec![20.0, 64.0, 1e-3, 1e12]),
+        gravity in prop::option::of(prop::sample::select(vec![9.80665, 0.0, -1.0, 1e300])),
+        schuler in any::<bool>(),
+        tilt in wild(),
+    ) {
+        use gfins::navigation::Navigation;
+        use gfins::propagation::sources::SensorModels;
+        use gfins::tolerance::{tolerance, ToleranceSettings, Tolerances};
+        let Ok(record) = gfins::Record::new(fs, t) else { return Ok(()); };
+        let mut s = ToleranceSettings::new(
+            record,
+            Tolerances {
+                misalignment_rad: misalignment * 1e-4,
+                misplacement_m: misplacement * 1e-3,
+                scale_factor_ppm: ppm * 100.0,
+            },
+        );
+        s.draws = draws;
+        s.navigation = Navigation {
+            gravity_m_s2: gravity,
+            schuler,
+            initial_tilt_error_rad: tilt * 1e-3,
+            ..Navigation::default()
+        };
+        let m = gfins::AccelerometerModel::white(1e-5).unwrap();
+        let cube = gfins::SensorArray::cube(0.25).unwrap();
+        if let Ok(r) = tolerance(&SensorModels::uniform(&m, 6), &cube, &s) {
+            let v = serde_json::to_value(&r).unwrap();
+            prop_assert!(all_finite(&v), "{v}");
+        }
+    }
+}
+
 /// A small saved `predict` output (white noise, 32 bins).
 fn saved_budget() -> &'static str {
     static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
@@ -156,7 +316,6 @@ fn saved_budget() -> &'static str {
 
 /// Every number in a JSON value is finite (serde_json writes NaN and inf as null, so a null
 /// inside an array of numbers counts as not finite).
-#[cfg(feature = "cli")]
 fn all_finite(v: &serde_json::Value) -> bool {
     match v {
         serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
