@@ -40,8 +40,9 @@ use crate::propagation::{DesignSummary, LeakageModel, Predictor, Settings};
 use crate::psd::AccelerometerModel;
 use crate::record::Record;
 
-/// Memory of a prepared engine per frequency bin, bytes: `gfins predict lf --duration-s
-/// 1.6e7` (8 million bins) peaks at 1.67 GB, 200 B a bin; 256 leaves room.
+/// Memory of a prepared engine per frequency bin, bytes: a sweep of one 2^23-bin record
+/// peaks at 1.02 GB (122 B a bin; docs/limits.md), and `gfins predict lf --duration-s 1.6e7`,
+/// which also builds its output, at 1.67 GB (200 B a bin); 256 leaves room.
 pub const ENGINE_BYTES_PER_BIN: f64 = 256.0;
 
 /// Most memory of prepared engines a sweep holds at once, bytes (1 GiB): engines beyond it
