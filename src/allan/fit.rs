@@ -521,7 +521,17 @@ fn fit_ieee952_unit(
     } else if dof > 0 {
         chi2 / dof as f64
     } else {
-        0.0
+        // Relative weights take the uncertainty from the residual scatter, and an exact fit
+        // (as many points as resolved terms) has none: σ = 0 would claim a perfect answer.
+        return Err(Error::invalid(
+            "adev",
+            format!(
+                "{n} points and {} fitted terms leave 0 degrees of freedom: without an edf \
+                 column the uncertainties come from the residual scatter, and there is none; \
+                 give more averaging times, fewer terms, or an edf column",
+                set.len()
+            ),
+        ));
     };
     let mut coefficients = Vec::with_capacity(terms.len());
     for (j, &term) in terms.iter().enumerate() {

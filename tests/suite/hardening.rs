@@ -1758,3 +1758,39 @@ fn hints_name_the_row_and_keep_small_coefficients() {
         ],
     );
 }
+
+/// Issue 27, class 7: an ADEV table fitted with relative weights and no degrees of freedom
+/// left has no scatter to give uncertainties; it is refused instead of reporting σ = 0 and
+/// "resolved". With an edf column the uncertainties are absolute and the fit stands.
+#[test]
+fn a_fit_with_no_degrees_of_freedom_claims_no_uncertainty() {
+    use gfins::allan::fit::{fit_ieee952, FitTerm};
+    let (tau, adev) = ([1.0, 100.0], [1e-3, 1.2e-4]);
+    let terms = [FitTerm::White, FitTerm::Flicker];
+    let e = fit_ieee952(&tau, &adev, None, &terms)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("0 degrees of freedom") && e.contains("edf"),
+        "{e}"
+    );
+    let f = fit_ieee952(&tau, &adev, Some(&[100.0, 5.0]), &terms).unwrap();
+    assert_eq!(f.dof, 0);
+    assert!(
+        f.coefficients.iter().all(|c| c.sigma > 0.0),
+        "{:?}",
+        f.coefficients
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let t = write(dir.path(), "a.csv", "tau_s,adev\n1,1e-3\n100,1.2e-4\n");
+    fails(
+        &[
+            "fit",
+            "--from-adev",
+            t.to_str().unwrap(),
+            "--terms",
+            "white,flicker",
+        ],
+        &["0 degrees of freedom"],
+    );
+}
