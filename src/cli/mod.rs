@@ -382,6 +382,10 @@ const FLAG_OF: &[(&str, &str)] = &[
     ("`draws`", "--draws"),
     ("`schuler = false`", "--no-schuler"),
     ("`half_size_m`", "--half-size-m"),
+    (
+        "`initial_angular_velocity_error_rad_s`",
+        "--initial-angular-velocity-error-rad-s",
+    ),
     ("`misalignment_rad`", "--misalignment-rad"),
     ("`misplacement_m`", "--misplacement-m"),
     ("`scale_factor_ppm`", "--scale-factor-ppm"),
@@ -409,6 +413,7 @@ fn with_flag_names(e: gfins::Error) -> anyhow::Error {
                 "duration_s" => "--duration-s",
                 "noise_scale" => "--noise-scale",
                 "half_size_m" => "--half-size-m",
+                "leakage" => "--leakage",
                 "gravity_m_s2" => "--gravity-m-s2",
                 "initial_angular_velocity_error_rad_s" => "--initial-angular-velocity-error-rad-s",
                 "initial_tilt_error_rad" => "--initial-tilt-error-rad",

@@ -532,6 +532,20 @@ impl Predictor {
         }
         let band = model.band_limited(&record)?;
         settings.navigation.validate()?;
+        if settings.leakage == LeakageModel::Stationary
+            && settings.navigation.initial_angular_velocity_error_rad_s > 0.0
+        {
+            // The stationary form has no start: the angular-velocity error is a stationary
+            // process cut at 1/T, not one integrated from Ω̂(0) = Ω₀ + 0, so the initial
+            // error's cross term with the integrated noise has only its local form there.
+            return Err(Error::invalid(
+                "leakage",
+                "the stationary leakage (a hard cut at 1/T, no start) cannot carry an initial \
+                 angular-velocity error: its cross term with the integrated noise needs the \
+                 record's start; use the finite-record leakage with \
+                 `initial_angular_velocity_error_rad_s`",
+            ));
+        }
         if let Some(m) = &settings.motion {
             check_motion(m, &record)?;
             if m.sampled.is_some() && record.samples() > EXACT_MAX_SAMPLES {

@@ -501,3 +501,46 @@ fn cli_kalibr_is_for_predict_only() {
         &["invalid format", "predict only"],
     );
 }
+
+/// Issue 24, §1 (the stationary leakage with an initial angular-velocity error): the
+/// stationary form has no start, so the initial error's cross term with the integrated noise
+/// cannot be formed there; the combination is refused by name (library, CLI, check), and the
+/// finite-record form takes it.
+#[test]
+fn stationary_leakage_refuses_an_initial_angular_velocity_error() {
+    let m = load_model("lf".as_ref()).unwrap();
+    let cube = SensorArray::cube(0.25).unwrap();
+    let mut s = gfins::Settings::new(Record::new(1.0, 400.0).unwrap());
+    s.navigation.initial_angular_velocity_error_rad_s = 1e-3;
+    s.leakage = LeakageModel::Stationary;
+    let e = gfins::predict(&m, &cube, &s).unwrap_err();
+    assert!(
+        matches!(&e, gfins::Error::InvalidParameter { field, .. } if field == "leakage"),
+        "{e}"
+    );
+    s.leakage = LeakageModel::FiniteRecord;
+    assert!(gfins::predict(&m, &cube, &s).is_ok());
+    s.navigation.initial_angular_velocity_error_rad_s = 0.0;
+    s.leakage = LeakageModel::Stationary;
+    assert!(gfins::predict(&m, &cube, &s).is_ok());
+    #[cfg(feature = "cli")]
+    for cmd in ["predict", "check"] {
+        crate::cli::fails(
+            &[
+                cmd,
+                "lf",
+                "--leakage",
+                "stationary",
+                "--duration-s",
+                "400",
+                "--initial-angular-velocity-error-rad-s",
+                "1e-3",
+            ],
+            &[
+                "invalid --leakage",
+                "--initial-angular-velocity-error-rad-s",
+                "finite-record",
+            ],
+        );
+    }
+}
