@@ -365,20 +365,6 @@ impl Report for AdevReport {
         }
         Ok(())
     }
-
-    fn check_finite(&self) -> crate::Result<()> {
-        self.each_row(&mut |r| {
-            if r.value.is_finite() && r.x.is_finite() {
-                Ok(())
-            } else {
-                Err(crate::Error::NonFinite {
-                    quantity: r.quantity.to_string(),
-                    at: format!("tau_s = {}", r.x),
-                    value: r.value,
-                })
-            }
-        })
-    }
 }
 
 fn opt_s(v: Option<f64>) -> String {
@@ -1126,19 +1112,5 @@ impl Report for LpsdReport {
             }
         }
         Ok(())
-    }
-
-    fn check_finite(&self) -> crate::Result<()> {
-        self.each_row(&mut |r| {
-            if r.value.is_finite() && r.x.is_finite() {
-                Ok(())
-            } else {
-                Err(crate::Error::NonFinite {
-                    quantity: r.quantity.to_string(),
-                    at: format!("frequency_hz = {}", r.x),
-                    value: r.value,
-                })
-            }
-        })
     }
 }

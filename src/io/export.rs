@@ -94,6 +94,29 @@ pub struct Row<'a> {
     pub unit: &'a str,
 }
 
+impl Row<'_> {
+    /// The value and the abscissa are finite.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the quantity (and axis) and the abscissa.
+    pub fn check_finite(&self) -> Result<()> {
+        for (v, what) in [(self.value, self.quantity), (self.x, self.x_name)] {
+            if !v.is_finite() {
+                return Err(Error::NonFinite {
+                    quantity: if self.axis.is_empty() {
+                        what.to_string()
+                    } else {
+                        format!("{what} ({})", self.axis)
+                    },
+                    at: format!("{} = {}", self.x_name, self.x),
+                    value: v,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The values of one [`Field`]: a single series or one per axis.
 #[derive(Debug, Clone, Copy)]
 pub enum Values<'a> {
@@ -164,22 +187,7 @@ impl<'a> Field<'a> {
     /// # Errors
     /// [`Error::NonFinite`] naming the first that is not.
     pub fn check_finite(&self) -> Result<()> {
-        self.each_row(&mut |r| {
-            for (v, what) in [(r.value, r.quantity), (r.x, r.x_name)] {
-                if !v.is_finite() {
-                    return Err(Error::NonFinite {
-                        quantity: if r.axis.is_empty() {
-                            what.to_string()
-                        } else {
-                            format!("{what} ({})", r.axis)
-                        },
-                        at: format!("{} = {}", r.x_name, r.x),
-                        value: v,
-                    });
-                }
-            }
-            Ok(())
-        })
+        self.each_row(&mut |r| r.check_finite())
     }
 
     /// Calls `f` with each long-form row of the field, axis by axis.
@@ -225,15 +233,13 @@ pub trait Report: Serialize {
         Ok(())
     }
 
-    /// Every number of the output is finite (checked before anything is written).
+    /// Every number of the output is finite (checked before anything is written): by default
+    /// every row of [`Report::each_row`].
     ///
     /// # Errors
     /// [`Error::NonFinite`] naming the first quantity, axis and abscissa that is not.
     fn check_finite(&self) -> Result<()> {
-        for f in self.fields() {
-            f.check_finite()?;
-        }
-        Ok(())
+        self.each_row(&mut |r| r.check_finite())
     }
 
     /// The IMU noise file of the result for `stack`, for the results that have one (a
