@@ -350,21 +350,34 @@ impl Report for AdevReport {
             ),
         ];
         for (quantity, unit, values) in series {
-            for (t, v) in self.tau_s.iter().zip(values) {
-                if let Some(value) = v {
-                    f(Row {
-                        quantity,
-                        axis: "",
-                        x_name: "tau_s",
-                        x: *t,
-                        value,
-                        unit,
-                    })?;
-                }
-            }
+            optional_rows(quantity, unit, "tau_s", &self.tau_s, &values, f)?;
         }
         Ok(())
     }
+}
+
+/// The long-form rows of a series known only at some points (`None` elsewhere: no row).
+fn optional_rows<'s>(
+    quantity: &'static str,
+    unit: &'static str,
+    x_name: &'static str,
+    x: &[f64],
+    values: &[Option<f64>],
+    f: &mut dyn FnMut(Row<'s>) -> crate::Result<()>,
+) -> crate::Result<()> {
+    for (x, v) in x.iter().zip(values) {
+        if let Some(value) = *v {
+            f(Row {
+                quantity,
+                axis: "",
+                x_name,
+                x: *x,
+                value,
+                unit,
+            })?;
+        }
+    }
+    Ok(())
 }
 
 fn opt_s(v: Option<f64>) -> String {
@@ -1099,18 +1112,13 @@ impl Report for LpsdReport {
         for field in self.fields() {
             field.each_row(f)?;
         }
-        for (x, v) in self.lpsd.frequency_hz.iter().zip(&self.lpsd.psd_std) {
-            if let Some(value) = *v {
-                f(Row {
-                    quantity: "psd_std",
-                    axis: "",
-                    x_name: "frequency_hz",
-                    x: *x,
-                    value,
-                    unit: "unit^2/Hz",
-                })?;
-            }
-        }
-        Ok(())
+        optional_rows(
+            "psd_std",
+            "unit^2/Hz",
+            "frequency_hz",
+            &self.lpsd.frequency_hz,
+            &self.lpsd.psd_std,
+            f,
+        )
     }
 }
