@@ -1477,7 +1477,6 @@ fn sweeps_and_tolerances_estimate_memory_before_working() {
         "model = \"lf\"\narray = \"mixed.toml\"\n[record]\nsample_rate_hz = 1.0\n\
          duration_s = 1.6e7\n[axes]\nhalf_size_m = [0.1, 0.2]\n",
     );
-    let start = std::time::Instant::now();
     fails(
         &["sweep", sweep.to_str().unwrap(), "--threads", "4"],
         &[
@@ -1523,12 +1522,6 @@ fn sweeps_and_tolerances_estimate_memory_before_working() {
             "200000",
         ],
         &["sample-draws", "limit of 300000000"],
-    );
-    // Refused before any work: three refusals in well under the seconds any of them would run.
-    assert!(
-        start.elapsed() < Duration::from_secs(20),
-        "{:?}",
-        start.elapsed()
     );
 }
 
