@@ -57,6 +57,57 @@ fn check_taus(tau_s: &[f64]) -> Result<()> {
     Ok(())
 }
 
+/// How the quantity whose PSD is G reaches the Allan estimator: the kernel of the estimator
+/// the simulator (and any user of sampled data) computes, as a factor on the continuous one.
+///
+/// With `x = πf/fs` and `m = τ·fs` averaged samples, the overlapping estimator on samples has
+/// the transfer function `2 sin⁴(πfτ)/(m² sin²x)` (the difference of two m-sample means), the
+/// continuous kernel `2 sin⁴(πfτ)/(πfτ)²` times `(x/sin x)²`. For white noise of band fs/2 it
+/// gives `σ²/m` exactly, where the continuous kernel cut at fs/2 is low by `≈ 3/(π²m)`. A
+/// quantity integrated from samples by the trapezoid rule (the navigator's angular velocity)
+/// has the rule's `|H|² = (1/(2fs))²·cot²x` in place of `1/(2πf)²`: a further `x²cot²x`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// The continuous-time kernel (an average over continuous time).
+    Continuous,
+    /// Means of `m = τ·fs` samples taken at `sample_rate_hz`: factor `(x/sin x)²`.
+    Samples {
+        /// Sample rate fs in Hz.
+        sample_rate_hz: f64,
+    },
+    /// Samples of the trapezoid-rule integral of a quantity sampled at `sample_rate_hz`,
+    /// against the exact integral's `1/(2πf)²`: factor `x⁴cos²x/sin⁴x`.
+    TrapezoidIntegral {
+        /// Sample rate fs in Hz.
+        sample_rate_hz: f64,
+    },
+}
+
+impl Sampling {
+    /// The factor on the continuous kernel at `f_hz` (`0 ≤ f ≤ fs/2`): 1 at f = 0;
+    /// at fs/2, `π²/4` for samples and 0 for the trapezoid integral.
+    pub fn factor(&self, f_hz: f64) -> f64 {
+        let ratio = |fs: f64| {
+            let x = PI * f_hz / fs;
+            // x/sin x, by its series where sin x/x rounds to 1.
+            if x < 1e-4 {
+                1.0 + x * x / 6.0
+            } else {
+                x / x.sin()
+            }
+        };
+        match *self {
+            Sampling::Continuous => 1.0,
+            Sampling::Samples { sample_rate_hz } => ratio(sample_rate_hz).powi(2),
+            Sampling::TrapezoidIntegral { sample_rate_hz } => {
+                let r = ratio(sample_rate_hz);
+                let c = (PI * f_hz / sample_rate_hz).cos();
+                r.powi(4) * c * c
+            }
+        }
+    }
+}
+
 /// Allan deviations of a PSD sampled on a grid, by the trapezoid rule over the grid:
 /// `σ²(τ) = 2 Σ_m w_m G_m sin⁴(πf_mτ)/(πf_mτ)² Δf_m`.
 ///

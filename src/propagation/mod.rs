@@ -37,7 +37,7 @@ use std::f64::consts::PI;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::allan::adev_from_grid;
+use crate::allan::Sampling;
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
 use crate::psd::{AccelerometerModel, BandLimitedModel, Psd};
@@ -559,6 +559,9 @@ impl Predictor {
             }
         }
         let df = record.resolution_hz();
+        let samples = Sampling::Samples {
+            sample_rate_hz: record.sample_rate_hz(),
+        };
         let freq: Vec<f64> = (1..=k_bins).map(|k| k as f64 * df).collect();
         let gn: Vec<f64> = freq.par_iter().map(|&f| band.psd(f)).collect();
         let names = band.components();
@@ -618,7 +621,7 @@ impl Predictor {
                         unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
                     let (conv_c, avar_h) = rayon::join(
                         || Convolver::new().even_autoconvolution(&h, df),
-                        || grid_allan.then(|| grid_avar(&freq, &h[1..], &taus)),
+                        || grid_allan.then(|| grid_avar(&freq, &h[1..], &taus, samples)),
                     );
                     (h, in_band, conv_c, avar_h)
                 },
@@ -692,7 +695,7 @@ impl Predictor {
             Some(avar) => avar,
             None => {
                 let a_g = avar_h.expect("computed without a structure function")?;
-                let a_c = grid_avar(&freq, &conv_c[1..], &taus)?;
+                let a_c = grid_avar(&freq, &conv_c[1..], &taus, samples)?;
                 let v0_tau = v0_tau
                     .get()
                     .expect("set above without a structure function");
@@ -708,13 +711,17 @@ impl Predictor {
             return Err(overflow());
         }
         let ModelQuadratures {
-            unit_lin,
-            unit_int,
+            mut unit_lin,
+            mut unit_int,
             unit_var,
             single_var,
             time_s,
             ..
         } = quads;
+        // The estimator on samples, not the continuous kernel (`allan::Sampling`).
+        let (d_lin, d_int) = sampled_corrections(&freq, &gn, &taus, record.sample_rate_hz())?;
+        unit_lin.iter_mut().zip(&d_lin).for_each(|(v, d)| *v += d);
+        unit_int.iter_mut().zip(&d_int).for_each(|(v, d)| *v += d);
         let band_power = gn.iter().sum::<f64>() * df;
         // Var Ω(t) = 2D(t) (absolute) where the structure function was computed.
         let single_var = match &structure {
@@ -780,6 +787,13 @@ impl Predictor {
             band_power,
             nav,
         })
+    }
+
+    /// The kernel of the Allan estimator on this record's samples.
+    pub(crate) fn sampling(&self) -> Sampling {
+        Sampling::Samples {
+            sample_rate_hz: self.settings.record.sample_rate_hz(),
+        }
     }
 
     /// The model the engine was prepared for.
@@ -1022,7 +1036,12 @@ impl Predictor {
                         &self.settings.navigation,
                         &self.settings.record,
                     );
-                    grid_avar(&self.freq, &without_bias(&mp[a], bias[a]), &self.taus)?
+                    grid_avar(
+                        &self.freq,
+                        &without_bias(&mp[a], bias[a]),
+                        &self.taus,
+                        self.sampling(),
+                    )?
                 }
                 None => zeros.clone(),
             };
@@ -1219,6 +1238,9 @@ impl Predictor {
             &over_omega2(&self.conv_c[1..]),
             &over_omega2(&self.h[1..]),
             &self.taus,
+            Sampling::TrapezoidIntegral {
+                sample_rate_hz: self.settings.record.sample_rate_hz(),
+            },
         )?;
         let v0_tau = self.v0_tau();
         let v = (0..self.taus.len())
@@ -1584,12 +1606,12 @@ fn quadratic_traces(est: &crate::geometry::Estimator, c: &[[f64; 3]; 3]) -> Vec<
         .collect()
 }
 
-/// Allan variances of a PSD on the grid `freq` (the grid rule, with the f = 0 point).
-fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64]) -> Result<Vec<f64>> {
-    Ok(adev_from_grid(&with_zero(freq), &with_zero(psd), taus)?
-        .into_iter()
-        .map(|d| d * d)
-        .collect())
+/// Allan variances of a PSD on the grid `freq` (the grid rule, with the f = 0 point), with
+/// the kernel of the estimator on samples (`sampling`).
+fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64], sampling: Sampling) -> Result<Vec<f64>> {
+    let [v] =
+        crate::allan::avar_from_grids(&with_zero(freq), [&sampled(freq, psd, sampling)], taus)?;
+    Ok(v)
 }
 
 /// [`grid_avar`] of two PSDs on the same grid in one pass.
@@ -1598,10 +1620,54 @@ fn grid_avar_pair(
     a: &[f64],
     b: &[f64],
     taus: &[f64],
+    sampling: Sampling,
 ) -> Result<(Vec<f64>, Vec<f64>)> {
     let f = with_zero(freq);
-    let [x, y] = crate::allan::avar_from_grids(&f, [&with_zero(a), &with_zero(b)], taus)?;
+    let [x, y] = crate::allan::avar_from_grids(
+        &f,
+        [&sampled(freq, a, sampling), &sampled(freq, b, sampling)],
+        taus,
+    )?;
     Ok((x, y))
+}
+
+/// `psd` on the grid `freq` times the sampled kernel's factor, with the f = 0 point (0).
+fn sampled(freq: &[f64], psd: &[f64], sampling: Sampling) -> Vec<f64> {
+    std::iter::once(0.0)
+        .chain(freq.iter().zip(psd).map(|(&f, &g)| g * sampling.factor(f)))
+        .collect()
+}
+
+/// What the estimator on samples adds to the continuous-kernel Allan variances of the direct
+/// terms (quadratures of the model): `∫G·K·(c − 1)` by the grid rule, as the difference of
+/// the grid sums with and without the factor c, so that the grid's own error on the whole
+/// integral cancels. `(linear, integrated)`: c of the samples for the quantity, of the
+/// trapezoid integral for its integral (`G/(2πf)²`). The correction lives above ~fs/m, where
+/// the record's grid resolves the kernel; below its first bin it is `< (π/N)²/3` relative.
+fn sampled_corrections(
+    freq: &[f64],
+    gn: &[f64],
+    taus: &[f64],
+    fs: f64,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let lin = Sampling::Samples { sample_rate_hz: fs };
+    let int = Sampling::TrapezoidIntegral { sample_rate_hz: fs };
+    let gi = integrated_psd(gn, freq);
+    let f = with_zero(freq);
+    let [a, b, c, d] = crate::allan::avar_from_grids(
+        &f,
+        [
+            &sampled(freq, gn, lin),
+            &with_zero(gn),
+            &sampled(freq, &gi, int),
+            &with_zero(&gi),
+        ],
+        taus,
+    )?;
+    Ok((
+        a.iter().zip(&b).map(|(x, y)| x - y).collect(),
+        c.iter().zip(&d).map(|(x, y)| x - y).collect(),
+    ))
 }
 
 fn overflow() -> Error {
@@ -1840,18 +1906,49 @@ mod stage_tests {
         let g = pr.gains(&cube, K).unwrap();
         let a = pr.allan(&g, None).unwrap();
         let c = 1.0 / (2.0 * L * L);
+        let fs = 10.0;
         for (i, &tau) in pr.taus.iter().enumerate() {
-            let tail = 1.5 / (PI * PI * tau * 5.0);
-            let white = K * K * G / (2.0 * tau) * (1.0 - tail);
+            // Means of m = τ·fs samples of variance G·fs/2: σ²/m = G/(2τ) exactly (the
+            // continuous kernel cut at fs/2 would be low by ≈ 3/(π²m), 3 % at m = 10).
+            let white = K * K * G / (2.0 * tau);
             close(
                 "angular acceleration",
                 a.angular_acceleration[0][i].powi(2),
                 c * white,
-                5e-3,
+                1e-6,
             );
             // Linear: the direct part is a lower bound (leakage adds).
-            assert!(a.linear_acceleration[0][i].powi(2) >= 0.5 * white * (1.0 - 5e-3));
+            assert!(a.linear_acceleration[0][i].powi(2) >= 0.5 * white * (1.0 - 1e-6));
+            // Angular velocity, the trapezoid-rule integral of white angular acceleration
+            // noise (the navigator's), against its Allan variance in the time domain.
+            let m = tau * fs;
+            let sigma2 = K * K * c * G * fs / 2.0;
+            let dt = 1.0 / fs;
+            let expect = trapezoid_random_walk_avar(m.round() as usize, sigma2, dt);
+            close(
+                "angular velocity",
+                a.angular_velocity[0][i].powi(2),
+                expect,
+                1e-6,
+            );
         }
+    }
+
+    /// The Allan variance at m samples of `Ω_n = Δt·Σ_{k<n} (α_k + α_{k+1})/2` for white α of
+    /// variance σ², in the time domain: the difference of two m-sample means is
+    /// `(Δt/m)·Σ_j w_j α_j` with `w_j` counted from the rule, so `σ²_A = ½(Δt/m)²σ²Σw_j²`.
+    fn trapezoid_random_walk_avar(m: usize, sigma2: f64, dt: f64) -> f64 {
+        let mut w = vec![0.0; 2 * m];
+        for i in 0..m {
+            // Ω_{m+i} − Ω_i = Δt·[(α_i + α_{m+i})/2 + Σ_{k=i+1}^{m+i−1} α_k].
+            w[i] += 0.5;
+            w[m + i] += 0.5;
+            for wk in &mut w[i + 1..m + i] {
+                *wk += 1.0;
+            }
+        }
+        let ss: f64 = w.iter().map(|x| x * x).sum();
+        0.5 * (dt / m as f64).powi(2) * sigma2 * ss
     }
 
     /// The double integral from zero of white noise of two-sided density G/2 has variance

@@ -403,7 +403,12 @@ pub fn predict_sensors(
             Some(m) => {
                 let bias =
                     super::initial_rate_bias_bin1(&est, &settings.navigation, &settings.record);
-                grid_avar(&p0.freq, &super::without_bias(&m[a], bias[a]), &p0.taus)?
+                grid_avar(
+                    &p0.freq,
+                    &super::without_bias(&m[a], bias[a]),
+                    &p0.taus,
+                    p0.sampling(),
+                )?
             }
             None => vec![0.0; n_tau],
         };

@@ -54,8 +54,8 @@ fn predict_lf_table_summary() {
         .success()
         .stdout(predicate::str::contains("linear acceleration ADEV"))
         .stdout(predicate::str::contains("leakage crossover"))
-        // 1.125e-7 m/s² at τ = 1 s, as models/lf.toml's provenance states (1.13e-7).
-        .stdout(predicate::str::is_match(r"(?m)^\s+1\s+1\.125e-7").unwrap());
+        // 1.193e-7 m/s² at τ = 1 s (one sample at 1 Hz), as models/lf.toml's provenance states (1.19e-7).
+        .stdout(predicate::str::is_match(r"(?m)^\s+1\s+1\.193e-7").unwrap());
 }
 
 #[test]

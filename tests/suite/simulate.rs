@@ -494,3 +494,60 @@ fn leakage_rms_at_the_onset_matches_the_simulator() {
         "mean square / direct = {ratio}, want {want}"
     );
 }
+
+/// The Allan deviations at m = 1…10 samples, where the estimator on samples and the
+/// continuous kernel differ most (by ≈ 3/(2π²m) in deviation for white noise: 15 % at m = 1,
+/// 1.5 % at m = 10), agree with the simulator within 1 % (issue 24). Sizes: 5 000 samples ×
+/// 200 runs puts the standard error of a simulated deviation at m = 10 near 0.2 % (white) —
+/// the 1 % tolerance is ≥ 4 of them, and the continuous kernel's error at m ≤ 10 (≥ 1.5 %)
+/// fails it. White (ASD 1e-4, a random-walk angular velocity) and hf (read-out floor and red
+/// excess, on a 50 s record). hf's angular velocity is left out: its deviation at m ≤ 10 is
+/// the record's lowest-frequency drift (ADEV ∝ τ), where the two kernels agree to 1e-6 and a
+/// 200-run estimate scatters by ~1.5 % (1 500 runs on the paper record: 0.998–1.006).
+#[test]
+fn short_tau_adev_matches_the_estimator_on_samples() {
+    let cases = [
+        (AccelerometerModel::white(1e-4).unwrap(), 31, true),
+        (load_model("hf".as_ref()).unwrap(), 32, false),
+    ];
+    let record = Record::new(100.0, 50.0).unwrap();
+    let taus: Vec<f64> = (1..=10).map(|m| m as f64 / 100.0).collect();
+    let cube = SensorArray::cube(0.25).unwrap();
+    for (model, seed, angular) in &cases {
+        let mut p = gfins::Settings::new(record);
+        p.tau_s = Some(taus.clone());
+        let b = gfins::propagation::predict(model, &cube, &p).unwrap();
+        let mut s = SimulationSettings::new(record);
+        s.runs = 200;
+        s.seed = *seed;
+        s.tau_s = Some(taus.clone());
+        let r = simulate(model, &cube, &s, &quiet).unwrap();
+        for a in 0..3 {
+            for i in 0..taus.len() {
+                for (what, sim, pred) in [
+                    (
+                        "linear",
+                        r.linear_acceleration_adev.get(a)[i],
+                        b.linear_acceleration_adev.get(a)[i],
+                    ),
+                    (
+                        "angular velocity",
+                        r.angular_velocity_adev.get(a)[i],
+                        b.angular_velocity_adev.get(a)[i],
+                    ),
+                ] {
+                    if what != "linear" && !angular {
+                        continue;
+                    }
+                    assert!(
+                        (sim / pred - 1.0).abs() < 0.01,
+                        "{}: {what} axis {a} at m = {}: simulated / predicted {}",
+                        model.name(),
+                        i + 1,
+                        sim / pred
+                    );
+                }
+            }
+        }
+    }
+}
