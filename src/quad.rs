@@ -614,7 +614,7 @@ fn linear_panels(g: &dyn Fn(f64) -> f64, a: f64, b: f64, width: f64) -> f64 {
 }
 
 /// 8-point Gauss–Legendre on [a, b].
-fn gl8_panel(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+pub(crate) fn gl8_panel(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     apply_rule(gl8(), g, a, b)
 }
 

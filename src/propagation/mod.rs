@@ -467,6 +467,9 @@ pub struct Predictor {
     freq: Vec<f64>,
     /// `G_n` on the grid.
     gn: Vec<f64>,
+    /// The expected Hann periodogram of `G_n` over the record (the direct terms' reported
+    /// spectra; see [`windowed::expected_hann_spectrum`]).
+    gn_window: Vec<f64>,
     /// Each noise component's PSD on the grid (empty for a single component: it is `gn`).
     component_psd: Vec<(String, Vec<f64>)>,
     /// Unit angular-velocity half spectrum (see [`unit_velocity_spectrum`]).
@@ -598,6 +601,7 @@ impl Predictor {
                 ),
             ));
         }
+        let gn_window = windowed::expected_hann_spectrum(&band, &freq, &gn, df);
         // Unit angular-velocity spectrum on the grid (bin averages), computed for the PSD
         // divided by its largest grid value so that the convolution's products stay inside
         // f64 whatever the model's level; the scale returns squared in `budget`.
@@ -766,6 +770,7 @@ impl Predictor {
             scale,
             freq,
             gn,
+            gn_window,
             component_psd,
             h,
             conv_c,
@@ -826,7 +831,12 @@ impl Predictor {
         let model = self.model.clone().scaled(noise_scale)?;
         let g = self.gains(array, noise_scale)?;
         let spectra = self.spectra(&g)?;
-        let allan = self.allan(&g, spectra.motion.as_ref())?;
+        let allan = if self.omega0_var() > 0.0 {
+            let motion = self.motion_psd_with(&g.est, &g.c, g.k2, 0.0, false)?;
+            self.allan(&g, motion.as_ref())?
+        } else {
+            self.allan(&g, spectra.motion.as_ref())?
+        };
         let all_finite = allan.is_finite()
             && all_finite(spectra.linear_total.iter().chain(&spectra.angular_velocity));
         if !all_finite || !(self.v_bar * g.k2).is_finite() {
@@ -853,13 +863,17 @@ impl Predictor {
         let crossover = Axes::from_fn(|a| {
             let gain = g.leakage[a]?;
             let mean_gain = 0.5 * g.traces[a] * g.traces[a] * g.scale * g.scale;
-            let direct: Vec<f64> = self.gn.iter().map(|v| g.p[a][a] * (v * g.k2)).collect();
+            let direct: Vec<f64> = self
+                .gn_window
+                .iter()
+                .map(|v| g.p[a][a] * (v * g.k2))
+                .collect();
             let leak: Vec<f64> = (0..k_bins)
                 .map(|i| gain * self.unit_leak[i].max(0.0) + mean_gain * self.unit_mean[i])
                 .collect();
             crossover_hz(&self.freq, &direct, &leak)
         });
-        let motion = self.motion_psd(&g.est, &g.c, g.k2, true)?;
+        let motion = self.motion_psd_with(&g.est, &g.c, g.k2, 0.0, false)?;
         let allan = self.allan(&g, motion.as_ref())?;
         if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
@@ -948,7 +962,12 @@ impl Predictor {
         }
         let motion = self.motion_psd(&g.est, &g.c, g.k2, true)?;
         let accelerometer: Vec<f64> = self.gn.iter().map(|v| v * g.k2).collect();
-        let direct =
+        // The direct terms as a periodogram of the record shows them (the window's kernel
+        // against the model), as the leakage is; the angular velocity's spectrum is the
+        // model's, integrated (its periodogram is not a stationary one).
+        let windowed: Vec<f64> = self.gn_window.iter().map(|v| v * g.k2).collect();
+        let direct = |k: usize| -> Vec<f64> { windowed.iter().map(|v| g.p[k][k] * v).collect() };
+        let model_direct =
             |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
         let mut linear_leak = leakage;
         let angular_leak = linear_leak.split_off(3);
@@ -974,15 +993,15 @@ impl Predictor {
                 (linear_direct, linear_leakage, linear_total)
             },
             || {
-                let angular_acceleration: [Vec<f64>; 3] = std::array::from_fn(|a| {
-                    let d = direct(3 + a);
-                    match &angular_leak[a] {
-                        Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
-                        None => d,
-                    }
+                let with_leak = |d: Vec<f64>, a: usize| match &angular_leak[a] {
+                    Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
+                    None => d,
+                };
+                let angular_acceleration: [Vec<f64>; 3] =
+                    std::array::from_fn(|a| with_leak(direct(3 + a), a));
+                let angular_velocity: [Vec<f64>; 3] = std::array::from_fn(|a| {
+                    integrated_psd(&with_leak(model_direct(3 + a), a), &self.freq)
                 });
-                let angular_velocity: [Vec<f64>; 3] =
-                    std::array::from_fn(|a| integrated_psd(&angular_acceleration[a], &self.freq));
                 (angular_acceleration, angular_velocity)
             },
         );
@@ -1000,6 +1019,10 @@ impl Predictor {
     /// Stage 3, Allan deviations per τ: the model's (direct) Allan variances times the gains,
     /// plus the leakage's (with the mean drift for the acceleration outputs, not for the
     /// integrated angular velocity) and the motion spectrum's.
+    ///
+    /// `motion` is the motion term's spectrum without the initial angular-velocity error
+    /// (its Allan variance is taken on the grid); the error's cross term `2Ω₀ᵀM_k n` is added
+    /// exactly (see [`omega0_cross_gain`]).
     fn allan(&self, g: &Gains, motion: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
         let n_tau = self.taus.len();
         let zeros = vec![0.0; n_tau];
@@ -1029,22 +1052,16 @@ impl Predictor {
         let mut out = AllanStage::default();
         for a in 0..3 {
             let lv = leak_avar(a, &self.unit_leak_avar, true);
-            let mv = match motion {
-                Some(mp) => {
-                    let bias = initial_rate_bias_bin1(
-                        &g.est,
-                        &self.settings.navigation,
-                        &self.settings.record,
-                    );
-                    grid_avar(
-                        &self.freq,
-                        &without_bias(&mp[a], bias[a]),
-                        &self.taus,
-                        self.sampling(),
-                    )?
-                }
+            let mut mv = match motion {
+                Some(mp) => grid_avar(&self.freq, &mp[a], &self.taus, self.sampling())?,
                 None => zeros.clone(),
             };
+            let w0 = omega0_cross_gain(&g.est.quadratic[a], &g.c, self.omega0_var()) * g.k2;
+            if w0 > 0.0 {
+                mv.iter_mut()
+                    .zip(&self.unit_int)
+                    .for_each(|(v, u)| *v += w0 * u);
+            }
             let av = leak_avar(3 + a, angular_leak_vel_avar, false);
             let aa = leak_avar(3 + a, &self.unit_leak_avar, true);
             let (p, c, k2) = (g.p[a][a], g.c[a][a], g.k2);
@@ -1270,8 +1287,26 @@ impl Predictor {
         k2: f64,
         with_bias: bool,
     ) -> Result<Option<[Vec<f64>; 3]>> {
-        let nav = &self.settings.navigation;
-        let omega0_var = nav.initial_angular_velocity_error_rad_s.powi(2);
+        self.motion_psd_with(est, c, k2, self.omega0_var(), with_bias)
+    }
+
+    /// The variance per axis of the initial angular-velocity error (rad²/s²).
+    pub(crate) fn omega0_var(&self) -> f64 {
+        self.settings
+            .navigation
+            .initial_angular_velocity_error_rad_s
+            .powi(2)
+    }
+
+    /// [`Self::motion_psd`] with the initial error's variance `omega0_var` given.
+    pub(crate) fn motion_psd_with(
+        &self,
+        est: &crate::geometry::Estimator,
+        c: &[[f64; 3]; 3],
+        k2: f64,
+        omega0_var: f64,
+        with_bias: bool,
+    ) -> Result<Option<[Vec<f64>; 3]>> {
         let m = self.settings.motion.as_ref().filter(|m| m.rotates());
         if m.is_none() && omega0_var == 0.0 {
             return Ok(None);
@@ -1395,28 +1430,30 @@ fn bias_bin1(est: &crate::geometry::Estimator, omega0_var: f64, record: &Record)
     })
 }
 
-/// [`bias_bin1`] for `nav`'s initial rate error.
-pub(crate) fn initial_rate_bias_bin1(
-    est: &crate::geometry::Estimator,
-    nav: &crate::navigation::Navigation,
-    record: &Record,
-) -> [f64; 3] {
-    bias_bin1(
-        est,
-        nav.initial_angular_velocity_error_rad_s.powi(2),
-        record,
-    )
-}
-
-/// A motion spectrum without the constant bias in its first bin: a constant has no Allan
-/// variance.
-pub(crate) fn without_bias(psd: &[f64], bias: f64) -> std::borrow::Cow<'_, [f64]> {
-    if bias == 0.0 || psd.is_empty() {
-        return std::borrow::Cow::Borrowed(psd);
+/// The gain of the initial angular-velocity error's cross term `2Ω₀ᵀM n` on the Allan
+/// variance of the integrated noise, `4σ²·Σ_a (M e_a)ᵀC(M e_a)` for `Ω₀ ~ N(0, σ²I)`.
+///
+/// With Ω₀ constant, the term is a fixed combination of the angular-velocity error, whose
+/// increments are stationary (Ω̂ − Ω is the trapezoid integral from zero of stationary noise):
+/// the overlapping estimator's expectation is the stationary one at every offset — the
+/// model's Allan variance of the integral ([`Predictor`]'s `unit_int`, every term's power
+/// included, below 1/T too) times this gain, exactly. The grid of bins k/T (the periodogram's
+/// form, which the spectra report) holds only the part of the power below 1/T that the
+/// window leaks into k ≥ 1.
+pub(crate) fn omega0_cross_gain(m: &[[f64; 3]; 3], c: &[[f64; 3]; 3], omega0_var: f64) -> f64 {
+    if omega0_var == 0.0 {
+        return 0.0;
     }
-    let mut v = psd.to_vec();
-    v[0] = (v[0] - bias).max(0.0);
-    std::borrow::Cow::Owned(v)
+    let q: f64 = (0..3)
+        .map(|a| {
+            // x = M e_a, the a-th column.
+            let x: [f64; 3] = std::array::from_fn(|b| m[b][a]);
+            (0..3)
+                .map(|i| (0..3).map(|j| x[i] * c[i][j] * x[j]).sum::<f64>())
+                .sum::<f64>()
+        })
+        .sum();
+    4.0 * omega0_var * q
 }
 
 /// An initial angular-velocity error with an estimator whose angular rows are quadratic (they
@@ -1876,11 +1913,16 @@ mod stage_tests {
         let c = 1.0 / (2.0 * L * L);
         for (i, &f) in pr.freq.iter().enumerate().step_by(97) {
             close("accelerometer", s.accelerometer[i], K * K * G, 1e-12);
-            close("direct", s.linear_direct[0][i], 0.5 * K * K * G, 1e-12);
+            // The direct terms are the expected Hann periodogram of the model, which for
+            // white noise is the model (to the quadrature's 1e-6 at the lowest bins; the
+            // kernel itself is tested in `windowed`).
+            let window = pr.gn_window[i];
+            close("window", window, G, 1e-6);
+            close("direct", s.linear_direct[0][i], 0.5 * K * K * window, 1e-12);
             close(
                 "angular",
                 s.angular_acceleration[1][i],
-                c * K * K * G,
+                c * K * K * window,
                 1e-12,
             );
             let w = 2.0 * PI * f;

@@ -346,26 +346,46 @@ pub fn predict_sensors(
         }
     }
     // Direct spectra, motion, totals.
-    let direct: Vec<Vec<f64>> = (0..6)
-        .map(|k| {
-            (0..k_bins)
-                .map(|i| (0..n_src).map(|s| p[s][k][k] * single[s].gn[i]).sum())
-                .collect()
-        })
-        .collect();
-    let mut motion: Option<[Vec<f64>; 3]> = None;
-    for s in 0..n_src {
-        if let Some(m) = single[s].motion_psd(&est, &c[s], 1.0, false)? {
-            match &mut motion {
-                None => motion = Some(m),
-                Some(t) => {
-                    for a in 0..3 {
-                        t[a].iter_mut().zip(&m[a]).for_each(|(x, y)| *x += y);
+    // As a periodogram of the record shows them (see `Predictor::spectra`), and the model's
+    // for the angular velocity.
+    let direct_of = |grid: &dyn Fn(&Predictor) -> &[f64]| -> Vec<Vec<f64>> {
+        (0..6)
+            .map(|k| {
+                (0..k_bins)
+                    .map(|i| (0..n_src).map(|s| p[s][k][k] * grid(&single[s])[i]).sum())
+                    .collect()
+            })
+            .collect()
+    };
+    let direct = direct_of(&|q| &q.gn_window);
+    let model_direct = direct_of(&|q| &q.gn);
+    // The motion term summed over the sources, with the initial angular-velocity error's
+    // variance `omega0_var` in it.
+    let motion_sum = |omega0_var: f64| -> Result<Option<[Vec<f64>; 3]>> {
+        let mut motion: Option<[Vec<f64>; 3]> = None;
+        for s in 0..n_src {
+            if let Some(m) = single[s].motion_psd_with(&est, &c[s], 1.0, omega0_var, false)? {
+                match &mut motion {
+                    None => motion = Some(m),
+                    Some(t) => {
+                        for a in 0..3 {
+                            t[a].iter_mut().zip(&m[a]).for_each(|(x, y)| *x += y);
+                        }
                     }
                 }
             }
         }
-    }
+        Ok(motion)
+    };
+    let omega0_var = p0.omega0_var();
+    let mut motion = motion_sum(omega0_var)?;
+    // The Allan variances take the motion without the initial error, whose cross term is
+    // added exactly (`omega0_cross_gain`).
+    let motion_for_allan = if omega0_var > 0.0 {
+        motion_sum(0.0)?
+    } else {
+        motion.clone()
+    };
     if let Some(m) = &mut motion {
         let omega0_var = settings
             .navigation
@@ -394,24 +414,27 @@ pub fn predict_sensors(
             .map(|i| direct[3 + a][i] + leak_psd[3 + a][i])
             .collect()
     });
-    let angular_velocity: [Vec<f64>; 3] =
-        std::array::from_fn(|a| integrated_psd(&angular_acceleration[a], &p0.freq));
+    let angular_velocity: [Vec<f64>; 3] = std::array::from_fn(|a| {
+        let model: Vec<f64> = (0..k_bins)
+            .map(|i| model_direct[3 + a][i] + leak_psd[3 + a][i])
+            .collect();
+        integrated_psd(&model, &p0.freq)
+    });
     // Allan variances.
     let mut allan = AllanStage::default();
     for a in 0..3 {
-        let mv = match &motion {
-            Some(m) => {
-                let bias =
-                    super::initial_rate_bias_bin1(&est, &settings.navigation, &settings.record);
-                grid_avar(
-                    &p0.freq,
-                    &super::without_bias(&m[a], bias[a]),
-                    &p0.taus,
-                    p0.sampling(),
-                )?
-            }
+        let mut mv = match &motion_for_allan {
+            Some(m) => grid_avar(&p0.freq, &m[a], &p0.taus, p0.sampling())?,
             None => vec![0.0; n_tau],
         };
+        for (s, pr) in single.iter().enumerate() {
+            let w0 = super::omega0_cross_gain(&est.quadratic[a], &c[s], omega0_var);
+            if w0 > 0.0 {
+                mv.iter_mut()
+                    .zip(&pr.unit_int)
+                    .for_each(|(v, u)| *v += w0 * u);
+            }
+        }
         let sum_over = |gain: &dyn Fn(usize) -> f64, unit: &dyn Fn(&Predictor) -> &[f64], i| {
             (0..n_src)
                 .map(|s| gain(s) * unit(&single[s])[i])

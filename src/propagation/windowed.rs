@@ -225,6 +225,315 @@ impl Neumaier {
     }
 }
 
+/// Half-width, in bins, of the near field of [`expected_hann_spectrum`]: inside it the Hann
+/// kernel is integrated as it is; outside, its bin average (the kernel's weight beyond 16 bins
+/// is `2/(15π²·16⁵) ≈ 1.3e-8`).
+const NEAR_BINS: usize = 16;
+
+/// Relative size of the second-order smoothing `ΔΔG/6` above which a bin's expected
+/// periodogram is integrated in full. Below it the correction is applied as it is; its error
+/// is of the fourth order: against the full integral at every bin, 6e-8 relative at most on
+/// the bundled hf and 1.3e-8 on lf.
+const EXACT_ABOVE: f64 = 1e-3;
+
+/// The Hann window's normalised spectral kernel at `y = u·T` bins (dimensionless; times T it
+/// is `|W(u)|²/∫w²`, of unit integral over u): `2 sin²(πy)/(3π²y²(y²−1)²)`, written with
+/// `sinc` about y = 0 and about |y| = 1 (where it is `1/6`) so that it is exact at both.
+fn hann_kernel(y: f64) -> f64 {
+    let sinc = |x: f64| {
+        let p = PI * x;
+        if p.abs() < 1e-4 {
+            1.0 - p * p / 6.0
+        } else {
+            p.sin() / p
+        }
+    };
+    let a = y.abs();
+    if a < 0.5 {
+        let s = sinc(a);
+        2.0 * s * s / (3.0 * (a * a - 1.0).powi(2))
+    } else {
+        // sin²(πy) = sin²(π(|y| − 1)), so sin²(πy)/(y² − 1)² = π²·sinc²(|y| − 1)/(|y| + 1)².
+        let s = sinc(a - 1.0);
+        2.0 * s * s / (3.0 * a * a * (a + 1.0).powi(2))
+    }
+}
+
+/// Log-spaced panels (4 per decade) with 8-point Gauss–Legendre each, `0 < a < b`: for the
+/// far field's power-law-like integrands (the model times `k̄ ∝ y⁻⁶`), relative error
+/// ≲ 1e-7 on a far field that is itself ≲ 1e-4 of the result where it matters.
+fn log_panels8(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let n = (4.0 * (b / a).log10()).ceil().max(1.0) as usize;
+    let r = (b / a).powf(1.0 / n as f64);
+    let mut lo = a;
+    let mut s = 0.0;
+    for i in 0..n {
+        let hi = if i + 1 == n { b } else { lo * r };
+        s += crate::quad::gl8_panel(g, lo, hi);
+        lo = hi;
+    }
+    s
+}
+
+/// The kernel's average over a period of `sin²(πy)`, for |y| ≥ [`NEAR_BINS`].
+fn hann_kernel_mean(y: f64) -> f64 {
+    let y2 = y * y;
+    1.0 / (3.0 * PI * PI * y2 * (y2 - 1.0).powi(2))
+}
+
+/// The expectation of the Hann-windowed periodogram of the whole record (the one-sided
+/// `2|Σ w_t x_t e^{−iω_k t}|²/(fs Σw²)` the simulator and a user's measurement average) of a
+/// stationary process with one-sided PSD `band`, at the grid bins `freq` (`gn` = `G` at them,
+/// `df = 1/T`):
+///
+/// ```text
+/// E_k = ∫₀^{fs/2} G(ν)·[K(f_k − ν) + K(f_k + ν)] dν,   K(u) = T·k(uT),
+/// k(y) = 2 sin²(πy) / (3π² y² (y² − 1)²),   ∫k = 1,  ∫y²k = 1/3.
+/// ```
+///
+/// Where `G` is smooth on the scale of a bin `E_k = G_k + G''/(6T²) + …`: the grid's second
+/// difference `ΔΔG_k/6` is applied as it is wherever it is below [`EXACT_ABOVE`] of `G_k`.
+/// Elsewhere — the lowest [`NEAR_BINS`] bins (where the image `K(f + ν)` and the band's lower
+/// edge matter), a bend, a term's band edge, a steep red slope at low bins — and
+/// [`NEAR_BINS`] bins either side, the integral is done in full: 8-point Gauss–Legendre on
+/// panels of one bin (one period of `sin²(πy)`: relative error ~1e-6) split at the terms' band
+/// edges within ±16 bins, the kernel's bin average on log-spaced panels beyond. The top [`NEAR_BINS`] bins below fs/2 keep the second-order
+/// form: there the discrete window's kernel folds about fs/2, which the continuous one does
+/// not describe.
+pub(crate) fn expected_hann_spectrum(
+    band: &crate::psd::BandLimitedModel,
+    freq: &[f64],
+    gn: &[f64],
+    df: f64,
+) -> Vec<f64> {
+    use crate::psd::Psd;
+    use rayon::prelude::*;
+    let n = gn.len();
+    if n < 3 {
+        return gn.to_vec();
+    }
+    let nyquist = freq[n - 1];
+    let t = 1.0 / df;
+    let d2 = |i: usize| gn[i - 1] - 2.0 * gn[i] + gn[i + 1];
+    // Every term's band edge strictly inside the grid's span.
+    let mut edges: Vec<f64> = band
+        .terms
+        .iter()
+        .filter(|b| b.lo_hz < b.hi_hz)
+        .flat_map(|b| [b.lo_hz, b.hi_hz])
+        .filter(|&e| e > 0.0 && e < nyquist)
+        .collect();
+    edges.sort_by(f64::total_cmp);
+    edges.dedup();
+    let mut exact = vec![false; n];
+    let mut mark = |c: usize| {
+        let lo = c.saturating_sub(NEAR_BINS);
+        let hi = (c + NEAR_BINS).min(n - 1);
+        exact[lo..=hi].iter_mut().for_each(|v| *v = true);
+    };
+    mark(0);
+    let rough: Vec<usize> = (1..n - 1)
+        .filter(|&i| {
+            if gn[i] > 0.0 {
+                d2(i).abs() / (6.0 * gn[i]) > EXACT_ABOVE
+            } else {
+                d2(i) != 0.0
+            }
+        })
+        .collect();
+    for i in rough {
+        mark(i);
+    }
+    for &e in &edges {
+        mark(((e / df).round() as usize).saturating_sub(1).min(n - 1));
+    }
+    let top = n.saturating_sub(NEAR_BINS);
+    let g = |nu: f64| band.psd(nu);
+    // ∫ G·(k̄(f−ν) + k̄(f+ν))·T dν over [a, b] (both > 0 or a = 0), split at the band edges.
+    let far = |f: f64, a: f64, b: f64| -> f64 {
+        let weight =
+            |nu: f64| t * g(nu) * (hann_kernel_mean((f - nu) * t) + hann_kernel_mean((f + nu) * t));
+        let mut cuts = vec![a];
+        cuts.extend(edges.iter().copied().filter(|&e| e > a && e < b));
+        cuts.push(b);
+        cuts.windows(2)
+            .map(|w| {
+                let (lo, hi) = (w[0], w[1]);
+                if lo > 0.0 {
+                    log_panels8(&weight, lo, hi)
+                } else {
+                    let first = hi.min(df);
+                    crate::quad::gl8_panel(&weight, 0.0, first)
+                        + if hi > first {
+                            log_panels8(&weight, first, hi)
+                        } else {
+                            0.0
+                        }
+                }
+            })
+            .sum()
+    };
+    let lowest = band.lowest_hz().max(0.0);
+    let full = |i: usize| -> f64 {
+        let f = freq[i];
+        let near_lo = (f - NEAR_BINS as f64 * df).max(0.0);
+        let near_hi = (f + NEAR_BINS as f64 * df).min(nyquist);
+        let integrand =
+            |nu: f64| t * g(nu) * (hann_kernel((f - nu) * t) + hann_kernel((f + nu) * t));
+        let mut cuts: Vec<f64> = Vec::with_capacity(2 * NEAR_BINS + 4);
+        let mut x = near_lo;
+        while x < near_hi {
+            cuts.push(x);
+            x += df;
+        }
+        cuts.push(near_hi);
+        cuts.extend(
+            edges
+                .iter()
+                .copied()
+                .filter(|&e| e > near_lo && e < near_hi),
+        );
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * df);
+        let near: f64 = cuts
+            .windows(2)
+            .map(|w| crate::quad::gl8_panel(&integrand, w[0], w[1]))
+            .sum();
+        let below = if near_lo > lowest {
+            far(f, lowest, near_lo)
+        } else {
+            0.0
+        };
+        let above = if near_hi < nyquist {
+            far(f, near_hi, nyquist)
+        } else {
+            0.0
+        };
+        near + below + above
+    };
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            if exact[i] && i < top {
+                full(i)
+            } else if i > 0 && i + 1 < n {
+                gn[i] + d2(i) / 6.0
+            } else {
+                gn[i]
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod hann_spectrum_tests {
+    use super::*;
+    use crate::psd::{AccelerometerModel, PowerLaw, Psd, Shape, Term};
+    use crate::record::Record;
+
+    fn grid(r: &Record) -> Vec<f64> {
+        let df = r.resolution_hz();
+        (1..=r.bins().unwrap()).map(|k| k as f64 * df).collect()
+    }
+
+    /// White noise over [0, fs/2]: the kernel and its image integrate to one at every bin,
+    /// so the expected periodogram is the PSD itself (to the quadrature's ~1e-6).
+    #[test]
+    fn white_noise_is_its_own_expected_periodogram() {
+        let r = Record::new(10.0, 200.0).unwrap();
+        let band = AccelerometerModel::white(1e-3)
+            .unwrap()
+            .band_limited(&r)
+            .unwrap();
+        let f = grid(&r);
+        let g: Vec<f64> = f.iter().map(|&v| band.psd(v)).collect();
+        let e = expected_hann_spectrum(&band, &f, &g, r.resolution_hz());
+        for (i, (a, b)) in e.iter().zip(&g).enumerate() {
+            assert!((a / b - 1.0).abs() < 1e-6, "bin {}: {a} vs {b}", i + 1);
+        }
+    }
+
+    /// A bend like the bundled hf model's (f⁻¹ below a corner, f⁻⁴ above, a white floor,
+    /// every red term cut at 1/T) against the definition, computed independently: the
+    /// discrete Hann window's transform in closed form (Dirichlet kernels), the sampled
+    /// process's periodogram expectation `∫G(ν)(|W(f−ν)|² + |W(f+ν)|²)dν/(fs Σw²)` by the
+    /// midpoint rule on cells of 1/(64T) whose edges hold the terms' band edges. The bend
+    /// moves the bins by up to 64 % (bin 1) and 4 % (above the corner); the two agree to the
+    /// midpoint rule's O(h²): 7.6e-5 with cells of 1/(32T), 1.9e-5 with 1/(64T) (bin 1,
+    /// beside the 1/T edge; ≤ 2e-6 at the others), asserted at 1e-4.
+    #[test]
+    fn a_bend_matches_the_discrete_window_expectation() {
+        let (fs, t_s) = (10.0, 200.0);
+        let r = Record::new(fs, t_s).unwrap();
+        let df = 1.0 / t_s;
+        let corner = 8.5 * df;
+        let hi = 1e-3 * corner.powi(4);
+        let lo = hi / corner.powi(3);
+        let term = |level: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
+            Term::new(Shape::PowerLaw(PowerLaw::new(level, exp).unwrap()))
+                .with_band(band.0, band.1)
+                .unwrap()
+        };
+        let model = AccelerometerModel::new(
+            "bend",
+            vec![
+                term(1e-7, 0.0, (None, None)),
+                term(hi, -4.0, (Some(corner), None)),
+                term(lo, -1.0, (None, Some(corner))),
+            ],
+        )
+        .unwrap();
+        let band = model.band_limited(&r).unwrap();
+        let f = grid(&r);
+        let g: Vec<f64> = f.iter().map(|&v| band.psd(v)).collect();
+        let e = expected_hann_spectrum(&band, &f, &g, df);
+        let n = (fs * t_s) as usize;
+        let w2: f64 = (0..n)
+            .map(|t| (PI * t as f64 / n as f64).sin().powi(4))
+            .sum();
+        // |Σ_t w_t e^{−iθt}|², w_t = ½ − ¼e^{2πit/N} − ¼e^{−2πit/N}.
+        let window_power = |nu: f64| {
+            let dirichlet = |theta: f64| -> Complex<f64> {
+                let half = 0.5 * theta;
+                let amp = if half.sin().abs() < 1e-12 {
+                    n as f64
+                } else {
+                    (n as f64 * half).sin() / half.sin()
+                };
+                Complex::from_polar(amp, -half * (n as f64 - 1.0))
+            };
+            let theta = 2.0 * PI * nu / fs;
+            let step = 2.0 * PI / n as f64;
+            (dirichlet(theta) * 0.5
+                - dirichlet(theta - step) * 0.25
+                - dirichlet(theta + step) * 0.25)
+                .norm_sqr()
+        };
+        let h = df / 64.0;
+        let cells = (0.5 * fs / h).round() as usize;
+        for k in 1..=60 {
+            let fk = k as f64 * df;
+            let def: f64 = (0..cells)
+                .map(|j| {
+                    let nu = (j as f64 + 0.5) * h;
+                    band.psd(nu) * (window_power(fk - nu) + window_power(fk + nu))
+                })
+                .sum::<f64>()
+                * h
+                / (fs * w2);
+            let rel = e[k - 1] / def - 1.0;
+            assert!(rel.abs() < 1e-4, "bin {k}: {} vs {def} ({rel:e})", e[k - 1]);
+        }
+        // The effect being tested is large: bin 1 loses a third, bins above the corner gain.
+        assert!(
+            e[0] / g[0] < 0.7 && e[9] / g[9] > 1.02,
+            "{} {}",
+            e[0] / g[0],
+            e[9] / g[9]
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

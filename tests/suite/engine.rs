@@ -22,11 +22,21 @@ fn spectra_follow_the_estimator_gains() {
     let b = run(&lf, 0.25, 1.0, 2000.0, LeakageModel::FiniteRecord);
     for (i, &f) in b.frequency_hz.iter().enumerate() {
         let gn = b.accelerometer_asd[i].powi(2);
-        // Exact gains: 1/(2ℓ²) = 8 (angular) and 1/2 (linear direct) at ℓ = 0.25 m.
-        assert!(rel(b.angular_acceleration_asd.x[i].powi(2), 8.0 * gn) < 1e-12);
-        assert!(rel(b.linear_acceleration_direct_asd.y[i].powi(2), 0.5 * gn) < 1e-12);
-        // Eq. 11: Ω = ∫Ω̇ → divide by (2πf)².
-        let w = b.angular_acceleration_asd.z[i] / (2.0 * PI * f);
+        // Exact gains: 1/(2ℓ²) = 8 (angular) and 1/2 (linear direct) at ℓ = 0.25 m, on the
+        // same expected periodogram of the model (angular/linear = 16 exactly).
+        let direct = b.linear_acceleration_direct_asd.y[i].powi(2);
+        assert!(rel(b.angular_acceleration_asd.x[i].powi(2), 16.0 * direct) < 1e-12);
+        // The window's kernel moves a red model's bins by G''/(6T²) = α(α+1)/(6k²) for a
+        // power law f^−α (the kernel's second moment is 1/3 bin²): at most that of the
+        // f^−2.03 excess alone once the bin is clear of the 1/T edge (1.03/k², 1e-4 at k = 101).
+        let k = (i + 1) as f64;
+        if k >= 20.0 {
+            let bound = 1.05 * 2.03 * 3.03 / (6.0 * k * k);
+            assert!(rel(direct, 0.5 * gn) < bound, "bin {k}");
+        }
+        // Eq. 11: Ω = ∫Ω̇ → divide the model's angular PSD by (2πf)² (no leakage for the
+        // cube's angular rows).
+        let w = (8.0 * gn).sqrt() / (2.0 * PI * f);
         assert!(rel(b.angular_velocity_asd.z[i], w) < 1e-12);
         // Total = direct + leakage in PSD.
         let tot = b.linear_acceleration_direct_asd.x[i].powi(2)

@@ -551,3 +551,60 @@ fn short_tau_adev_matches_the_estimator_on_samples() {
         }
     }
 }
+
+/// Power below 1/T in the initial angular-velocity error's cross term `2Ω₀ᵀM n`: a model
+/// flat below a 0.17 mHz corner (down to f = 0) and f⁻² above it, with a white floor, on a
+/// T = 2000 s record (1/T = 0.5 mHz), Ω₀ ~ N(0, (3e-2 rad/s)²) per axis. The noise is low
+/// enough (floor 1e-8 m/s²/√Hz) that the leakage is negligible and the cross term carries the
+/// linear deviation from τ ≈ 2 s. Its expectation is exact from the model's own quadrature
+/// (the increments of the integrated error are stationary); the grid of bins k/T, used before,
+/// held only the part of the power below 1/T that the window leaks into k ≥ 1 and gave 1.8×
+/// the simulated at τ = 10 s. Tolerance 10 % (the issue's): at 400 runs the ratio's standard
+/// error is ≤ 0.04 (it scatters with Ω₀², one draw per run; 2 000 runs: 0.97–1.003).
+#[test]
+fn initial_rate_cross_term_holds_the_power_below_one_over_t() {
+    let term = |asd: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
+        gfins::psd::Term::new(gfins::psd::Shape::PowerLaw(
+            gfins::psd::PowerLaw::new(asd * asd, exp).unwrap(),
+        ))
+        .with_band(band.0, band.1)
+        .unwrap()
+    };
+    let corner = 1.7e-4;
+    let model = AccelerometerModel::new(
+        "flat below 0.17 mHz, f^-2 above",
+        vec![
+            term(1e-8, 0.0, (None, None)),
+            term(1e-9, -2.0, (Some(corner), None)),
+            term(1e-9 / corner, 0.0, (None, Some(corner))),
+        ],
+    )
+    .unwrap();
+    let record = Record::new(10.0, 2000.0).unwrap();
+    let taus = vec![2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
+    let cube = SensorArray::cube(0.25).unwrap();
+    let mut p = gfins::Settings::new(record);
+    p.tau_s = Some(taus.clone());
+    p.navigation.initial_angular_velocity_error_rad_s = 3e-2;
+    let b = gfins::propagation::predict(&model, &cube, &p).unwrap();
+    let mut s = SimulationSettings::new(record);
+    s.runs = 400;
+    s.seed = 1;
+    s.tau_s = Some(taus.clone());
+    s.navigation = p.navigation;
+    let r = simulate(&model, &cube, &s, &quiet).unwrap();
+    // Without Ω₀ the deviation at τ = 10 s is a quarter of it: the cross term is what is tested.
+    let mut p0 = p.clone();
+    p0.navigation.initial_angular_velocity_error_rad_s = 0.0;
+    let b0 = gfins::propagation::predict(&model, &cube, &p0).unwrap();
+    assert!(b0.linear_acceleration_adev.x[2] < 0.3 * b.linear_acceleration_adev.x[2]);
+    for a in 0..3 {
+        for (i, tau) in taus.iter().enumerate() {
+            let ratio = r.linear_acceleration_adev.get(a)[i] / b.linear_acceleration_adev.get(a)[i];
+            assert!(
+                (ratio - 1.0).abs() < 0.10,
+                "axis {a}, τ = {tau} s: simulated / predicted {ratio}"
+            );
+        }
+    }
+}

@@ -32,7 +32,13 @@ pub(super) fn fig5(
 
 pub(super) fn single_adev(m: &AccelerometerModel, r: Record, taus: &[f64]) -> Result<Vec<f64>> {
     let band = m.band_limited(&r)?;
-    gfins::allan::adev_from_psd(&|f| band.psd(f), band.lowest_hz(), r.nyquist_hz(), taus)
+    // The deviation of the sensor's samples at the record's rate (the sampled kernel), as
+    // `gfins adev` measures it and as predict reports the estimator's.
+    let sampling = gfins::allan::Sampling::Samples {
+        sample_rate_hz: r.sample_rate_hz(),
+    };
+    let psd = |f: f64| band.psd(f) * sampling.factor(f);
+    gfins::allan::adev_from_psd(&psd, band.lowest_hz(), r.nyquist_hz(), taus)
 }
 
 pub(super) fn fig2(models: &[(&AccelerometerModel, &str, plot::Rgb, Record)]) -> Result<Figure> {
