@@ -226,14 +226,15 @@ impl Neumaier {
 }
 
 /// Half-width, in bins, of the near field of [`expected_hann_spectrum`]: inside it the Hann
-/// kernel is integrated as it is; outside, its bin average (the kernel's weight beyond 16 bins
-/// is `2/(15π²·16⁵) ≈ 1.3e-8`).
-const NEAR_BINS: usize = 16;
+/// kernel is integrated as it is; outside, its bin average (the kernel's weight beyond 8 bins
+/// is `2/(15π²·8⁵) ≈ 4e-7`, and the average leaves out only its oscillation against a model
+/// smooth over a bin).
+const NEAR_BINS: usize = 8;
 
 /// Relative size of the second-order smoothing `ΔΔG/6` above which a bin's expected
 /// periodogram is integrated in full. Below it the correction is applied as it is; its error
-/// is of the fourth order: against the full integral at every bin, 6e-8 relative at most on
-/// the bundled hf and 1.3e-8 on lf.
+/// is of the fourth order. Against the full integral at every bin with a near field of ±16
+/// bins: 7.5e-8 relative at most on the bundled hf and 2.7e-7 on lf.
 const EXACT_ABOVE: f64 = 1e-3;
 
 /// The Hann window's normalised spectral kernel at `y = u·T` bins (dimensionless; times T it
@@ -297,7 +298,7 @@ fn hann_kernel_mean(y: f64) -> f64 {
 /// edge matter), a bend, a term's band edge, a steep red slope at low bins — and
 /// [`NEAR_BINS`] bins either side, the integral is done in full: 8-point Gauss–Legendre on
 /// panels of one bin (one period of `sin²(πy)`: relative error ~1e-6) split at the terms' band
-/// edges within ±16 bins, the kernel's bin average on log-spaced panels beyond. The top [`NEAR_BINS`] bins below fs/2 keep the second-order
+/// edges within ±8 bins, the kernel's bin average on log-spaced panels beyond. The top [`NEAR_BINS`] bins below fs/2 keep the second-order
 /// form: there the discrete window's kernel folds about fs/2, which the continuous one does
 /// not describe.
 pub(crate) fn expected_hann_spectrum(

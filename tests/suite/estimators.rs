@@ -125,10 +125,14 @@ fn tensor_noise_gains_are_the_diagonal_of_e_et() {
         .collect();
         let gain = |k: usize| gains[k];
         let b = predict(&model, &array, &settings).unwrap();
-        let acc = b.accelerometer_asd[3].powi(2);
+        // Bin 101: the direct spectra are the expected Hann periodogram of the model, which
+        // for white noise is the model itself, exactly away from the lowest bins (where it is
+        // a quadrature, to ~1e-9).
+        let k = 100;
+        let acc = b.accelerometer_asd[k].powi(2);
         for a in 0..3 {
-            let lin = b.linear_acceleration_direct_asd.get(a)[3].powi(2) / acc;
-            let ang = b.angular_acceleration_asd.get(a)[3].powi(2) / acc;
+            let lin = b.linear_acceleration_direct_asd.get(a)[k].powi(2) / acc;
+            let ang = b.angular_acceleration_asd.get(a)[k].powi(2) / acc;
             assert_rel(
                 &format!("{} linear gain {a}", array.name()),
                 lin,
