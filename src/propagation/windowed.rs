@@ -298,9 +298,9 @@ fn hann_kernel_mean(y: f64) -> f64 {
 /// edge matter), a bend, a term's band edge, a steep red slope at low bins — and
 /// [`NEAR_BINS`] bins either side, the integral is done in full: 8-point Gauss–Legendre on
 /// panels of one bin (one period of `sin²(πy)`: relative error ~1e-6) split at the terms' band
-/// edges within ±8 bins, the kernel's bin average on log-spaced panels beyond. The top [`NEAR_BINS`] bins below fs/2 keep the second-order
-/// form: there the discrete window's kernel folds about fs/2, which the continuous one does
-/// not describe.
+/// edges within ±8 bins, the kernel's bin average on log-spaced panels beyond. The top
+/// [`NEAR_BINS`] bins below fs/2 keep the second-order form: there the discrete window's
+/// kernel folds about fs/2, which the continuous one does not describe.
 pub(crate) fn expected_hann_spectrum(
     band: &crate::psd::BandLimitedModel,
     freq: &[f64],
