@@ -620,14 +620,24 @@ pub(crate) fn gl8_panel(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 
 /// Log-spaced panels (8 per decade) with 16-point Gauss–Legendre each; requires `a > 0`.
 fn log_panels(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let decades = (b / a).log10();
-    let n = (8.0 * decades).ceil().max(1.0) as usize;
+    log_panels_with(g, a, b, 8.0, gauss_legendre)
+}
+
+/// `per_decade` log-spaced panels on [a, b] (`a > 0`), each integrated by `panel`.
+pub(crate) fn log_panels_with(
+    g: &dyn Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    per_decade: f64,
+    panel: fn(&dyn Fn(f64) -> f64, f64, f64) -> f64,
+) -> f64 {
+    let n = (per_decade * (b / a).log10()).ceil().max(1.0) as usize;
     let r = (b / a).powf(1.0 / n as f64);
     let mut lo = a;
     let mut s = 0.0;
     for i in 0..n {
         let hi = if i + 1 == n { b } else { lo * r };
-        s += gauss_legendre(g, lo, hi);
+        s += panel(g, lo, hi);
         lo = hi;
     }
     s

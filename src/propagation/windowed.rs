@@ -264,16 +264,7 @@ fn hann_kernel(y: f64) -> f64 {
 /// far field's power-law-like integrands (the model times `k̄ ∝ y⁻⁶`), relative error
 /// ≲ 1e-7 on a far field that is itself ≲ 1e-4 of the result where it matters.
 fn log_panels8(g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let n = (4.0 * (b / a).log10()).ceil().max(1.0) as usize;
-    let r = (b / a).powf(1.0 / n as f64);
-    let mut lo = a;
-    let mut s = 0.0;
-    for i in 0..n {
-        let hi = if i + 1 == n { b } else { lo * r };
-        s += crate::quad::gl8_panel(g, lo, hi);
-        lo = hi;
-    }
-    s
+    crate::quad::log_panels_with(g, a, b, 4.0, crate::quad::gl8_panel)
 }
 
 /// The kernel's average over a period of `sin²(πy)`, for |y| ≥ [`NEAR_BINS`].
