@@ -381,18 +381,19 @@ pub fn predict_sensors(
     let mut motion = motion_sum(omega0_var)?;
     // The Allan variances take the motion without the initial error, whose cross term is
     // added exactly (`omega0_cross_gain`).
-    let motion_for_allan = if omega0_var > 0.0 {
+    let without_omega0 = if omega0_var > 0.0 {
         motion_sum(0.0)?
     } else {
-        motion.clone()
+        None
     };
     if let Some(m) = &mut motion {
-        let omega0_var = settings
-            .navigation
-            .initial_angular_velocity_error_rad_s
-            .powi(2);
         super::add_initial_rate_bias(m, &est, omega0_var, &settings.record);
     }
+    let motion_for_allan = if omega0_var > 0.0 {
+        without_omega0.as_ref()
+    } else {
+        motion.as_ref()
+    };
     let n_sensors = array.sensors().len() as f64;
     let accelerometer: Vec<f64> = (0..k_bins)
         .map(|i| {
@@ -423,7 +424,7 @@ pub fn predict_sensors(
     // Allan variances.
     let mut allan = AllanStage::default();
     for a in 0..3 {
-        let mut mv = match &motion_for_allan {
+        let mut mv = match motion_for_allan {
             Some(m) => grid_avar(&p0.freq, &m[a], &p0.taus, p0.sampling())?,
             None => vec![0.0; n_tau],
         };
