@@ -262,9 +262,14 @@ pub struct AdevReport {
     /// Confidence of the intervals (two-sided), e.g. 0.683.
     #[serde(default)]
     pub confidence: f64,
-    /// Noise type α per τ (`S_y ∝ f^α`, lag-1 autocorrelation; [`crate::allan::confidence`]).
+    /// Noise type α per τ (`S_y ∝ f^α`; [`crate::allan::confidence::identify_noise`]).
     #[serde(default)]
     pub noise_alpha: Vec<Option<i32>>,
+    /// How each τ's noise type was chosen: `lag1`, `slope` or `carried`
+    /// ([`crate::allan::confidence::NoiseIdMethod`]); in the CSV, the `axis` column of the
+    /// `noise_alpha` rows.
+    #[serde(default)]
+    pub noise_alpha_method: Vec<Option<crate::allan::confidence::NoiseIdMethod>>,
     /// Equivalent degrees of freedom per τ (Greenhall).
     #[serde(default)]
     pub edf: Vec<Option<f64>>,
@@ -304,7 +309,7 @@ impl Report for AdevReport {
             self.inputs.sample_rate_hz
         );
         s += &format!(
-            "   tau (s)        adev   {:.1} % interval          edf   noise alpha\n",
+            "   tau (s)        adev   {:.1} % interval          edf   noise alpha (method)\n",
             100.0 * self.confidence
         );
         let opt = |v: &Vec<Option<f64>>, i: usize| v.get(i).copied().flatten();
@@ -313,15 +318,17 @@ impl Report for AdevReport {
                 (Some(lo), Some(hi)) => format!("{}..{}", sci(lo), sci(hi)),
                 _ => "-".into(),
             };
+            let alpha = self.noise_alpha.get(i).copied().flatten();
+            let method = self.noise_alpha_method.get(i).copied().flatten();
+            let id = match (alpha, method) {
+                (Some(a), Some(m)) => format!("{a} ({})", m.name()),
+                (Some(a), None) => a.to_string(),
+                _ => "-".into(),
+            };
             s += &format!(
-                "{t:>10} {} {ci:>21} {:>12} {:>13}\n",
+                "{t:>10} {} {ci:>21} {:>12}   {id}\n",
                 sci(*d),
                 opt(&self.edf, i).map_or("-".into(), |e| format!("{e:.1}")),
-                self.noise_alpha
-                    .get(i)
-                    .copied()
-                    .flatten()
-                    .map_or("-".into(), |a| a.to_string())
             );
         }
         s
@@ -339,18 +346,31 @@ impl Report for AdevReport {
         for field in self.fields() {
             field.each_row(f)?;
         }
-        let series: [(&'static str, &'static str, Vec<Option<f64>>); 4] = [
+        let series: [(&'static str, &'static str, Vec<Option<f64>>); 3] = [
             ("adev_lo", "", self.adev_lo.clone()),
             ("adev_hi", "", self.adev_hi.clone()),
             ("edf", "", self.edf.clone()),
-            (
-                "noise_alpha",
-                "",
-                self.noise_alpha.iter().map(|a| a.map(f64::from)).collect(),
-            ),
         ];
         for (quantity, unit, values) in series {
             optional_rows(quantity, unit, "tau_s", &self.tau_s, &values, f)?;
+        }
+        // The noise type's rows carry how it was chosen in the `axis` column.
+        for (i, (x, a)) in self.tau_s.iter().zip(&self.noise_alpha).enumerate() {
+            if let Some(a) = a {
+                f(Row {
+                    quantity: "noise_alpha",
+                    axis: self
+                        .noise_alpha_method
+                        .get(i)
+                        .copied()
+                        .flatten()
+                        .map_or("", |m| m.name()),
+                    x_name: "tau_s",
+                    x: *x,
+                    value: f64::from(*a),
+                    unit: "",
+                })?;
+            }
         }
         Ok(())
     }

@@ -369,6 +369,140 @@ pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> (f64, f64) {
     (dev * (edf / chi_hi).sqrt(), dev * (edf / chi_lo).sqrt())
 }
 
+/// How the noise type at one τ was chosen ([`identify_noise`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseIdMethod {
+    /// The lag-1 autocorrelation ([`noise_id`]), with at least 30 block averages, agreeing
+    /// with the slope of the deviation (or no slope to compare: τ = 1/fs).
+    Lag1,
+    /// The dominant slope of the deviation over the three octaves up to τ: fewer than 30
+    /// averages for the lag-1 method, or a lag-1 type the slope contradicts.
+    Slope,
+    /// Phase noise by the slope (σ ∝ 1/τ, which cannot tell white from flicker phase) with
+    /// too few averages for the lag-1 method: the phase type identified at the nearest shorter
+    /// τ, or flicker phase (α = 1, the smaller EDF) when none was.
+    Carried,
+}
+
+impl NoiseIdMethod {
+    /// The name in outputs: `lag1`, `slope` or `carried`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NoiseIdMethod::Lag1 => "lag1",
+            NoiseIdMethod::Slope => "slope",
+            NoiseIdMethod::Carried => "carried",
+        }
+    }
+}
+
+/// The noise type at one τ and how it was chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NoiseId {
+    /// α of `S_y ∝ f^α`, −2 … 2.
+    pub alpha: i32,
+    /// How α was chosen.
+    pub method: NoiseIdMethod,
+}
+
+/// The slope μ of the deviation used by [`identify_noise`] at averaging factor `m`: σ² ∝ τ^μ
+/// between `max(1, ⌊m/8⌋)` and `m` (three octaves, fewer at the shortest τ).
+fn slope_span(m: usize) -> Option<usize> {
+    let lo = (m / 8).max(1);
+    (lo < m).then_some(lo)
+}
+
+/// The noise type of a rate series `y` at each averaging factor in `ms` (each in
+/// `1 ..= y.len()/2`).
+///
+/// The lag-1 method alone ([`noise_id`], as allantools) needs 30 block averages and, measured
+/// on seeded series at 20–60 averages, names the type right at only 80–91 % of τ for white
+/// rate noise, 28–47 % for flicker rate and 80–86 % for random-walk rate (flicker rate's
+/// block averages sit at ρ ≈ 0.22, on the boundary between types; docs/validation.md). The
+/// slope of the deviation over several octaves pools the many more averages of the shorter τ,
+/// so it decides here: with `μ` the slope of σ² from `max(1, ⌊m/8⌋)` to `m`,
+///
+/// - `μ ≥ −1.5`: a rate type, `α = round(−μ − 1)` clamped to −2 … 0; the lag-1 type is kept
+///   when it agrees (method [`NoiseIdMethod::Lag1`]), else the slope's
+///   ([`NoiseIdMethod::Slope`]);
+/// - `μ < −1.5`: phase noise, whose white and flicker kinds share σ ∝ 1/τ: the lag-1 type if it
+///   is a phase type, flicker phase (1) if lag-1 calls it a rate type, and without lag-1 the
+///   phase type of the nearest shorter τ ([`NoiseIdMethod::Carried`]);
+/// - at m = 1 (no shorter τ) the lag-1 type alone.
+///
+/// `None` where neither method applies (m = 1 with fewer than 30 samples, or a deviation of
+/// 0).
+pub fn identify_noise(y: &[f64], ms: &[usize]) -> Vec<Option<NoiseId>> {
+    let mut all: Vec<usize> = ms
+        .iter()
+        .flat_map(|&m| std::iter::once(m).chain(slope_span(m)))
+        .collect();
+    all.sort_unstable();
+    all.dedup();
+    let taus: Vec<f64> = all.iter().map(|&m| m as f64).collect();
+    // Deviations, not their squares: data near f64's limits keep a finite ratio.
+    let adev: Vec<f64> = crate::allan::overlapping_adev(y, 1.0, &taus)
+        .map(|d| d.adev)
+        .unwrap_or_default();
+    let adev_at = |m: usize| {
+        all.binary_search(&m)
+            .ok()
+            .and_then(|i| adev.get(i).copied())
+            .filter(|v| *v > 0.0 && v.is_finite())
+    };
+    let mut last_phase = None;
+    ms.iter()
+        .map(|&m| {
+            let lag = noise_id(y, m).map(|(a, _)| a.clamp(-2, 2));
+            let mu = slope_span(m).and_then(|lo| {
+                let (a, b) = (adev_at(lo)?, adev_at(m)?);
+                Some(2.0 * (b / a).ln() / (m as f64 / lo as f64).ln())
+            });
+            let id = match (mu, lag) {
+                (None, None) => None,
+                (None, Some(a)) => Some(NoiseId {
+                    alpha: a,
+                    method: NoiseIdMethod::Lag1,
+                }),
+                (Some(mu), lag) if mu < -1.5 => Some(match lag {
+                    Some(a) if a >= 1 => NoiseId {
+                        alpha: a,
+                        method: NoiseIdMethod::Lag1,
+                    },
+                    Some(_) => NoiseId {
+                        alpha: 1,
+                        method: NoiseIdMethod::Slope,
+                    },
+                    None => NoiseId {
+                        alpha: last_phase.unwrap_or(1),
+                        method: NoiseIdMethod::Carried,
+                    },
+                }),
+                (Some(mu), lag) => {
+                    let by_slope = ((-mu - 1.0).round() as i32).clamp(-2, 0);
+                    Some(if lag == Some(by_slope) {
+                        NoiseId {
+                            alpha: by_slope,
+                            method: NoiseIdMethod::Lag1,
+                        }
+                    } else {
+                        NoiseId {
+                            alpha: by_slope,
+                            method: NoiseIdMethod::Slope,
+                        }
+                    })
+                }
+            };
+            if let Some(NoiseId { alpha, .. }) = id {
+                if alpha >= 1 {
+                    last_phase = Some(alpha);
+                }
+            }
+            id
+        })
+        .collect()
+}
+
 /// Overlapping Allan deviations with their noise types, degrees of freedom and confidence
 /// intervals.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -377,9 +511,11 @@ pub struct AdevWithCi {
     pub tau_s: Vec<f64>,
     /// Overlapping Allan deviation.
     pub adev: Vec<f64>,
-    /// Noise type α per τ (`S_y ∝ f^α`); where fewer than 30 block averages remain, the last
-    /// identified type (null before any).
+    /// Noise type α per τ (`S_y ∝ f^α`, [`identify_noise`]); null where none could be
+    /// identified.
     pub noise_alpha: Vec<Option<i32>>,
+    /// How each τ's type was chosen (null where none was).
+    pub noise_alpha_method: Vec<Option<NoiseIdMethod>>,
     /// Equivalent degrees of freedom (null where Greenhall's algorithm has no case).
     pub edf: Vec<Option<f64>>,
     /// Lower bound of the interval.
@@ -388,9 +524,9 @@ pub struct AdevWithCi {
     pub adev_hi: Vec<Option<f64>>,
 }
 
-/// [`crate::allan::overlapping_adev`] with, per τ, the noise type ([`noise_id`]), the EDF of
-/// the overlapping estimator ([`edf_greenhall`], d = 2, N + 1 phase points) and the interval at
-/// `confidence` ([`confidence_interval`]).
+/// [`crate::allan::overlapping_adev`] with, per τ, the noise type ([`identify_noise`]), the
+/// EDF of the overlapping estimator ([`edf_greenhall`], d = 2, N + 1 phase points) and the
+/// interval at `confidence` ([`confidence_interval`]).
 ///
 /// # Errors
 /// As [`crate::allan::overlapping_adev`]; [`crate::Error::InvalidParameter`] naming
@@ -408,23 +544,24 @@ pub fn overlapping_adev_with_ci(
         ));
     }
     let dev = crate::allan::overlapping_adev(y, fs, taus)?;
-    let mut last = None;
+    let ms: Vec<usize> = dev
+        .tau_s
+        .iter()
+        .map(|t| (t * fs).round().max(1.0) as usize)
+        .collect();
+    let ids = identify_noise(y, &ms);
     let mut out = AdevWithCi {
         tau_s: dev.tau_s.clone(),
         adev: dev.adev.clone(),
-        noise_alpha: Vec::new(),
+        noise_alpha: ids.iter().map(|i| i.map(|i| i.alpha)).collect(),
+        noise_alpha_method: ids.iter().map(|i| i.map(|i| i.method)).collect(),
         edf: Vec::new(),
         adev_lo: Vec::new(),
         adev_hi: Vec::new(),
     };
-    for (t, d) in dev.tau_s.iter().zip(&dev.adev) {
-        let m = (t * fs).round().max(1.0) as usize;
-        if let Some((a, _)) = noise_id(y, m) {
-            last = Some(a);
-        }
-        let edf = last.and_then(|a| edf_greenhall(a, 2, m as f64, y.len() as f64 + 1.0, true));
+    for ((d, &m), id) in dev.adev.iter().zip(&ms).zip(&ids) {
+        let edf = id.and_then(|i| edf_greenhall(i.alpha, 2, m as f64, y.len() as f64 + 1.0, true));
         let ci = edf.map(|e| confidence_interval(*d, e, confidence));
-        out.noise_alpha.push(last);
         out.edf.push(edf);
         out.adev_lo.push(ci.map(|c| c.0));
         out.adev_hi.push(ci.map(|c| c.1));

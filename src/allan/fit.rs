@@ -627,7 +627,8 @@ fn octave_taus(samples: usize, fs_hz: f64) -> Vec<f64> {
     taus
 }
 
-/// One fit of a series at `taus`: EDF weights from the lag-1 noise identification, then twice
+/// One fit of a series at `taus`: EDF weights from the identified noise types
+/// ([`super::confidence::identify_noise`]), then twice
 /// from the noise type the fit finds dominant at each τ.
 fn fit_once(y: &[f64], fs_hz: f64, taus: &[f64], terms: &[FitTerm]) -> Result<Ieee952Fit> {
     let dev = crate::allan::overlapping_adev(y, fs_hz, taus)?;
@@ -641,17 +642,23 @@ fn fit_once(y: &[f64], fs_hz: f64, taus: &[f64], terms: &[FitTerm]) -> Result<Ie
             ),
         ));
     }
-    let mut last = 0;
-    let edf0: Vec<f64> = dev
+    let ms: Vec<usize> = dev
         .tau_s
         .iter()
-        .map(|t| {
-            let m = (t * fs_hz).round().max(1.0) as usize;
-            if let Some((a, _)) = super::confidence::noise_id(y, m) {
-                last = a.clamp(-2, 2);
-            }
-            super::confidence::edf_greenhall(last, 2, m as f64, y.len() as f64 + 1.0, true)
-                .unwrap_or(1.0)
+        .map(|t| (t * fs_hz).round().max(1.0) as usize)
+        .collect();
+    let edf0: Vec<f64> = super::confidence::identify_noise(y, &ms)
+        .iter()
+        .zip(&ms)
+        .map(|(id, &m)| {
+            super::confidence::edf_greenhall(
+                id.map_or(0, |i| i.alpha),
+                2,
+                m as f64,
+                y.len() as f64 + 1.0,
+                true,
+            )
+            .unwrap_or(1.0)
         })
         .collect();
     let mut fit = fit_ieee952(&dev.tau_s, &dev.adev, Some(&edf0), terms)?;
@@ -686,8 +693,8 @@ pub const MAX_BOOTSTRAP_WORK: f64 = 2e9;
 
 /// Fits a rate series (`fs_hz` samples per second): overlapping Allan deviations at octave τ
 /// from 1/fs to N/(8 fs), weighted by the degrees of freedom of the noise type the fit finds
-/// dominant at each τ (iterated from the lag-1 identification of
-/// [`super::confidence::noise_id`]).
+/// dominant at each τ (iterated from the identification of
+/// [`super::confidence::identify_noise`]).
 ///
 /// The Allan variances at neighbouring τ of one record are correlated, which the weighted
 /// least squares' covariance ignores (it understates the spread of B by ~1.6× in the suite's

@@ -195,6 +195,7 @@ pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
         adev: dev.adev,
         confidence: a.confidence,
         noise_alpha: dev.noise_alpha,
+        noise_alpha_method: dev.noise_alpha_method,
         edf: dev.edf,
         adev_lo: dev.adev_lo,
         adev_hi: dev.adev_hi,

@@ -81,8 +81,8 @@ impl FromStr for Format {
 pub struct Row<'a> {
     /// What the value is (`linear_acceleration_asd`, ...).
     pub quantity: &'a str,
-    /// `x`, `y`, `z`, a component's name (`accelerometer_components`), or empty for
-    /// scalar quantities.
+    /// `x`, `y`, `z`, a component's name (`accelerometer_components`), how a noise type was
+    /// chosen (`noise_alpha`: `lag1`, `slope`, `carried`), or empty for scalar quantities.
     pub axis: &'a str,
     /// Name of the abscissa (`frequency_hz`, `tau_s`).
     pub x_name: &'static str,

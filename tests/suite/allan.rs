@@ -386,6 +386,11 @@ fn adev_confidence_intervals_match_allantools() {
     for (i, (m, adev, alpha, edf, lo, hi)) in rows.into_iter().enumerate() {
         assert_rel(&format!("adev m {m}"), r.adev[i], adev, 1e-12);
         assert_eq!(r.noise_alpha[i], Some(alpha));
+        // The slope of the deviation agrees with allantools' lag-1 type at every τ here.
+        assert_eq!(
+            r.noise_alpha_method[i],
+            Some(gfins::allan::confidence::NoiseIdMethod::Lag1)
+        );
         assert_rel(&format!("edf m {m}"), r.edf[i].unwrap(), edf, 1e-9);
         assert_rel(&format!("lo m {m}"), r.adev_lo[i].unwrap(), lo, 1e-9);
         assert_rel(&format!("hi m {m}"), r.adev_hi[i].unwrap(), hi, 1e-9);
@@ -414,7 +419,13 @@ fn cli_adev_reports_intervals() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["confidence"].as_f64(), Some(0.95));
-    for key in ["edf", "adev_lo", "adev_hi", "noise_alpha"] {
+    for key in [
+        "edf",
+        "adev_lo",
+        "adev_hi",
+        "noise_alpha",
+        "noise_alpha_method",
+    ] {
         assert_eq!(v[key].as_array().unwrap().len(), 3, "{key}");
     }
     // A 95 % interval is wider than the 68.3 % one of the same EDF (allantools' values above).
@@ -467,4 +478,140 @@ fn predicted_single_record_intervals_match_the_simulated_spread() {
         let d = b.linear_acceleration_adev.x[i];
         assert!(iv.linear_acceleration_adev_lo.x[i] < d && d < iv.linear_acceleration_adev_hi.x[i]);
     }
+}
+
+/// A seeded rate series of noise type `alpha` (`S_y ∝ f^α`) and length `n`, with its exact
+/// overlapping Allan variance at averaging factor m (unit sample rate):
+/// - 0: independent unit normals, σ²(m) = 1/m;
+/// - −2: their running sum, σ²(m) = (2m² + 1)/(6m);
+/// - −1: a sum of sinusoids at `f_k = k/(4n)`, `0 < k < 2n`, of variances `P_k = f_k⁻¹·Δf`
+///   with Gaussian amplitudes (Timmer–König, by an inverse real FFT of length 4n), whose
+///   variance at m is `Σ_k 2 P_k sin⁴(π f_k m)/(m sin(π f_k))²` (a line's averaged
+///   differences, term by term).
+fn typed_series(alpha: i32, n: usize, seed: u64) -> (Vec<f64>, Box<dyn Fn(usize) -> f64>) {
+    let mut rng = Rng::new(seed);
+    match alpha {
+        0 => (
+            (0..n).map(|_| rng.normal()).collect(),
+            Box::new(|m| 1.0 / m as f64),
+        ),
+        -2 => {
+            let mut s = 0.0;
+            let y = (0..n)
+                .map(|_| {
+                    s += rng.normal();
+                    s
+                })
+                .collect();
+            (
+                y,
+                Box::new(|m| (2.0 * (m * m) as f64 + 1.0) / (6.0 * m as f64)),
+            )
+        }
+        _ => {
+            use realfft::num_complex::Complex;
+            let l = 4 * n;
+            let df = 1.0 / l as f64;
+            let p: Vec<f64> = (0..=l / 2)
+                .map(|k| {
+                    if k == 0 || k == l / 2 {
+                        0.0
+                    } else {
+                        df / (k as f64 * df)
+                    }
+                })
+                .collect();
+            let mut spec: Vec<Complex<f64>> = p
+                .iter()
+                .map(|pk| {
+                    let a = pk.sqrt() / 2.0;
+                    Complex::new(a * rng.normal(), -a * rng.normal())
+                })
+                .collect();
+            let mut out = vec![0.0; l];
+            realfft::RealFftPlanner::<f64>::new()
+                .plan_fft_inverse(l)
+                .process(&mut spec, &mut out)
+                .unwrap();
+            out.truncate(n);
+            let var = move |m: usize| {
+                let m = m as f64;
+                (1..l / 2)
+                    .map(|k| {
+                        let f = k as f64 * df;
+                        let d = m * (PI * f).sin();
+                        2.0 * p[k] * (PI * f * m).sin().powi(4) / (d * d)
+                    })
+                    .sum()
+            };
+            (out, Box::new(var))
+        }
+    }
+}
+
+/// Issue 24 §2: white, flicker and random-walk rate noise at 20–60 block averages (6000
+/// samples, m = 100 … 300), 400 seeds for each type and m (an independent series for each, so
+/// that the trials are independent). The identification is right at ≥ 95 % of τ for each type
+/// (measured here: 100 %, 99.9 %, 99.9 %), where the lag-1 method alone — allantools'
+/// (`ci.autocorr_noise_id`, identical to ours on 100 seeds of each type) — manages 80–91 %,
+/// 28–47 % and 80–86 % at 30–60 averages and nothing below 30. The 68.3 % intervals then
+/// cover the exact deviation at 68.3 % ± 3 points for each type: 2400 independent trials
+/// have a standard error of 0.95 points, so 3 points is 3.2σ (measured here 70.4 %, 68.1 %,
+/// 68.4 %).
+#[test]
+fn noise_types_and_interval_coverage_at_few_averages() {
+    use gfins::allan::confidence::{identify_noise, noise_id, overlapping_adev_with_ci};
+    let n = 6000;
+    let ms = [100usize, 120, 150, 200, 240, 300];
+    let seeds = 400u64;
+    for alpha in [0, -1, -2] {
+        let (mut right, mut lag1_right, mut covered) = (0, 0, 0);
+        for seed in 0..seeds {
+            for (i, &m) in ms.iter().enumerate() {
+                let s = 10_000 * (alpha + 3) as u64 + ms.len() as u64 * seed + i as u64;
+                let (y, var) = typed_series(alpha, n, s);
+                let id = identify_noise(&y, &[m])[0].map(|i| i.alpha);
+                right += usize::from(id == Some(alpha));
+                lag1_right += usize::from(noise_id(&y, m).map(|a| a.0) == Some(alpha));
+                let ci = overlapping_adev_with_ci(&y, 1.0, &[m as f64], 0.683).unwrap();
+                assert_eq!(ci.noise_alpha[0], id);
+                let truth = var(m).sqrt();
+                let (lo, hi) = (ci.adev_lo[0].unwrap(), ci.adev_hi[0].unwrap());
+                covered += usize::from(lo <= truth && truth <= hi);
+            }
+        }
+        let trials = (seeds as usize * ms.len()) as f64;
+        let (right, lag1_right, covered) = (
+            right as f64 / trials,
+            lag1_right as f64 / trials,
+            covered as f64 / trials,
+        );
+        assert!(right >= 0.95, "alpha {alpha}: type right at {right}");
+        assert!(
+            lag1_right < 0.95,
+            "alpha {alpha}: the lag-1 method alone right at {lag1_right} (the case of the issue)"
+        );
+        assert!(
+            (covered - 0.683).abs() <= 0.03,
+            "alpha {alpha}: coverage {covered}"
+        );
+    }
+}
+
+/// The issue's case: white rate noise, 50 000 samples, τ = 512 samples (97 averages), where
+/// the lag-1 method calls it flicker phase (α = 1) on ≈ 3 % of seeds and Greenhall's EDF is
+/// then 6.9× too large (988 against 144). The slope of the deviation calls it white rate noise.
+#[test]
+fn white_rate_noise_misread_as_flicker_phase_by_lag1_is_identified() {
+    use gfins::allan::confidence::{edf_greenhall, identify_noise, noise_id, NoiseIdMethod};
+    let (m, n) = (512usize, 50_000usize);
+    let (seed, y) = (0..300u64)
+        .map(|s| (s, typed_series(0, n, s).0))
+        .find(|(_, y)| noise_id(y, m).map(|a| a.0) == Some(1))
+        .expect("a seed where lag-1 says flicker phase");
+    let id = identify_noise(&y, &[m])[0].unwrap();
+    assert_eq!(id.alpha, 0, "seed {seed}");
+    assert_eq!(id.method, NoiseIdMethod::Slope, "seed {seed}");
+    let edf = |a| edf_greenhall(a, 2, m as f64, n as f64 + 1.0, true).unwrap();
+    assert!(edf(1) / edf(0) > 5.0, "EDF {} against {}", edf(1), edf(0));
 }

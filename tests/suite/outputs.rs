@@ -253,19 +253,34 @@ fn csv_fields_cover_every_json_series() {
         adev: vec![0.5, 0.25],
         confidence: 0.683,
         noise_alpha: vec![Some(0), Some(0)],
+        noise_alpha_method: vec![
+            Some(gfins::allan::confidence::NoiseIdMethod::Lag1),
+            Some(gfins::allan::confidence::NoiseIdMethod::Slope),
+        ],
         edf: vec![Some(10.0), None],
         adev_lo: vec![Some(0.4), None],
         adev_hi: vec![Some(0.7), None],
         inputs: inputs.clone(),
     };
     // The intervals are CSV rows where they exist (not fields: they may be null).
-    fields_match_json(&adev, &["adev_lo", "adev_hi", "edf", "noise_alpha"]);
+    fields_match_json(
+        &adev,
+        &[
+            "adev_lo",
+            "adev_hi",
+            "edf",
+            "noise_alpha",
+            "noise_alpha_method",
+        ],
+    );
     let rows = gfins::io::export::Report::rows(&adev);
     assert_eq!(rows.iter().filter(|r| r.quantity == "adev_lo").count(), 1);
-    assert_eq!(
-        rows.iter().filter(|r| r.quantity == "noise_alpha").count(),
-        2
-    );
+    let methods: Vec<&str> = rows
+        .iter()
+        .filter(|r| r.quantity == "noise_alpha")
+        .map(|r| r.axis)
+        .collect();
+    assert_eq!(methods, ["lag1", "slope"], "the method in the axis column");
     let psd = gfins::report::PsdReport {
         frequency_hz: vec![0.0, 0.25, 0.5],
         psd: vec![4.0, 1.0, 0.25],
