@@ -28,6 +28,7 @@
 pub mod bands;
 pub mod convolution;
 mod motion;
+mod position_distribution;
 pub mod sources;
 mod structure;
 mod windowed;

@@ -1,0 +1,505 @@
+//! The distribution of the position error with the leakage included (issue 24 §3, in
+//! progress: validated here against the simulator, not yet in the budget's outputs — the
+//! exact inversion below costs ~25× the saddle point, too much for a prepared budget as it
+//! stands; see the tests).
+//!
+//! Along linear axis k the position error at time t is the double integral from zero of the
+//! direct noise and of the leakage `L_k(u) = n(u)ᵀM_k n(u)`:
+//!
+//! ```text
+//! p_k(t) = X_k(t) + Q_k(t),   Q_k(t) = ∫₀ᵗ (t − u)·n(u)ᵀM_k n(u) du,
+//! ```
+//!
+//! X Gaussian (the direct part, variance `σ_d²(t)`), n the Gaussian angular-velocity error of
+//! covariance `E[n(u)n(v)ᵀ] = C·R(u, v)`, `R(u, v) = D(u) + D(v) − D(|u − v|)` from the unit
+//! structure function D. On J midpoint nodes `u_i = (i + ½)t/J` with weights
+//! `W_i = (t/J)(t − u_i)`, `Q = nᵀ(M ⊗ W)n` is a quadratic form in Gaussians whose covariance
+//! is the Kronecker product `C ⊗ R`: its eigenvalues are the products `κ = μ_a·λ_j` of the
+//! eigenvalues μ_a of `C^½ M C^½` (3, the design's) and λ_j of `W^½ R W^½` (J, the record's
+//! and the spectrum's), so
+//!
+//! ```text
+//! p = X + Σ_a Σ_j μ_a λ_j Z_aj²,   Z iid N(0, 1)
+//! ```
+//!
+//! a generalised chi-square, independent of X when the linear and angular noise are (the
+//! linear rows' gains orthogonal to the angular ones', as for the cube). Its cumulant
+//! generating function is `K(s) = σ_d²s²/2 − ½ Σ ln(1 − 2κs)`, and its tail probabilities are
+//! the Lugannani–Rice saddle-point approximation. The smallest eigenvalues, beyond the
+//! [`KEPT`] largest λ_j, are folded into the Gaussian part with their mean and variance.
+
+// Not yet called outside the tests (see above).
+#![cfg_attr(not(test), allow(dead_code))]
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+/// Midpoint nodes of the quadratic form on [0, t].
+pub(crate) const NODES: usize = 40;
+
+/// Eigenvalues λ_j kept per output time (the rest go to the Gaussian part by moments).
+pub(crate) const KEPT: usize = 16;
+
+/// `D` at a fractional lag `x` (in samples) by linear interpolation (D(0) = 0).
+fn d_at(d: &[f64], x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let i = x.floor() as usize;
+    if i + 1 >= d.len() {
+        return *d.last().unwrap_or(&0.0);
+    }
+    let f = x - i as f64;
+    d[i] * (1.0 - f) + d[i + 1] * f
+}
+
+/// The eigenvalues of `W^½ R W^½` at time `t` (s) for the unit structure function `d` at the
+/// record's lags (sample rate `fs`), largest first: the [`KEPT`] largest, and the sum and the
+/// sum of squares of the rest.
+pub(crate) fn record_eigenvalues(d: &[f64], fs: f64, t: f64) -> (Vec<f64>, f64, f64) {
+    let j = NODES;
+    let h = t / j as f64;
+    let u: Vec<f64> = (0..j).map(|i| (i as f64 + 0.5) * h).collect();
+    let w: Vec<f64> = u.iter().map(|ui| (h * (t - ui)).sqrt()).collect();
+    let du: Vec<f64> = u.iter().map(|ui| d_at(d, ui * fs)).collect();
+    let m = DMatrix::from_fn(j, j, |a, b| {
+        let r = du[a] + du[b] - d_at(d, (u[a] - u[b]).abs() * fs);
+        w[a] * r * w[b]
+    });
+    let mut ev: Vec<f64> = SymmetricEigen::new(m).eigenvalues.iter().copied().collect();
+    ev.sort_by(|a, b| b.total_cmp(a));
+    let rest = &ev[KEPT.min(ev.len())..];
+    let (s1, s2) = rest.iter().fold((0.0, 0.0), |(a, b), v| (a + v, b + v * v));
+    ev.truncate(KEPT);
+    (ev, s1, s2)
+}
+
+/// A Gaussian of variance `var` plus `Σ κ_i Z_i²` plus the constant `shift`.
+#[derive(Debug, Clone)]
+pub(crate) struct GeneralisedChiSquare {
+    pub var: f64,
+    pub kappa: Vec<f64>,
+    pub shift: f64,
+}
+
+impl GeneralisedChiSquare {
+    fn k(&self, s: f64) -> f64 {
+        0.5 * self.var * s * s + self.shift * s
+            - 0.5
+                * self
+                    .kappa
+                    .iter()
+                    .map(|k| (1.0 - 2.0 * k * s).ln())
+                    .sum::<f64>()
+    }
+
+    fn k1(&self, s: f64) -> f64 {
+        self.var * s
+            + self.shift
+            + self
+                .kappa
+                .iter()
+                .map(|k| k / (1.0 - 2.0 * k * s))
+                .sum::<f64>()
+    }
+
+    fn k2(&self, s: f64) -> f64 {
+        self.var
+            + self
+                .kappa
+                .iter()
+                .map(|k| {
+                    let d = 1.0 - 2.0 * k * s;
+                    2.0 * k * k / (d * d)
+                })
+                .sum::<f64>()
+    }
+
+    /// Mean and standard deviation.
+    fn moments(&self) -> (f64, f64) {
+        let mean = self.shift + self.kappa.iter().sum::<f64>();
+        let var = self.var + 2.0 * self.kappa.iter().map(|k| k * k).sum::<f64>();
+        (mean, var.sqrt())
+    }
+
+    /// The saddle point ŝ with K'(ŝ) = x, inside the domain `1 − 2κs > 0`.
+    fn saddle(&self, x: f64) -> f64 {
+        let hi = self
+            .kappa
+            .iter()
+            .filter(|k| **k > 0.0)
+            .map(|k| 0.5 / k)
+            .fold(f64::INFINITY, f64::min);
+        let lo = self
+            .kappa
+            .iter()
+            .filter(|k| **k < 0.0)
+            .map(|k| 0.5 / k)
+            .fold(f64::NEG_INFINITY, f64::max);
+        // K' is increasing: bisection on a bracket inside (lo, hi), Newton steps inside it.
+        let (mut a, mut b) = (lo, hi);
+        let mut s = 0.0;
+        for _ in 0..200 {
+            let f = self.k1(s) - x;
+            if f > 0.0 {
+                b = s;
+            } else {
+                a = s;
+            }
+            let step = f / self.k2(s);
+            let mut next = s - step;
+            if !(next > a && next < b && next.is_finite()) {
+                next = match (a.is_finite(), b.is_finite()) {
+                    (true, true) => 0.5 * (a + b),
+                    (true, false) => a.abs().max(1.0 / self.moments().1) * 2.0 + a,
+                    (false, true) => b - b.abs().max(1.0 / self.moments().1) * 2.0,
+                    (false, false) => s - step,
+                };
+            }
+            if (next - s).abs() <= 1e-13 * s.abs().max(1e-300) {
+                return next;
+            }
+            s = next;
+        }
+        s
+    }
+
+    /// `P(p > x)` by the Lugannani–Rice formula (the normal approximation with skewness at
+    /// the mean, where the formula's two terms cancel).
+    pub fn tail(&self, x: f64) -> f64 {
+        let (mean, sd) = self.moments();
+        if sd == 0.0 {
+            return if x < mean { 1.0 } else { 0.0 };
+        }
+        if self.var == 0.0 {
+            // Outside the support of a one-signed sum of chi-squares.
+            if self.kappa.iter().all(|k| *k <= 0.0) && x >= self.shift {
+                return 0.0;
+            }
+            if self.kappa.iter().all(|k| *k >= 0.0) && x <= self.shift {
+                return 1.0;
+            }
+        }
+        let z = (x - mean) / sd;
+        if z.abs() < 1e-3 {
+            // Near the mean: interpolate between two points either side.
+            let e = 2e-3 * sd;
+            return 0.5 * (self.tail(x - e) + self.tail(x + e));
+        }
+        let s = self.saddle(x);
+        let w2 = 2.0 * (s * x - self.k(s));
+        let w = w2.max(0.0).sqrt().copysign(s);
+        let u = s * self.k2(s).sqrt();
+        if !(w.is_finite() && u.is_finite()) || w == 0.0 || u == 0.0 {
+            return normal_sf(z);
+        }
+        let p = normal_sf(w) + normal_pdf(w) * (1.0 / u - 1.0 / w);
+        p.clamp(0.0, 1.0)
+    }
+
+    /// The value b with `P(|p| ≤ b) = prob`.
+    pub fn abs_quantile(&self, prob: f64) -> f64 {
+        let (mean, sd) = self.moments();
+        if sd == 0.0 {
+            return mean.abs();
+        }
+        let neg = GeneralisedChiSquare {
+            var: self.var,
+            kappa: self.kappa.iter().map(|k| -k).collect(),
+            shift: -self.shift,
+        };
+        let beyond = |b: f64| self.tail(b) + neg.tail(b);
+        let target = 1.0 - prob;
+        // Bracket on a log scale, then bisect on log b.
+        let scale = sd + mean.abs();
+        let (mut lo, mut hi) = (scale * 1e-3, scale);
+        while beyond(hi) > target && hi < scale * 1e12 {
+            lo = hi;
+            hi *= 4.0;
+        }
+        while beyond(lo) < target && lo > scale * 1e-12 {
+            hi = lo;
+            lo /= 4.0;
+        }
+        for _ in 0..60 {
+            let mid = (lo * hi).sqrt();
+            if beyond(mid) > target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi / lo - 1.0 < 1e-6 {
+                break;
+            }
+        }
+        (lo * hi).sqrt()
+    }
+}
+
+impl GeneralisedChiSquare {
+    /// `P(|p| ≤ b)` by inversion of the characteristic function (Gil-Pelaez):
+    /// `(2/π)∫₀^∞ |φ(t)| cos θ(t)·sin(bt)/t dt` with `ln|φ| = −σ²t²/2 − ¼Σ ln(1 + 4κ²t²)` and
+    /// `θ = shift·t + ½Σ atan(2κt)`, by 8-point Gauss–Legendre on panels of a quarter period of
+    /// `sin(bt)` up to where `|φ| < 1e-10`.
+    pub fn abs_cdf(&self, b: f64) -> f64 {
+        let (_, sd) = self.moments();
+        let ln_phi = |t: f64| {
+            -0.5 * self.var * t * t
+                - 0.25
+                    * self
+                        .kappa
+                        .iter()
+                        .map(|k| (4.0 * k * k * t * t).ln_1p())
+                        .sum::<f64>()
+        };
+        let theta = |t: f64| {
+            self.shift * t + 0.5 * self.kappa.iter().map(|k| (2.0 * k * t).atan()).sum::<f64>()
+        };
+        let f = |t: f64| {
+            if t == 0.0 {
+                return b * theta(0.0).cos();
+            }
+            ln_phi(t).exp() * theta(t).cos() * (b * t).sin() / t
+        };
+        let width = (0.5 * std::f64::consts::PI / b).min(0.5 / sd);
+        let mut sum = 0.0;
+        let mut t0 = 0.0;
+        for _ in 0..200_000 {
+            let t1 = t0 + width;
+            sum += crate::quad::gl8_panel(&f, t0, t1);
+            t0 = t1;
+            if ln_phi(t0) < -23.0 {
+                break;
+            }
+        }
+        (2.0 / std::f64::consts::PI * sum).clamp(0.0, 1.0)
+    }
+
+    /// The value b with `P(|p| ≤ b) = prob`, by [`Self::abs_cdf`].
+    pub fn abs_quantile_exact(&self, prob: f64) -> f64 {
+        let start = self.abs_quantile(prob);
+        let (mut lo, mut hi) = (start / 2.0, start * 2.0);
+        while self.abs_cdf(lo) > prob {
+            lo /= 2.0;
+        }
+        while self.abs_cdf(hi) < prob {
+            hi *= 2.0;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.abs_cdf(mid) < prob {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi - lo <= 1e-6 * hi {
+                break;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+fn normal_pdf(x: f64) -> f64 {
+    (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt()
+}
+
+/// `P(Z > x)` for a standard normal.
+fn normal_sf(x: f64) -> f64 {
+    0.5 * crate::stats::erfc(x / std::f64::consts::SQRT_2)
+}
+
+/// The 50 % and 95 % bounds of |position error| per linear axis at the predictor's output
+/// times, the leakage included, for the gains `g` (a single-source design without
+/// navigation; `None` without the finite-record structure function).
+pub(crate) fn leakage_inclusive_bounds(
+    pred: &super::Predictor,
+    g: &super::Gains,
+) -> Option<[[Vec<f64>; 3]; 2]> {
+    let d = pred.structure.as_ref()?;
+    let fs = pred.settings.record.sample_rate_hz();
+    // C^½ (symmetric square root of the angular gain, times k²).
+    let c = nalgebra::Matrix3::from_fn(|i, j| g.c[i][j] * g.k2);
+    let ce = SymmetricEigen::new(c);
+    let sqrt_c = ce.eigenvectors
+        * nalgebra::Matrix3::from_diagonal(&ce.eigenvalues.map(|v| v.max(0.0).sqrt()))
+        * ce.eigenvectors.transpose();
+    let mu: [Vec<f64>; 3] = std::array::from_fn(|k| {
+        if !g.est.has_quadratic(k) {
+            return Vec::new();
+        }
+        let m = nalgebra::Matrix3::from_fn(|i, j| g.est.quadratic[k][i][j]);
+        let s = sqrt_c * m * sqrt_c;
+        let s = 0.5 * (s + s.transpose());
+        SymmetricEigen::new(s)
+            .eigenvalues
+            .iter()
+            .copied()
+            .filter(|v| v.abs() > 0.0)
+            .collect()
+    });
+    let mut out: [[Vec<f64>; 3]; 2] = Default::default();
+    for (i, &t) in pred.time_s.iter().enumerate() {
+        let (ev, s1, s2) = record_eigenvalues(d, fs, t);
+        for k in 0..3 {
+            let direct = g.p[k][k] * g.k2 * pred.unit_var[i];
+            // The unit D is for G_n/scale: the eigenvalues scale by `scale`.
+            let unit = pred.scale;
+            let mut kappa = Vec::new();
+            let (mut var, mut shift) = (direct, 0.0);
+            for &m in &mu[k] {
+                for l in &ev {
+                    kappa.push(m * l * unit);
+                }
+                shift += m * s1 * unit;
+                var += 2.0 * m * m * s2 * unit * unit;
+            }
+            let dist = GeneralisedChiSquare { var, kappa, shift };
+            out[0][k].push(dist.abs_quantile_exact(0.5));
+            out[1][k].push(dist.abs_quantile_exact(0.95));
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chi_square_quantiles() {
+        // κ all equal: κ·χ²_k, whose quantiles are exact.
+        for k in [1usize, 2, 6, 20] {
+            for prob in [0.5, 0.95] {
+                let g = GeneralisedChiSquare {
+                    var: 0.0,
+                    kappa: vec![2.0; k],
+                    shift: 0.0,
+                };
+                let b = g.abs_quantile(prob);
+                let exact = 2.0 * crate::allan::confidence::chi2_quantile(prob, k as f64);
+                // The saddle point's known weak spot is one degree of freedom near its mode
+                // (measured −4.9 % at the median); elsewhere ≤ 0.5 % (measured ≤ 0.21 %).
+                let tol = if k == 1 && prob < 0.9 { 0.06 } else { 0.005 };
+                assert!(
+                    (b / exact - 1.0).abs() < tol,
+                    "k {k} prob {prob}: {b} vs {exact}"
+                );
+                let e = g.abs_quantile_exact(prob);
+                assert!(
+                    (e / exact - 1.0).abs() < 1e-3,
+                    "exact, k {k} prob {prob}: {e} vs {exact}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn gaussian_quantiles() {
+        let g = GeneralisedChiSquare {
+            var: 4.0,
+            kappa: vec![],
+            shift: 0.0,
+        };
+        assert!((g.abs_quantile(0.95) / (2.0 * 1.959_963_984_540_054) - 1.0).abs() < 1e-5);
+        assert!((g.abs_quantile(0.5) / (2.0 * 0.674_489_750_196_081_7) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn product_of_normals() {
+        // Z1·Z2 = (U² − V²)/2 with U, V iid N(0, 1): P(|Z1 Z2| > b) = (2/π)∫_b^∞ K₀.
+        let g = GeneralisedChiSquare {
+            var: 0.0,
+            kappa: vec![0.5, -0.5],
+            shift: 0.0,
+        };
+        // Monte Carlo of the product by a fixed quasi-random grid of Gaussian pairs.
+        let n = 2000;
+        let q = |i: usize| {
+            let p = (i as f64 + 0.5) / n as f64;
+            crate::allan::confidence::chi2_quantile(p, 1.0).sqrt()
+        };
+        let mut prods = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                prods.push(q(i) * q(j));
+            }
+        }
+        prods.sort_by(f64::total_cmp);
+        // The saddle point's tail is good at the 95 % level (measured 1.2 %); at the median,
+        // next to the density's logarithmic peak at 0, it is 19 % high (0.436 against 0.365).
+        // The characteristic function's inversion holds both (the grid of 2000² products
+        // resolves the quantiles to ~1e-3).
+        for prob in [0.5, 0.95] {
+            let mc = prods[(prob * prods.len() as f64) as usize];
+            let e = g.abs_quantile_exact(prob);
+            assert!((e / mc - 1.0).abs() < 5e-3, "exact {prob}: {e} vs {mc}");
+        }
+        let mc95 = prods[(0.95 * prods.len() as f64) as usize];
+        assert!((g.abs_quantile(0.95) / mc95 - 1.0).abs() < 0.02);
+        let mc50 = prods[prods.len() / 2];
+        assert!(
+            g.abs_quantile(0.5) / mc50 > 1.1,
+            "the saddle point's median is off here"
+        );
+    }
+
+    #[test]
+    fn white_noise_eigenvalues_converge() {
+        // White angular acceleration: D(τ) = τ/2 per unit (Var Ω = τ): R = min(u, v).
+        let fs = 10.0;
+        let d: Vec<f64> = (0..20_000).map(|i| 0.5 * i as f64 / fs).collect();
+        let (ev, s1, _) = record_eigenvalues(&d, fs, 100.0);
+        // Σλ = Σ W_i R(u_i, u_i) → ∫₀ᵗ (t − u)u du = t³/6.
+        let total: f64 = ev.iter().sum::<f64>() + s1;
+        assert!(
+            (total / (100f64.powi(3) / 6.0) - 1.0).abs() < 1e-3,
+            "{total}"
+        );
+    }
+}
+
+#[cfg(test)]
+mod against_the_simulator {
+    use crate::{AccelerometerModel, Record, SensorArray, Settings};
+
+    /// The white leakage case of issue 24 (ASD 1e-2 m/s²/√Hz, 1 Hz, 1024 s, the cube at
+    /// rest) against 2000 simulated runs (seed 7; the percentiles' standard errors are 2–3 %).
+    /// Measured against the three axes' mean from 7 s to 1023 s: p95 1.00–1.05 of the
+    /// simulated, where the Gaussian part alone is 2.1× low at 54 s and 157× at 1023 s; p50
+    /// 0.96–1.05 below 100 s and 1.04–1.08 beyond (the median is a few per cent high late in
+    /// the record).
+    /// At 1 s (one sample) the direct part's continuous double integral is 1.33× the
+    /// simulator's sampled one, in the Gaussian bound as well (not this module's).
+    #[test]
+    fn white_leakage_case() {
+        let model = AccelerometerModel::white(1e-2).unwrap();
+        let record = Record::new(1.0, 1024.0).unwrap();
+        let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+        let array = SensorArray::cube(0.25).unwrap();
+        let g = pred.gains(&array, 1.0).unwrap();
+        let [p50, p95] = super::leakage_inclusive_bounds(&pred, &g).unwrap();
+        let mut sim_settings = crate::simulate::SimulationSettings::new(record);
+        sim_settings.runs = 2000;
+        sim_settings.seed = 7;
+        let sim = crate::simulate::simulate(&model, &array, &sim_settings, &|_| {}).unwrap();
+        let budget = pred.budget(&array).unwrap();
+        let mut checked = 0;
+        // The cube's three axes are alike: the simulated percentiles are averaged over them
+        // (their standard error is then ≈ 2 %).
+        let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
+        for (i, t) in pred.time_s.iter().enumerate() {
+            if *t < 7.0 {
+                continue;
+            }
+            let r95 = p95[0][i] / mean3(&sim.position_error_p95_m, i);
+            let r50 = p50[0][i] / mean3(&sim.position_error_p50_m, i);
+            assert!((r95 - 1.0).abs() <= 0.10, "t {t}: p95 ratio {r95}");
+            assert!((r50 - 1.0).abs() <= 0.10, "t {t}: p50 ratio {r50}");
+            checked += 1;
+        }
+        assert!(checked > 40, "{checked}");
+        // The Gaussian part alone is far below at the end of the record.
+        let last = pred.time_s.len() - 1;
+        assert!(budget.position_error_p95_m.x[last] * 50.0 < p95[0][last]);
+    }
+}
