@@ -584,6 +584,11 @@ fn gl8() -> &'static (Vec<f64>, Vec<f64>) {
     RULE.get_or_init(|| gauss_legendre_rule(8))
 }
 
+/// The 8-point Gauss–Legendre rule `(x, w)` on [−1, 1].
+pub(crate) fn gl8_rule() -> &'static (Vec<f64>, Vec<f64>) {
+    gl8()
+}
+
 /// The Gauss–Legendre rule `(x, w)` on [a, b].
 fn apply_rule(rule: &(Vec<f64>, Vec<f64>), g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let c = 0.5 * (b - a);

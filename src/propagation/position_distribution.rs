@@ -1,7 +1,7 @@
 //! The distribution of the position error with the leakage included (issue 24 §3, in
-//! progress: validated here against the simulator, not yet in the budget's outputs — the
-//! exact inversion below costs ~25× the saddle point, too much for a prepared budget as it
-//! stands; see the tests).
+//! progress: validated here against the simulator on the white leakage case, HF and LF, not
+//! yet in the budget's outputs — the quantiles cost 14 ms (HF) to 80 ms (LF) per design,
+//! against ~3 ms for a whole prepared budget; docs/validation.md).
 //!
 //! Along linear axis k the position error at time t is the double integral from zero of the
 //! direct noise and of the leakage `L_k(u) = n(u)ᵀM_k n(u)`:
@@ -180,11 +180,21 @@ impl GeneralisedChiSquare {
             }
         }
         let z = (x - mean) / sd;
-        if z.abs() < 1e-3 {
-            // Near the mean: interpolate between two points either side.
-            let e = 2e-3 * sd;
-            return 0.5 * (self.tail(x - e) + self.tail(x + e));
+        const NEAR: f64 = 2e-3;
+        if z.abs() < NEAR {
+            // Near the mean the formula's two terms cancel: interpolate linearly between two
+            // points either side.
+            let (a, b) = (
+                self.tail_lr(mean - NEAR * sd, -NEAR),
+                self.tail_lr(mean + NEAR * sd, NEAR),
+            );
+            return (a + (b - a) * (z + NEAR) / (2.0 * NEAR)).clamp(0.0, 1.0);
         }
+        self.tail_lr(x, z)
+    }
+
+    /// The Lugannani–Rice tail at `x`, `z` standard deviations from the mean.
+    fn tail_lr(&self, x: f64, z: f64) -> f64 {
         let s = self.saddle(x);
         let w2 = 2.0 * (s * x - self.k(s));
         let w = w2.max(0.0).sqrt().copysign(s);
@@ -235,70 +245,6 @@ impl GeneralisedChiSquare {
     }
 }
 
-impl GeneralisedChiSquare {
-    /// `P(|p| ≤ b)` by inversion of the characteristic function (Gil-Pelaez):
-    /// `(2/π)∫₀^∞ |φ(t)| cos θ(t)·sin(bt)/t dt` with `ln|φ| = −σ²t²/2 − ¼Σ ln(1 + 4κ²t²)` and
-    /// `θ = shift·t + ½Σ atan(2κt)`, by 8-point Gauss–Legendre on panels of a quarter period of
-    /// `sin(bt)` up to where `|φ| < 1e-10`.
-    pub fn abs_cdf(&self, b: f64) -> f64 {
-        let (_, sd) = self.moments();
-        let ln_phi = |t: f64| {
-            -0.5 * self.var * t * t
-                - 0.25
-                    * self
-                        .kappa
-                        .iter()
-                        .map(|k| (4.0 * k * k * t * t).ln_1p())
-                        .sum::<f64>()
-        };
-        let theta = |t: f64| {
-            self.shift * t + 0.5 * self.kappa.iter().map(|k| (2.0 * k * t).atan()).sum::<f64>()
-        };
-        let f = |t: f64| {
-            if t == 0.0 {
-                return b * theta(0.0).cos();
-            }
-            ln_phi(t).exp() * theta(t).cos() * (b * t).sin() / t
-        };
-        let width = (0.5 * std::f64::consts::PI / b).min(0.5 / sd);
-        let mut sum = 0.0;
-        let mut t0 = 0.0;
-        for _ in 0..200_000 {
-            let t1 = t0 + width;
-            sum += crate::quad::gl8_panel(&f, t0, t1);
-            t0 = t1;
-            if ln_phi(t0) < -23.0 {
-                break;
-            }
-        }
-        (2.0 / std::f64::consts::PI * sum).clamp(0.0, 1.0)
-    }
-
-    /// The value b with `P(|p| ≤ b) = prob`, by [`Self::abs_cdf`].
-    pub fn abs_quantile_exact(&self, prob: f64) -> f64 {
-        let start = self.abs_quantile(prob);
-        let (mut lo, mut hi) = (start / 2.0, start * 2.0);
-        while self.abs_cdf(lo) > prob {
-            lo /= 2.0;
-        }
-        while self.abs_cdf(hi) < prob {
-            hi *= 2.0;
-        }
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if self.abs_cdf(mid) < prob {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            if hi - lo <= 1e-6 * hi {
-                break;
-            }
-        }
-        0.5 * (lo + hi)
-    }
-}
-
 fn normal_pdf(x: f64) -> f64 {
     (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt()
 }
@@ -306,6 +252,151 @@ fn normal_pdf(x: f64) -> f64 {
 /// `P(Z > x)` for a standard normal.
 fn normal_sf(x: f64) -> f64 {
     0.5 * crate::stats::erfc(x / std::f64::consts::SQRT_2)
+}
+
+/// The record's part of the quadratic form at each output time: the [`KEPT`] largest
+/// eigenvalues of `W^½ R W^½` and the sum and sum of squares of the rest.
+pub(crate) type RecordEigen = Vec<(Vec<f64>, f64, f64)>;
+
+/// [`record_eigenvalues`] at every time of `times` (in parallel).
+pub(crate) fn record_eigen(d: &[f64], fs: f64, times: &[f64]) -> RecordEigen {
+    use rayon::prelude::*;
+    times
+        .par_iter()
+        .map(|&t| record_eigenvalues(d, fs, t))
+        .collect()
+}
+
+/// Below this share of the position variance the leakage is taken as Gaussian (its excess
+/// kurtosis scales with the share squared).
+const GAUSSIAN_SHARE: f64 = 1e-4;
+
+/// The 50 % and 95 % bounds of |position error| per linear axis at the output times, the
+/// leakage included: `direct_var[k][i]` the direct part's variance, `mu[k]` the nonzero
+/// eigenvalues of `C^½M_kC^½` (absolute: times the angular-velocity error's scale), `eig`
+/// the record's part ([`record_eigen`]). Axes with the same inputs are computed once.
+pub(crate) fn bounds(
+    eig: &RecordEigen,
+    direct_var: [&[f64]; 3],
+    mu: &[Vec<f64>; 3],
+) -> [[Vec<f64>; 3]; 2] {
+    let mut out: [[Vec<f64>; 3]; 2] = Default::default();
+    for (i, (ev, s1, s2)) in eig.iter().enumerate() {
+        for k in 0..3 {
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+            let same = (0..k).find(|&j| {
+                mu[j].len() == mu[k].len()
+                    && mu[j].iter().zip(&mu[k]).all(|(a, b)| close(*a, *b))
+                    && close(direct_var[j][i], direct_var[k][i])
+            });
+            if let Some(j) = same {
+                let (a, b) = (out[0][j][i], out[1][j][i]);
+                out[0][k].push(a);
+                out[1][k].push(b);
+                continue;
+            }
+            let mut kappa = Vec::with_capacity(mu[k].len() * ev.len());
+            let (mut var, mut shift) = (direct_var[k][i], 0.0);
+            for &m in &mu[k] {
+                kappa.extend(ev.iter().map(|l| m * l));
+                shift += m * s1;
+                var += 2.0 * m * m * s2;
+            }
+            let dist = GeneralisedChiSquare { var, kappa, shift };
+            let (mean, sd) = dist.moments();
+            let leak_var = sd * sd - direct_var[k][i];
+            let (p50, p95) = if leak_var <= GAUSSIAN_SHARE * sd * sd && mean.abs() <= 1e-3 * sd {
+                (0.674_489_750_196_081_7 * sd, super::P95_FACTOR * sd)
+            } else {
+                let cdf = AbsCdf::new(&dist);
+                (cdf.quantile(0.5), cdf.quantile(0.95))
+            };
+            out[0][k].push(p50);
+            out[1][k].push(p95);
+        }
+    }
+    out
+}
+
+/// `P(|p| ≤ b)` of a [`GeneralisedChiSquare`] by inversion of its characteristic function
+/// (Gil-Pelaez), on nodes fixed for every `b` up to the 95 % point's Chebyshev bound `√20·sd`:
+/// `P = Σ_k a_k sin(b t_k)`, `a_k = (2/π) w_k |φ(t_k)| cos θ(t_k)/t_k`, with
+/// `ln|φ| = −σ²t²/2 − ¼Σ ln(1 + 4κ²t²)` and `θ = shift·t + ½Σ atan(2κt)`, 8-point
+/// Gauss–Legendre panels of at most 1.2 rad of `bt`, up to where `|φ| < 1e-7`.
+struct AbsCdf {
+    t: Vec<f64>,
+    a: Vec<f64>,
+    b_max: f64,
+}
+
+impl AbsCdf {
+    fn new(d: &GeneralisedChiSquare) -> Self {
+        let (mean, sd) = d.moments();
+        let b_max = 20f64.sqrt() * sd + mean.abs();
+        let width = (1.2 / b_max).min(0.5 / sd);
+        let ln_phi = |t: f64| {
+            -0.5 * d.var * t * t
+                - 0.25
+                    * d.kappa
+                        .iter()
+                        .map(|k| (4.0 * k * k * t * t).ln_1p())
+                        .sum::<f64>()
+        };
+        let theta =
+            |t: f64| d.shift * t + 0.5 * d.kappa.iter().map(|k| (2.0 * k * t).atan()).sum::<f64>();
+        let (x, w) = crate::quad::gl8_rule();
+        let (mut t, mut a) = (Vec::new(), Vec::new());
+        let mut t0 = 0.0;
+        for _ in 0..20_000 {
+            let t1 = t0 + width;
+            let (c, m) = (0.5 * width, 0.5 * (t0 + t1));
+            for (xi, wi) in x.iter().zip(w) {
+                let tk = c * xi + m;
+                t.push(tk);
+                a.push(
+                    2.0 / std::f64::consts::PI * wi * c * ln_phi(tk).exp() * theta(tk).cos() / tk,
+                );
+            }
+            t0 = t1;
+            if ln_phi(t0) < -16.0 {
+                break;
+            }
+        }
+        AbsCdf { t, a, b_max }
+    }
+
+    fn cdf_pdf(&self, b: f64) -> (f64, f64) {
+        let (mut c, mut p) = (0.0, 0.0);
+        for (tk, ak) in self.t.iter().zip(&self.a) {
+            let (s, co) = (b * tk).sin_cos();
+            c += ak * s;
+            p += ak * tk * co;
+        }
+        (c, p)
+    }
+
+    /// The b with `P(|p| ≤ b) = prob` (prob ≤ 0.95), by Newton steps kept inside a bracket.
+    fn quantile(&self, prob: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, self.b_max);
+        let mut b = 0.5 * hi;
+        for _ in 0..100 {
+            let (c, p) = self.cdf_pdf(b);
+            if c < prob {
+                lo = b;
+            } else {
+                hi = b;
+            }
+            let mut next = b - (c - prob) / p;
+            if !(next > lo && next < hi && next.is_finite()) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - b).abs() <= 1e-9 * b || hi - lo <= 1e-12 * hi {
+                return next;
+            }
+            b = next;
+        }
+        b
+    }
 }
 
 /// The 50 % and 95 % bounds of |position error| per linear axis at the predictor's output
@@ -317,48 +408,39 @@ pub(crate) fn leakage_inclusive_bounds(
 ) -> Option<[[Vec<f64>; 3]; 2]> {
     let d = pred.structure.as_ref()?;
     let fs = pred.settings.record.sample_rate_hz();
-    // C^½ (symmetric square root of the angular gain, times k²).
-    let c = nalgebra::Matrix3::from_fn(|i, j| g.c[i][j] * g.k2);
+    let eig = record_eigen(d, fs, &pred.time_s);
+    let mu = design_eigenvalues(g, pred.scale);
+    let direct: [Vec<f64>; 3] =
+        std::array::from_fn(|k| pred.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect());
+    Some(bounds(&eig, [&direct[0], &direct[1], &direct[2]], &mu))
+}
+
+/// The nonzero eigenvalues of `C^½M_kC^½` per linear axis, times `k²·scale` (the angular
+/// velocity error's covariance is `k²C` times `scale·R` of the unit structure function).
+pub(crate) fn design_eigenvalues(g: &super::Gains, scale: f64) -> [Vec<f64>; 3] {
+    let c = nalgebra::Matrix3::from_fn(|i, j| g.c[i][j]);
     let ce = SymmetricEigen::new(c);
     let sqrt_c = ce.eigenvectors
         * nalgebra::Matrix3::from_diagonal(&ce.eigenvalues.map(|v| v.max(0.0).sqrt()))
         * ce.eigenvectors.transpose();
-    let mu: [Vec<f64>; 3] = std::array::from_fn(|k| {
+    std::array::from_fn(|k| {
         if !g.est.has_quadratic(k) {
             return Vec::new();
         }
         let m = nalgebra::Matrix3::from_fn(|i, j| g.est.quadratic[k][i][j]);
         let s = sqrt_c * m * sqrt_c;
         let s = 0.5 * (s + s.transpose());
-        SymmetricEigen::new(s)
-            .eigenvalues
+        let ev = SymmetricEigen::new(s).eigenvalues;
+        let largest = ev.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // Round-off zeros (the cube's third eigenvalue) are dropped.
+        let mut v: Vec<f64> = ev
             .iter()
-            .copied()
-            .filter(|v| v.abs() > 0.0)
-            .collect()
-    });
-    let mut out: [[Vec<f64>; 3]; 2] = Default::default();
-    for (i, &t) in pred.time_s.iter().enumerate() {
-        let (ev, s1, s2) = record_eigenvalues(d, fs, t);
-        for k in 0..3 {
-            let direct = g.p[k][k] * g.k2 * pred.unit_var[i];
-            // The unit D is for G_n/scale: the eigenvalues scale by `scale`.
-            let unit = pred.scale;
-            let mut kappa = Vec::new();
-            let (mut var, mut shift) = (direct, 0.0);
-            for &m in &mu[k] {
-                for l in &ev {
-                    kappa.push(m * l * unit);
-                }
-                shift += m * s1 * unit;
-                var += 2.0 * m * m * s2 * unit * unit;
-            }
-            let dist = GeneralisedChiSquare { var, kappa, shift };
-            out[0][k].push(dist.abs_quantile_exact(0.5));
-            out[1][k].push(dist.abs_quantile_exact(0.95));
-        }
-    }
-    Some(out)
+            .filter(|v| v.abs() > 1e-12 * largest)
+            .map(|v| v * g.k2 * scale)
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v
+    })
 }
 
 #[cfg(test)]
@@ -384,7 +466,7 @@ mod tests {
                     (b / exact - 1.0).abs() < tol,
                     "k {k} prob {prob}: {b} vs {exact}"
                 );
-                let e = g.abs_quantile_exact(prob);
+                let e = AbsCdf::new(&g).quantile(prob);
                 assert!(
                     (e / exact - 1.0).abs() < 1e-3,
                     "exact, k {k} prob {prob}: {e} vs {exact}"
@@ -431,7 +513,7 @@ mod tests {
         // resolves the quantiles to ~1e-3).
         for prob in [0.5, 0.95] {
             let mc = prods[(prob * prods.len() as f64) as usize];
-            let e = g.abs_quantile_exact(prob);
+            let e = AbsCdf::new(&g).quantile(prob);
             assert!((e / mc - 1.0).abs() < 5e-3, "exact {prob}: {e} vs {mc}");
         }
         let mc95 = prods[(0.95 * prods.len() as f64) as usize];
@@ -487,19 +569,77 @@ mod against_the_simulator {
         // The cube's three axes are alike: the simulated percentiles are averaged over them
         // (their standard error is then ≈ 2 %).
         let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
         for (i, t) in pred.time_s.iter().enumerate() {
             if *t < 7.0 {
                 continue;
             }
-            let r95 = p95[0][i] / mean3(&sim.position_error_p95_m, i);
-            let r50 = p50[0][i] / mean3(&sim.position_error_p50_m, i);
-            assert!((r95 - 1.0).abs() <= 0.10, "t {t}: p95 ratio {r95}");
-            assert!((r50 - 1.0).abs() <= 0.10, "t {t}: p50 ratio {r50}");
+            let r = [
+                p50[0][i] / mean3(&sim.position_error_p50_m, i),
+                p95[0][i] / mean3(&sim.position_error_p95_m, i),
+            ];
+            for q in 0..2 {
+                lo[q] = lo[q].min(r[q]);
+                hi[q] = hi[q].max(r[q]);
+                assert!((r[q] - 1.0).abs() <= 0.10, "t {t}: ratio {r:?}");
+            }
             checked += 1;
         }
+        eprintln!(
+            "white: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated from 7 s",
+            lo[0], hi[0], lo[1], hi[1]
+        );
         assert!(checked > 40, "{checked}");
         // The Gaussian part alone is far below at the end of the record.
         let last = pred.time_s.len() - 1;
         assert!(budget.position_error_p95_m.x[last] * 50.0 < p95[0][last]);
+    }
+}
+
+#[cfg(test)]
+mod paper_records {
+    use crate::{Record, SensorArray, Settings};
+
+    /// The paper's HF and LF records against 1000 simulated runs (seed 1), every output time
+    /// within 10 % (the simulated percentiles averaged over the three axes). Long (≈ 1 min,
+    /// not in CI): `cargo test --release --lib paper_records -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn hf_and_lf() {
+        for name in ["hf", "lf"] {
+            let model = crate::io::model_file::load_model(std::path::Path::new(name)).unwrap();
+            let record: Record = model.record().unwrap();
+            let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+            let array = SensorArray::cube(0.25).unwrap();
+            let g = pred.gains(&array, 1.0).unwrap();
+            let [p50, p95] = super::leakage_inclusive_bounds(&pred, &g).unwrap();
+            let mut s = crate::simulate::SimulationSettings::new(record);
+            s.runs = 1000;
+            s.seed = 1;
+            let sim = crate::simulate::simulate(&model, &array, &s, &|_| {}).unwrap();
+            let budget = pred.budget(&array).unwrap();
+            let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
+            for (i, t) in pred.time_s.iter().enumerate() {
+                let r = [
+                    p50[0][i] / mean3(&sim.position_error_p50_m, i),
+                    p95[0][i] / mean3(&sim.position_error_p95_m, i),
+                ];
+                for q in 0..2 {
+                    lo[q] = lo[q].min(r[q]);
+                    hi[q] = hi[q].max(r[q]);
+                    assert!((r[q] - 1.0).abs() <= 0.10, "{name} t {t}: ratio {r:?}");
+                }
+            }
+            let last = pred.time_s.len() - 1;
+            eprintln!(
+                "{name}: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated; Gaussian p95 at the end {:.3}",
+                lo[0],
+                hi[0],
+                lo[1],
+                hi[1],
+                budget.position_error_p95_m.x[last] / mean3(&sim.position_error_p95_m, last)
+            );
+        }
     }
 }
