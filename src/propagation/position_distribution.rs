@@ -1,7 +1,7 @@
 //! The distribution of the position error with the leakage included (issue 24 §3, in
 //! progress: validated here against the simulator on the white leakage case, HF and LF, not
-//! yet in the budget's outputs — the quantiles cost 14 ms (HF) to 80 ms (LF) per design,
-//! against ~3 ms for a whole prepared budget; docs/validation.md).
+//! yet in the budget's outputs; the record's eigenvalues take 5 ms, a design's quantiles
+//! 0.8 ms; docs/validation.md).
 //!
 //! Along linear axis k the position error at time t is the double integral from zero of the
 //! direct noise and of the leakage `L_k(u) = n(u)ᵀM_k n(u)`:
@@ -24,9 +24,12 @@
 //!
 //! a generalised chi-square, independent of X when the linear and angular noise are (the
 //! linear rows' gains orthogonal to the angular ones', as for the cube). Its cumulant
-//! generating function is `K(s) = σ_d²s²/2 − ½ Σ ln(1 − 2κs)`, and its tail probabilities are
-//! the Lugannani–Rice saddle-point approximation. The smallest eigenvalues, beyond the
-//! [`KEPT`] largest λ_j, are folded into the Gaussian part with their mean and variance.
+//! generating function is `K(s) = σ_d²s²/2 − ½ Σ ln(1 − 2κs)`. The |p| quantiles come from
+//! a Gaussian mixture where the eigenvalues come in pairs ±κ (the cube, [`MixtureCdf`]) and
+//! from the characteristic function's inversion otherwise ([`AbsCdf`]); the Lugannani–Rice
+//! saddle point ([`GeneralisedChiSquare::abs_quantile`]) is kept as a check (good at 95 %, not
+//! at the median). The smallest eigenvalues, beyond the [`KEPT`] largest λ_j, are folded into
+//! the Gaussian part with their mean and variance.
 
 // Not yet called outside the tests (see above).
 #![cfg_attr(not(test), allow(dead_code))]
@@ -305,8 +308,15 @@ pub(crate) fn bounds(
             let dist = GeneralisedChiSquare { var, kappa, shift };
             let (mean, sd) = dist.moments();
             let leak_var = sd * sd - direct_var[k][i];
+            let pair = match mu[k].as_slice() {
+                [a, b] if (a + b).abs() <= 1e-9 * b.abs() => Some(*b),
+                _ => None,
+            };
             let (p50, p95) = if leak_var <= GAUSSIAN_SHARE * sd * sd && mean.abs() <= 1e-3 * sd {
                 (0.674_489_750_196_081_7 * sd, super::P95_FACTOR * sd)
+            } else if let Some(m) = pair {
+                let cdf = MixtureCdf::new(direct_var[k][i], m, ev, *s2);
+                (cdf.quantile(0.5), cdf.quantile(0.95))
             } else {
                 let cdf = AbsCdf::new(&dist);
                 (cdf.quantile(0.5), cdf.quantile(0.95))
@@ -375,28 +385,96 @@ impl AbsCdf {
         (c, p)
     }
 
-    /// The b with `P(|p| ≤ b) = prob` (prob ≤ 0.95), by Newton steps kept inside a bracket.
+    /// The b with `P(|p| ≤ b) = prob` (prob ≤ 0.95).
     fn quantile(&self, prob: f64) -> f64 {
-        let (mut lo, mut hi) = (0.0, self.b_max);
-        let mut b = 0.5 * hi;
-        for _ in 0..100 {
-            let (c, p) = self.cdf_pdf(b);
-            if c < prob {
-                lo = b;
-            } else {
-                hi = b;
-            }
-            let mut next = b - (c - prob) / p;
-            if !(next > lo && next < hi && next.is_finite()) {
-                next = 0.5 * (lo + hi);
-            }
-            if (next - b).abs() <= 1e-9 * b || hi - lo <= 1e-12 * hi {
-                return next;
-            }
-            b = next;
-        }
-        b
+        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob)
     }
+}
+
+/// `P(|p| ≤ b)` when the quadratic form comes in pairs `±κ_j` (the cube: `M_k` couples two
+/// axes, `eig(C^½M_kC^½) = ±m`). `κ(U² − V²) = 2κZ₁Z₂` is Gaussian given `Z₁`; the largest
+/// pair is conditioned on its `Z₁` and the rest (the direct part, the other pairs and the
+/// eigenvalues beyond the kept ones) is taken as Gaussian with its variance, so
+/// `P(|p| ≤ b) = E[erf(b/√(2S))]`, `S = σ_rest² + 4κ₁²Z₁²`, integrated over `Z₁ ≥ 0` by 8-point
+/// Gauss–Legendre panels graded from the width `√(σ_rest²/4κ₁²)` of the peak at 0. No
+/// characteristic function, so no slow tail: ~100 error functions per evaluation. Against
+/// [`AbsCdf`] on white noise, Gaussian- to leakage-dominated: within 0.33 % (tested).
+struct MixtureCdf {
+    s: Vec<f64>,
+    w: Vec<f64>,
+    b_max: f64,
+}
+
+impl MixtureCdf {
+    fn new(direct_var: f64, m: f64, ev: &[f64], rest_sq: f64) -> Self {
+        let four_m2 = 4.0 * m * m;
+        let total: f64 = ev.iter().map(|l| l * l).sum::<f64>() + rest_sq;
+        let var = direct_var + four_m2 * total;
+        // The largest pair conditioned on its Z₁; the rest Gaussian by its variance.
+        let c = four_m2 * ev[0] * ev[0];
+        let base = var - c;
+        // E over Z₁ ~ N(0, 1), z ≥ 0 (doubled): graded Gauss–Legendre panels from the
+        // width √(base/c) of the peak at z = 0 out to z = 8.
+        let (x, wx) = crate::quad::gl8_rule();
+        let mut edges = vec![0.0];
+        let mut h = (base / c).sqrt().clamp(1e-4, 1.0);
+        while *edges.last().unwrap() < 8.0 {
+            let next = (edges.last().unwrap() + h).min(8.0);
+            edges.push(next);
+            h *= 2.0;
+        }
+        let (mut s, mut w) = (Vec::new(), Vec::new());
+        for e in edges.windows(2) {
+            let (hw, mid) = (0.5 * (e[1] - e[0]), 0.5 * (e[0] + e[1]));
+            for (xi, wi) in x.iter().zip(wx) {
+                let z = mid + hw * xi;
+                s.push(base + c * z * z);
+                w.push(2.0 * wi * hw * (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt());
+            }
+        }
+        MixtureCdf {
+            s,
+            w,
+            b_max: 20f64.sqrt() * var.sqrt(),
+        }
+    }
+
+    fn cdf_pdf(&self, b: f64) -> (f64, f64) {
+        let (mut c, mut p) = (0.0, 0.0);
+        for (si, wi) in self.s.iter().zip(&self.w) {
+            let r = 1.0 / (2.0 * si).sqrt();
+            c += wi * (1.0 - crate::stats::erfc(b * r));
+            p += wi * 2.0 * r * (-(b * r) * (b * r)).exp() / std::f64::consts::PI.sqrt();
+        }
+        (c, p)
+    }
+
+    fn quantile(&self, prob: f64) -> f64 {
+        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob)
+    }
+}
+
+/// The b in `(0, b_max)` with `cdf(b) = prob`, by Newton steps kept inside a bracket.
+fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, b_max);
+    let mut b = 0.5 * hi;
+    for _ in 0..100 {
+        let (c, p) = cdf_pdf(b);
+        if c < prob {
+            lo = b;
+        } else {
+            hi = b;
+        }
+        let mut next = b - (c - prob) / p;
+        if !(next > lo && next < hi && next.is_finite()) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - b).abs() <= 1e-9 * b || hi - lo <= 1e-12 * hi {
+            return next;
+        }
+        b = next;
+    }
+    b
 }
 
 /// The 50 % and 95 % bounds of |position error| per linear axis at the predictor's output
@@ -526,6 +604,44 @@ mod tests {
     }
 
     #[test]
+    fn pair_mixture_matches_the_inversion() {
+        // White angular acceleration at the end of a 1024-sample record, from Gaussian- to
+        // leakage-dominated: the pairs' Gaussian mixture against the characteristic function.
+        let fs = 1.0;
+        let d: Vec<f64> = (0..1024).map(|i| 0.5 * i as f64 / fs).collect();
+        let mut worst = 0.0f64;
+        for t in [30.0, 300.0, 1023.0] {
+            let (ev, s1, s2) = record_eigenvalues(&d, fs, t);
+            let _ = s1;
+            for direct in [0.0, 0.1, 1.0, 10.0] {
+                let m = 1.0;
+                let var = direct * ev[0] * ev[0];
+                let mut kappa = Vec::new();
+                for l in &ev {
+                    kappa.push(m * l);
+                    kappa.push(-m * l);
+                }
+                let g = GeneralisedChiSquare {
+                    var: var + 4.0 * m * m * s2,
+                    kappa,
+                    shift: 0.0,
+                };
+                let inv = AbsCdf::new(&g);
+                let mix = MixtureCdf::new(var, m, &ev, s2);
+                for prob in [0.5, 0.95] {
+                    let (a, b) = (inv.quantile(prob), mix.quantile(prob));
+                    worst = worst.max((b / a - 1.0).abs());
+                    assert!(
+                        (b / a - 1.0).abs() < 5e-3,
+                        "t {t} direct {direct} {prob}: {b} vs {a}"
+                    );
+                }
+            }
+        }
+        eprintln!("pair mixture against the inversion: at most {worst:.2e}");
+    }
+
+    #[test]
     fn white_noise_eigenvalues_converge() {
         // White angular acceleration: D(τ) = τ/2 per unit (Var Ω = τ): R = min(u, v).
         let fs = 10.0;
@@ -612,7 +728,25 @@ mod paper_records {
             let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
             let array = SensorArray::cube(0.25).unwrap();
             let g = pred.gains(&array, 1.0).unwrap();
+            let t0 = std::time::Instant::now();
+            let d = pred.structure.as_ref().unwrap();
+            let eig = super::record_eigen(d, record.sample_rate_hz(), &pred.time_s);
+            let t1 = std::time::Instant::now();
             let [p50, p95] = super::leakage_inclusive_bounds(&pred, &g).unwrap();
+            let t2 = std::time::Instant::now();
+            let mu = super::design_eigenvalues(&g, pred.scale);
+            let direct: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                pred.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
+            });
+            let [q50, q95] = super::bounds(&eig, [&direct[0], &direct[1], &direct[2]], &mu);
+            let t3 = std::time::Instant::now();
+            assert_eq!((&q50, &q95), (&p50, &p95));
+            eprintln!(
+                "{name}: eigenvalues {:?}, the design's quantiles {:?} (together {:?})",
+                t1 - t0,
+                t3 - t2,
+                t2 - t1
+            );
             let mut s = crate::simulate::SimulationSettings::new(record);
             s.runs = 1000;
             s.seed = 1;
