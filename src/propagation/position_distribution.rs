@@ -412,7 +412,8 @@ impl MixtureCdf {
         let var = direct_var + four_m2 * total;
         // The largest pair conditioned on its Z₁; the rest Gaussian by its variance.
         let c = four_m2 * ev[0] * ev[0];
-        let base = var - c;
+        // Summed, not `var − c`: leakage-dominated, that difference would cancel.
+        let base = direct_var + four_m2 * (ev[1..].iter().map(|l| l * l).sum::<f64>() + rest_sq);
         // E over Z₁ ~ N(0, 1), z ≥ 0 (doubled): graded Gauss–Legendre panels from the
         // width √(base/c) of the peak at z = 0 out to z = 8.
         let (x, wx) = crate::quad::gl8_rule();
@@ -455,11 +456,16 @@ impl MixtureCdf {
 }
 
 /// The b in `(0, b_max)` with `cdf(b) = prob`, by Newton steps kept inside a bracket.
+// An exact hit of the target is the root (comparing it with a margin would stop early).
+#[allow(clippy::float_cmp)]
 fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, b_max);
     let mut b = 0.5 * hi;
     for _ in 0..100 {
         let (c, p) = cdf_pdf(b);
+        if c == prob {
+            return b;
+        }
         if c < prob {
             lo = b;
         } else {
@@ -469,7 +475,7 @@ fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -
         if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
-        if (next - b).abs() <= 1e-9 * b || hi - lo <= 1e-12 * hi {
+        if (next - b).abs() <= 1e-15 * b || hi - lo <= 1e-15 * hi {
             return next;
         }
         b = next;
