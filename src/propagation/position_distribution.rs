@@ -662,6 +662,34 @@ mod tests {
     }
 }
 
+/// The range (lo, hi) of predicted / simulated median and 95 % bound (each within 10 %, as
+/// the issue asks) over the output times from `from_s`, against the simulated percentiles
+/// averaged over the three axes (the cube's are alike: their standard error is then ≈ 2 %).
+#[cfg(test)]
+fn ratio_ranges(
+    time_s: &[f64],
+    p50: &[f64],
+    p95: &[f64],
+    sim: &crate::simulate::SimulationReport,
+    from_s: f64,
+    what: &str,
+) -> ([f64; 2], [f64; 2]) {
+    let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
+    for (i, t) in time_s.iter().enumerate().filter(|(_, t)| **t >= from_s) {
+        let r = [
+            p50[i] / mean3(&sim.position_error_p50_m, i),
+            p95[i] / mean3(&sim.position_error_p95_m, i),
+        ];
+        for q in 0..2 {
+            lo[q] = lo[q].min(r[q]);
+            hi[q] = hi[q].max(r[q]);
+            assert!((r[q] - 1.0).abs() <= 0.10, "{what} t {t}: ratio {r:?}");
+        }
+    }
+    (lo, hi)
+}
+
 #[cfg(test)]
 mod against_the_simulator {
     use crate::{AccelerometerModel, Record, SensorArray, Settings};
@@ -687,26 +715,8 @@ mod against_the_simulator {
         sim_settings.seed = 7;
         let sim = crate::simulate::simulate(&model, &array, &sim_settings, &|_| {}).unwrap();
         let budget = pred.budget(&array).unwrap();
-        let mut checked = 0;
-        // The cube's three axes are alike: the simulated percentiles are averaged over them
-        // (their standard error is then ≈ 2 %).
-        let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
-        for (i, t) in pred.time_s.iter().enumerate() {
-            if *t < 7.0 {
-                continue;
-            }
-            let r = [
-                p50[0][i] / mean3(&sim.position_error_p50_m, i),
-                p95[0][i] / mean3(&sim.position_error_p95_m, i),
-            ];
-            for q in 0..2 {
-                lo[q] = lo[q].min(r[q]);
-                hi[q] = hi[q].max(r[q]);
-                assert!((r[q] - 1.0).abs() <= 0.10, "t {t}: ratio {r:?}");
-            }
-            checked += 1;
-        }
+        let (lo, hi) = super::ratio_ranges(&pred.time_s, &p50[0], &p95[0], &sim, 7.0, "white");
+        let checked = pred.time_s.iter().filter(|t| **t >= 7.0).count();
         eprintln!(
             "white: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated from 7 s",
             lo[0], hi[0], lo[1], hi[1]
@@ -758,19 +768,8 @@ mod paper_records {
             s.seed = 1;
             let sim = crate::simulate::simulate(&model, &array, &s, &|_| {}).unwrap();
             let budget = pred.budget(&array).unwrap();
+            let (lo, hi) = super::ratio_ranges(&pred.time_s, &p50[0], &p95[0], &sim, 0.0, name);
             let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
-            let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
-            for (i, t) in pred.time_s.iter().enumerate() {
-                let r = [
-                    p50[0][i] / mean3(&sim.position_error_p50_m, i),
-                    p95[0][i] / mean3(&sim.position_error_p95_m, i),
-                ];
-                for q in 0..2 {
-                    lo[q] = lo[q].min(r[q]);
-                    hi[q] = hi[q].max(r[q]);
-                    assert!((r[q] - 1.0).abs() <= 0.10, "{name} t {t}: ratio {r:?}");
-                }
-            }
             let last = pred.time_s.len() - 1;
             eprintln!(
                 "{name}: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated; Gaussian p95 at the end {:.3}",
