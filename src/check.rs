@@ -31,6 +31,58 @@ use crate::simulate::{simulate_sensors, SimulationReport, SimulationSettings};
 
 /// Default tolerance on PSD band ratios.
 pub const PSD_TOLERANCE: f64 = 0.20;
+/// The fewest surviving runs whose percentiles are compared with the position and velocity
+/// bounds without gravity (the 95 % point of fewer is the largest run or next to it).
+pub const MIN_BOUND_RUNS: usize = 20;
+
+/// A bound's comparison passes within the tolerance plus this many of the simulated
+/// percentile's standard errors (the percentiles of tens of runs are not sharper than that).
+pub const BOUND_SIGMAS: f64 = 3.0;
+
+/// A bound at `time`: the simulated percentile and its standard error against the predicted;
+/// it passes when `|ratio − 1| ≤ tolerance + BOUND_SIGMAS·σ_ratio`. The standard error is the
+/// larger of the order statistics' ([`crate::simulate::PercentileSem`], right for a heavy
+/// tail but itself noisy for tens of runs) and a Gaussian's sample percentile from `runs`,
+/// 0.95/√R of the 95 % bound and 1.17/√R of the median.
+#[allow(clippy::too_many_arguments)]
+fn bound_comparison(
+    quantity: Checked,
+    axis: Axis,
+    time: f64,
+    [s, s_sem]: [f64; 2],
+    p: f64,
+    tolerance: f64,
+    runs: usize,
+    model: &AccelerometerModel,
+) -> Result<Comparison> {
+    if p.is_nan() || p < 0.0 {
+        return Err(zero_prediction(quantity, axis, model));
+    }
+    let gaussian = match quantity {
+        Checked::PositionErrorP50 | Checked::VelocityErrorP50 => 1.17,
+        _ => 0.95,
+    };
+    let ratio = if p > 0.0 { s / p } else { 0.0 };
+    let ratio_sigma = if p > 0.0 {
+        (s_sem / p).max(gaussian * ratio / (runs.max(1) as f64).sqrt())
+    } else {
+        0.0
+    };
+    Ok(Comparison {
+        quantity,
+        axis,
+        lo: time,
+        hi: time,
+        simulated: s,
+        predicted: p,
+        ratio,
+        ratio_sigma,
+        tolerance,
+        pass: (ratio - 1.0).abs() <= tolerance + BOUND_SIGMAS * ratio_sigma,
+        cancelled: false,
+    })
+}
+
 /// Default tolerance on Allan-deviation ratios.
 pub const ADEV_TOLERANCE: f64 = 0.15;
 
@@ -50,6 +102,12 @@ pub enum Checked {
     PositionErrorP95,
     /// 95th percentile of |orientation error| at one time (with gravity or initial errors).
     OrientationErrorP95,
+    /// Median |position error| at one time (without gravity or initial errors).
+    PositionErrorP50,
+    /// 95th percentile of |velocity error| at one time (without gravity or initial errors).
+    VelocityErrorP95,
+    /// Median |velocity error| at one time (without gravity or initial errors).
+    VelocityErrorP50,
 }
 
 impl Checked {
@@ -62,6 +120,9 @@ impl Checked {
             Checked::AngularVelocityAdev => "angular_velocity_adev",
             Checked::PositionErrorP95 => "position_error_p95",
             Checked::OrientationErrorP95 => "orientation_error_p95",
+            Checked::PositionErrorP50 => "position_error_p50",
+            Checked::VelocityErrorP95 => "velocity_error_p95",
+            Checked::VelocityErrorP50 => "velocity_error_p50",
         }
     }
 
@@ -69,7 +130,11 @@ impl Checked {
     pub fn is_bound(self) -> bool {
         matches!(
             self,
-            Checked::PositionErrorP95 | Checked::OrientationErrorP95
+            Checked::PositionErrorP95
+                | Checked::OrientationErrorP95
+                | Checked::PositionErrorP50
+                | Checked::VelocityErrorP95
+                | Checked::VelocityErrorP50
         )
     }
 
@@ -380,16 +445,18 @@ pub fn check_sensors(
     // output time from 20 samples on. The sample 95th percentile of |N(0, σ²)| from R runs has
     // a standard error of 0.95/√R of the bound.
     if settings.navigation.is_active() {
-        for (quantity, sim_q, pred_q) in [
+        for (quantity, sim_q, pred_q, sem) in [
             (
                 Checked::PositionErrorP95,
                 &sim.position_error_p95_m,
                 &budget.position_error_p95_m,
+                &sim.percentile_sem.position_error_p95_m,
             ),
             (
                 Checked::OrientationErrorP95,
                 &sim.orientation_error_p95_rad,
                 &budget.orientation_error_p95_rad,
+                &sim.percentile_sem.orientation_error_p95_rad,
             ),
         ] {
             for (a, axis) in Axis::ALL.into_iter().enumerate() {
@@ -404,23 +471,81 @@ pub fn check_sensors(
                         continue;
                     }
                     let (s, p) = (sim_q.get(a)[i], pred_q.get(a)[i]);
-                    if p.is_nan() || p < 0.0 {
-                        return Err(zero_prediction(quantity, axis, model));
-                    }
-                    let ratio = if p > 0.0 { s / p } else { 0.0 };
-                    comparisons.push(Comparison {
+                    comparisons.push(bound_comparison(
                         quantity,
                         axis,
-                        lo: time,
-                        hi: time,
-                        simulated: s,
-                        predicted: p,
-                        ratio,
-                        ratio_sigma: 0.95 * ratio / (sim.runs as f64).sqrt(),
-                        tolerance: adev_tolerance,
-                        pass: (ratio - 1.0).abs() <= adev_tolerance,
-                        cancelled: false,
-                    });
+                        time,
+                        [s, sem.get(a)[i]],
+                        p,
+                        adev_tolerance,
+                        sim.runs - sim.diverged_runs,
+                        model,
+                    )?);
+                }
+            }
+        }
+    }
+    // Without them, the position and velocity bounds at every output time from 20 samples on,
+    // where they hold: the leakage included or none (else predict's warning says they are
+    // low, and they are not compared), from MIN_BOUND_RUNS runs.
+    let leak = &budget.linear_acceleration_leakage_asd;
+    let bounds_hold = budget.position_error_includes_leakage
+        || [&leak.x, &leak.y, &leak.z]
+            .iter()
+            .all(|v| v.iter().all(|x| *x <= 0.0));
+    let survivors = sim.runs - sim.diverged_runs;
+    if !settings.navigation.is_active() && bounds_hold && survivors >= MIN_BOUND_RUNS {
+        let (Some(v95), Some(v50)) = (
+            &budget.velocity_error_p95_m_s,
+            &budget.velocity_error_p50_m_s,
+        ) else {
+            return Err(Error::invalid(
+                "navigation",
+                "the prediction has no velocity bounds without gravity (internal)",
+            ));
+        };
+        let sem = &sim.percentile_sem;
+        for (quantity, sim_q, sim_sem, pred_q) in [
+            (
+                Checked::PositionErrorP95,
+                &sim.position_error_p95_m,
+                &sem.position_error_p95_m,
+                &budget.position_error_p95_m,
+            ),
+            (
+                Checked::PositionErrorP50,
+                &sim.position_error_p50_m,
+                &sem.position_error_p50_m,
+                &budget.position_error_p50_m,
+            ),
+            (
+                Checked::VelocityErrorP95,
+                &sim.velocity_error_p95_m_s,
+                &sem.velocity_error_p95_m_s,
+                v95,
+            ),
+            (
+                Checked::VelocityErrorP50,
+                &sim.velocity_error_p50_m_s,
+                &sem.velocity_error_p50_m_s,
+                v50,
+            ),
+        ] {
+            for (a, axis) in Axis::ALL.into_iter().enumerate() {
+                for (i, &time) in sim.time_s.iter().enumerate() {
+                    if time < 20.0 / fs * (1.0 - 1e-9) {
+                        continue;
+                    }
+                    comparisons.push(bound_comparison(
+                        quantity,
+                        axis,
+                        time,
+                        [sim_q.get(a)[i], sim_sem.get(a)[i]],
+                        pred_q.get(a)[i],
+                        adev_tolerance,
+                        sim.runs - sim.diverged_runs,
+                        model,
+                    )?);
                 }
             }
         }

@@ -71,13 +71,32 @@ impl Report for NoiseBudget {
             &self.linear_acceleration_adev,
             &self.angular_velocity_adev,
         );
-        s += "\n95 % bounds (Gaussian part):";
+        s += if self.position_error_includes_leakage {
+            "\n95 % bounds (position: the leakage included; orientation: Gaussian):"
+        } else {
+            "\n95 % bounds (Gaussian part):"
+        };
         for (a, name) in AXES.iter().enumerate() {
             s += &format!(
                 "\n  {name}: |position error| reaches 1 m at {}, |orientation error| reaches 2π rad at {}",
                 opt_s(*self.position_error_p95_reaches_1m_s.get(a)),
                 opt_s(*self.orientation_error_p95_reaches_2pi_s.get(a))
             );
+        }
+        if self.position_error_includes_leakage {
+            s += "\nnon-Gaussian from (tail ratio p95/p50 of |error| more than 10 % from a Gaussian's):";
+            for (a, name) in AXES.iter().enumerate() {
+                s += &format!(
+                    " {name} {}",
+                    opt_s(*self.position_error_non_gaussian_from_s.get(a))
+                );
+                if let Some(v) = &self.velocity_error_non_gaussian_from_s {
+                    s += &format!(" (velocity {})", opt_s(*v.get(a)));
+                }
+                if a < 2 {
+                    s += ",";
+                }
+            }
         }
         s += "\n\nleakage crossover (leakage PSD = direct PSD):";
         for (a, name) in AXES.iter().enumerate() {
@@ -204,6 +223,20 @@ impl Report for NoiseBudget {
                 &self.position_error_p95_m,
             ),
             Field::per_axis(
+                "position_error_p50_m",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_p50_m,
+            ),
+            Field::per_axis(
+                "position_error_direct_p95_m",
+                "m",
+                "time_s",
+                t,
+                &self.position_error_direct_p95_m,
+            ),
+            Field::per_axis(
                 "orientation_error_p95_rad",
                 "rad",
                 "time_s",
@@ -211,6 +244,18 @@ impl Report for NoiseBudget {
                 &self.orientation_error_p95_rad,
             ),
         ]);
+        for (name, v) in [
+            ("velocity_error_p95_m_s", &self.velocity_error_p95_m_s),
+            ("velocity_error_p50_m_s", &self.velocity_error_p50_m_s),
+            (
+                "velocity_error_direct_p95_m_s",
+                &self.velocity_error_direct_p95_m_s,
+            ),
+        ] {
+            if let Some(v) = v {
+                fields.push(Field::per_axis(name, "m/s", "time_s", t, v));
+            }
+        }
         if let Some(tilt) = &self.position_error_tilt_p95_m {
             fields.push(Field::per_axis(
                 "position_error_tilt_p95_m",
@@ -561,6 +606,20 @@ impl Report for crate::simulate::SimulationReport {
                 "time_s",
                 t,
                 &self.orientation_error_p95_rad,
+            ),
+            Field::per_axis(
+                "velocity_error_p50_m_s",
+                "m/s",
+                "time_s",
+                t,
+                &self.velocity_error_p50_m_s,
+            ),
+            Field::per_axis(
+                "velocity_error_p95_m_s",
+                "m/s",
+                "time_s",
+                t,
+                &self.velocity_error_p95_m_s,
             ),
         ]
     }

@@ -604,13 +604,18 @@ impl std::error::Error for BrokenPipe {}
 /// Writes `text` to standard output and flushes it; every failure is an error (a full disk,
 /// `/dev/full`), a closed pipe is [`BrokenPipe`].
 /// Prints warnings on standard error, unless the table that carries them goes to standard
-/// output (then once is enough).
-fn warn(warnings: &[String], out: &OutputArgs) {
+/// output (then once is enough); an output file that will be refused is refused first, so
+/// that the error is the one line said.
+fn warn(warnings: &[String], out: &OutputArgs) -> Result<()> {
+    if let Some(o) = &out.output {
+        gfins::io::export::check_output(o)?;
+    }
     if !(out.format == Format::Table && out.output.is_none()) {
         for w in warnings {
             eprintln!("warning: {w}");
         }
     }
+    Ok(())
 }
 
 fn write_stdout(text: &str) -> Result<()> {

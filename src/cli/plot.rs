@@ -173,6 +173,9 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
             };
             let budget = predict_sensors(&models, array, &settings)
                 .with_context(|| path.display().to_string())?;
+            // Every input has been read: a chart path that is one is refused before any
+            // warning, so that the error is the one line said.
+            gfins::io::export::check_output(&a.chart.output)?;
             for w in &budget.warnings {
                 eprintln!("warning: {}: {w}", path.display());
             }

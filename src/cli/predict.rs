@@ -84,7 +84,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .array
         .as_ref()
         .map(|p| p.display().to_string());
-    warn(&budget.warnings, &a.out);
+    warn(&budget.warnings, &a.out)?;
     emit_with(&budget, &a.out, &imu)
 }
 

@@ -58,7 +58,7 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     report.inputs.motion_file = a.mc.motion.as_ref().map(|p| p.display().to_string());
-    warn(&report.warnings, &a.out);
+    warn(&report.warnings, &a.out)?;
     emit(&report, &a.out)
 }
 
@@ -104,7 +104,7 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
             .clone()
             .banded(gfins::propagation::bands::AUTO_BANDS);
     }
-    warn(&report.warnings, &a.out);
+    warn(&report.warnings, &a.out)?;
     emit(&report, &a.out)?;
     if !report.in_domain {
         Err(anyhow::Error::new(OutsideDomain))

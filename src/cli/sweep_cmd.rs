@@ -49,6 +49,11 @@ pub(super) fn cmd_sweep(a: SweepArgs) -> Result<()> {
     let table =
         pool.install(|| gfins::sweep::run_sweep(&spec, &|done| pb.set_position(done as u64)))?;
     pb.finish_and_clear();
+    // Every file the designs name has been read by now: an output that is one is refused
+    // before anything is said about the rows.
+    if let Some(o) = &a.output {
+        gfins::io::export::check_output(o)?;
+    }
     let warned = table
         .rows
         .iter()

@@ -282,9 +282,45 @@ pub struct NoiseBudget {
     pub leakage_onset_s: Axes<Option<f64>>,
     /// Times of the position and orientation bounds, s.
     pub time_s: Vec<f64>,
-    /// 95 % bound of |position error| per axis from the direct (Gaussian) term, m:
-    /// `1.96·σ_p(t)`, `σ_p² = P_aa ∫ G_n(f)·|∫₀ᵗ(t − u)e^{2πifu}du|² df`.
+    /// 95 % bound of |position error| per axis, m. Where `position_error_includes_leakage`,
+    /// the 95th percentile of the direct (Gaussian) part plus the leakage's double integral, a
+    /// generalised chi-square (theory.md §7); otherwise `position_error_direct_p95_m`.
     pub position_error_p95_m: Axes<Vec<f64>>,
+    /// Median |position error| per axis, m (as `position_error_p95_m`).
+    #[serde(default)]
+    pub position_error_p50_m: Axes<Vec<f64>>,
+    /// 95 % bound of the direct (Gaussian) part alone, m: `1.96·σ_p(t)`,
+    /// `σ_p² = P_aa ∫ G_n(f)·|∫₀ᵗ(t − u)e^{2πifu}du|² df` (with gravity or initial errors,
+    /// of the navigation error equations of theory.md §13).
+    #[serde(default)]
+    pub position_error_direct_p95_m: Axes<Vec<f64>>,
+    /// Whether the position and velocity bounds include the leakage: the finite-record
+    /// treatment of a record of at most 2^20 samples, without gravity or initial errors, one
+    /// noise source.
+    #[serde(default)]
+    pub position_error_includes_leakage: bool,
+    /// The first output time at which the position error is no longer Gaussian per axis, s:
+    /// where its tail ratio `p95/p50` (of `position_error_p95_m` and `position_error_p50_m`)
+    /// departs by more than 10 % ([`NON_GAUSSIAN_LIMIT`]) from a zero-mean Gaussian's,
+    /// 1.96/0.6745 = 2.906 (a quantile measure of kurtosis, robust where the moments of a
+    /// Cauchy-like tail are not). None when it holds at every output time or the leakage is
+    /// not included.
+    #[serde(default)]
+    pub position_error_non_gaussian_from_s: Axes<Option<f64>>,
+    /// 95 % bound of |velocity error| per axis, m/s: as `position_error_p95_m`, of the single
+    /// integral. None with gravity or initial errors (not computed there).
+    #[serde(default)]
+    pub velocity_error_p95_m_s: Option<Axes<Vec<f64>>>,
+    /// Median |velocity error| per axis, m/s (as `velocity_error_p95_m_s`).
+    #[serde(default)]
+    pub velocity_error_p50_m_s: Option<Axes<Vec<f64>>>,
+    /// 95 % bound of the velocity's direct (Gaussian) part alone, m/s:
+    /// `1.96·√(P_aa ∫ G_n(f)·|∫₀ᵗe^{2πifu}du|² df)`.
+    #[serde(default)]
+    pub velocity_error_direct_p95_m_s: Option<Axes<Vec<f64>>>,
+    /// As `position_error_non_gaussian_from_s`, of the velocity error.
+    #[serde(default)]
+    pub velocity_error_non_gaussian_from_s: Option<Axes<Option<f64>>>,
     /// 95 % bound of |orientation error| per axis, rad (double integral of the angular
     /// acceleration error).
     pub orientation_error_p95_rad: Axes<Vec<f64>>,
@@ -508,6 +544,9 @@ pub struct Predictor {
     band_power: f64,
     /// The navigation kernels at `time_s`, when gravity or initial errors are on.
     nav: Option<crate::navigation::NavKernels>,
+    /// The record's part of the leakage's double integral at `time_s` (with the structure
+    /// function), computed on first use.
+    integral_eigen: std::sync::OnceLock<Option<[position_distribution::RecordEigen; 2]>>,
 }
 
 impl Predictor {
@@ -792,7 +831,25 @@ impl Predictor {
             single_var,
             band_power,
             nav,
+            integral_eigen: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The record's part of the leakage's single and double integrals (velocity, position;
+    /// [`position_distribution`]), with the structure function (computed once, on first use).
+    fn integral_eigen(&self) -> Option<&[position_distribution::RecordEigen; 2]> {
+        use position_distribution::{record_eigen, Integral};
+        self.integral_eigen
+            .get_or_init(|| {
+                let d = self.structure.as_ref()?;
+                let fs = self.settings.record.sample_rate_hz();
+                let (v, p) = rayon::join(
+                    || record_eigen(d, fs, &self.time_s, Integral::Once),
+                    || record_eigen(d, fs, &self.time_s, Integral::Twice),
+                );
+                Some([v, p])
+            })
+            .as_ref()
     }
 
     /// The kernel of the Allan estimator on this record's samples.
@@ -843,8 +900,8 @@ impl Predictor {
         if !all_finite || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
-        let (pos95, ori95, tilt95) = self.bounds(&g);
-        Ok(self.assemble(model, array, &g, spectra, allan, [pos95, ori95], tilt95))
+        let bounds = self.bounds(&g, true);
+        Ok(self.assemble(model, array, &g, spectra, allan, bounds))
     }
 
     /// What a trade study tabulates for `array` at noise scale `noise_scale`, without the
@@ -879,11 +936,18 @@ impl Predictor {
         if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
-        let (pos95, ori95, _) = self.bounds(&g);
+        let Stage4 {
+            position, ori95, ..
+        } = self.bounds(&g, false);
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
-        let (feedback_index, warnings) = self.feedback(&g);
+        let (feedback_index, mut warnings) = self.feedback(&g);
+        warnings.extend(bounds_without_leakage_warning(
+            position.includes_leakage,
+            self.nav.is_some(),
+            &g.est,
+        ));
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         Ok(DesignSummary {
@@ -898,7 +962,7 @@ impl Predictor {
                 y: wb,
                 z: wc,
             },
-            position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
+            position_error_p95_reaches_1m_s: reach(&position.p95, 1.0),
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             leakage_crossover_hz: crossover,
             feedback_index,
@@ -1079,12 +1143,13 @@ impl Predictor {
         Ok(out)
     }
 
-    /// Stage 4, bounds: the 95 % position and orientation bounds at `time_s`, from the
-    /// variance of the double integral from zero of the direct noise; with gravity or
-    /// initial errors, of the navigation-frame errors ([`crate::navigation::bounds`]), and
-    /// the tilt's part of the position bound (with gravity).
-    #[allow(clippy::type_complexity)]
-    fn bounds(&self, g: &Gains) -> (Axes<Vec<f64>>, Axes<Vec<f64>>, Option<Axes<Vec<f64>>>) {
+    /// Stage 4, bounds: the position, velocity and orientation bounds at `time_s`. Without
+    /// gravity or initial errors, the direct noise's integrals from zero (Gaussian) and, with
+    /// the finite-record structure function, the leakage's ([`position_distribution`]); with
+    /// them, the navigation-frame errors ([`crate::navigation::bounds`], Gaussian; no velocity)
+    /// and the tilt's part of the position bound (with gravity).
+    /// (The velocity's only `with_velocity`: a trade study's summary has none.)
+    fn bounds(&self, g: &Gains, with_velocity: bool) -> Stage4 {
         if let Some(k) = &self.nav {
             let p = g.p.map(|r| r.map(|v| v * g.k2));
             let source = crate::navigation::SourceGains {
@@ -1092,17 +1157,46 @@ impl Predictor {
                 double_integral: &self.unit_var,
                 p,
             };
-            return nav_axes(
+            let (pos95, ori95, tilt95) = nav_axes(
                 crate::navigation::bounds(&[source], &g.est.quadratic, &self.settings.navigation),
                 &self.settings.navigation,
             );
+            return Stage4 {
+                position: IntegralBounds::gaussian(pos95),
+                velocity: None,
+                ori95,
+                tilt95,
+            };
         }
-        let bound = |gain: f64| p95_bound(&self.unit_var, gain * g.k2);
-        (
-            Axes::from_fn(|a| bound(g.p[a][a])),
-            Axes::from_fn(|a| bound(g.c[a][a])),
-            None,
-        )
+        let bound = |unit: &[f64], gain: f64| p95_bound(unit, gain * g.k2);
+        let ori95 = Axes::from_fn(|a| bound(&self.unit_var, g.c[a][a]));
+        let quadratic = (0..3).any(|k| g.est.has_quadratic(k));
+        let eigen = self.integral_eigen().filter(|_| quadratic);
+        let mu = eigen.map(|_| position_distribution::design_eigenvalues(g, self.scale));
+        let of = |unit: &[f64], which: usize| {
+            let direct = Axes::from_fn(|a| bound(unit, g.p[a][a]));
+            match (eigen, &mu) {
+                (Some(eig), Some(mu)) => {
+                    let var: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                        unit.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
+                    });
+                    let q =
+                        position_distribution::bounds(&eig[which], [&var[0], &var[1], &var[2]], mu);
+                    IntegralBounds::with_leakage(q, direct, &self.time_s)
+                }
+                _ => IntegralBounds::gaussian(direct),
+            }
+        };
+        let (velocity, position) = rayon::join(
+            || with_velocity.then(|| of(&self.single_var, 0)),
+            || of(&self.unit_var, 1),
+        );
+        Stage4 {
+            position,
+            velocity,
+            ori95,
+            tilt95: None,
+        }
     }
 
     /// The budget from its stages: ASDs from the PSDs, the crossings and the inputs echo.
@@ -1114,16 +1208,21 @@ impl Predictor {
         g: &Gains,
         s: Spectra,
         allan: AllanStage,
-        [pos95, ori95]: [Axes<Vec<f64>>; 2],
-        tilt95: Option<Axes<Vec<f64>>>,
+        bounds: Stage4,
     ) -> NoiseBudget {
+        let Stage4 {
+            position,
+            velocity,
+            ori95,
+            tilt95,
+        } = bounds;
         let crossover =
             Axes::from_fn(|a| crossover_hz(&self.freq, &s.linear_direct[a], &s.linear_leakage[a]));
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
         let record = self.settings.record;
-        let (kappa, warnings) = self.feedback(g);
+        let (kappa, mut warnings) = self.feedback(g);
         let leakage_onset_s = leakage_onset(
             &g.est,
             &self.time_s,
@@ -1134,6 +1233,11 @@ impl Predictor {
                 band_power: self.band_power,
             }],
         );
+        warnings.extend(bounds_without_leakage_warning(
+            position.includes_leakage,
+            self.nav.is_some(),
+            &g.est,
+        ));
         let inputs = Inputs {
             model_file: None,
             array_file: None,
@@ -1224,9 +1328,17 @@ impl Predictor {
             angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
             feedback_index: kappa,
             warnings,
-            position_error_p95_reaches_1m_s: reach(&pos95, 1.0),
+            position_error_p95_reaches_1m_s: reach(&position.p95, 1.0),
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
-            position_error_p95_m: pos95,
+            position_error_p95_m: position.p95,
+            position_error_p50_m: position.p50,
+            position_error_direct_p95_m: position.direct_p95,
+            position_error_includes_leakage: position.includes_leakage,
+            position_error_non_gaussian_from_s: position.non_gaussian_from_s,
+            velocity_error_p95_m_s: velocity.as_ref().map(|v| v.p95.clone()),
+            velocity_error_p50_m_s: velocity.as_ref().map(|v| v.p50.clone()),
+            velocity_error_direct_p95_m_s: velocity.as_ref().map(|v| v.direct_p95.clone()),
+            velocity_error_non_gaussian_from_s: velocity.map(|v| v.non_gaussian_from_s),
             position_error_tilt_p95_m: tilt95,
             orientation_error_p95_rad: ori95,
             time_s: self.time_s.clone(),
@@ -1367,6 +1479,110 @@ struct Gains {
     /// `tr(M_k C)` per output.
     traces: Vec<f64>,
 }
+
+/// The bounds of stage 4.
+pub(crate) struct Stage4 {
+    pub(crate) position: IntegralBounds,
+    /// None with gravity or initial errors.
+    pub(crate) velocity: Option<IntegralBounds>,
+    pub(crate) ori95: Axes<Vec<f64>>,
+    pub(crate) tilt95: Option<Axes<Vec<f64>>>,
+}
+
+/// The bounds of an integral from zero of the linear-acceleration error (the position's, see
+/// [`NoiseBudget::position_error_p95_m`], or the velocity's).
+pub(crate) struct IntegralBounds {
+    pub(crate) p95: Axes<Vec<f64>>,
+    pub(crate) p50: Axes<Vec<f64>>,
+    pub(crate) direct_p95: Axes<Vec<f64>>,
+    pub(crate) includes_leakage: bool,
+    pub(crate) non_gaussian_from_s: Axes<Option<f64>>,
+}
+
+/// How far the tail ratio `p95/p50` of |error| may depart (relatively) from a zero-mean
+/// Gaussian's, `1.96/0.6745 = 2.906`, before the distribution is called non-Gaussian
+/// ([`NoiseBudget::position_error_non_gaussian_from_s`]): the tolerance to which the bounds
+/// themselves are validated.
+pub const NON_GAUSSIAN_LIMIT: f64 = 0.10;
+
+impl IntegralBounds {
+    /// Gaussian bounds from the 95 % ones: the median of |N(0, σ²)| is 0.6745σ.
+    pub(crate) fn gaussian(p95: Axes<Vec<f64>>) -> Self {
+        let p50 = Axes::from_fn(|a| {
+            p95.get(a)
+                .iter()
+                .map(|v| v * (MEDIAN_ABS_NORMAL / P95_FACTOR))
+                .collect()
+        });
+        IntegralBounds {
+            direct_p95: p95.clone(),
+            p95,
+            p50,
+            includes_leakage: false,
+            non_gaussian_from_s: Axes::default(),
+        }
+    }
+
+    /// The leakage-inclusive quantiles `q` with the direct part's bound: non-Gaussian from the
+    /// first time the tail ratio departs from the Gaussian's by more than [`NON_GAUSSIAN_LIMIT`].
+    fn with_leakage(
+        q: position_distribution::Quantiles,
+        direct_p95: Axes<Vec<f64>>,
+        time_s: &[f64],
+    ) -> Self {
+        let position_distribution::Quantiles {
+            p50: [p50x, p50y, p50z],
+            p95: [p95x, p95y, p95z],
+        } = q;
+        let p95 = Axes {
+            x: p95x,
+            y: p95y,
+            z: p95z,
+        };
+        let p50 = Axes {
+            x: p50x,
+            y: p50y,
+            z: p50z,
+        };
+        let gaussian = P95_FACTOR / MEDIAN_ABS_NORMAL;
+        let non_gaussian_from_s = Axes::from_fn(|a| {
+            p95.get(a)
+                .iter()
+                .zip(p50.get(a))
+                .position(|(p, m)| (p / m / gaussian - 1.0).abs() > NON_GAUSSIAN_LIMIT)
+                .map(|i| time_s[i])
+        });
+        IntegralBounds {
+            p95,
+            p50,
+            direct_p95,
+            includes_leakage: true,
+            non_gaussian_from_s,
+        }
+    }
+}
+
+/// The warning when the position and velocity bounds leave out the leakage of an estimator
+/// whose linear rows have it, without gravity or initial errors (with them the tilt terms
+/// dominate, theory.md §13): they are then the direct (Gaussian) part alone, low once the
+/// leakage's double integral overtakes the direct one (2–4× on the paper's records; earlier
+/// than [`NoiseBudget::leakage_onset_s`], the leakage being red).
+pub(crate) fn bounds_without_leakage_warning(
+    includes_leakage: bool,
+    navigation: bool,
+    est: &crate::geometry::Estimator,
+) -> Option<String> {
+    (!includes_leakage && !navigation && (0..3).any(|k| est.has_quadratic(k))).then(|| {
+        "the position and velocity bounds leave out the leakage (it is included for one \
+             noise source with the finite-record treatment, records up to 2^20 samples, \
+             without gravity or initial errors): they are the direct part alone, low once the \
+             leakage's integral overtakes it"
+            .to_string()
+    })
+}
+
+/// The median of |Z| for a standard normal Z.
+pub(crate) const MEDIAN_ABS_NORMAL: f64 = 0.674_489_750_196_081_7;
 
 /// The PSDs of stage 2, on the grid.
 struct Spectra {
@@ -1995,15 +2211,33 @@ mod stage_tests {
     }
 
     /// The double integral from zero of white noise of two-sided density G/2 has variance
-    /// (G/2)·t³/3; band-limiting at fs/2 changes it by O(1/(fs·t)): 2 % from t = 20 s.
+    /// (G/2)·t³/3, the single one (G/2)·t; band-limiting at fs/2 changes them by O(1/(fs·t)):
+    /// 2 % from t = 20 s.
     #[test]
     fn bounds_are_the_double_integral_of_white_noise() {
         let (pr, cube) = prepared();
         let g = pr.gains(&cube, K).unwrap();
-        let (pos, ori, _) = pr.bounds(&g);
+        let Stage4 {
+            position: pos,
+            velocity,
+            ori95: ori,
+            ..
+        } = pr.bounds(&g, true);
+        let vel = velocity.unwrap();
         for (i, &t) in pr.time_s.iter().enumerate().filter(|(_, &t)| t >= 20.0) {
             let var = K * K * G / 2.0 * t.powi(3) / 3.0;
-            close("position", pos.x[i], P95_FACTOR * (0.5 * var).sqrt(), 2e-2);
+            close(
+                "position",
+                pos.direct_p95.x[i],
+                P95_FACTOR * (0.5 * var).sqrt(),
+                2e-2,
+            );
+            close(
+                "velocity",
+                vel.direct_p95.y[i],
+                P95_FACTOR * (0.5 * K * K * G / 2.0 * t).sqrt(),
+                2e-2,
+            );
             close(
                 "orientation",
                 ori.z[i],

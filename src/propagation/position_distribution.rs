@@ -31,9 +31,6 @@
 //! at the median). The smallest eigenvalues, beyond the [`KEPT`] largest λ_j, are folded into
 //! the Gaussian part with their mean and variance.
 
-// Not yet called outside the tests (see above).
-#![cfg_attr(not(test), allow(dead_code))]
-
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Midpoint nodes of the quadratic form on [0, t].
@@ -55,14 +52,36 @@ fn d_at(d: &[f64], x: f64) -> f64 {
     d[i] * (1.0 - f) + d[i + 1] * f
 }
 
+/// Which integral from zero of the linear-acceleration error: once (velocity, weight 1) or
+/// twice (position, weight `t − u`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Integral {
+    /// Velocity: `∫₀ᵗ L(u) du`.
+    Once,
+    /// Position: `∫₀ᵗ (t − u) L(u) du`.
+    Twice,
+}
+
 /// The eigenvalues of `W^½ R W^½` at time `t` (s) for the unit structure function `d` at the
 /// record's lags (sample rate `fs`), largest first: the [`KEPT`] largest, and the sum and the
-/// sum of squares of the rest.
-pub(crate) fn record_eigenvalues(d: &[f64], fs: f64, t: f64) -> (Vec<f64>, f64, f64) {
+/// sum of squares of the rest. The weights are `W_i = (t/J)(t − u_i)` for the position and
+/// `t/J` for the velocity.
+pub(crate) fn record_eigenvalues(
+    d: &[f64],
+    fs: f64,
+    t: f64,
+    integral: Integral,
+) -> (Vec<f64>, f64, f64) {
     let j = NODES;
     let h = t / j as f64;
     let u: Vec<f64> = (0..j).map(|i| (i as f64 + 0.5) * h).collect();
-    let w: Vec<f64> = u.iter().map(|ui| (h * (t - ui)).sqrt()).collect();
+    let w: Vec<f64> = u
+        .iter()
+        .map(|ui| match integral {
+            Integral::Once => h.sqrt(),
+            Integral::Twice => (h * (t - ui)).sqrt(),
+        })
+        .collect();
     let du: Vec<f64> = u.iter().map(|ui| d_at(d, ui * fs)).collect();
     let m = DMatrix::from_fn(j, j, |a, b| {
         let r = du[a] + du[b] - d_at(d, (u[a] - u[b]).abs() * fs);
@@ -85,6 +104,7 @@ pub(crate) struct GeneralisedChiSquare {
 }
 
 impl GeneralisedChiSquare {
+    #[cfg(test)]
     fn k(&self, s: f64) -> f64 {
         0.5 * self.var * s * s + self.shift * s
             - 0.5
@@ -95,6 +115,7 @@ impl GeneralisedChiSquare {
                     .sum::<f64>()
     }
 
+    #[cfg(test)]
     fn k1(&self, s: f64) -> f64 {
         self.var * s
             + self.shift
@@ -105,6 +126,7 @@ impl GeneralisedChiSquare {
                 .sum::<f64>()
     }
 
+    #[cfg(test)]
     fn k2(&self, s: f64) -> f64 {
         self.var
             + self
@@ -125,6 +147,7 @@ impl GeneralisedChiSquare {
     }
 
     /// The saddle point ŝ with K'(ŝ) = x, inside the domain `1 − 2κs > 0`.
+    #[cfg(test)]
     fn saddle(&self, x: f64) -> f64 {
         let hi = self
             .kappa
@@ -168,6 +191,7 @@ impl GeneralisedChiSquare {
 
     /// `P(p > x)` by the Lugannani–Rice formula (the normal approximation with skewness at
     /// the mean, where the formula's two terms cancel).
+    #[cfg(test)]
     pub fn tail(&self, x: f64) -> f64 {
         let (mean, sd) = self.moments();
         if sd == 0.0 {
@@ -197,6 +221,7 @@ impl GeneralisedChiSquare {
     }
 
     /// The Lugannani–Rice tail at `x`, `z` standard deviations from the mean.
+    #[cfg(test)]
     fn tail_lr(&self, x: f64, z: f64) -> f64 {
         let s = self.saddle(x);
         let w2 = 2.0 * (s * x - self.k(s));
@@ -210,6 +235,7 @@ impl GeneralisedChiSquare {
     }
 
     /// The value b with `P(|p| ≤ b) = prob`.
+    #[cfg(test)]
     pub fn abs_quantile(&self, prob: f64) -> f64 {
         let (mean, sd) = self.moments();
         if sd == 0.0 {
@@ -248,11 +274,13 @@ impl GeneralisedChiSquare {
     }
 }
 
+#[cfg(test)]
 fn normal_pdf(x: f64) -> f64 {
     (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt()
 }
 
 /// `P(Z > x)` for a standard normal.
+#[cfg(test)]
 fn normal_sf(x: f64) -> f64 {
     0.5 * crate::stats::erfc(x / std::f64::consts::SQRT_2)
 }
@@ -262,12 +290,21 @@ fn normal_sf(x: f64) -> f64 {
 pub(crate) type RecordEigen = Vec<(Vec<f64>, f64, f64)>;
 
 /// [`record_eigenvalues`] at every time of `times` (in parallel).
-pub(crate) fn record_eigen(d: &[f64], fs: f64, times: &[f64]) -> RecordEigen {
+pub(crate) fn record_eigen(d: &[f64], fs: f64, times: &[f64], integral: Integral) -> RecordEigen {
     use rayon::prelude::*;
     times
         .par_iter()
-        .map(|&t| record_eigenvalues(d, fs, t))
+        .map(|&t| record_eigenvalues(d, fs, t, integral))
         .collect()
+}
+
+/// The bounds of |error| per linear axis at the output times from [`bounds`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Quantiles {
+    /// The median.
+    pub p50: [Vec<f64>; 3],
+    /// The 95 % point.
+    pub p95: [Vec<f64>; 3],
 }
 
 /// Below this share of the position variance the leakage is taken as Gaussian (its excess
@@ -278,12 +315,8 @@ const GAUSSIAN_SHARE: f64 = 1e-4;
 /// leakage included: `direct_var[k][i]` the direct part's variance, `mu[k]` the nonzero
 /// eigenvalues of `C^½M_kC^½` (absolute: times the angular-velocity error's scale), `eig`
 /// the record's part ([`record_eigen`]). Axes with the same inputs are computed once.
-pub(crate) fn bounds(
-    eig: &RecordEigen,
-    direct_var: [&[f64]; 3],
-    mu: &[Vec<f64>; 3],
-) -> [[Vec<f64>; 3]; 2] {
-    let mut out: [[Vec<f64>; 3]; 2] = Default::default();
+pub(crate) fn bounds(eig: &RecordEigen, direct_var: [&[f64]; 3], mu: &[Vec<f64>; 3]) -> Quantiles {
+    let mut out = Quantiles::default();
     for (i, (ev, s1, s2)) in eig.iter().enumerate() {
         for k in 0..3 {
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
@@ -293,9 +326,9 @@ pub(crate) fn bounds(
                     && close(direct_var[j][i], direct_var[k][i])
             });
             if let Some(j) = same {
-                let (a, b) = (out[0][j][i], out[1][j][i]);
-                out[0][k].push(a);
-                out[1][k].push(b);
+                let (a, b) = (out.p50[j][i], out.p95[j][i]);
+                out.p50[k].push(a);
+                out.p95[k].push(b);
                 continue;
             }
             let mut kappa = Vec::with_capacity(mu[k].len() * ev.len());
@@ -313,7 +346,7 @@ pub(crate) fn bounds(
                 _ => None,
             };
             let (p50, p95) = if leak_var <= GAUSSIAN_SHARE * sd * sd && mean.abs() <= 1e-3 * sd {
-                (0.674_489_750_196_081_7 * sd, super::P95_FACTOR * sd)
+                (super::MEDIAN_ABS_NORMAL * sd, super::P95_FACTOR * sd)
             } else if let Some(m) = pair {
                 let cdf = MixtureCdf::new(direct_var[k][i], m, ev, *s2);
                 (cdf.quantile(0.5), cdf.quantile(0.95))
@@ -321,8 +354,8 @@ pub(crate) fn bounds(
                 let cdf = AbsCdf::new(&dist);
                 (cdf.quantile(0.5), cdf.quantile(0.95))
             };
-            out[0][k].push(p50);
-            out[1][k].push(p95);
+            out.p50[k].push(p50);
+            out.p95[k].push(p95);
         }
     }
     out
@@ -418,7 +451,10 @@ impl MixtureCdf {
         // width √(base/c) of the peak at z = 0 out to z = 8.
         let (x, wx) = crate::quad::gl8_rule();
         let mut edges = vec![0.0];
-        let mut h = (base / c).sqrt().clamp(1e-4, 1.0);
+        // The first width rounded down to a power of two, so that the layout (and so the
+        // rule's error) is the same for inputs equal but for rounding, as a prepared budget at
+        // noise scale k and a fresh one of the scaled model.
+        let mut h = 2f64.powi((base / c).sqrt().clamp(1e-4, 1.0).log2().floor() as i32);
         while *edges.last().unwrap() < 8.0 {
             let next = (edges.last().unwrap() + h).min(8.0);
             edges.push(next);
@@ -444,7 +480,7 @@ impl MixtureCdf {
         let (mut c, mut p) = (0.0, 0.0);
         for (si, wi) in self.s.iter().zip(&self.w) {
             let r = 1.0 / (2.0 * si).sqrt();
-            c += wi * (1.0 - crate::stats::erfc(b * r));
+            c += wi * libm::erf(b * r);
             p += wi * 2.0 * r * (-(b * r) * (b * r)).exp() / std::f64::consts::PI.sqrt();
         }
         (c, p)
@@ -475,28 +511,14 @@ fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -
         if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
+        // To rounding: a prepared budget at noise scale k and a fresh one of the scaled model
+        // agree to 1e-12 (tested).
         if (next - b).abs() <= 1e-15 * b || hi - lo <= 1e-15 * hi {
             return next;
         }
         b = next;
     }
     b
-}
-
-/// The 50 % and 95 % bounds of |position error| per linear axis at the predictor's output
-/// times, the leakage included, for the gains `g` (a single-source design without
-/// navigation; `None` without the finite-record structure function).
-pub(crate) fn leakage_inclusive_bounds(
-    pred: &super::Predictor,
-    g: &super::Gains,
-) -> Option<[[Vec<f64>; 3]; 2]> {
-    let d = pred.structure.as_ref()?;
-    let fs = pred.settings.record.sample_rate_hz();
-    let eig = record_eigen(d, fs, &pred.time_s);
-    let mu = design_eigenvalues(g, pred.scale);
-    let direct: [Vec<f64>; 3] =
-        std::array::from_fn(|k| pred.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect());
-    Some(bounds(&eig, [&direct[0], &direct[1], &direct[2]], &mu))
 }
 
 /// The nonzero eigenvalues of `C^½M_kC^½` per linear axis, times `k²·scale` (the angular
@@ -617,7 +639,7 @@ mod tests {
         let d: Vec<f64> = (0..1024).map(|i| 0.5 * i as f64 / fs).collect();
         let mut worst = 0.0f64;
         for t in [30.0, 300.0, 1023.0] {
-            let (ev, s1, s2) = record_eigenvalues(&d, fs, t);
+            let (ev, s1, s2) = record_eigenvalues(&d, fs, t, Integral::Twice);
             let _ = s1;
             for direct in [0.0, 0.1, 1.0, 10.0] {
                 let m = 1.0;
@@ -652,13 +674,20 @@ mod tests {
         // White angular acceleration: D(τ) = τ/2 per unit (Var Ω = τ): R = min(u, v).
         let fs = 10.0;
         let d: Vec<f64> = (0..20_000).map(|i| 0.5 * i as f64 / fs).collect();
-        let (ev, s1, _) = record_eigenvalues(&d, fs, 100.0);
+        let (ev, s1, _) = record_eigenvalues(&d, fs, 100.0, Integral::Twice);
         // Σλ = Σ W_i R(u_i, u_i) → ∫₀ᵗ (t − u)u du = t³/6.
         let total: f64 = ev.iter().sum::<f64>() + s1;
         assert!(
             (total / (100f64.powi(3) / 6.0) - 1.0).abs() < 1e-3,
             "{total}"
         );
+        // The velocity's: Σλ → ∫₀ᵗ u du = t²/2; and Σλ² → ∫∫ min(u, v)² du dv = t⁴/6 (the
+        // midpoint rule's error O(1/J²) with J = 40: 1e-3).
+        let (ev, s1, s2) = record_eigenvalues(&d, fs, 100.0, Integral::Once);
+        let total: f64 = ev.iter().sum::<f64>() + s1;
+        assert!((total / (1e4 / 2.0) - 1.0).abs() < 1e-3, "{total}");
+        let sq: f64 = ev.iter().map(|l| l * l).sum::<f64>() + s2;
+        assert!((sq / (1e8 / 6.0) - 1.0).abs() < 1e-3, "{sq}");
     }
 }
 
@@ -668,26 +697,67 @@ mod tests {
 #[cfg(test)]
 fn ratio_ranges(
     time_s: &[f64],
-    p50: &[f64],
-    p95: &[f64],
-    sim: &crate::simulate::SimulationReport,
+    predicted: [&[f64]; 2],
+    simulated: [&crate::Axes<Vec<f64>>; 2],
     from_s: f64,
     what: &str,
 ) -> ([f64; 2], [f64; 2]) {
     let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [0.0f64; 2]);
     for (i, t) in time_s.iter().enumerate().filter(|(_, t)| **t >= from_s) {
-        let r = [
-            p50[i] / mean3(&sim.position_error_p50_m, i),
-            p95[i] / mean3(&sim.position_error_p95_m, i),
-        ];
         for q in 0..2 {
-            lo[q] = lo[q].min(r[q]);
-            hi[q] = hi[q].max(r[q]);
-            assert!((r[q] - 1.0).abs() <= 0.10, "{what} t {t}: ratio {r:?}");
+            let r = predicted[q][i] / mean3(simulated[q], i);
+            lo[q] = lo[q].min(r);
+            hi[q] = hi[q].max(r);
+            assert!(
+                (r - 1.0).abs() <= 0.10,
+                "{what} t {t}: p{} ratio {r}",
+                [50, 95][q]
+            );
         }
     }
     (lo, hi)
+}
+
+/// The budget's position and velocity bounds against the simulator's (both checked with
+/// [`ratio_ranges`] from `from_s`), printed; returns the ranges (position, velocity).
+#[cfg(test)]
+fn check_budget(
+    budget: &crate::NoiseBudget,
+    sim: &crate::simulate::SimulationReport,
+    from_s: f64,
+    what: &str,
+) -> [([f64; 2], [f64; 2]); 2] {
+    assert!(budget.position_error_includes_leakage);
+    let t = &budget.time_s;
+    let pos = ratio_ranges(
+        t,
+        [
+            &budget.position_error_p50_m.x,
+            &budget.position_error_p95_m.x,
+        ],
+        [&sim.position_error_p50_m, &sim.position_error_p95_m],
+        from_s,
+        &format!("{what} position"),
+    );
+    let (v50, v95) = (
+        budget.velocity_error_p50_m_s.as_ref().unwrap(),
+        budget.velocity_error_p95_m_s.as_ref().unwrap(),
+    );
+    let vel = ratio_ranges(
+        t,
+        [&v50.x, &v95.x],
+        [&sim.velocity_error_p50_m_s, &sim.velocity_error_p95_m_s],
+        from_s,
+        &format!("{what} velocity"),
+    );
+    for (name, (lo, hi)) in [("position", pos), ("velocity", vel)] {
+        eprintln!(
+            "{what} {name}: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated from {from_s} s",
+            lo[0], hi[0], lo[1], hi[1]
+        );
+    }
+    [pos, vel]
 }
 
 #[cfg(test)]
@@ -695,11 +765,12 @@ mod against_the_simulator {
     use crate::{AccelerometerModel, Record, SensorArray, Settings};
 
     /// The white leakage case of issue 24 (ASD 1e-2 m/s²/√Hz, 1 Hz, 1024 s, the cube at
-    /// rest) against 2000 simulated runs (seed 7; the percentiles' standard errors are 2–3 %).
-    /// Measured against the three axes' mean from 7 s to 1023 s: p95 1.00–1.05 of the
-    /// simulated, where the Gaussian part alone is 2.1× low at 54 s and 157× at 1023 s; p50
-    /// 0.96–1.05 below 100 s and 1.04–1.08 beyond (the median is a few per cent high late in
-    /// the record).
+    /// rest) against 2000 simulated runs (seed 7), from 7 s to 1023 s, position and velocity,
+    /// every output time within 10 %. The simulated percentiles' errors are correlated across
+    /// the axes (they share the angular-velocity error) and the times (the same runs): seed 7
+    /// gives a median 1.04–1.09 of the predicted late in the record, 8000 runs of seeds 11
+    /// and 12 give 0.97–1.04 (`GFINS_RUNS=8000 GFINS_SEED=11 cargo test --release --lib
+    /// white_leakage_case -- --nocapture`).
     /// At 1 s (one sample) the direct part's continuous double integral is 1.33× the
     /// simulator's sampled one, in the Gaussian bound as well (not this module's).
     #[test]
@@ -708,33 +779,68 @@ mod against_the_simulator {
         let record = Record::new(1.0, 1024.0).unwrap();
         let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
         let array = SensorArray::cube(0.25).unwrap();
-        let g = pred.gains(&array, 1.0).unwrap();
-        let [p50, p95] = super::leakage_inclusive_bounds(&pred, &g).unwrap();
         let mut sim_settings = crate::simulate::SimulationSettings::new(record);
-        sim_settings.runs = 2000;
-        sim_settings.seed = 7;
+        sim_settings.runs = std::env::var("GFINS_RUNS").map_or(2000, |v| v.parse().unwrap());
+        sim_settings.seed = std::env::var("GFINS_SEED").map_or(7, |v| v.parse().unwrap());
         let sim = crate::simulate::simulate(&model, &array, &sim_settings, &|_| {}).unwrap();
         let budget = pred.budget(&array).unwrap();
-        let (lo, hi) = super::ratio_ranges(&pred.time_s, &p50[0], &p95[0], &sim, 7.0, "white");
-        let checked = pred.time_s.iter().filter(|t| **t >= 7.0).count();
-        eprintln!(
-            "white: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated from 7 s",
-            lo[0], hi[0], lo[1], hi[1]
-        );
-        assert!(checked > 40, "{checked}");
+        super::check_budget(&budget, &sim, 7.0, "white");
+        assert!(budget.time_s.iter().filter(|t| **t >= 7.0).count() > 40);
         // The Gaussian part alone is far below at the end of the record.
         let last = pred.time_s.len() - 1;
-        assert!(budget.position_error_p95_m.x[last] * 50.0 < p95[0][last]);
+        assert!(
+            budget.position_error_direct_p95_m.x[last] * 50.0 < budget.position_error_p95_m.x[last]
+        );
+        let from = budget
+            .position_error_non_gaussian_from_s
+            .x
+            .expect("non-Gaussian");
+        eprintln!("white: position non-Gaussian from {from} s");
+        super::non_gaussian_time_matches(&budget, &sim, from, 7.0);
     }
+}
+
+/// The simulated tail ratio p95/p50 of |position error| (the three axes' mean percentiles)
+/// against the Gaussian's 2.906 around the predicted onset `from`: within 10 % + 6 % (twice
+/// the ratio's standard error, 3 % from the percentiles' 2 %) at the times from `from_s`
+/// before it, beyond 10 % − 6 % at the first time the predicted ratio is 20 % off.
+#[cfg(test)]
+fn non_gaussian_time_matches(
+    budget: &crate::NoiseBudget,
+    sim: &crate::simulate::SimulationReport,
+    from: f64,
+    from_s: f64,
+) {
+    let gaussian = super::P95_FACTOR / super::MEDIAN_ABS_NORMAL;
+    let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
+    let mut after = None;
+    for (i, &t) in budget.time_s.iter().enumerate() {
+        let sim_ratio =
+            mean3(&sim.position_error_p95_m, i) / mean3(&sim.position_error_p50_m, i) / gaussian;
+        let pred_ratio =
+            budget.position_error_p95_m.x[i] / budget.position_error_p50_m.x[i] / gaussian;
+        if t < from && t >= from_s {
+            assert!((sim_ratio - 1.0).abs() < 0.16, "t {t}: {sim_ratio}");
+        }
+        if after.is_none() && (pred_ratio - 1.0).abs() > 0.2 {
+            after = Some(t);
+            assert!((sim_ratio - 1.0).abs() > 0.04, "t {t}: {sim_ratio}");
+        }
+        if std::env::var_os("GFINS_TAIL_RATIOS").is_some() {
+            eprintln!("t {t}: tail ratio / Gaussian's, predicted {pred_ratio:.3}, simulated {sim_ratio:.3}");
+        }
+    }
+    assert!(after.is_some());
 }
 
 #[cfg(test)]
 mod paper_records {
     use crate::{Record, SensorArray, Settings};
 
-    /// The paper's HF and LF records against 1000 simulated runs (seed 1), every output time
-    /// within 10 % (the simulated percentiles averaged over the three axes). Long (≈ 1 min,
-    /// not in CI): `cargo test --release --lib paper_records -- --ignored --nocapture`.
+    /// The paper's HF and LF records against 1000 simulated runs (seed 1), position and
+    /// velocity, every output time within 10 % (the simulated percentiles averaged over the
+    /// three axes). Long (≈ 1 min, not in CI):
+    /// `cargo test --release --lib paper_records -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn hf_and_lf() {
@@ -743,41 +849,33 @@ mod paper_records {
             let record: Record = model.record().unwrap();
             let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
             let array = SensorArray::cube(0.25).unwrap();
-            let g = pred.gains(&array, 1.0).unwrap();
             let t0 = std::time::Instant::now();
-            let d = pred.structure.as_ref().unwrap();
-            let eig = super::record_eigen(d, record.sample_rate_hz(), &pred.time_s);
+            let _ = pred.integral_eigen().unwrap();
             let t1 = std::time::Instant::now();
-            let [p50, p95] = super::leakage_inclusive_bounds(&pred, &g).unwrap();
+            let budget = pred.budget(&array).unwrap();
             let t2 = std::time::Instant::now();
-            let mu = super::design_eigenvalues(&g, pred.scale);
-            let direct: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                pred.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
-            });
-            let [q50, q95] = super::bounds(&eig, [&direct[0], &direct[1], &direct[2]], &mu);
-            let t3 = std::time::Instant::now();
-            assert_eq!((&q50, &q95), (&p50, &p95));
             eprintln!(
-                "{name}: eigenvalues {:?}, the design's quantiles {:?} (together {:?})",
+                "{name}: the record's eigenvalues (velocity and position) {:?}, a budget then {:?}",
                 t1 - t0,
-                t3 - t2,
                 t2 - t1
             );
             let mut s = crate::simulate::SimulationSettings::new(record);
             s.runs = 1000;
             s.seed = 1;
             let sim = crate::simulate::simulate(&model, &array, &s, &|_| {}).unwrap();
-            let budget = pred.budget(&array).unwrap();
-            let (lo, hi) = super::ratio_ranges(&pred.time_s, &p50[0], &p95[0], &sim, 0.0, name);
+            super::check_budget(&budget, &sim, 0.0, name);
+            let from = budget
+                .position_error_non_gaussian_from_s
+                .x
+                .expect("non-Gaussian");
+            super::non_gaussian_time_matches(&budget, &sim, from, 0.0);
             let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
             let last = pred.time_s.len() - 1;
             eprintln!(
-                "{name}: p50 {:.3}–{:.3}, p95 {:.3}–{:.3} of the simulated; Gaussian p95 at the end {:.3}",
-                lo[0],
-                hi[0],
-                lo[1],
-                hi[1],
-                budget.position_error_p95_m.x[last] / mean3(&sim.position_error_p95_m, last)
+                "{name}: Gaussian part's p95 at the end {:.3} of the simulated; non-Gaussian from {:?} s (position), {:?} s (velocity)",
+                budget.position_error_direct_p95_m.x[last] / mean3(&sim.position_error_p95_m, last),
+                budget.position_error_non_gaussian_from_s.x,
+                budget.velocity_error_non_gaussian_from_s.as_ref().unwrap().x,
             );
         }
     }

@@ -467,7 +467,13 @@ pub fn predict_sensors(
             .collect();
         p95_bound(&var, 1.0)
     };
-    let (pos95, ori95, tilt95) = if settings.navigation.is_active() {
+    let velocity_bound = |gain: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        let var: Vec<f64> = (0..p0.time_s.len())
+            .map(|i| (0..n_src).map(|s| gain(s) * single[s].single_var[i]).sum())
+            .collect();
+        p95_bound(&var, 1.0)
+    };
+    let (pos95, vel95, ori95, tilt95) = if settings.navigation.is_active() {
         let gains: Vec<crate::navigation::SourceGains<'_>> = (0..n_src)
             .map(|s| crate::navigation::SourceGains {
                 kernels: single[s].nav.as_ref().expect("prepared with navigation"),
@@ -475,13 +481,15 @@ pub fn predict_sensors(
                 p: p[s],
             })
             .collect();
-        super::nav_axes(
+        let (pos95, ori95, tilt95) = super::nav_axes(
             crate::navigation::bounds(&gains, &est.quadratic, &settings.navigation),
             &settings.navigation,
-        )
+        );
+        (pos95, None, ori95, tilt95)
     } else {
         (
             super::Axes::from_fn(|a| bound(&|s| p[s][a][a])),
+            Some(super::Axes::from_fn(|a| velocity_bound(&|s| p[s][a][a]))),
             super::Axes::from_fn(|a| bound(&|s| c[s][a][a])),
             None,
         )
@@ -502,8 +510,12 @@ pub fn predict_sensors(
         &g0,
         spectra,
         allan,
-        [pos95, ori95],
-        tilt95,
+        super::Stage4 {
+            position: super::IntegralBounds::gaussian(pos95),
+            velocity: vel95.map(super::IntegralBounds::gaussian),
+            ori95,
+            tilt95,
+        },
     );
     // What assemble took from source 0 alone, for all sources.
     let v_bar = |gain: &dyn Fn(usize) -> f64| -> f64 {
@@ -527,6 +539,11 @@ pub fn predict_sensors(
         })
         .collect();
     b.leakage_onset_s = super::leakage_onset(&est, &p0.time_s, &onset);
+    b.warnings.extend(super::bounds_without_leakage_warning(
+        false,
+        settings.navigation.is_active(),
+        &est,
+    ));
     // The sensors have different models: no single set of components describes them.
     b.accelerometer_components.clear();
     b.inputs.sensor_models = Some(models.clone());

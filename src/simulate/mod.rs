@@ -165,6 +165,27 @@ pub struct ErrorHistograms {
     pub orientation_error_rad: Axes<FittedHistogram>,
 }
 
+/// The standard errors of [`SimulationReport`]'s percentiles per axis and output time, from
+/// the order statistics (distribution-free, so right for a heavy tail too): half the spread
+/// between the sample quantiles at `p ∓ √(p(1 − p)/R)`, the ranks one binomial standard
+/// deviation either side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[non_exhaustive]
+pub struct PercentileSem {
+    /// Of `position_error_p50_m`, m.
+    pub position_error_p50_m: Axes<Vec<f64>>,
+    /// Of `position_error_p95_m`, m.
+    pub position_error_p95_m: Axes<Vec<f64>>,
+    /// Of `orientation_error_p50_rad`, rad.
+    pub orientation_error_p50_rad: Axes<Vec<f64>>,
+    /// Of `orientation_error_p95_rad`, rad.
+    pub orientation_error_p95_rad: Axes<Vec<f64>>,
+    /// Of `velocity_error_p50_m_s`, m/s.
+    pub velocity_error_p50_m_s: Axes<Vec<f64>>,
+    /// Of `velocity_error_p95_m_s`, m/s.
+    pub velocity_error_p95_m_s: Axes<Vec<f64>>,
+}
+
 /// How the simulator integrates angular acceleration into angular velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -241,6 +262,15 @@ pub struct SimulationReport {
     pub orientation_error_p50_rad: Axes<Vec<f64>>,
     /// 95th percentile of |orientation error| per axis, rad.
     pub orientation_error_p95_rad: Axes<Vec<f64>>,
+    /// Median |velocity error| per axis, m/s.
+    #[serde(default)]
+    pub velocity_error_p50_m_s: Axes<Vec<f64>>,
+    /// 95th percentile of |velocity error| per axis, m/s.
+    #[serde(default)]
+    pub velocity_error_p95_m_s: Axes<Vec<f64>>,
+    /// Standard errors of the percentiles above, from the order statistics.
+    #[serde(default)]
+    pub percentile_sem: PercentileSem,
     /// Histograms with Gaussian and Cauchy fits at the histogram times.
     pub histograms: Vec<ErrorHistograms>,
     /// Seed used.
@@ -278,7 +308,8 @@ struct Slot {
     band_sq: Vec<[f64; 6]>,
     avar: [Vec<f64>; 6],
     avar_sq: [Vec<f64>; 6],
-    out_abs: Vec<[f64; 6]>,
+    /// |position|, |orientation| and |velocity| errors at the output times.
+    out_abs: Vec<[f64; 9]>,
     hist: Vec<[f64; 6]>,
     trace: Option<[Vec<f64>; 6]>,
     /// The last realization diverged (nothing of it was added).
@@ -392,7 +423,7 @@ pub fn simulate_sensors(
     let mut slots: Vec<Slot> = (0..WAVE.min(settings.runs))
         .map(|_| Slot::new(bins, nb, nt))
         .collect();
-    let mut out_abs: Vec<Vec<[f64; 6]>> = Vec::with_capacity(settings.runs);
+    let mut out_abs: Vec<Vec<[f64; 9]>> = Vec::with_capacity(settings.runs);
     let mut hist_vals: Vec<Vec<[f64; 6]>> = Vec::with_capacity(settings.runs);
     let mut traces = Vec::new();
     let mut done = 0;
@@ -526,13 +557,28 @@ pub fn simulate_sensors(
             }),
         })
         .collect();
-    // Quantiles across runs at each output time.
-    let quantiles = |c: usize, q: f64| -> Vec<f64> {
-        (0..plan.out_idx.len())
-            .map(|t| {
+    // Quantiles across runs at each output time, and their standard errors.
+    let sorted: Vec<[Vec<f64>; 9]> = (0..plan.out_idx.len())
+        .into_par_iter()
+        .map(|t| {
+            std::array::from_fn(|c| {
                 let mut v: Vec<f64> = out_abs.iter().map(|run| run[t][c]).collect();
                 v.sort_by(|a, b| a.total_cmp(b));
-                quantile_sorted(&v, q)
+                v
+            })
+        })
+        .collect();
+    let quantiles = |c: usize, q: f64| -> Vec<f64> {
+        sorted.iter().map(|v| quantile_sorted(&v[c], q)).collect()
+    };
+    let sem = |c: usize, q: f64| -> Vec<f64> {
+        let d = (q * (1.0 - q) / r).sqrt();
+        sorted
+            .iter()
+            .map(|v| {
+                let hi = quantile_sorted(&v[c], (q + d).min(1.0));
+                let lo = quantile_sorted(&v[c], (q - d).max(0.0));
+                0.5 * (hi - lo)
             })
             .collect()
     };
@@ -563,6 +609,16 @@ pub fn simulate_sensors(
         position_error_p95_m: Axes::from_fn(|a| quantiles(a, 0.95)),
         orientation_error_p50_rad: Axes::from_fn(|a| quantiles(3 + a, 0.5)),
         orientation_error_p95_rad: Axes::from_fn(|a| quantiles(3 + a, 0.95)),
+        velocity_error_p50_m_s: Axes::from_fn(|a| quantiles(6 + a, 0.5)),
+        velocity_error_p95_m_s: Axes::from_fn(|a| quantiles(6 + a, 0.95)),
+        percentile_sem: PercentileSem {
+            position_error_p50_m: Axes::from_fn(|a| sem(a, 0.5)),
+            position_error_p95_m: Axes::from_fn(|a| sem(a, 0.95)),
+            orientation_error_p50_rad: Axes::from_fn(|a| sem(3 + a, 0.5)),
+            orientation_error_p95_rad: Axes::from_fn(|a| sem(3 + a, 0.95)),
+            velocity_error_p50_m_s: Axes::from_fn(|a| sem(6 + a, 0.5)),
+            velocity_error_p95_m_s: Axes::from_fn(|a| sem(6 + a, 0.95)),
+        },
         histograms,
         trace_time_s: if traces.is_empty() {
             Vec::new()
@@ -990,6 +1046,9 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
                 theta[0].abs(),
                 theta[1].abs(),
                 theta[2].abs(),
+                pos[0][0].abs(),
+                pos[0][1].abs(),
+                pos[0][2].abs(),
             ]);
             next_out += 1;
         }

@@ -129,7 +129,8 @@ fn predict_csv_and_overrides() {
     assert_eq!(lines.next().unwrap(), "quantity,axis,x_name,x,value,unit");
     // 500 bins: accelerometer, its one component + 5 spectra × 3 axes, and 3 Allan
     // quantities × 3 axes × 1 τ.
-    // … the 95 % position and orientation bounds at the output times, and the single-record
+    // … the position and velocity bounds (95 %, median, direct 95 % each) and the orientation
+    // bound at the output times, and the single-record
     // intervals and EDFs of two Allan quantities (6 × 3 axes × 1 τ).
     let times = gfins::Record::new(100.0, 10.0)
         .unwrap()
@@ -137,7 +138,7 @@ fn predict_csv_and_overrides() {
         .len();
     assert_eq!(
         lines.count(),
-        2 * 500 + 5 * 3 * 500 + 9 + 2 * 3 * times + 18
+        2 * 500 + 5 * 3 * 500 + 9 + 7 * 3 * times + 18
     );
     // Linear direct ADEV for white G₀ = 1e-6 at τ = 2 s: √(G₀/2 / (2τ)); the 50 Hz band edge
     // removes 3/(2π²τ·50) = 1.5e-3 of the variance and the leakage (∝ G₀²) adds < 1e-4: 1 %.
@@ -670,11 +671,15 @@ fn simulate_with_the_paper_motion_and_bad_inputs() {
 #[test]
 fn check_passes_and_fails_by_tolerance() {
     let args = ["check", "lf", "--duration-s", "2000", "--runs", "60"];
+    // Without gravity the position and velocity bounds are compared too (the leakage
+    // included).
     gfins()
         .args(args)
         .assert()
         .success()
-        .stdout(predicate::str::contains("PASS"));
+        .stdout(predicate::str::contains("PASS"))
+        .stdout(predicate::str::contains("position_error_p50 x"))
+        .stdout(predicate::str::contains("velocity_error_p95 z"));
     let out = gfins()
         .args(args)
         .args(["--tolerance", "0.001"])

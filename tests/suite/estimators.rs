@@ -506,8 +506,10 @@ fn two_copies_of_one_model_are_that_model() {
             &mixed.angular_velocity_adev,
             "omega adev",
         ),
+        // The per-sensor path's bounds are the direct part's (the leakage's distribution is
+        // computed for one noise source only).
         (
-            &single.position_error_p95_m,
+            &single.position_error_direct_p95_m,
             &mixed.position_error_p95_m,
             "position",
         ),
@@ -611,7 +613,23 @@ fn agreement_sensors(models: &SensorModels, array: &SensorArray, s: &SimulationS
         &quiet,
     )
     .unwrap();
-    assert!(r.in_domain && r.warnings.is_empty(), "{:?}", r.warnings);
+    // No warning but one: a design of several sources has Gaussian position bounds only (and
+    // so check compares no position or velocity bound for it).
+    let gaussian_only = r
+        .warnings
+        .iter()
+        .any(|w| w.starts_with("the position and velocity bounds leave out the leakage"));
+    assert!(
+        r.in_domain && r.warnings.len() == usize::from(gaussian_only),
+        "{:?}",
+        r.warnings
+    );
+    if gaussian_only {
+        assert!(!r
+            .comparisons
+            .iter()
+            .any(|c| c.quantity == gfins::check::Checked::PositionErrorP95));
+    }
     assert!(r.comparisons.len() > 20, "too few comparisons");
     for c in &r.comparisons {
         assert!(
