@@ -589,6 +589,12 @@ pub(crate) fn gl8_rule() -> &'static (Vec<f64>, Vec<f64>) {
     gl8()
 }
 
+/// The 4-point Gauss–Legendre rule `(x, w)` on [−1, 1].
+pub(crate) fn gl4_rule() -> &'static (Vec<f64>, Vec<f64>) {
+    static RULE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
+    RULE.get_or_init(|| gauss_legendre_rule(4))
+}
+
 /// The Gauss–Legendre rule `(x, w)` on [a, b].
 fn apply_rule(rule: &(Vec<f64>, Vec<f64>), g: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let c = 0.5 * (b - a);

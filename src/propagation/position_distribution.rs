@@ -317,6 +317,9 @@ const GAUSSIAN_SHARE: f64 = 1e-4;
 /// the record's part ([`record_eigen`]). Axes with the same inputs are computed once.
 pub(crate) fn bounds(eig: &RecordEigen, direct_var: [&[f64]; 3], mu: &[Vec<f64>; 3]) -> Quantiles {
     let mut out = Quantiles::default();
+    // Newton starts from the previous time's quantiles in units of the standard deviation
+    // (they move slowly along the output times), the Gaussian's at first.
+    let mut start = [[super::MEDIAN_ABS_NORMAL, super::P95_FACTOR]; 3];
     for (i, (ev, s1, s2)) in eig.iter().enumerate() {
         for k in 0..3 {
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
@@ -349,11 +352,20 @@ pub(crate) fn bounds(eig: &RecordEigen, direct_var: [&[f64]; 3], mu: &[Vec<f64>;
                 (super::MEDIAN_ABS_NORMAL * sd, super::P95_FACTOR * sd)
             } else if let Some(m) = pair {
                 let cdf = MixtureCdf::new(direct_var[k][i], m, ev, *s2);
-                (cdf.quantile(0.5), cdf.quantile(0.95))
+                (
+                    cdf.quantile(0.5, start[k][0] * sd),
+                    cdf.quantile(0.95, start[k][1] * sd),
+                )
             } else {
                 let cdf = AbsCdf::new(&dist);
-                (cdf.quantile(0.5), cdf.quantile(0.95))
+                (
+                    cdf.quantile(0.5, start[k][0] * sd),
+                    cdf.quantile(0.95, start[k][1] * sd),
+                )
             };
+            if sd > 0.0 {
+                start[k] = [p50 / sd, p95 / sd];
+            }
             out.p50[k].push(p50);
             out.p95[k].push(p95);
         }
@@ -419,8 +431,8 @@ impl AbsCdf {
     }
 
     /// The b with `P(|p| ≤ b) = prob` (prob ≤ 0.95).
-    fn quantile(&self, prob: f64) -> f64 {
-        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob)
+    fn quantile(&self, prob: f64, start: f64) -> f64 {
+        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob, start)
     }
 }
 
@@ -433,8 +445,12 @@ impl AbsCdf {
 /// characteristic function, so no slow tail: ~100 error functions per evaluation. Against
 /// [`AbsCdf`] on white noise, Gaussian- to leakage-dominated: within 0.33 % (tested).
 struct MixtureCdf {
-    s: Vec<f64>,
+    /// `1/√(2S)` at the nodes.
+    r: Vec<f64>,
+    /// The nodes' weights.
     w: Vec<f64>,
+    /// The weights of the density, `2w·r/√π`.
+    wp: Vec<f64>,
     b_max: f64,
 }
 
@@ -449,7 +465,7 @@ impl MixtureCdf {
         let base = direct_var + four_m2 * (ev[1..].iter().map(|l| l * l).sum::<f64>() + rest_sq);
         // E over Z₁ ~ N(0, 1), z ≥ 0 (doubled): graded Gauss–Legendre panels from the
         // width √(base/c) of the peak at z = 0 out to z = 8.
-        let (x, wx) = crate::quad::gl8_rule();
+        let (x, wx) = crate::quad::gl4_rule();
         let mut edges = vec![0.0];
         // The first width rounded down to a power of two, so that the layout (and so the
         // rule's error) is the same for inputs equal but for rounding, as a prepared budget at
@@ -469,34 +485,45 @@ impl MixtureCdf {
                 w.push(2.0 * wi * hw * (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt());
             }
         }
+        let r: Vec<f64> = s.iter().map(|si| 1.0 / (2.0 * si).sqrt()).collect();
+        let wp = r
+            .iter()
+            .zip(&w)
+            .map(|(ri, wi)| wi * 2.0 * ri / std::f64::consts::PI.sqrt())
+            .collect();
         MixtureCdf {
-            s,
+            r,
             w,
+            wp,
             b_max: 20f64.sqrt() * var.sqrt(),
         }
     }
 
     fn cdf_pdf(&self, b: f64) -> (f64, f64) {
         let (mut c, mut p) = (0.0, 0.0);
-        for (si, wi) in self.s.iter().zip(&self.w) {
-            let r = 1.0 / (2.0 * si).sqrt();
-            c += wi * libm::erf(b * r);
-            p += wi * 2.0 * r * (-(b * r) * (b * r)).exp() / std::f64::consts::PI.sqrt();
+        for ((ri, wi), wpi) in self.r.iter().zip(&self.w).zip(&self.wp) {
+            let x = b * ri;
+            c += wi * libm::erf(x);
+            p += wpi * (-x * x).exp();
         }
         (c, p)
     }
 
-    fn quantile(&self, prob: f64) -> f64 {
-        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob)
+    fn quantile(&self, prob: f64, start: f64) -> f64 {
+        newton_quantile(|b| self.cdf_pdf(b), self.b_max, prob, start)
     }
 }
 
 /// The b in `(0, b_max)` with `cdf(b) = prob`, by Newton steps kept inside a bracket.
 // An exact hit of the target is the root (comparing it with a margin would stop early).
 #[allow(clippy::float_cmp)]
-fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -> f64 {
+fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64, start: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, b_max);
-    let mut b = 0.5 * hi;
+    let mut b = if start > 0.0 && start < hi {
+        start
+    } else {
+        0.5 * hi
+    };
     for _ in 0..100 {
         let (c, p) = cdf_pdf(b);
         if c == prob {
@@ -511,9 +538,11 @@ fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64) -
         if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
-        // To rounding: a prepared budget at noise scale k and a fresh one of the scaled model
-        // agree to 1e-12 (tested).
-        if (next - b).abs() <= 1e-15 * b || hi - lo <= 1e-15 * hi {
+        // Newton converges quadratically: after a step of 1e-8·b the error of `next` is
+        // ~1e-16·b, to rounding (a prepared budget at noise scale k and a fresh one of the
+        // scaled model agree to 1e-12, tested). A bisection step is not trusted so.
+        let newton = next != 0.5 * (lo + hi);
+        if (newton && (next - b).abs() <= 1e-8 * b) || hi - lo <= 1e-15 * hi {
             return next;
         }
         b = next;
@@ -572,7 +601,7 @@ mod tests {
                     (b / exact - 1.0).abs() < tol,
                     "k {k} prob {prob}: {b} vs {exact}"
                 );
-                let e = AbsCdf::new(&g).quantile(prob);
+                let e = AbsCdf::new(&g).quantile(prob, 0.0);
                 assert!(
                     (e / exact - 1.0).abs() < 1e-3,
                     "exact, k {k} prob {prob}: {e} vs {exact}"
@@ -619,7 +648,7 @@ mod tests {
         // resolves the quantiles to ~1e-3).
         for prob in [0.5, 0.95] {
             let mc = prods[(prob * prods.len() as f64) as usize];
-            let e = AbsCdf::new(&g).quantile(prob);
+            let e = AbsCdf::new(&g).quantile(prob, 0.0);
             assert!((e / mc - 1.0).abs() < 5e-3, "exact {prob}: {e} vs {mc}");
         }
         let mc95 = prods[(0.95 * prods.len() as f64) as usize];
@@ -657,7 +686,7 @@ mod tests {
                 let inv = AbsCdf::new(&g);
                 let mix = MixtureCdf::new(var, m, &ev, s2);
                 for prob in [0.5, 0.95] {
-                    let (a, b) = (inv.quantile(prob), mix.quantile(prob));
+                    let (a, b) = (inv.quantile(prob, 0.0), mix.quantile(prob, 0.0));
                     worst = worst.max((b / a - 1.0).abs());
                     assert!(
                         (b / a - 1.0).abs() < 5e-3,
@@ -854,6 +883,7 @@ mod paper_records {
             let t1 = std::time::Instant::now();
             let budget = pred.budget(&array).unwrap();
             let t2 = std::time::Instant::now();
+
             eprintln!(
                 "{name}: the record's eigenvalues (velocity and position) {:?}, a budget then {:?}",
                 t1 - t0,
