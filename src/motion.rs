@@ -30,6 +30,11 @@ use crate::geometry::Vec3;
 /// amplitudes and multiplies them with noise spectra, which must stay inside f64.
 pub const MAX_AMPLITUDE: f64 = 1e100;
 
+/// Largest frequency of a sinusoidal term, Hz: far above any accelerometer record's Nyquist
+/// frequency (where a term is refused at use anyway), and low enough that `2πf·t` stays finite
+/// (a 1e308 Hz term made the phase infinite and the motion NaN).
+pub const MAX_FREQUENCY_HZ: f64 = 1e12;
+
 /// One sinusoid on one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sinusoid {

@@ -98,10 +98,13 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
                     ),
                 ));
             }
-            if !(f.is_finite() && f > 0.0) {
+            if !(f.is_finite() && f > 0.0 && f <= crate::motion::MAX_FREQUENCY_HZ) {
                 return Err(Error::parse(
                     at,
-                    format!("frequency_hz must be finite and > 0, got {f}"),
+                    format!(
+                        "frequency_hz must be finite, > 0 and at most {:e}, got {f}",
+                        crate::motion::MAX_FREQUENCY_HZ
+                    ),
                 ));
             }
             if !ph.is_finite() {

@@ -936,15 +936,13 @@ impl Predictor {
         if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
             return Err(overflow());
         }
-        let Stage4 {
-            position, ori95, ..
-        } = self.bounds(&g, false);
+        let (position_reach, ori95, includes_leakage) = self.summary_bounds(&g);
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
         };
         let (feedback_index, mut warnings) = self.feedback(&g);
         warnings.extend(bounds_without_leakage_warning(
-            position.includes_leakage,
+            includes_leakage,
             self.nav.is_some(),
             &g.est,
         ));
@@ -962,12 +960,48 @@ impl Predictor {
                 y: wb,
                 z: wc,
             },
-            position_error_p95_reaches_1m_s: reach(&position.p95, 1.0),
+            position_error_p95_reaches_1m_s: position_reach,
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             leakage_crossover_hz: crossover,
             feedback_index,
             warnings,
         })
+    }
+
+    /// What [`Self::summary`] takes from stage 4: the time the 95 % position bound reaches
+    /// 1 m (with the leakage, computed only around the crossing:
+    /// [`position_distribution::first_crossing`]), the orientation bound and whether the
+    /// position's includes the leakage.
+    fn summary_bounds(&self, g: &Gains) -> (Axes<Option<f64>>, Axes<Vec<f64>>, bool) {
+        let reach =
+            |v: &Axes<Vec<f64>>| Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), 1.0));
+        if self.nav.is_some() {
+            let st = self.bounds(g, false);
+            return (reach(&st.position.p95), st.ori95, false);
+        }
+        let bound = |unit: &[f64], gain: f64| p95_bound(unit, gain * g.k2);
+        let ori95 = Axes::from_fn(|a| bound(&self.unit_var, g.c[a][a]));
+        let quadratic = (0..3).any(|k| g.est.has_quadratic(k));
+        match self.integral_eigen().filter(|_| quadratic) {
+            Some(eig) => {
+                let mu = position_distribution::design_eigenvalues(g, self.scale);
+                let var: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                    self.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
+                });
+                let [x, y, z] = position_distribution::first_crossing(
+                    &eig[1],
+                    [&var[0], &var[1], &var[2]],
+                    &mu,
+                    &self.time_s,
+                    1.0,
+                );
+                (Axes { x, y, z }, ori95, true)
+            }
+            None => {
+                let direct = Axes::from_fn(|a| bound(&self.unit_var, g.p[a][a]));
+                (reach(&direct), ori95, false)
+            }
+        }
     }
 
     /// The feedback index of a design and its warning (see [`crate::geometry::feedback_index`]).

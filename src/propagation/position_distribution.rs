@@ -1,10 +1,10 @@
-//! The distribution of the position error with the leakage included (issue 24 §3, in
-//! progress: validated here against the simulator on the white leakage case, HF and LF, not
-//! yet in the budget's outputs; the record's eigenvalues take 5 ms, a design's quantiles
-//! 0.8 ms; docs/validation.md).
+//! The distribution of the position and velocity errors with the leakage included (the
+//! budget's `position_error_p50_m`, `position_error_p95_m` and the velocity's; theory.md §7,
+//! validated against the simulator on the white leakage case, HF and LF, docs/validation.md).
 //!
 //! Along linear axis k the position error at time t is the double integral from zero of the
-//! direct noise and of the leakage `L_k(u) = n(u)ᵀM_k n(u)`:
+//! direct noise and of the leakage `L_k(u) = n(u)ᵀM_k n(u)` (the velocity error its single
+//! integral: the weight 1 for `t − u` below):
 //!
 //! ```text
 //! p_k(t) = X_k(t) + Q_k(t),   Q_k(t) = ∫₀ᵗ (t − u)·n(u)ᵀM_k n(u) du,
@@ -34,7 +34,7 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Midpoint nodes of the quadratic form on [0, t].
-pub(crate) const NODES: usize = 40;
+pub(crate) const NODES: usize = 24;
 
 /// Eigenvalues λ_j kept per output time (the rest go to the Gaussian part by moments).
 pub(crate) const KEPT: usize = 16;
@@ -320,54 +320,150 @@ pub(crate) fn bounds(eig: &RecordEigen, direct_var: [&[f64]; 3], mu: &[Vec<f64>;
     // Newton starts from the previous time's quantiles in units of the standard deviation
     // (they move slowly along the output times), the Gaussian's at first.
     let mut start = [[super::MEDIAN_ABS_NORMAL, super::P95_FACTOR]; 3];
-    for (i, (ev, s1, s2)) in eig.iter().enumerate() {
+    for (i, e) in eig.iter().enumerate() {
         for k in 0..3 {
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
-            let same = (0..k).find(|&j| {
-                mu[j].len() == mu[k].len()
-                    && mu[j].iter().zip(&mu[k]).all(|(a, b)| close(*a, *b))
-                    && close(direct_var[j][i], direct_var[k][i])
-            });
-            if let Some(j) = same {
+            if let Some(j) = same_axis(direct_var, mu, i, k) {
                 let (a, b) = (out.p50[j][i], out.p95[j][i]);
                 out.p50[k].push(a);
                 out.p95[k].push(b);
                 continue;
             }
-            let mut kappa = Vec::with_capacity(mu[k].len() * ev.len());
-            let (mut var, mut shift) = (direct_var[k][i], 0.0);
-            for &m in &mu[k] {
-                kappa.extend(ev.iter().map(|l| m * l));
-                shift += m * s1;
-                var += 2.0 * m * m * s2;
-            }
-            let dist = GeneralisedChiSquare { var, kappa, shift };
-            let (mean, sd) = dist.moments();
-            let leak_var = sd * sd - direct_var[k][i];
-            let pair = match mu[k].as_slice() {
-                [a, b] if (a + b).abs() <= 1e-9 * b.abs() => Some(*b),
-                _ => None,
-            };
-            let (p50, p95) = if leak_var <= GAUSSIAN_SHARE * sd * sd && mean.abs() <= 1e-3 * sd {
-                (super::MEDIAN_ABS_NORMAL * sd, super::P95_FACTOR * sd)
-            } else if let Some(m) = pair {
-                let cdf = MixtureCdf::new(direct_var[k][i], m, ev, *s2);
-                (
-                    cdf.quantile(0.5, start[k][0] * sd),
-                    cdf.quantile(0.95, start[k][1] * sd),
-                )
-            } else {
-                let cdf = AbsCdf::new(&dist);
-                (
-                    cdf.quantile(0.5, start[k][0] * sd),
-                    cdf.quantile(0.95, start[k][1] * sd),
-                )
-            };
-            if sd > 0.0 {
-                start[k] = [p50 / sd, p95 / sd];
+            let at = At::new(e, direct_var[k][i], &mu[k]);
+            let (p50, p95) = at.quantiles(start[k], true);
+            if at.sd > 0.0 {
+                start[k] = [p50 / at.sd, p95 / at.sd];
             }
             out.p50[k].push(p50);
             out.p95[k].push(p95);
+        }
+    }
+    out
+}
+
+/// The first earlier axis whose inputs at time `i` equal axis `k`'s (computed once).
+fn same_axis(direct_var: [&[f64]; 3], mu: &[Vec<f64>; 3], i: usize, k: usize) -> Option<usize> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+    (0..k).find(|&j| {
+        mu[j].len() == mu[k].len()
+            && mu[j].iter().zip(&mu[k]).all(|(a, b)| close(*a, *b))
+            && close(direct_var[j][i], direct_var[k][i])
+    })
+}
+
+/// The distribution of one axis at one time.
+struct At<'a> {
+    dist: GeneralisedChiSquare,
+    mean: f64,
+    sd: f64,
+    direct_var: f64,
+    ev: &'a [f64],
+    rest_sq: f64,
+    /// `m` of a pair `±m` (the cube).
+    pair: Option<f64>,
+}
+
+impl<'a> At<'a> {
+    fn new(e: &'a (Vec<f64>, f64, f64), direct_var: f64, mu: &[f64]) -> Self {
+        let (ev, s1, s2) = e;
+        let mut kappa = Vec::with_capacity(mu.len() * ev.len());
+        let (mut var, mut shift) = (direct_var, 0.0);
+        for &m in mu {
+            kappa.extend(ev.iter().map(|l| m * l));
+            shift += m * s1;
+            var += 2.0 * m * m * s2;
+        }
+        let dist = GeneralisedChiSquare { var, kappa, shift };
+        let (mean, sd) = dist.moments();
+        let pair = match mu {
+            [a, b] if (a + b).abs() <= 1e-9 * b.abs() => Some(*b),
+            _ => None,
+        };
+        At {
+            dist,
+            mean,
+            sd,
+            direct_var,
+            ev,
+            rest_sq: *s2,
+            pair,
+        }
+    }
+
+    /// An upper bound of the 95 % point (Chebyshev: `P(|p − mean| ≥ √20·sd) ≤ 1/20`).
+    fn p95_at_most(&self) -> f64 {
+        self.mean.abs() + 20f64.sqrt() * self.sd
+    }
+
+    /// The median (when `median`, else 0) and the 95 % point, Newton from `start` (in
+    /// standard deviations).
+    fn quantiles(&self, start: [f64; 2], median: bool) -> (f64, f64) {
+        let sd = self.sd;
+        let leak_var = sd * sd - self.direct_var;
+        if leak_var <= GAUSSIAN_SHARE * sd * sd && self.mean.abs() <= 1e-3 * sd {
+            return (super::MEDIAN_ABS_NORMAL * sd, super::P95_FACTOR * sd);
+        }
+        let both = |cdf: &dyn Fn(f64, f64) -> f64| {
+            let p50 = if median { cdf(0.5, start[0] * sd) } else { 0.0 };
+            (p50, cdf(0.95, start[1] * sd))
+        };
+        match self.pair {
+            Some(m) => {
+                let cdf = MixtureCdf::new(self.direct_var, m, self.ev, self.rest_sq);
+                both(&|p, s| cdf.quantile(p, s))
+            }
+            None => {
+                let cdf = AbsCdf::new(&self.dist);
+                both(&|p, s| cdf.quantile(p, s))
+            }
+        }
+    }
+}
+
+/// The first time the 95 % point of axis k reaches `level`, as
+/// [`super::crossing_time_s`] of [`bounds`]'s `p95` gives it (to rounding), computing the
+/// quantile only from the first time its Chebyshev bound reaches the level (before that it
+/// cannot have): what a trade study's summary needs.
+pub(crate) fn first_crossing(
+    eig: &RecordEigen,
+    direct_var: [&[f64]; 3],
+    mu: &[Vec<f64>; 3],
+    time_s: &[f64],
+    level: f64,
+) -> [Option<f64>; 3] {
+    let mut out = [None; 3];
+    for k in 0..3 {
+        if let Some(j) =
+            (0..k).find(|&j| (0..eig.len()).all(|i| same_axis(direct_var, mu, i, k) == Some(j)))
+        {
+            out[k] = out[j];
+            continue;
+        }
+        let mut start = [super::MEDIAN_ABS_NORMAL, super::P95_FACTOR];
+        let mut prev: Option<f64> = None;
+        for (i, e) in eig.iter().enumerate() {
+            let at = At::new(e, direct_var[k][i], &mu[k]);
+            if at.p95_at_most() < level {
+                prev = None;
+                continue;
+            }
+            let p95 = at.quantiles(start, false).1;
+            if at.sd > 0.0 {
+                start[1] = p95 / at.sd;
+            }
+            if p95 >= level {
+                out[k] = Some(if i == 0 {
+                    time_s[0]
+                } else {
+                    let v0 = prev.unwrap_or_else(|| {
+                        let a0 = At::new(&eig[i - 1], direct_var[k][i - 1], &mu[k]);
+                        a0.quantiles(start, false).1
+                    });
+                    let (t0, t1) = (time_s[i - 1], time_s[i]);
+                    t0 + (level - v0) / (p95 - v0) * (t1 - t0)
+                });
+                break;
+            }
+            prev = Some(p95);
         }
     }
     out
@@ -711,7 +807,7 @@ mod tests {
             "{total}"
         );
         // The velocity's: Σλ → ∫₀ᵗ u du = t²/2; and Σλ² → ∫∫ min(u, v)² du dv = t⁴/6 (the
-        // midpoint rule's error O(1/J²) with J = 40: 1e-3).
+        // midpoint rule's error O(1/J²) with J = 24: within 1e-3).
         let (ev, s1, s2) = record_eigenvalues(&d, fs, 100.0, Integral::Once);
         let total: f64 = ev.iter().sum::<f64>() + s1;
         assert!((total / (1e4 / 2.0) - 1.0).abs() < 1e-3, "{total}");
@@ -860,6 +956,43 @@ fn non_gaussian_time_matches(
         }
     }
     assert!(after.is_some());
+}
+
+#[cfg(test)]
+mod summary {
+    use crate::{AccelerometerModel, Record, SensorArray, Settings};
+
+    /// A trade study's summary computes the 95 % position bound only around its 1 m crossing
+    /// (`first_crossing`); it gives the budget's crossing time, which uses the whole curve, to
+    /// 1e-12 for designs crossing early, late (leakage-dominated) and never.
+    #[test]
+    fn reaching_1m_equals_the_budget() {
+        let model = AccelerometerModel::white(1e-2).unwrap();
+        let record = Record::new(1.0, 1024.0).unwrap();
+        let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+        let mut reached = 0;
+        for half in [0.1, 0.25, 1.0] {
+            let array = SensorArray::cube(half).unwrap();
+            for k in [1e-3, 0.03, 0.3, 1.0, 3.0] {
+                let b = pred.budget_scaled(&array, k).unwrap();
+                let s = pred.summary(&array, k).unwrap();
+                for a in 0..3 {
+                    match (
+                        b.position_error_p95_reaches_1m_s.get(a),
+                        s.position_error_p95_reaches_1m_s.get(a),
+                    ) {
+                        (Some(x), Some(y)) => {
+                            reached += 1;
+                            assert!((x - y).abs() <= 1e-12 * x, "ℓ {half} k {k}: {x} vs {y}");
+                        }
+                        (None, None) => {}
+                        other => panic!("ℓ {half} k {k}: {other:?}"),
+                    }
+                }
+            }
+        }
+        assert!(reached >= 30, "{reached}");
+    }
 }
 
 #[cfg(test)]

@@ -56,8 +56,9 @@ pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
 
 /// The memory a simulation needs, bytes, within ~20 %: the ideal readings and truth
 /// (`8N(sensors + 9)`), per worker thread the noise and output series (`8N(sensors + 24)`),
-/// and per realization the kept errors at the output and histogram times (48 bytes a time)
-/// and the traces. Computed in f64 so that no input overflows it.
+/// and per realization the kept errors at the output and histogram times (48 bytes a kept
+/// time; an output time counts three: nine |errors| and their sorted copies for the
+/// percentiles, 144 bytes) and the traces. Computed in f64 so that no input overflows it.
 pub fn memory_estimate_bytes(
     samples: u64,
     sensors: usize,
@@ -760,7 +761,7 @@ fn make_plan(
         array.sensors().len() * if sources { 2 } else { 1 },
         rayon::current_num_threads(),
         s.runs,
-        out_idx.len() + hist_idx.len(),
+        3 * out_idx.len() + hist_idx.len(),
         s.trace_runs,
         s.trace_points,
     );

@@ -370,3 +370,18 @@ fn cli_on_mutated_models_fails_cleanly_or_writes_finite_numbers() {
         })
         .unwrap();
 }
+
+/// What the motion fuzzing found: a 1e308 Hz term parsed, and its phase `2πf·t` overflowed to
+/// a NaN motion. The parser now names the field and the limit.
+#[test]
+fn a_motion_frequency_beyond_the_limit_is_refused() {
+    let text = "name = \"m\"\n[[angular_acceleration]]\naxis = \"x\"\namplitude_rad_s2 = 1e-3\n\
+                frequency_hz =1e308\nphase_rad = 0.5\n";
+    let err = parse_motion(text, "m.toml").unwrap_err().to_string();
+    assert!(
+        err.contains("m.toml") && err.contains("frequency_hz") && err.contains("at most 1e12"),
+        "{err}"
+    );
+    let ok = text.replace("1e308", "1e12");
+    assert!(parse_motion(&ok, "m.toml").is_ok());
+}

@@ -729,8 +729,8 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
     // Figure 10 lines (4), Figure 11 statements (4), Eq. 6, the 1000x thermal ratio, engine
     // bounds (2); then the abstract's and Section 4's: thermal-limit angular velocity at 1 s
     // and 1 h, the gyro crossings (2), the abstract's 10 s, the leakage onsets (2), the
-    // Discussion's thermal limit.
-    assert_eq!(rows.len(), 36, "{report}");
+    // Discussion's thermal limit; the engine's non-Gaussian onsets (2).
+    assert_eq!(rows.len(), 38, "{report}");
     let find = |q: &str| {
         rows.iter()
             .find(|r| r[2].contains(q))

@@ -100,6 +100,8 @@ pub(super) enum Ours {
     GrowthExponent(Sim),
     /// First histogram time at which the position distribution fits Cauchy better.
     CauchyOnset(Sim),
+    /// Engine: first time the position's tail ratio p95/p50 is 10 % off a Gaussian's (x).
+    EngineNonGaussian(Pred),
     /// Frequency of the motion run's linear-acceleration ASD peak near a line.
     MotionLine(usize, f64),
     /// Start and end of the τ interval where HF beats the MEMS accelerometer.
@@ -177,12 +179,12 @@ pub(super) const CLAIMS: &[Claim] = &[
     claim("LF leakage crossover (stationary, 1/T cut)", "Sec. 3.1, Fig. 4", "~6 mHz", 6e-3, "Hz", Ours::Crossover(Pred::LfStationary),
         "The paper's own treatment (Eqs. 9–10, hard cut at 1/T): lower still, as expected; both depend on the unpublished low-frequency shape of the LF curve."),
     claim("HF: 95 % position error reaches 1 m (simulated)", "Sec. 4.1, Fig. 9", "~100 s", 100.0, "s", Ours::SimulatedCrossing(Sim::Hf, Level::Position1m), SHAPE),
-    claim("HF: 95 % position error reaches 1 m (engine, Gaussian part)", "Sec. 4.1, Fig. 9", "~100 s", 100.0, "s", Ours::EngineReaches1m(Pred::Hf),
-        "The engine's analytic bound covers the direct (Gaussian) term only; where leakage matters the simulation is the reference."),
+    claim("HF: 95 % position error reaches 1 m (engine, leakage included)", "Sec. 4.1, Fig. 9", "~100 s", 100.0, "s", Ours::EngineReaches1m(Pred::Hf),
+        "The engine's bound includes the leakage's generalised chi-square (docs/theory.md §7); it agrees with the simulation within 10 % at every output time (docs/validation.md)."),
     claim("HF: 95 % orientation error reaches 2π rad (simulated)", "Sec. 4.1, Fig. 9", "~200 s", 200.0, "s", Ours::SimulatedCrossing(Sim::Hf, Level::Orientation2pi), SHAPE),
     claim("LF: 95 % position error reaches 1 m (simulated)", "Sec. 4.1, Fig. 9", "~1000 s", 1000.0, "s", Ours::SimulatedCrossing(Sim::Lf, Level::Position1m), SHAPE),
-    claim("LF: 95 % position error reaches 1 m (engine, Gaussian part)", "Sec. 4.1, Fig. 9", "~1000 s", 1000.0, "s", Ours::EngineReaches1m(Pred::Lf),
-        "As for HF: Gaussian part only."),
+    claim("LF: 95 % position error reaches 1 m (engine, leakage included)", "Sec. 4.1, Fig. 9", "~1000 s", 1000.0, "s", Ours::EngineReaches1m(Pred::Lf),
+        "As for HF, leakage included."),
     claim("LF: 95 % orientation error reaches 2π rad (simulated)", "Sec. 4.1, Fig. 9", "~2000 s", 2000.0, "s", Ours::SimulatedCrossing(Sim::Lf, Level::Orientation2pi), SHAPE),
     claim("HF: position-error growth exponent after 1 m", "Sec. 4.1", "t⁵", 5.0, "1", Ours::GrowthExponent(Sim::Hf),
         "Log-log slope of the simulated 95 % bound from the 1 m crossing to the end of the record; the exponent follows the low-frequency slope of the noise model."),
@@ -216,6 +218,10 @@ pub(super) const CLAIMS: &[Claim] = &[
         "As for HF. Our LF model carries more noise below ~10 mHz than Figure 2's curve must (the simulated 1 m crossing comes at 0.50 of the paper's, row 14), so the angular-velocity error and its leakage grow sooner, as the position and orientation rows 14–16 show (0.35–0.54 of the paper's times)."),
     claim("Thermal limit of the LF accelerometer (ASD at 1 Hz)", "Discussion (vs Secs. 2 and 5)", "1e-11", 1e-11, "m/s²/√Hz", Ours::ThermalAsd1Hz,
         "The Discussion writes 1e-11; Sections 2 and 5 write 5e-11/√f (and its flat Allan deviation ≃5e-11), Section 2 with its reference [23]. The bundled lf-thermal uses 5e-11/√f: two sections state it, one with its source, and Figure 11's blue traces are computed from it; 1e-11 matches neither and looks like the order of magnitude rounded down."),
+    claim("HF: position distribution stops being Gaussian (engine)", "Sec. 4.1, Fig. 7", "t > 500 s", 500.0, "s", Ours::EngineNonGaussian(Pred::Hf),
+        "predict's position_error_non_gaussian_from_s: the first output time at which the tail ratio p95/p50 of the x error's magnitude is more than 10 % off a Gaussian's 2.906 (docs/theory.md §7); it precedes the KS verdict of rows 19–20, which asks for a better Cauchy fit."),
+    claim("LF: position distribution stops being Gaussian (engine)", "Sec. 4.1, Fig. 8", "~2000 s", 2000.0, "s", Ours::EngineNonGaussian(Pred::Lf),
+        "As for HF, on the LF record (predict gives the velocity's as well: velocity_error_non_gaussian_from_s)."),
 ];
 
 /// The report's rows: every claim with ours measured.
@@ -282,6 +288,10 @@ pub(super) fn measure(what: Ours, n: &Numbers<'_>) -> f64 {
             )
         }
         Ours::CauchyOnset(s) => cauchy_onset_s(sim(s)),
+        Ours::EngineNonGaussian(p) => pred(p)
+            .position_error_non_gaussian_from_s
+            .x
+            .unwrap_or(f64::NAN),
         Ours::MotionLine(axis, f0) => peak_near(n.s_lf_motion, axis, f0),
         Ours::HfBeatsMemsFrom => {
             better_interval(

@@ -161,9 +161,15 @@ pub(super) fn fig9(sims: &[SimPair<'_>]) -> Result<Figure> {
             color,
         ));
         pos.series.push(Series::dashed(
-            format!("{label} predicted (Gaussian part)"),
+            format!("{label} predicted, leakage included"),
             p.time_s.clone(),
             p.position_error_p95_m.x.clone(),
+            colors::PREDICTION,
+        ));
+        pos.series.push(Series::dashed(
+            format!("{label} predicted, direct (Gaussian) part"),
+            p.time_s.clone(),
+            p.position_error_direct_p95_m.x.clone(),
             color,
         ));
         ori.series.push(Series::line(
