@@ -892,9 +892,9 @@ mod against_the_simulator {
     /// The white leakage case of issue 24 (ASD 1e-2 m/s²/√Hz, 1 Hz, 1024 s, the cube at
     /// rest) against 2000 simulated runs (seed 7), from 7 s to 1023 s, position and velocity,
     /// every output time within 10 %. The simulated percentiles' errors are correlated across
-    /// the axes (they share the angular-velocity error) and the times (the same runs): seed 7
-    /// gives a median 1.04–1.09 of the predicted late in the record, 8000 runs of seeds 11
-    /// and 12 give 0.97–1.04 (`GFINS_RUNS=8000 GFINS_SEED=11 cargo test --release --lib
+    /// the axes (they share the angular-velocity error) and the times (the same runs): with seed
+    /// 7 the predicted median is 1.04–1.09× the simulated late in the record, with 8000 runs of
+    /// seeds 11 and 12 0.97–1.04× (`GFINS_RUNS=8000 GFINS_SEED=11 cargo test --release --lib
     /// white_leakage_case -- --nocapture`).
     /// At 1 s (one sample) the direct part's continuous double integral is 1.33× the
     /// simulator's sampled one, in the Gaussian bound as well (not this module's).
