@@ -493,6 +493,12 @@ pub fn check_sensors(
         || [&leak.x, &leak.y, &leak.z]
             .iter()
             .all(|v| v.iter().all(|x| *x <= 0.0));
+    // A motion's term in the linear acceleration is left out of the bounds (predict warns).
+    let motion_term = budget
+        .linear_acceleration_motion_asd
+        .as_ref()
+        .is_some_and(|m| m.x.iter().chain(&m.y).chain(&m.z).any(|v| *v > 0.0));
+    let bounds_hold = bounds_hold && !motion_term;
     let survivors = sim.runs - sim.diverged_runs;
     if !settings.navigation.is_active() && bounds_hold && survivors >= MIN_BOUND_RUNS {
         let (Some(v95), Some(v50)) = (

@@ -946,6 +946,9 @@ impl Predictor {
             self.nav.is_some(),
             &g.est,
         ));
+        warnings.extend(bounds_without_motion_warning(
+            motion.iter().flatten().flatten(),
+        ));
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         Ok(DesignSummary {
@@ -1271,6 +1274,9 @@ impl Predictor {
             position.includes_leakage,
             self.nav.is_some(),
             &g.est,
+        ));
+        warnings.extend(bounds_without_motion_warning(
+            s.motion.iter().flatten().flatten(),
         ));
         let inputs = Inputs {
             model_file: None,
@@ -1611,6 +1617,20 @@ pub(crate) fn bounds_without_leakage_warning(
              noise source with the finite-record treatment, records up to 2^20 samples, \
              without gravity or initial errors): they are the direct part alone, low once the \
              leakage's integral overtakes it"
+            .to_string()
+    })
+}
+
+/// The warning when a motion's term (the true angular velocity times the angular-velocity
+/// error, `2Ω(t)ᵀM_k δΩ`, with the spectrum `values`) is in the linear acceleration: the
+/// position and velocity bounds leave its integrals out, and are low under that motion.
+pub(crate) fn bounds_without_motion_warning<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+) -> Option<String> {
+    values.into_iter().any(|v| *v > 0.0).then(|| {
+        "the position and velocity bounds leave out the motion term (the true angular \
+         velocity times the angular-velocity error, in the linear acceleration's spectra and \
+         Allan deviations): under this motion they are low"
             .to_string()
     })
 }

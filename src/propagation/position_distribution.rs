@@ -536,9 +536,9 @@ impl AbsCdf {
 /// axes, `eig(C^½M_kC^½) = ±m`). `κ(U² − V²) = 2κZ₁Z₂` is Gaussian given `Z₁`; the largest
 /// pair is conditioned on its `Z₁` and the rest (the direct part, the other pairs and the
 /// eigenvalues beyond the kept ones) is taken as Gaussian with its variance, so
-/// `P(|p| ≤ b) = E[erf(b/√(2S))]`, `S = σ_rest² + 4κ₁²Z₁²`, integrated over `Z₁ ≥ 0` by 8-point
+/// `P(|p| ≤ b) = E[erf(b/√(2S))]`, `S = σ_rest² + 4κ₁²Z₁²`, integrated over `Z₁ ≥ 0` by 4-point
 /// Gauss–Legendre panels graded from the width `√(σ_rest²/4κ₁²)` of the peak at 0. No
-/// characteristic function, so no slow tail: ~100 error functions per evaluation. Against
+/// characteristic function, so no slow tail: ~30–70 error functions per evaluation (4-point panels give the 8-point ones' quantiles to 0.1 %). Against
 /// [`AbsCdf`] on white noise, Gaussian- to leakage-dominated: within 0.33 % (tested).
 struct MixtureCdf {
     /// `1/√(2S)` at the nodes.

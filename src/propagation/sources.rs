@@ -544,6 +544,10 @@ pub fn predict_sensors(
         settings.navigation.is_active(),
         &est,
     ));
+    if let Some(m) = &b.linear_acceleration_motion_asd {
+        let w = super::bounds_without_motion_warning(m.x.iter().chain(&m.y).chain(&m.z));
+        b.warnings.extend(w);
+    }
     // The sensors have different models: no single set of components describes them.
     b.accelerometer_components.clear();
     b.inputs.sensor_models = Some(models.clone());

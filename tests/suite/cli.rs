@@ -668,6 +668,43 @@ fn simulate_with_the_paper_motion_and_bad_inputs() {
     );
 }
 
+/// Under a rotating motion the linear acceleration carries the motion term, which the position
+/// and velocity bounds leave out: predict says so, and check does not compare them (they were
+/// 2.6–3.3× low for LF under the paper's motion, 100 runs).
+#[test]
+fn bounds_under_a_rotating_motion_are_flagged_and_not_checked() {
+    let args = [
+        "check",
+        "lf",
+        "--duration-s",
+        "2000",
+        "--runs",
+        "30",
+        "--motion",
+        "models/motion-paper.toml",
+        "--format",
+        "json",
+    ];
+    let out = gfins().args(args).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warned = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("leave out the motion term"));
+    assert!(warned, "{}", v["warnings"]);
+    let quantities: Vec<&str> = v["comparisons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["quantity"].as_str().unwrap())
+        .collect();
+    assert!(quantities.contains(&"linear_acceleration_adev"));
+    assert!(!quantities
+        .iter()
+        .any(|q| q.starts_with("position_error") || q.starts_with("velocity_error")));
+}
+
 #[test]
 fn check_passes_and_fails_by_tolerance() {
     let args = ["check", "lf", "--duration-s", "2000", "--runs", "60"];
