@@ -123,26 +123,10 @@ fn normal_cdf(x: f64) -> f64 {
     0.5 * erfc(-x / std::f64::consts::SQRT_2)
 }
 
-/// Complementary error function (Numerical Recipes `erfcc`, relative error < 1.2e-7).
+/// Complementary error function (libm's `erfc`, the tested port of FreeBSD's msun; it
+/// replaced a Numerical Recipes fit of relative error 1.2e-7).
 pub(crate) fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
+    libm::erfc(x)
 }
 
 /// Histogram of `data` in `bins` bins spanning the 0.5 %–99.5 % quantiles, with fits.

@@ -201,30 +201,9 @@ pub fn edf_greenhall(alpha: i32, d: usize, m: f64, n_phase: f64, overlapping: bo
     (edf.is_finite() && edf > 0.0).then_some(edf)
 }
 
-/// `ln Γ(x)`, x > 0 (Lanczos, g = 7, 9 coefficients: ~1e-15 relative).
+/// `ln Γ(x)`, x > 0 (libm's `lgamma`, the tested port of FreeBSD's msun).
 fn ln_gamma(x: f64) -> f64 {
-    const G: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection.
-        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = G[0];
-    let t = x + 7.5;
-    for (i, g) in G.iter().enumerate().skip(1) {
-        a += g / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+    libm::lgamma(x)
 }
 
 /// Regularized lower incomplete gamma `P(a, x)` (series below a + 1, Lentz's continued
