@@ -40,7 +40,9 @@ pub const MIN_BOUND_RUNS: usize = 20;
 pub const BOUND_SIGMAS: f64 = 3.0;
 
 /// A bound at `time`: the simulated percentile and its standard error against the predicted;
-/// it passes when `|ratio − 1| ≤ tolerance + BOUND_SIGMAS·σ_ratio`. The standard error is the
+/// it passes when `|ratio − 1| ≤ tolerance + sigmas·σ_ratio` (`sigmas` is [`BOUND_SIGMAS`]
+/// for the heavy-tailed bounds without gravity, 0 for the Gaussian ones with it, whose rule is
+/// the tolerance alone as before). The standard error is the
 /// larger of the order statistics' ([`crate::simulate::PercentileSem`], right for a heavy
 /// tail but itself noisy for tens of runs) and a Gaussian's sample percentile from `runs`,
 /// 0.95/√R of the 95 % bound and 1.17/√R of the median.
@@ -52,6 +54,7 @@ fn bound_comparison(
     [s, s_sem]: [f64; 2],
     p: f64,
     tolerance: f64,
+    sigmas: f64,
     runs: usize,
     model: &AccelerometerModel,
 ) -> Result<Comparison> {
@@ -78,7 +81,7 @@ fn bound_comparison(
         ratio,
         ratio_sigma,
         tolerance,
-        pass: (ratio - 1.0).abs() <= tolerance + BOUND_SIGMAS * ratio_sigma,
+        pass: (ratio - 1.0).abs() <= tolerance + sigmas * ratio_sigma,
         cancelled: false,
     })
 }
@@ -478,6 +481,7 @@ pub fn check_sensors(
                         [s, sem.get(a)[i]],
                         p,
                         adev_tolerance,
+                        0.0,
                         sim.runs - sim.diverged_runs,
                         model,
                     )?);
@@ -549,6 +553,7 @@ pub fn check_sensors(
                         [sim_q.get(a)[i], sim_sem.get(a)[i]],
                         pred_q.get(a)[i],
                         adev_tolerance,
+                        BOUND_SIGMAS,
                         sim.runs - sim.diverged_runs,
                         model,
                     )?);
