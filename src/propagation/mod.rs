@@ -949,6 +949,7 @@ impl Predictor {
         warnings.extend(bounds_without_motion_warning(
             motion.iter().flatten().flatten(),
         ));
+        warnings.extend(motion_adev_warning(&self.settings));
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         Ok(DesignSummary {
@@ -1151,12 +1152,14 @@ impl Predictor {
                 })
                 .collect()
         };
+        let exact_motion = motion.and_then(|_| self.exact_motion_avar(g)).transpose()?;
         let mut out = AllanStage::default();
         for a in 0..3 {
             let lv = leak_avar(a, &self.unit_leak_avar, true);
-            let mut mv = match motion {
-                Some(mp) => grid_avar(&self.freq, &mp[a], &self.taus, self.sampling())?,
-                None => zeros.clone(),
+            let mut mv = match (motion, &exact_motion) {
+                (Some(_), Some(e)) => e[a].clone(),
+                (Some(mp), None) => grid_avar(&self.freq, &mp[a], &self.taus, self.sampling())?,
+                (None, _) => zeros.clone(),
             };
             let w0 = omega0_cross_gain(&g.est.quadratic[a], &g.c, self.omega0_var()) * g.k2;
             if w0 > 0.0 {
@@ -1278,6 +1281,7 @@ impl Predictor {
         warnings.extend(bounds_without_motion_warning(
             s.motion.iter().flatten().flatten(),
         ));
+        warnings.extend(motion_adev_warning(&self.settings));
         let inputs = Inputs {
             model_file: None,
             array_file: None,
@@ -1441,6 +1445,42 @@ impl Predictor {
         with_bias: bool,
     ) -> Result<Option<[Vec<f64>; 3]>> {
         self.motion_psd_with(est, c, k2, self.omega0_var(), with_bias)
+    }
+
+    /// The motion term's Allan variances on the linear axes, exact (the overlapping
+    /// estimator's expectation, [`motion::exact_motion_avar`]), for a motion of sinusoids on
+    /// the finite record; `None` otherwise (a sampled motion, or the stationary leakage, whose
+    /// error has no start: the grid of the motion's spectrum then).
+    fn exact_motion_avar(&self, g: &Gains) -> Option<Result<[Vec<f64>; 3]>> {
+        self.exact_motion_avar_with(&g.est, &g.c, g.k2)
+    }
+
+    /// [`Self::exact_motion_avar`] for the estimator `est`, the angular-velocity error's
+    /// covariance `c` and the noise scale² `k2`.
+    pub(crate) fn exact_motion_avar_with(
+        &self,
+        est: &crate::geometry::Estimator,
+        c: &[[f64; 3]; 3],
+        k2: f64,
+    ) -> Option<Result<[Vec<f64>; 3]>> {
+        let m = self.settings.motion.as_ref().filter(|m| m.rotates())?;
+        if m.sampled.is_some() {
+            return None;
+        }
+        let d = self.structure.as_deref()?;
+        let lines = motion::Lines::of(Some(m));
+        let fs = self.settings.record.sample_rate_hz();
+        let gain = self.scale * k2;
+        let quadratic = [0, 1, 2].map(|k| est.quadratic[k]);
+        let out = motion::exact_motion_avar(&quadratic, c, &lines, d, fs, &self.taus).map(|v| {
+            v.into_iter()
+                .map(|v| v.max(0.0) * gain)
+                .collect::<Vec<f64>>()
+        });
+        if out.iter().flatten().any(|v| !v.is_finite()) {
+            return Some(Err(overflow()));
+        }
+        Some(Ok(out))
     }
 
     /// The variance per axis of the initial angular-velocity error (rad²/s²).
@@ -1633,6 +1673,33 @@ pub(crate) fn bounds_without_motion_warning<'a>(
          Allan deviations): under this motion they are low"
             .to_string()
     })
+}
+
+/// The warning when the motion term's Allan deviations are not the overlapping estimator's
+/// exact expectation ([`motion::exact_motion_avar`]): for a sampled motion, and with the
+/// stationary leakage (no start), they are taken from the motion's spectrum as if it were
+/// stationary. Measured under the paper's motion on LF (`gfins check`, 300 runs): sampled,
+/// simulated / predicted 0.86–0.98; stationary, 0.93–2.9.
+pub(crate) fn motion_adev_warning(settings: &Settings) -> Option<String> {
+    let m = settings.motion.as_ref().filter(|m| m.rotates())?;
+    if m.sampled.is_some() {
+        Some(
+            "the motion term's Allan deviations for a sampled motion are taken from its \
+             spectrum as if it were stationary (up to 16 % high under the paper's motion \
+             sampled on LF); describe the motion by sinusoids for the exact expectation"
+                .to_string(),
+        )
+    } else if settings.leakage == LeakageModel::Stationary {
+        Some(
+            "with the stationary leakage the motion term's Allan deviations have only its \
+             local form (no start: the angular-velocity error's offset times the motion's \
+             lines is left out; up to 2.9x low under the paper's motion on LF); use the \
+             finite-record leakage for the exact expectation"
+                .to_string(),
+        )
+    } else {
+        None
+    }
 }
 
 /// The median of |Z| for a standard normal Z.

@@ -422,11 +422,23 @@ pub fn predict_sensors(
         integrated_psd(&model, &p0.freq)
     });
     // Allan variances.
+    // The motion term's, exact for sinusoids on the finite record (the sources' terms are
+    // independent: their variances add), else on the grid of its spectrum.
+    let exact_motion = match motion_for_allan {
+        Some(_) => (0..n_src)
+            .map(|s| single[s].exact_motion_avar_with(&est, &c[s], 1.0))
+            .collect::<Option<Result<Vec<_>>>>()
+            .transpose()?,
+        None => None,
+    };
     let mut allan = AllanStage::default();
     for a in 0..3 {
-        let mut mv = match motion_for_allan {
-            Some(m) => grid_avar(&p0.freq, &m[a], &p0.taus, p0.sampling())?,
-            None => vec![0.0; n_tau],
+        let mut mv = match (motion_for_allan, &exact_motion) {
+            (Some(_), Some(e)) => (0..n_tau)
+                .map(|i| e.iter().map(|v| v[a][i]).sum())
+                .collect(),
+            (Some(m), None) => grid_avar(&p0.freq, &m[a], &p0.taus, p0.sampling())?,
+            (None, _) => vec![0.0; n_tau],
         };
         for (s, pr) in single.iter().enumerate() {
             let w0 = super::omega0_cross_gain(&est.quadratic[a], &c[s], omega0_var);
@@ -548,6 +560,10 @@ pub fn predict_sensors(
         let w = super::bounds_without_motion_warning(m.x.iter().chain(&m.y).chain(&m.z));
         b.warnings.extend(w);
     }
+    b.warnings.extend(super::motion_adev_warning(settings));
+    // Source 0's budget carries its own warnings: each once.
+    let mut seen = std::collections::HashSet::new();
+    b.warnings.retain(|w| seen.insert(w.clone()));
     // The sensors have different models: no single set of components describes them.
     b.accelerometer_components.clear();
     b.inputs.sensor_models = Some(models.clone());

@@ -205,13 +205,13 @@ fn hann_correlations(a: &[f64], cos_t: &[f64], sin_t: &[f64]) -> (Vec<f64>, Vec<
 
 /// Compensated running sum.
 #[derive(Default, Clone, Copy)]
-struct Neumaier {
+pub(crate) struct Neumaier {
     sum: f64,
     comp: f64,
 }
 
 impl Neumaier {
-    fn add(&mut self, x: f64) {
+    pub(crate) fn add(&mut self, x: f64) {
         let t = self.sum + x;
         if self.sum.abs() >= x.abs() {
             self.comp += (self.sum - t) + x;
@@ -220,7 +220,7 @@ impl Neumaier {
         }
         self.sum = t;
     }
-    fn value(&self) -> f64 {
+    pub(crate) fn value(&self) -> f64 {
         self.sum + self.comp
     }
 }

@@ -504,3 +504,52 @@ fn leakage_onset_of_a_split_design_equals_the_uniform_one() {
         assert!((u / v - 1.0).abs() < 1e-12, "axis {a}: {u} vs {v}");
     }
 }
+
+/// The motion term's Allan deviations are the overlapping estimator's exact expectation for a
+/// motion of sinusoids on the finite record; a sampled motion (the grid of its spectrum) and
+/// the stationary leakage (its local form) say so in `warnings`, and the exact path is what
+/// changes the deviation: the same motion sampled differs from the sinusoids by the grid's
+/// error (measured 0.86–0.98 of the simulated on LF, so more than 1 % somewhere).
+#[test]
+fn motion_adev_warnings_name_where_the_expectation_is_not_exact() {
+    let lf = load_model("lf".as_ref()).unwrap();
+    let record = Record::new(1.0, 2000.0).unwrap();
+    let cube = SensorArray::cube(0.25).unwrap();
+    let sines = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    // The same angular velocity, sampled at the record's rate.
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("omega_x_rad_s,omega_y_rad_s,omega_z_rad_s\n");
+    for i in 0..record.samples() {
+        let w = sines.angular_velocity(i as f64 / record.sample_rate_hz());
+        csv += &format!("{:e},{:e},{:e}\n", w[0], w[1], w[2]);
+    }
+    let path = dir.path().join("paper.csv");
+    std::fs::write(&path, csv).unwrap();
+    let sampled = gfins::io::load_motion_csv(&path, record.sample_rate_hz()).unwrap();
+    let run = |motion: &gfins::motion::Motion, leakage: LeakageModel| {
+        let mut s = Settings::new(record);
+        s.motion = Some(motion.clone());
+        s.leakage = leakage;
+        predict(&lf, &cube, &s).unwrap()
+    };
+    let has = |b: &NoiseBudget, what: &str| b.warnings.iter().any(|w| w.contains(what));
+    let exact = run(&sines, LeakageModel::FiniteRecord);
+    assert!(!has(&exact, "motion term's Allan deviations"));
+    let grid = run(&sampled, LeakageModel::FiniteRecord);
+    assert!(has(&grid, "for a sampled motion"), "{:?}", grid.warnings);
+    let stationary = run(&sines, LeakageModel::Stationary);
+    assert!(has(&stationary, "with the stationary leakage"));
+    let worst = (0..3)
+        .flat_map(|a| {
+            let (e, g) = (
+                exact.linear_acceleration_adev.get(a),
+                grid.linear_acceleration_adev.get(a),
+            );
+            e.iter()
+                .zip(g)
+                .map(|(x, y)| (y / x - 1.0).abs())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst > 0.01, "sampled against sinusoids: at most {worst}");
+}

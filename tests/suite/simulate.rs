@@ -552,6 +552,70 @@ fn short_tau_adev_matches_the_estimator_on_samples() {
     }
 }
 
+/// Power below 1/T in the motion term `2Ω(t)ᵀM n(t)` (issue 24): the model of the test below
+/// (flat below a 0.17 mHz corner, f⁻² above, white floor; fs 10 Hz, T = 2000 s) under the
+/// paper's motion (Eqs. 12–14, lines at 10 and 20 mHz). The product of the varying true rate
+/// and an error integrated from zero is not stationary, so the motion's expected periodogram
+/// taken to an Allan variance (the engine before) gave 1.9× the simulated variance at
+/// τ ≥ 50 s (ADEV ratio 0.52–0.55); the overlapping estimator's exact expectation
+/// (`motion::exact_motion_avar`) is what is tested. The motion term carries the deviation from
+/// τ ≈ 5 s (asserted). Tolerance 10 % (the issue's): the term scales with the integrated
+/// error's low-frequency part, nearly one χ² draw per run and axis, so at 400 runs the
+/// ratio's standard error is ≈ 0.03 (3σ inside 10 %).
+#[test]
+fn motion_term_holds_the_power_below_one_over_t() {
+    let term = |asd: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
+        gfins::psd::Term::new(gfins::psd::Shape::PowerLaw(
+            gfins::psd::PowerLaw::new(asd * asd, exp).unwrap(),
+        ))
+        .with_band(band.0, band.1)
+        .unwrap()
+    };
+    let corner = 1.7e-4;
+    let model = AccelerometerModel::new(
+        "flat below 0.17 mHz, f^-2 above",
+        vec![
+            term(1e-8, 0.0, (None, None)),
+            term(1e-9, -2.0, (Some(corner), None)),
+            term(1e-9 / corner, 0.0, (None, Some(corner))),
+        ],
+    )
+    .unwrap();
+    let record = Record::new(10.0, 2000.0).unwrap();
+    let taus = vec![5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
+    let cube = SensorArray::cube(0.25).unwrap();
+    let motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let mut p = gfins::Settings::new(record);
+    p.tau_s = Some(taus.clone());
+    let b0 = gfins::propagation::predict(&model, &cube, &p).unwrap();
+    p.motion = Some(motion.clone());
+    let b = gfins::propagation::predict(&model, &cube, &p).unwrap();
+    let mut s = SimulationSettings::new(record);
+    s.runs = 400;
+    s.seed = 1;
+    s.tau_s = Some(taus.clone());
+    s.motion = Some(motion);
+    let r = simulate(&model, &cube, &s, &quiet).unwrap();
+    for a in [0, 2] {
+        for (i, tau) in taus.iter().enumerate() {
+            // Without the motion the deviation is a fraction of it: the term is what is tested.
+            assert!(
+                b0.linear_acceleration_adev.get(a)[i] < 0.5 * b.linear_acceleration_adev.get(a)[i],
+                "axis {a}, τ = {tau} s: the motion term does not dominate"
+            );
+        }
+    }
+    for a in 0..3 {
+        for (i, tau) in taus.iter().enumerate() {
+            let ratio = r.linear_acceleration_adev.get(a)[i] / b.linear_acceleration_adev.get(a)[i];
+            assert!(
+                (ratio - 1.0).abs() < 0.10,
+                "axis {a}, τ = {tau} s: simulated / predicted {ratio}"
+            );
+        }
+    }
+}
+
 /// Power below 1/T in the initial angular-velocity error's cross term `2Ω₀ᵀM n`: a model
 /// flat below a 0.17 mHz corner (down to f = 0) and f⁻² above it, with a white floor, on a
 /// T = 2000 s record (1/T = 0.5 mHz), Ω₀ ~ N(0, (3e-2 rad/s)²) per axis. The noise is low
