@@ -83,6 +83,7 @@ fn bound_comparison(
         tolerance,
         pass: (ratio - 1.0).abs() <= tolerance + sigmas * ratio_sigma,
         cancelled: false,
+        beyond_domain: false,
     })
 }
 
@@ -186,6 +187,10 @@ pub struct Comparison {
     /// ratio of two round-offs says nothing.
     #[serde(default)]
     pub cancelled: bool,
+    /// With gravity, the time is past the linear analysis' domain on this axis
+    /// (`linear_analysis_valid_until_s`): shown, not judged.
+    #[serde(default)]
+    pub beyond_domain: bool,
 }
 
 /// Below this fraction of the largest axis of the same quantity at the same band, τ or time,
@@ -395,6 +400,7 @@ pub fn check_sensors(
                     tolerance: psd_tolerance,
                     pass: (ratio - 1.0).abs() <= psd_tolerance,
                     cancelled: false,
+                    beyond_domain: false,
                 });
             }
         }
@@ -439,6 +445,7 @@ pub fn check_sensors(
                     tolerance: adev_tolerance,
                     pass: (ratio - 1.0).abs() <= adev_tolerance,
                     cancelled: false,
+                    beyond_domain: false,
                 });
             }
         }
@@ -474,7 +481,7 @@ pub fn check_sensors(
                         continue;
                     }
                     let (s, p) = (sim_q.get(a)[i], pred_q.get(a)[i]);
-                    comparisons.push(bound_comparison(
+                    let mut c = bound_comparison(
                         quantity,
                         axis,
                         time,
@@ -484,7 +491,19 @@ pub fn check_sensors(
                         0.0,
                         sim.runs - sim.diverged_runs,
                         model,
-                    )?);
+                    )?;
+                    // With gravity, past the linear analysis' domain: shown, not judged (the
+                    // orientation by the horizontal axes' limit, the tilt's).
+                    if let Some(d) = &budget.linear_analysis_valid_until_s {
+                        let limit = match quantity {
+                            Checked::OrientationErrorP95 => {
+                                [d.x, d.y].into_iter().flatten().reduce(f64::min)
+                            }
+                            _ => *d.get(a),
+                        };
+                        c.beyond_domain = limit.is_some_and(|l| time > l);
+                    }
+                    comparisons.push(c);
                 }
             }
         }
@@ -599,7 +618,21 @@ pub fn check_sensors(
             sim.runs
         ));
     }
-    let pass = in_domain && comparisons.iter().all(|c| c.pass);
+    let beyond: Vec<&Comparison> = comparisons.iter().filter(|c| c.beyond_domain).collect();
+    if let Some(first) = beyond.iter().map(|c| c.lo).reduce(f64::min) {
+        let worst = beyond
+            .iter()
+            .map(|c| c.ratio)
+            .max_by(|a, b| (a.ln().abs()).total_cmp(&b.ln().abs()))
+            .unwrap_or(1.0);
+        warnings.push(format!(
+            "{} bound comparisons from {first} s are past the linear analysis' domain on their \
+             axis (`linear_analysis_valid_until_s`): shown, not judged; the strapdown \
+             simulator's worst ratio there is {worst:.3}",
+            beyond.len()
+        ));
+    }
+    let pass = in_domain && comparisons.iter().all(|c| c.pass || c.beyond_domain);
     Ok(CheckReport {
         comparisons,
         pass,
@@ -629,6 +662,7 @@ mod tests {
             tolerance: 0.15,
             pass: (simulated / predicted - 1.0).abs() <= 0.15,
             cancelled: false,
+            beyond_domain: false,
         }
     }
 

@@ -629,6 +629,120 @@ pub(crate) fn bounds(
     }
 }
 
+/// Where the linear analysis of navigation on Earth ends: the tilt 95 % bound at which the
+/// horizontal channels are no longer first order ([`DOMAIN_TILT_RAD`]), and the fraction of the
+/// vertical 95 % bound that the second-order tilt term's mean may reach
+/// ([`DOMAIN_VERTICAL_FRACTION`]).
+pub const DOMAIN_TILT_RAD: f64 = 0.1;
+/// See [`DOMAIN_TILT_RAD`].
+pub const DOMAIN_VERTICAL_FRACTION: f64 = 0.1;
+
+/// The mean of the vertical position error's second-order tilt term at `time_s`: a navigator
+/// resolving the specific force `g·ẑ` through a tilt θ reads `g cos θ`, a vertical acceleration
+/// error `−g(θ_x² + θ_y²)/2 + O(θ⁴)` whose mean is `b(t) = −(g/2)(σ_x² + σ_y²)`, fed through
+/// the vertical channel `z̈ = κ²z + b` (κ² = 2g/R with the Schuler loop, 0 flat) from rest.
+/// σ from the tilt 95 % bounds `ori95_x`, `ori95_y` (÷ [`crate::propagation::P95_FACTOR`]), interpolated log-log between
+/// the output times (a power law below the first); the channel integrated by the implicit
+/// trapezoid on 4096 log-spaced steps (exact for a flat Earth's power laws to ~1e-5).
+pub fn vertical_tilt_mean_m(
+    nav: &Navigation,
+    time_s: &[f64],
+    ori95_x: &[f64],
+    ori95_y: &[f64],
+) -> Vec<f64> {
+    const STEPS: usize = 4096;
+    let g = nav.gravity();
+    if g == 0.0 || time_s.is_empty() {
+        return vec![0.0; time_s.len()];
+    }
+    let var: Vec<f64> = ori95_x
+        .iter()
+        .zip(ori95_y)
+        .map(|(x, y)| (x * x + y * y) / crate::propagation::P95_FACTOR.powi(2))
+        .collect();
+    let (t0, t_end) = (time_s[0], time_s[time_s.len() - 1]);
+    // The variance at u, log-log between the nodes (a power law below the first).
+    let var_at = |u: f64| -> f64 {
+        if u <= 0.0 {
+            return 0.0;
+        }
+        let j = time_s.partition_point(|&t| t < u);
+        let (i0, i1) = match j {
+            0 => (0, 1.min(time_s.len() - 1)),
+            j if j >= time_s.len() => (time_s.len() - 2.min(time_s.len() - 1), time_s.len() - 1),
+            j => (j - 1, j),
+        };
+        let (ta, tb, va, vb) = (time_s[i0], time_s[i1], var[i0], var[i1]);
+        if i0 == i1 || va <= 0.0 || vb <= 0.0 || tb <= ta {
+            return if va > 0.0 { va * (u / ta).powi(3) } else { 0.0 };
+        }
+        let p = ((vb / va).ln() / (tb / ta).ln()).clamp(-8.0, 8.0);
+        va * (u / ta).powf(p)
+    };
+    let kappa2 = -nav.vertical_lambda2();
+    let start = t0 / 64.0;
+    let ratio = (t_end / start).powf(1.0 / STEPS as f64);
+    let mut grid = Vec::with_capacity(STEPS + 2);
+    grid.push(0.0);
+    let mut t = start;
+    for _ in 0..=STEPS {
+        grid.push(t.min(t_end));
+        t *= ratio;
+    }
+    let b = |u: f64| -0.5 * g * var_at(u);
+    let mut z = vec![0.0; grid.len()];
+    let (mut zc, mut vc, mut bc) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 1..grid.len() {
+        let h = grid[k] - grid[k - 1];
+        let b1 = b(grid[k]);
+        let p = 0.25 * h * h * kappa2;
+        let z1 = (zc * (1.0 + p) + h * vc + 0.25 * h * h * (bc + b1)) / (1.0 - p);
+        vc += 0.5 * h * (bc + b1) + 0.5 * h * kappa2 * (zc + z1);
+        zc = z1;
+        bc = b1;
+        z[k] = zc;
+    }
+    time_s
+        .iter()
+        .map(|&t| {
+            let j = grid.partition_point(|&u| u < t).clamp(1, grid.len() - 1);
+            let (ua, ub) = (grid[j - 1], grid[j]);
+            if ub <= ua {
+                return z[j];
+            }
+            z[j - 1] + (z[j] - z[j - 1]) * (t - ua) / (ub - ua)
+        })
+        .collect()
+}
+
+/// `linear_analysis_valid_until_s` per axis (`None`: it holds at every output time): x and y
+/// until the tilt 95 % bound of the axis that tilts into them (θ_y for x, θ_x for y) reaches
+/// [`DOMAIN_TILT_RAD`] (at 0.1 rad `sin θ` and `g cos θ` depart from their first-order forms by
+/// 0.17 % and 0.5 %; the strapdown simulator's horizontal bounds stay within 4 % of the
+/// linear ones to ≈0.3 rad and leave 10 % at ≈1 rad, docs/validation.md); z until the
+/// second-order tilt term's mean ([`vertical_tilt_mean_m`]) reaches [`DOMAIN_VERTICAL_FRACTION`]
+/// of the vertical 95 % bound, and not beyond the horizontal axes' limit.
+pub fn linear_domain_s(
+    time_s: &[f64],
+    ori95: [&[f64]; 2],
+    pos95_z: &[f64],
+    mean_z: &[f64],
+) -> [Option<f64>; 3] {
+    let cross = |v: &[f64], level: f64| crate::propagation::crossing_time_s(time_s, v, level);
+    let x = cross(ori95[1], DOMAIN_TILT_RAD);
+    let y = cross(ori95[0], DOMAIN_TILT_RAD);
+    let ratio: Vec<f64> = mean_z
+        .iter()
+        .zip(pos95_z)
+        .map(|(m, p)| if *p > 0.0 { m.abs() / p } else { 0.0 })
+        .collect();
+    let z = [cross(&ratio, DOMAIN_VERTICAL_FRACTION), x, y]
+        .into_iter()
+        .flatten()
+        .reduce(f64::min);
+    [x, y, z]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -83,6 +83,17 @@ impl Report for NoiseBudget {
                 opt_s(*self.orientation_error_p95_reaches_2pi_s.get(a))
             );
         }
+        if let Some(d) = &self.linear_analysis_valid_until_s {
+            s += "\nlinear analysis on Earth valid until (tilt 95 % bound 0.1 rad; vertical second-order mean 10 % of its bound):";
+            for (a, name) in AXES.iter().enumerate() {
+                let t = d.get(a).map_or("the end".into(), |t| format!("{t:.4} s"));
+                s += &format!(" {name} {t}");
+                if a < 2 {
+                    s += ",";
+                }
+            }
+            s += " (the bounds beyond are outside the analysis' domain)";
+        }
         if self.position_error_includes_leakage {
             s += "\nnon-Gaussian from (tail ratio p95/p50 of |error| more than 10 % from a Gaussian's):";
             for (a, name) in AXES.iter().enumerate() {
@@ -663,7 +674,13 @@ impl Report for crate::check::CheckReport {
                 sci(c.simulated),
                 sci(c.predicted),
                 c.tolerance,
-                if c.pass { "ok" } else { "FAIL" }
+                if c.beyond_domain {
+                    "beyond domain"
+                } else if c.pass {
+                    "ok"
+                } else {
+                    "FAIL"
+                }
             );
         }
         s

@@ -331,6 +331,10 @@ struct MonteCarloArgs {
     /// `traces`, at most 2000 points each) for `gfins plot json --figure traces`.
     #[arg(long, value_name = "N", default_value_t = 0)]
     traces: usize,
+    /// With gravity, integrate the linear navigation error equations (the engine's) instead
+    /// of simulating the strapdown navigator as built [default: the strapdown navigator].
+    #[arg(long)]
+    linearized: bool,
 }
 
 impl MonteCarloArgs {
@@ -341,6 +345,7 @@ impl MonteCarloArgs {
         s.tau_s = self.tau_s.clone();
         s.histogram_times_s = self.histogram_times_s.clone();
         s.trace_runs = self.traces;
+        s.linearized = self.linearized;
         if let Some(seg) = self.segment_s {
             if !(seg.is_finite() && seg > 0.0) {
                 return Err(anyhow!(

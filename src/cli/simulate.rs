@@ -40,6 +40,11 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
     let (_, array, record, models) = a.scenario.resolve()?;
     let mut settings = a.mc.settings(record)?;
     settings.navigation = a.scenario.navigation.navigation()?;
+    if settings.linearized && settings.navigation.gravity_m_s2.is_none() {
+        return Err(anyhow!(
+            "invalid --linearized: it chooses the navigator on Earth; add --gravity"
+        ));
+    }
     let pb = progress_bar(settings.runs);
     let mut report =
         a.mc.pool()?
@@ -69,6 +74,11 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
     let (_, array, record, models) = a.scenario.resolve()?;
     let mut settings = a.mc.settings(record)?;
     settings.navigation = a.scenario.navigation.navigation()?;
+    if settings.linearized && settings.navigation.gravity_m_s2.is_none() {
+        return Err(anyhow!(
+            "invalid --linearized: it chooses the navigator on Earth; add --gravity"
+        ));
+    }
     for (flag, v) in [
         ("--tolerance", a.tolerance),
         ("--adev-tolerance", a.adev_tolerance),

@@ -87,6 +87,8 @@ impl NoiseBudget {
             velocity_error_non_gaussian_from_s: self.velocity_error_non_gaussian_from_s.clone(),
             position_error_tilt_p95_m: self.position_error_tilt_p95_m.clone(),
             orientation_error_p95_rad: self.orientation_error_p95_rad.clone(),
+            position_error_mean_m: self.position_error_mean_m.clone(),
+            linear_analysis_valid_until_s: self.linear_analysis_valid_until_s.clone(),
             position_error_p95_reaches_1m_s: self.position_error_p95_reaches_1m_s.clone(),
             orientation_error_p95_reaches_2pi_s: self.orientation_error_p95_reaches_2pi_s.clone(),
             angular_velocity_record_rms: self.angular_velocity_record_rms.clone(),

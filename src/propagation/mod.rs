@@ -328,6 +328,17 @@ pub struct NoiseBudget {
     /// angular-acceleration noise and the initial errors through `θ × g`), m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position_error_tilt_p95_m: Option<Axes<Vec<f64>>>,
+    /// With gravity, the mean position error of the second-order tilt term per axis, m: the
+    /// vertical's `−g(θ_x² + θ_y²)/2` through the vertical channel
+    /// ([`crate::navigation::vertical_tilt_mean_m`]); zero on x and y. Not in the 95 % bounds,
+    /// which are the linear analysis'.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_error_mean_m: Option<Axes<Vec<f64>>>,
+    /// With gravity, per axis, the time after which the linear analysis of navigation on
+    /// Earth no longer holds, s (`null`: it holds at every output time;
+    /// [`crate::navigation::linear_domain_s`]): the bounds beyond it are outside its domain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_analysis_valid_until_s: Option<Axes<Option<f64>>>,
     /// First time the 95 % position bound reaches 1 m, s (None: not within the record).
     pub position_error_p95_reaches_1m_s: Axes<Option<f64>>,
     /// First time the 95 % orientation bound reaches 2π rad, s.
@@ -1385,6 +1396,8 @@ impl Predictor {
             velocity_error_non_gaussian_from_s: velocity.map(|v| v.non_gaussian_from_s),
             position_error_tilt_p95_m: tilt95,
             orientation_error_p95_rad: ori95,
+            position_error_mean_m: None,
+            linear_analysis_valid_until_s: None,
             time_s: self.time_s.clone(),
             frequency_hz: self.freq.clone(),
             frequency_band_lower_hz: None,
@@ -1392,6 +1405,7 @@ impl Predictor {
             tau_s: self.taus.clone(),
             inputs,
         };
+        apply_linear_domain(&mut b, &self.settings.navigation);
         b.adev_intervals = Some(AdevIntervals::of(
             &b.tau_s,
             &b.linear_acceleration_adev,
@@ -1700,6 +1714,52 @@ pub(crate) fn motion_adev_warning(settings: &Settings) -> Option<String> {
     } else {
         None
     }
+}
+
+/// With gravity: the second-order tilt term's mean (`position_error_mean_m`), the linear
+/// analysis' domain (`linear_analysis_valid_until_s`) and, when an output time passes it, the
+/// warning.
+pub(crate) fn apply_linear_domain(b: &mut NoiseBudget, nav: &crate::navigation::Navigation) {
+    if nav.gravity_m_s2.is_none() {
+        return;
+    }
+    let ori = &b.orientation_error_p95_rad;
+    let mean = crate::navigation::vertical_tilt_mean_m(nav, &b.time_s, &ori.x, &ori.y);
+    let [x, y, z] = crate::navigation::linear_domain_s(
+        &b.time_s,
+        [&ori.x, &ori.y],
+        &b.position_error_p95_m.z,
+        &mean,
+    );
+    let zeros = vec![0.0; b.time_s.len()];
+    b.position_error_mean_m = Some(Axes {
+        x: zeros.clone(),
+        y: zeros,
+        z: mean,
+    });
+    b.linear_analysis_valid_until_s = Some(Axes { x, y, z });
+    if let Some(w) = linear_domain_warning(&[x, y, z]) {
+        b.warnings.push(w);
+    }
+}
+
+/// The warning for a linear analysis on Earth that ends within the record (one line).
+pub(crate) fn linear_domain_warning(until: &[Option<f64>; 3]) -> Option<String> {
+    until.iter().any(|t| t.is_some()).then(|| {
+        let f = |t: &Option<f64>| t.map_or("holds throughout".to_string(), |t| format!("ends at {t:.4} s"));
+        format!(
+            "the linear analysis of navigation on Earth ends within the record (x: {}, y: {}, z: {}; \
+             where the tilt 95 % bound reaches {} rad, or the vertical's second-order tilt \
+             term g(θx² + θy²)/2 reaches {} of its bound): the position and orientation bounds \
+             beyond are outside its domain (`gfins check --gravity` simulates the navigator \
+             as built)",
+            f(&until[0]),
+            f(&until[1]),
+            f(&until[2]),
+            crate::navigation::DOMAIN_TILT_RAD,
+            crate::navigation::DOMAIN_VERTICAL_FRACTION,
+        )
+    })
 }
 
 /// The median of |Z| for a standard normal Z.

@@ -561,6 +561,15 @@ pub fn predict_sensors(
         b.warnings.extend(w);
     }
     b.warnings.extend(super::motion_adev_warning(settings));
+    // The domain from the combined bounds (source 0's warning is replaced).
+    if let Some(w) = b
+        .linear_analysis_valid_until_s
+        .as_ref()
+        .and_then(|d| super::linear_domain_warning(&[d.x, d.y, d.z]))
+    {
+        b.warnings.retain(|x| *x != w);
+    }
+    super::apply_linear_domain(&mut b, &settings.navigation);
     // Source 0's budget carries its own warnings: each once.
     let mut seen = std::collections::HashSet::new();
     b.warnings.retain(|w| seen.insert(w.clone()));

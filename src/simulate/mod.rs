@@ -28,6 +28,7 @@
 
 pub mod noise;
 pub mod rng;
+mod strapdown;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -55,7 +56,8 @@ pub const MAX_SAMPLES: u64 = 1 << 25;
 pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
 
 /// The memory a simulation needs, bytes, within ~20 %: the ideal readings and truth
-/// (`8N(sensors + 9)`), per worker thread the noise and output series (`8N(sensors + 24)`),
+/// (`8N(sensors + 9)`; callers add 18 to `sensors` for the strapdown navigator's true states
+/// under a motion), per worker thread the noise and output series (`8N(sensors + 24)`),
 /// and per realization the kept errors at the output and histogram times (48 bytes a kept
 /// time; an output time counts three: nine |errors| and their sorted copies for the
 /// percentiles, 144 bytes) and the traces. Computed in f64 so that no input overflows it.
@@ -100,6 +102,11 @@ pub struct SimulationSettings {
     pub trace_points: usize,
     /// Gravity, the Schuler loop and initial-condition errors ([`crate::navigation`]).
     pub navigation: crate::navigation::Navigation,
+    /// With gravity, integrate the linear navigation error equations (the engine's,
+    /// [`crate::navigation::Integrator`]) instead of simulating the strapdown navigator as
+    /// built (the default; `strapdown` module): for comparison (`--linearized`).
+    #[serde(default)]
+    pub linearized: bool,
 }
 
 impl SimulationSettings {
@@ -116,6 +123,7 @@ impl SimulationSettings {
             trace_runs: 0,
             trace_points: 2000,
             navigation: Default::default(),
+            linearized: false,
         }
     }
 }
@@ -229,6 +237,11 @@ pub struct SimulationInputs {
     pub segment_len: usize,
     /// Integration rule.
     pub integration: Integration,
+    /// The navigator on Earth was simulated as built (gravity, not `linearized`): attitude by
+    /// exact rotation increments, the specific force resolved through it, the gravity model
+    /// at the indicated position.
+    #[serde(default)]
+    pub strapdown: bool,
 }
 
 /// The result of a simulation. Spectra are ASDs of ensemble-mean Welch PSDs.
@@ -361,6 +374,18 @@ struct Plan {
     trace_stride: usize,
     /// Gravity, Schuler loop and initial errors.
     nav: crate::navigation::Navigation,
+    /// The strapdown navigator on Earth (gravity, not linearized).
+    earth: Option<EarthPlan>,
+}
+
+/// What the strapdown navigator needs beyond the error channels.
+struct EarthPlan {
+    gravity: strapdown::Gravity,
+    /// The true state per sample under a motion (`None`: at rest at the start).
+    truth: Option<Vec<strapdown::State>>,
+    /// At rest: the estimator's outputs of the constant specific force's readings, added to
+    /// every sample (`Σ_i E_ki·r_i`; zero under a motion, whose readings carry it).
+    static_outputs: [f64; 6],
 }
 
 /// Runs the simulation; `progress` is called with the number of realizations done.
@@ -647,6 +672,7 @@ pub fn simulate_sensors(
             settings: settings.clone(),
             segment_len: plan.segment,
             integration: Integration::TrapezoidalHeun,
+            strapdown: plan.earth.is_some(),
         },
     })
 }
@@ -756,9 +782,18 @@ fn make_plan(
         hist_idx.push((i as usize).min(n - 1));
     }
     let out_idx = record.output_indices();
+    // The strapdown navigator under a motion keeps the true state per sample (18 values).
+    let strapdown_truth = if s.navigation.gravity_m_s2.is_some()
+        && !s.linearized
+        && s.motion.as_ref().is_some_and(|m| !m.is_rest())
+    {
+        18
+    } else {
+        0
+    };
     let need = memory_estimate_bytes(
         n64,
-        array.sensors().len() * if sources { 2 } else { 1 },
+        array.sensors().len() * if sources { 2 } else { 1 } + strapdown_truth,
         rayon::current_num_threads(),
         s.runs,
         3 * out_idx.len() + hist_idx.len(),
@@ -798,25 +833,81 @@ fn make_plan(
     let mut truth = vec![[0.0; 9]; n];
     let mut w_trap = [0.0; 3];
     let mut prev_wd = motion.angular_acceleration(0.0);
+    // On Earth, as built: the sensors read the true specific force (the motion's kinematics
+    // minus gravity at the true centre, in body axes), and the truth carries it.
+    let gravity = s
+        .navigation
+        .gravity_m_s2
+        .filter(|_| !s.linearized)
+        .and(strapdown::Gravity::of(&s.navigation));
+    let mut earth_truth: Vec<strapdown::State> = Vec::new();
+    let mut true_state: Option<strapdown::State> = None;
+    let mut prev_w = [0.0; 3];
     for i in 0..n {
         let t = i as f64 * dt;
         let a = motion.linear_acceleration(t);
         let wd = motion.angular_acceleration(t);
         let w = motion.angular_velocity(t);
-        if !motion.is_rest() {
-            let r = array.readings(a, wd, w);
-            ideal[i * sensors..(i + 1) * sensors].copy_from_slice(&r);
-        }
         if i > 0 {
             for c in 0..3 {
                 w_trap[c] += 0.5 * dt * (prev_wd[c] + wd[c]);
             }
         }
         prev_wd = wd;
+        let mut f = a;
+        if let (Some(grav), false) = (&gravity, motion.is_rest()) {
+            // The true body: attitude by the increments of its (trapezoid) rate, its centre
+            // accelerated by the motion's linear acceleration; the specific force
+            // `a − R_tᵀγ(p_t)`.
+            let state = match true_state.as_mut() {
+                None => {
+                    let g0 = grav.at(&[0.0; 3]);
+                    let f0: [f64; 3] = std::array::from_fn(|c| a[c] - g0[c]);
+                    true_state.insert(strapdown::State::start(strapdown::IDENTITY, &f0, grav))
+                }
+                Some(st) => {
+                    // The step wants the body-frame specific force after it; the truth's
+                    // centre follows `R_t·a` whatever gravity is: step with the kinematic
+                    // acceleration and no gravity.
+                    st.step_kinematic(dt, &prev_w, &w_trap, &a);
+                    st
+                }
+            };
+            let gw = grav.at(&state.position);
+            let gb = strapdown::mat_t_vec(&state.attitude, &gw);
+            f = std::array::from_fn(|c| a[c] - gb[c]);
+            earth_truth.push(*state);
+        } else if gravity.is_some() {
+            // At rest at the start: the specific force g·ẑ.
+            let g0 = gravity.as_ref().map_or([0.0; 3], |g| g.at(&[0.0; 3]));
+            f = std::array::from_fn(|c| a[c] - g0[c]);
+        }
+        prev_w = w_trap;
+        if !motion.is_rest() {
+            let r = array.readings(f, wd, w);
+            ideal[i * sensors..(i + 1) * sensors].copy_from_slice(&r);
+        }
         truth[i] = [
-            a[0], a[1], a[2], wd[0], wd[1], wd[2], w_trap[0], w_trap[1], w_trap[2],
+            f[0], f[1], f[2], wd[0], wd[1], wd[2], w_trap[0], w_trap[1], w_trap[2],
         ];
     }
+    let earth = gravity.map(|gravity| {
+        let static_outputs = if motion.is_rest() {
+            let r = array.readings(
+                truth[0][..3].try_into().unwrap_or([0.0; 3]),
+                [0.0; 3],
+                [0.0; 3],
+            );
+            std::array::from_fn(|k| (0..sensors).map(|i| est.weights[i][k] * r[i]).sum())
+        } else {
+            [0.0; 6]
+        };
+        EarthPlan {
+            gravity,
+            truth: (!motion.is_rest()).then_some(earth_truth),
+            static_outputs,
+        }
+    });
     let angular_quadratic = (3..6).any(|k| est.has_quadratic(k));
     let mu_dt = est.feedback_coefficient() * dt;
     Ok(Plan {
@@ -839,6 +930,7 @@ fn make_plan(
         trace_runs: s.trace_runs.min(s.runs),
         trace_stride: n.div_ceil(s.trace_points.max(1)),
         nav: s.navigation,
+        earth,
     })
 }
 
@@ -943,6 +1035,9 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
                 }
             }
         }
+        if let Some(e) = plan.earth.as_ref().filter(|e| e.static_outputs[k] != 0.0) {
+            out.iter_mut().for_each(|o| *o += e.static_outputs[k]);
+        }
     }
     let mut lin = [0.0; 6];
     let mut w_hat: [f64; 3] = plan.truth[0][6..9].try_into().unwrap_or([0.0; 3]);
@@ -960,6 +1055,9 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
     }
     let nav_step = crate::navigation::Integrator::new(nav, dt);
     let nav_on = nav.is_active();
+    // The strapdown navigator and the truth at rest (under a motion the plan's).
+    let mut strap: Option<(strapdown::State, strapdown::State)> = None;
+    let mut w_hat_prev = w_hat;
     let mut wd_prev = [0.0; 3];
     let mut pos = [[0.0f64; 3]; 2]; // velocity and position errors
     let mut prev_ea = [0.0; 3];
@@ -1026,7 +1124,39 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
             return;
         }
         omega_ms += ew2;
-        if idx > 0 && nav_on {
+        if let Some(earth) = &plan.earth {
+            // As built: the navigator's own specific-force estimate and rate, against the truth.
+            let fb: [f64; 3] = std::array::from_fn(|c| ea[c] + truth[c]);
+            let true_at =
+                |i: usize, rest: &strapdown::State| earth.truth.as_ref().map_or(*rest, |t| t[i]);
+            match strap.as_mut() {
+                None => {
+                    let rest = strapdown::State::start(
+                        strapdown::IDENTITY,
+                        &[truth[0], truth[1], truth[2]],
+                        &earth.gravity,
+                    );
+                    let t0 = true_at(0, &rest);
+                    let tilt = strapdown::exp_so3(&[theta[0], theta[1], 0.0]);
+                    let r0 = strapdown::mat_mul(&tilt, &t0.attitude);
+                    strap = Some((strapdown::State::start(r0, &fb, &earth.gravity), rest));
+                }
+                Some((s, _)) => s.step(dt, &w_hat_prev, &w_hat, &fb, &earth.gravity),
+            }
+            w_hat_prev = w_hat;
+            let at_output = (next_out < plan.out_idx.len() && plan.out_idx[next_out] == idx)
+                || (next_hist < hist_at.len() && hist_at[next_hist].1 == idx);
+            if at_output {
+                if let Some((s, rest)) = &strap {
+                    let t = true_at(idx, rest);
+                    for c in 0..3 {
+                        pos[0][c] = s.velocity[c] - t.velocity[c];
+                        pos[1][c] = s.position[c] - t.position[c];
+                    }
+                    theta = s.orientation_error(&t, &earth.gravity);
+                }
+            }
+        } else if idx > 0 && nav_on {
             nav_step.step(&mut pos, &mut theta, [prev_ea, ea], [prev_ew, ew]);
         } else if idx > 0 {
             for c in 0..3 {

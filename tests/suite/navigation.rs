@@ -262,7 +262,102 @@ fn simulated_initial_tilt_error_matches_g_sigma_t2_over_2() {
     let mut plain = s.clone();
     plain.navigation = Default::default();
     let p = simulate(&m, &SensorArray::cube(0.25).unwrap(), &plain, &quiet).unwrap();
-    assert_eq!(p.linear_acceleration_adev, r.linear_acceleration_adev);
+    let mut lin = s.clone();
+    lin.linearized = true;
+    let l = simulate(&m, &SensorArray::cube(0.25).unwrap(), &lin, &quiet).unwrap();
+    assert_eq!(p.linear_acceleration_adev, l.linear_acceleration_adev);
+    // The strapdown navigator's sensors read gravity too: its linear-acceleration error is
+    // the estimate of g·ẑ + noise minus g·ẑ, which f64 rounds at ulp(9.8) = 1.8e-15 against a
+    // per-sample error of ~3e-12 here (a few 1e-4 per sample, averaged down over the record).
+    assert!(r.inputs.strapdown && !l.inputs.strapdown);
+    for a in 0..3 {
+        for (x, y) in r
+            .linear_acceleration_adev
+            .get(a)
+            .iter()
+            .zip(p.linear_acceleration_adev.get(a))
+        {
+            assert!(rel(*x, *y) < 1e-5, "axis {a}: {x} against {y}");
+        }
+    }
+}
+
+/// A large initial tilt through the strapdown simulator, hand-computed: θ₀ ~ N(0, σ²) on x
+/// and y (σ = 0.05 rad), no noise to speak of, flat Earth. The navigator resolves g·ẑ through
+/// Exp([θ₀]×), so its vertical reads g·cos|θ₀| and `|δz| = g(1 − cos|θ₀|)t²/2` exactly, a
+/// monotone function of |θ₀|² ~ σ²χ²₂: its median and 95th percentile are at
+/// `|θ₀| = σ√(2 ln 2)` and `σ√(2 ln 20)`. The error equations (`linearized`) have no such
+/// term: their vertical is the noise alone. 2000 runs: the sample quantiles of χ²₂ have a
+/// relative standard error of 3.2 % (median) and 3.3 % (95 %); tolerance 12 % (≈ 4 SE).
+#[test]
+fn strapdown_vertical_reads_g_cos_theta_under_a_large_initial_tilt() {
+    let m = AccelerometerModel::white(1e-12).unwrap();
+    let mut s = SimulationSettings::new(Record::new(10.0, 100.0).unwrap());
+    s.runs = 2000;
+    s.seed = 4;
+    let sigma = 0.05;
+    s.navigation = Navigation {
+        initial_tilt_error_rad: sigma,
+        ..flat_gravity()
+    };
+    let cube = SensorArray::cube(0.25).unwrap();
+    let r = simulate(&m, &cube, &s, &quiet).unwrap();
+    let i = r.time_s.len() - 1;
+    let t = r.time_s[i];
+    let dz = |q: f64| G * (1.0 - (sigma * (2.0 * q).sqrt()).cos()) * t * t / 2.0;
+    let (p50, p95) = (dz(2f64.ln()), dz(20f64.ln()));
+    assert!(
+        rel(r.position_error_p50_m.z[i], p50) < 0.12,
+        "{} vs {p50}",
+        r.position_error_p50_m.z[i]
+    );
+    assert!(
+        rel(r.position_error_p95_m.z[i], p95) < 0.12,
+        "{} vs {p95}",
+        r.position_error_p95_m.z[i]
+    );
+    s.linearized = true;
+    let l = simulate(&m, &cube, &s, &quiet).unwrap();
+    assert!(l.position_error_p95_m.z[i] < 1e-6 * p95);
+    // The horizontal is first order in both: `g·(sin|θ|/|θ|)·θ_y` against `g·θ_y`, and
+    // sin|θ|/|θ| > 0.995 for |θ| < 3.5σ.
+    assert!(rel(r.position_error_p95_m.x[i], l.position_error_p95_m.x[i]) < 1e-2);
+}
+
+/// predict's second-order tilt mean and domain against closed forms on the white cube (ASD
+/// √G₀ = 1e-6, fs 10 Hz, T 1000 s, flat Earth): the tilt variance per axis `4G₀t³/3` (the
+/// angular-acceleration PSD 8G₀ double integrated), so the vertical mean is
+/// `−(g/2)·∫∫ 8G₀u³/3 = −gG₀t⁵/15`, to 2e-3 from 50 s (the band limit at fs/2 changes the
+/// tilt variance by O(1/(fs·t)): 5e-3 at 10 s; the log-log interpolation between output
+/// times is exact for a power law; the trapezoid on 4096 steps); the linear vertical 95 % bound
+/// is `1.96·√(G₀t³/12)`, so the vertical domain ends where `gG₀t⁵/15 = 0.1·1.96√(G₀t³/12)`
+/// (25.7 s), and the horizontal where the tilt bound `1.96√(4G₀t³/3)` reaches 0.1 rad
+/// (1250 s: beyond the record, so null).
+#[test]
+fn second_order_tilt_mean_and_domain_match_closed_forms() {
+    let g0: f64 = 1e-12;
+    let m = AccelerometerModel::white(g0.sqrt()).unwrap();
+    let cube = SensorArray::cube(0.25).unwrap();
+    let record = Record::new(10.0, 1000.0).unwrap();
+    let b = predict(&m, &cube, &settings(record, flat_gravity())).unwrap();
+    let mean = b.position_error_mean_m.as_ref().unwrap();
+    let mut checked = 0;
+    for (i, &t) in b.time_s.iter().enumerate() {
+        if t < 50.0 {
+            continue;
+        }
+        assert_rel("mean z", mean.z[i], -G * g0 * t.powi(5) / 15.0, 2e-3);
+        assert_eq!(mean.x[i], 0.0);
+        checked += 1;
+    }
+    assert!(checked > 10);
+    let d = b.linear_analysis_valid_until_s.as_ref().unwrap();
+    let want = (0.1 * P95_FACTOR * (g0 / 12.0).sqrt() * 15.0 / (G * g0)).powf(1.0 / 3.5);
+    assert_rel("domain z", d.z.unwrap(), want, 5e-3);
+    assert!(d.x.is_none() && d.y.is_none());
+    // Without gravity: neither.
+    let plain = predict(&m, &cube, &Settings::new(record)).unwrap();
+    assert!(plain.linear_analysis_valid_until_s.is_none() && plain.position_error_mean_m.is_none());
 }
 
 #[test]
@@ -305,6 +400,14 @@ fn analytic_and_simulated_agree_with_gravity_and_schuler() {
             .filter(|c| c.quantity.is_bound())
             .count();
         assert!(bounds > 100, "{name}: {bounds} bound comparisons");
+        // The tilt passes 0.1 rad within both records (LF at ≈ 80 s of its 2000, HF at 24 s
+        // of 50): the later bounds are shown, not judged (the strapdown simulator's LF
+        // horizontal is 0.1–0.3 of the linear one at the end).
+        let beyond = r.comparisons.iter().filter(|c| c.beyond_domain).count();
+        assert!(
+            beyond > 0 && beyond < bounds,
+            "{name}: {beyond} of {bounds} beyond the domain"
+        );
         let worst = r
             .comparisons
             .iter()
@@ -441,6 +544,28 @@ fn cli_gravity_flags_and_keys() {
     let last = |k: &str, a: &str| v[k][a].as_array().unwrap()[n - 1].as_f64().unwrap();
     assert!(last("position_error_tilt_p95_m", "x") > 0.99 * last("position_error_p95_m", "x"));
     assert_eq!(last("position_error_tilt_p95_m", "z"), 0.0);
+    // The domain per axis and the second-order mean (vertical only), and the warning.
+    let d = &v["linear_analysis_valid_until_s"];
+    assert!(d["z"].as_f64().unwrap() < d["x"].as_f64().unwrap());
+    assert!(last("position_error_mean_m", "z") < 0.0);
+    assert_eq!(last("position_error_mean_m", "x"), 0.0);
+    assert!(v["warnings"].as_array().unwrap().iter().any(|w| w
+        .as_str()
+        .unwrap()
+        .contains("linear analysis of navigation on Earth ends within the record")));
+    // --linearized chooses the navigator on Earth: without gravity it is refused.
+    crate::cli::fails(
+        &[
+            "simulate",
+            "lf",
+            "--duration-s",
+            "100",
+            "--runs",
+            "2",
+            "--linearized",
+        ],
+        &["invalid --linearized", "--gravity"],
+    );
     for (args, msg) in [
         (vec!["--no-schuler"], "invalid --no-schuler"),
         (vec!["--gravity-m-s2", "-1"], "invalid --gravity-m-s2"),
