@@ -55,6 +55,26 @@ fn line<T>(e: &Entry<'_, T>, suffix: &str, x: &[f64], y: &[f64]) -> Series {
     )
 }
 
+/// Abscissae and ordinates of a line.
+pub type Points = (Vec<f64>, Vec<f64>);
+
+/// `(x, y)` cut at `limit` (the linear analysis' domain): the points up to it, and those from
+/// the last one inside on (`None` when every point is inside).
+pub fn domain_split(x: &[f64], y: &[f64], limit: Option<f64>) -> (Points, Option<Points>) {
+    let n = limit.map_or(x.len(), |l| x.partition_point(|&t| t <= l));
+    if n >= x.len() {
+        return ((x.to_vec(), y.to_vec()), None);
+    }
+    let from = n.saturating_sub(1);
+    (
+        (x[..n].to_vec(), y[..n].to_vec()),
+        Some((x[from..].to_vec(), y[from..].to_vec())),
+    )
+}
+
+/// The label of the part of a bound beyond the linear analysis' domain.
+pub const BEYOND_DOMAIN: &str = "beyond the linear analysis' domain";
+
 /// The six panels of a noise budget for one or more `predict` outputs: linear-acceleration
 /// ASD (total solid, leakage dashed, motion up-conversion as markers; the single accelerometer
 /// in grey for one model), angular acceleration ASD, linear-acceleration and angular-velocity
@@ -141,10 +161,28 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<
                 }
             }
         }
-        pos.series
-            .push(line(e, "", &b.time_s, &b.position_error_p95_m.x));
-        ori.series
-            .push(line(e, "", &b.time_s, &b.orientation_error_p95_rad.x));
+        // On Earth, the part past the linear analysis' domain in grey (x by its own limit, the
+        // orientation by the tilt axes').
+        let (lim_x, lim_o) = match &b.linear_analysis_valid_until_s {
+            Some(d) => (d.x, [d.x, d.y].into_iter().flatten().reduce(f64::min)),
+            None => (None, None),
+        };
+        for (chart, y, lim) in [
+            (&mut pos, &b.position_error_p95_m.x, lim_x),
+            (&mut ori, &b.orientation_error_p95_rad.x, lim_o),
+        ] {
+            let ((xi, yi), beyond) = domain_split(&b.time_s, y, lim);
+            chart.series.push(line(e, "", &xi, &yi));
+            if let Some((xb, yb)) = beyond {
+                let shown = chart.series.iter().any(|s| s.label == BEYOND_DOMAIN);
+                chart.series.push(Series::dashed(
+                    if shown { "" } else { BEYOND_DOMAIN },
+                    xb,
+                    yb,
+                    colors::REFERENCE,
+                ));
+            }
+        }
     }
     let pos = pos.with_reference(1.0, "1 m");
     let ori = ori.with_reference(2.0 * std::f64::consts::PI, "2π rad");
@@ -473,4 +511,24 @@ pub fn tolerance_figure(title: &str, r: &crate::tolerance::ToleranceReport) -> F
         ],
         2,
     )
+}
+
+#[cfg(test)]
+mod domain_tests {
+    use super::*;
+
+    #[test]
+    fn a_bound_is_cut_at_the_domain_and_the_parts_meet() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let y = [10.0, 20.0, 30.0, 40.0];
+        let ((xi, yi), beyond) = domain_split(&x, &y, Some(2.5));
+        assert_eq!((xi, yi), (vec![1.0, 2.0], vec![10.0, 20.0]));
+        // The part beyond starts at the last point inside, so the two lines meet.
+        assert_eq!(beyond, Some((vec![2.0, 3.0, 4.0], vec![20.0, 30.0, 40.0])));
+        assert!(domain_split(&x, &y, None).1.is_none());
+        assert!(domain_split(&x, &y, Some(4.0)).1.is_none());
+        // Beyond from the first output time: nothing inside.
+        let ((xi, _), b) = domain_split(&x, &y, Some(0.5));
+        assert!(xi.is_empty() && b.is_some_and(|(xb, _)| xb.len() == 4));
+    }
 }

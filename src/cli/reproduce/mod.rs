@@ -639,8 +639,8 @@ fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
          (period 84.4 min) bounds the tilt's growth on the LF record. Analytic 95 % bounds, x \
          axis (figure `fig13-gravity.png`; `gfins check --gravity` validates them against the \
          simulator, docs/validation.md):\n\n\
-         | model | case | 1 m reached (s) | position at 100 s (m) | orientation at 100 s (rad) |\n\
-         |---|---|---|---|---|\n",
+         | model | case | 1 m reached (s) | linear analysis valid until, x (s) | position at 100 s (m) | orientation at 100 s (rad) |\n\
+         |---|---|---|---|---|---|\n",
     );
     let mut noise_100 = Vec::new();
     for (m, name, color) in [(&b.hf, "HF", colors::HF), (&b.lf, "LF", colors::LF)] {
@@ -654,20 +654,51 @@ fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
                 1 => gfins::plot::Series::markers,
                 _ => gfins::plot::Series::line,
             };
-            pos.series.push(s(
-                format!("{name} {label}"),
-                p.time_s.clone(),
-                series(&p.position_error_p95_m.x),
-                color,
-            ));
-            ori.series.push(s(
-                format!("{name} {label}"),
-                p.time_s.clone(),
-                series(&p.orientation_error_p95_rad.x),
-                color,
-            ));
+            // Past the linear analysis' domain (x by its own limit, the orientation by the
+            // tilt axes'), grey.
+            let (lim_x, lim_o) = match &p.linear_analysis_valid_until_s {
+                Some(d) => (d.x, [d.x, d.y].into_iter().flatten().reduce(f64::min)),
+                None => (None, None),
+            };
+            for (chart, y, lim) in [
+                (&mut pos, &p.position_error_p95_m.x, lim_x),
+                (&mut ori, &p.orientation_error_p95_rad.x, lim_o),
+            ] {
+                let ((xi, yi), beyond) = gfins::figures::domain_split(&p.time_s, &series(y), lim);
+                chart
+                    .series
+                    .push(s(format!("{name} {label}"), xi, yi, color));
+                if let Some((xb, yb)) = beyond {
+                    let shown = chart
+                        .series
+                        .iter()
+                        .any(|x| x.label == gfins::figures::BEYOND_DOMAIN);
+                    chart.series.push(s(
+                        if shown {
+                            String::new()
+                        } else {
+                            gfins::figures::BEYOND_DOMAIN.into()
+                        },
+                        xb,
+                        yb,
+                        colors::REFERENCE,
+                    ));
+                }
+            }
+            let domain = p
+                .linear_analysis_valid_until_s
+                .as_ref()
+                .map_or("—".to_string(), |d| {
+                    d.x.map_or("the whole record".into(), |v| format!("{v:.1}"))
+                });
+            let beyond_100 = p
+                .linear_analysis_valid_until_s
+                .as_ref()
+                .and_then(|d| d.x)
+                .is_some_and(|v| v < 100.0);
+            let mark = if beyond_100 { " (beyond)" } else { "" };
             t += &format!(
-                "| {name} | {label} | {} | {:.3e} | {:.3e} |\n",
+                "| {name} | {label} | {} | {domain} | {:.3e}{mark} | {:.3e}{mark} |\n",
                 p.position_error_p95_reaches_1m_s
                     .x
                     .map_or("not reached".into(), |v| format!("{v:.1}")),
@@ -684,6 +715,7 @@ fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
             }
         }
     }
+    t += "\nPast the linear analysis' domain (the tilt 95 % bound at 0.1 rad; drawn grey, and marked `(beyond)` in the table) the bounds are the linear analysis' and do not hold: the strapdown navigator's errors there are 0.05–1 of them (docs/validation.md).\n";
     t += "\nWith gravity the 1 m bound is reached within seconds instead of minutes: the tilt term g²·P_ω̇·∫G|F₃|² (t⁷ for white noise) dominates the linear channel's t³ by orders of magnitude, so the paper's Figure 9 times are those of a gravity-free navigator. The Schuler loop matters only beyond a few hundred seconds (the LF record), where it bounds the tilt and slows the growth; the vertical channel (not shown) keeps the paper's double integral and, with the Schuler model, its 2g/R instability.\n\n";
     // Figure 14: the systematic position error at 100 s against the misalignment.
     let sigmas = [1e-8, 1e-7, 1e-6, 1e-5, 1e-4];
