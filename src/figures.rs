@@ -75,6 +75,36 @@ pub fn domain_split(x: &[f64], y: &[f64], limit: Option<f64>) -> (Points, Option
 /// The label of the part of a bound beyond the linear analysis' domain.
 pub const BEYOND_DOMAIN: &str = "beyond the linear analysis' domain";
 
+/// A bound's line in `chart`, drawn by `style` (`Series::line`, `dashed`, ...) up to `limit`
+/// in `color`, and from there in grey under one [`BEYOND_DOMAIN`] legend entry per chart.
+pub fn push_with_domain(
+    chart: &mut Chart,
+    style: fn(String, Vec<f64>, Vec<f64>, Rgb) -> Series,
+    label: String,
+    (x, y): (&[f64], &[f64]),
+    limit: Option<f64>,
+    color: Rgb,
+) {
+    let ((xi, yi), beyond) = domain_split(x, y, limit);
+    chart.series.push(style(label, xi, yi, color));
+    if let Some((xb, yb)) = beyond {
+        let shown = chart.series.iter().any(|s| s.label == BEYOND_DOMAIN);
+        let label = if shown { "" } else { BEYOND_DOMAIN };
+        chart
+            .series
+            .push(style(label.into(), xb, yb, colors::REFERENCE));
+    }
+}
+
+/// The domain limits of a budget's bound panels: the position's x by its own, the
+/// orientation by the tilt axes' (`None` without gravity).
+pub fn domain_limits(b: &NoiseBudget) -> (Option<f64>, Option<f64>) {
+    match &b.linear_analysis_valid_until_s {
+        Some(d) => (d.x, [d.x, d.y].into_iter().flatten().reduce(f64::min)),
+        None => (None, None),
+    }
+}
+
 /// The six panels of a noise budget for one or more `predict` outputs: linear-acceleration
 /// ASD (total solid, leakage dashed, motion up-conversion as markers; the single accelerometer
 /// in grey for one model), angular acceleration ASD, linear-acceleration and angular-velocity
@@ -161,27 +191,20 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<
                 }
             }
         }
-        // On Earth, the part past the linear analysis' domain in grey (x by its own limit, the
-        // orientation by the tilt axes').
-        let (lim_x, lim_o) = match &b.linear_analysis_valid_until_s {
-            Some(d) => (d.x, [d.x, d.y].into_iter().flatten().reduce(f64::min)),
-            None => (None, None),
-        };
+        // On Earth, the part past the linear analysis' domain in grey.
+        let (lim_x, lim_o) = domain_limits(b);
         for (chart, y, lim) in [
             (&mut pos, &b.position_error_p95_m.x, lim_x),
             (&mut ori, &b.orientation_error_p95_rad.x, lim_o),
         ] {
-            let ((xi, yi), beyond) = domain_split(&b.time_s, y, lim);
-            chart.series.push(line(e, "", &xi, &yi));
-            if let Some((xb, yb)) = beyond {
-                let shown = chart.series.iter().any(|s| s.label == BEYOND_DOMAIN);
-                chart.series.push(Series::dashed(
-                    if shown { "" } else { BEYOND_DOMAIN },
-                    xb,
-                    yb,
-                    colors::REFERENCE,
-                ));
-            }
+            push_with_domain(
+                chart,
+                Series::line,
+                e.label.to_string(),
+                (&b.time_s, y),
+                lim,
+                e.color,
+            );
         }
     }
     let pos = pos.with_reference(1.0, "1 m");

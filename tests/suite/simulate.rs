@@ -552,6 +552,29 @@ fn short_tau_adev_matches_the_estimator_on_samples() {
     }
 }
 
+/// A model with power below 1/T on a 2000 s record: flat below a 0.17 mHz corner (down to
+/// f = 0), f⁻² above it, and a white floor of 1e-8 m/s²/√Hz (low enough that the leakage is
+/// negligible).
+fn flat_below_a_corner() -> AccelerometerModel {
+    let term = |asd: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
+        gfins::psd::Term::new(gfins::psd::Shape::PowerLaw(
+            gfins::psd::PowerLaw::new(asd * asd, exp).unwrap(),
+        ))
+        .with_band(band.0, band.1)
+        .unwrap()
+    };
+    let corner = 1.7e-4;
+    AccelerometerModel::new(
+        "flat below 0.17 mHz, f^-2 above",
+        vec![
+            term(1e-8, 0.0, (None, None)),
+            term(1e-9, -2.0, (Some(corner), None)),
+            term(1e-9 / corner, 0.0, (None, Some(corner))),
+        ],
+    )
+    .unwrap()
+}
+
 /// Power below 1/T in the motion term `2Ω(t)ᵀM n(t)` (issue 24): the model of the test below
 /// (flat below a 0.17 mHz corner, f⁻² above, white floor; fs 10 Hz, T = 2000 s) under the
 /// paper's motion (Eqs. 12–14, lines at 10 and 20 mHz). The product of the varying true rate
@@ -564,23 +587,7 @@ fn short_tau_adev_matches_the_estimator_on_samples() {
 /// ratio's standard error is ≈ 0.03 (3σ inside 10 %).
 #[test]
 fn motion_term_holds_the_power_below_one_over_t() {
-    let term = |asd: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
-        gfins::psd::Term::new(gfins::psd::Shape::PowerLaw(
-            gfins::psd::PowerLaw::new(asd * asd, exp).unwrap(),
-        ))
-        .with_band(band.0, band.1)
-        .unwrap()
-    };
-    let corner = 1.7e-4;
-    let model = AccelerometerModel::new(
-        "flat below 0.17 mHz, f^-2 above",
-        vec![
-            term(1e-8, 0.0, (None, None)),
-            term(1e-9, -2.0, (Some(corner), None)),
-            term(1e-9 / corner, 0.0, (None, Some(corner))),
-        ],
-    )
-    .unwrap();
+    let model = flat_below_a_corner();
     let record = Record::new(10.0, 2000.0).unwrap();
     let taus = vec![5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
     let cube = SensorArray::cube(0.25).unwrap();
@@ -627,23 +634,7 @@ fn motion_term_holds_the_power_below_one_over_t() {
 /// error is ≤ 0.04 (it scatters with Ω₀², one draw per run; 2 000 runs: 0.97–1.003).
 #[test]
 fn initial_rate_cross_term_holds_the_power_below_one_over_t() {
-    let term = |asd: f64, exp: f64, band: (Option<f64>, Option<f64>)| {
-        gfins::psd::Term::new(gfins::psd::Shape::PowerLaw(
-            gfins::psd::PowerLaw::new(asd * asd, exp).unwrap(),
-        ))
-        .with_band(band.0, band.1)
-        .unwrap()
-    };
-    let corner = 1.7e-4;
-    let model = AccelerometerModel::new(
-        "flat below 0.17 mHz, f^-2 above",
-        vec![
-            term(1e-8, 0.0, (None, None)),
-            term(1e-9, -2.0, (Some(corner), None)),
-            term(1e-9 / corner, 0.0, (None, Some(corner))),
-        ],
-    )
-    .unwrap();
+    let model = flat_below_a_corner();
     let record = Record::new(10.0, 2000.0).unwrap();
     let taus = vec![2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
     let cube = SensorArray::cube(0.25).unwrap();

@@ -654,36 +654,20 @@ fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
                 1 => gfins::plot::Series::markers,
                 _ => gfins::plot::Series::line,
             };
-            // Past the linear analysis' domain (x by its own limit, the orientation by the
-            // tilt axes'), grey.
-            let (lim_x, lim_o) = match &p.linear_analysis_valid_until_s {
-                Some(d) => (d.x, [d.x, d.y].into_iter().flatten().reduce(f64::min)),
-                None => (None, None),
-            };
+            // Past the linear analysis' domain, grey.
+            let (lim_x, lim_o) = gfins::figures::domain_limits(&p);
             for (chart, y, lim) in [
                 (&mut pos, &p.position_error_p95_m.x, lim_x),
                 (&mut ori, &p.orientation_error_p95_rad.x, lim_o),
             ] {
-                let ((xi, yi), beyond) = gfins::figures::domain_split(&p.time_s, &series(y), lim);
-                chart
-                    .series
-                    .push(s(format!("{name} {label}"), xi, yi, color));
-                if let Some((xb, yb)) = beyond {
-                    let shown = chart
-                        .series
-                        .iter()
-                        .any(|x| x.label == gfins::figures::BEYOND_DOMAIN);
-                    chart.series.push(s(
-                        if shown {
-                            String::new()
-                        } else {
-                            gfins::figures::BEYOND_DOMAIN.into()
-                        },
-                        xb,
-                        yb,
-                        colors::REFERENCE,
-                    ));
-                }
+                gfins::figures::push_with_domain(
+                    chart,
+                    s,
+                    format!("{name} {label}"),
+                    (&p.time_s, &series(y)),
+                    lim,
+                    color,
+                );
             }
             let domain = p
                 .linear_analysis_valid_until_s
