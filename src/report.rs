@@ -76,11 +76,29 @@ impl Report for NoiseBudget {
         } else {
             "\n95 % bounds (Gaussian part):"
         };
+        // On Earth a crossing past the linear analysis' domain is the linear bound's, not one
+        // that holds: marked.
+        let (lim_pos, lim_ori) = match &self.linear_analysis_valid_until_s {
+            Some(d) => (
+                [d.x, d.y, d.z],
+                [d.x, d.y].into_iter().flatten().reduce(f64::min),
+            ),
+            None => ([None; 3], None),
+        };
+        let marked = |t: Option<f64>, lim: Option<f64>| {
+            let beyond = matches!((t, lim), (Some(t), Some(l)) if t > l);
+            opt_s(t)
+                + if beyond {
+                    " (beyond the linear domain)"
+                } else {
+                    ""
+                }
+        };
         for (a, name) in AXES.iter().enumerate() {
             s += &format!(
                 "\n  {name}: |position error| reaches 1 m at {}, |orientation error| reaches 2π rad at {}",
-                opt_s(*self.position_error_p95_reaches_1m_s.get(a)),
-                opt_s(*self.orientation_error_p95_reaches_2pi_s.get(a))
+                marked(*self.position_error_p95_reaches_1m_s.get(a), lim_pos[a]),
+                marked(*self.orientation_error_p95_reaches_2pi_s.get(a), lim_ori)
             );
         }
         if let Some(d) = &self.linear_analysis_valid_until_s {

@@ -553,6 +553,18 @@ fn cli_gravity_flags_and_keys() {
         .as_str()
         .unwrap()
         .contains("linear analysis of navigation on Earth ends within the record")));
+    // The table says where the domain ends and marks the crossings past it (LF's orientation
+    // reaches 2π long after the tilt passes 0.1 rad).
+    let table = gfins()
+        .args(["predict", "lf", "--gravity", "--duration-s", "2000"])
+        .output()
+        .unwrap();
+    let table = String::from_utf8(table.stdout).unwrap();
+    assert!(
+        table.contains("linear analysis on Earth valid until"),
+        "{table}"
+    );
+    assert!(table.contains("reaches 2π rad at") && table.contains("(beyond the linear domain)"));
     // --linearized chooses the navigator on Earth: without gravity it is refused.
     crate::cli::fails(
         &[
