@@ -470,9 +470,10 @@ pub fn check_sensors(
             ),
         ] {
             for (a, axis) in Axis::ALL.into_iter().enumerate() {
-                // Positions only where the tilt dominates: the horizontal axes with gravity.
+                // Positions only with gravity, where the tilt dominates: its first-order term
+                // on the horizontal axes, its second-order one on the vertical.
                 if quantity == Checked::PositionErrorP95
-                    && (a == 2 || settings.navigation.gravity_m_s2.is_none())
+                    && settings.navigation.gravity_m_s2.is_none()
                 {
                     continue;
                 }

@@ -629,13 +629,10 @@ pub(crate) fn bounds(
     }
 }
 
-/// Where the linear analysis of navigation on Earth ends: the tilt 95 % bound at which the
-/// horizontal channels are no longer first order ([`DOMAIN_TILT_RAD`]), and the fraction of the
-/// vertical 95 % bound that the second-order tilt term's mean may reach
-/// ([`DOMAIN_VERTICAL_FRACTION`]).
+/// Where the analysis of navigation on Earth ends: the tilt 95 % bound at which the
+/// horizontal channels are no longer first order, and the vertical's second-order tilt term
+/// no longer its leading nonlinear one (`linear_analysis_valid_until_s`).
 pub const DOMAIN_TILT_RAD: f64 = 0.1;
-/// See [`DOMAIN_TILT_RAD`].
-pub const DOMAIN_VERTICAL_FRACTION: f64 = 0.1;
 
 /// The mean of the vertical position error's second-order tilt term at `time_s`: a navigator
 /// resolving the specific force `g·ẑ` through a tilt θ reads `g cos θ`, a vertical acceleration
@@ -661,24 +658,7 @@ pub fn vertical_tilt_mean_m(
         .map(|(x, y)| (x * x + y * y) / crate::propagation::P95_FACTOR.powi(2))
         .collect();
     let (t0, t_end) = (time_s[0], time_s[time_s.len() - 1]);
-    // The variance at u, log-log between the nodes (a power law below the first).
-    let var_at = |u: f64| -> f64 {
-        if u <= 0.0 {
-            return 0.0;
-        }
-        let j = time_s.partition_point(|&t| t < u);
-        let (i0, i1) = match j {
-            0 => (0, 1.min(time_s.len() - 1)),
-            j if j >= time_s.len() => (time_s.len() - 2.min(time_s.len() - 1), time_s.len() - 1),
-            j => (j - 1, j),
-        };
-        let (ta, tb, va, vb) = (time_s[i0], time_s[i1], var[i0], var[i1]);
-        if i0 == i1 || va <= 0.0 || vb <= 0.0 || tb <= ta {
-            return if va > 0.0 { va * (u / ta).powi(3) } else { 0.0 };
-        }
-        let p = ((vb / va).ln() / (tb / ta).ln()).clamp(-8.0, 8.0);
-        va * (u / ta).powf(p)
-    };
+    let var_at = |u: f64| tilt_variance_at(time_s, &var, u);
     let kappa2 = -nav.vertical_lambda2();
     let start = t0 / 64.0;
     let ratio = (t_end / start).powf(1.0 / STEPS as f64);
@@ -691,7 +671,7 @@ pub fn vertical_tilt_mean_m(
     }
     let b = |u: f64| -0.5 * g * var_at(u);
     let mut z = vec![0.0; grid.len()];
-    let (mut zc, mut vc, mut bc) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut zc, mut vc, mut bc) = (0.0f64, 0.0f64, b(0.0));
     for k in 1..grid.len() {
         let h = grid[k] - grid[k - 1];
         let b1 = b(grid[k]);
@@ -715,31 +695,44 @@ pub fn vertical_tilt_mean_m(
         .collect()
 }
 
+/// A variance tabulated at the output times `time_s`, at `u`: log-log between them, a `u³`
+/// power law below the first (the tilt of white angular acceleration), the last two's power
+/// law beyond the last.
+pub(crate) fn tilt_variance_at(time_s: &[f64], var: &[f64], u: f64) -> f64 {
+    if time_s.is_empty() {
+        return 0.0;
+    }
+    if u <= 0.0 {
+        // The limit at 0: an initial tilt error's variance when the first two are level.
+        let flat = var.len() > 1 && var[0] > 0.0 && (var[1] / var[0] - 1.0).abs() < 1e-9;
+        return if flat { var[0] } else { 0.0 };
+    }
+    let j = time_s.partition_point(|&t| t < u);
+    let (i0, i1) = match j {
+        0 => (0, 1.min(time_s.len() - 1)),
+        j if j >= time_s.len() => (time_s.len() - 2.min(time_s.len() - 1), time_s.len() - 1),
+        j => (j - 1, j),
+    };
+    let (ta, tb, va, vb) = (time_s[i0], time_s[i1], var[i0], var[i1]);
+    if i0 == i1 || va <= 0.0 || vb <= 0.0 || tb <= ta {
+        return if va > 0.0 { va * (u / ta).powi(3) } else { 0.0 };
+    }
+    let p = ((vb / va).ln() / (tb / ta).ln()).clamp(-8.0, 8.0);
+    va * (u / ta).powf(p)
+}
+
 /// `linear_analysis_valid_until_s` per axis (`None`: it holds at every output time): x and y
 /// until the tilt 95 % bound of the axis that tilts into them (θ_y for x, θ_x for y) reaches
 /// [`DOMAIN_TILT_RAD`] (at 0.1 rad `sin θ` and `g cos θ` depart from their first-order forms by
 /// 0.17 % and 0.5 %; the strapdown simulator's horizontal bounds stay within 4 % of the
-/// linear ones to ≈0.3 rad and leave 10 % at ≈1 rad, docs/validation.md); z until the
-/// second-order tilt term's mean ([`vertical_tilt_mean_m`]) reaches [`DOMAIN_VERTICAL_FRACTION`]
-/// of the vertical 95 % bound, and not beyond the horizontal axes' limit.
-pub fn linear_domain_s(
-    time_s: &[f64],
-    ori95: [&[f64]; 2],
-    pos95_z: &[f64],
-    mean_z: &[f64],
-) -> [Option<f64>; 3] {
+/// linear ones to ≈0.3 rad and leave 10 % at ≈1 rad, docs/validation.md); z, whose bounds carry
+/// the second-order tilt term (`g cos θ`'s next term, `gθ⁴/24`, is θ²/12 of it: 0.08 % at
+/// 0.1 rad), until the earlier of the two.
+pub fn linear_domain_s(time_s: &[f64], ori95: [&[f64]; 2]) -> [Option<f64>; 3] {
     let cross = |v: &[f64], level: f64| crate::propagation::crossing_time_s(time_s, v, level);
     let x = cross(ori95[1], DOMAIN_TILT_RAD);
     let y = cross(ori95[0], DOMAIN_TILT_RAD);
-    let ratio: Vec<f64> = mean_z
-        .iter()
-        .zip(pos95_z)
-        .map(|(m, p)| if *p > 0.0 { m.abs() / p } else { 0.0 })
-        .collect();
-    let z = [cross(&ratio, DOMAIN_VERTICAL_FRACTION), x, y]
-        .into_iter()
-        .flatten()
-        .reduce(f64::min);
+    let z = [x, y].into_iter().flatten().reduce(f64::min);
     [x, y, z]
 }
 

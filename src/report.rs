@@ -73,6 +73,8 @@ impl Report for NoiseBudget {
         );
         s += if self.position_error_includes_leakage {
             "\n95 % bounds (position: the leakage included; orientation: Gaussian):"
+        } else if self.linear_analysis_valid_until_s.is_some() {
+            "\n95 % bounds (horizontal and orientation: Gaussian; vertical: with its second-order tilt terms):"
         } else {
             "\n95 % bounds (Gaussian part):"
         };
@@ -102,7 +104,7 @@ impl Report for NoiseBudget {
             );
         }
         if let Some(d) = &self.linear_analysis_valid_until_s {
-            s += "\nlinear analysis on Earth valid until (tilt 95 % bound 0.1 rad; vertical second-order mean 10 % of its bound):";
+            s += "\nlinear analysis on Earth valid until (where the tilt 95 % bound reaches 0.1 rad; the vertical with its second-order tilt terms):";
             for (a, name) in AXES.iter().enumerate() {
                 let t = d.get(a).map_or("the end".into(), |t| format!("{t:.4} s"));
                 s += &format!(" {name} {t}");

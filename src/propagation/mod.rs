@@ -31,6 +31,7 @@ mod motion;
 mod position_distribution;
 pub mod sources;
 mod structure;
+mod vertical;
 mod windowed;
 
 use std::f64::consts::PI;
@@ -330,8 +331,9 @@ pub struct NoiseBudget {
     pub position_error_tilt_p95_m: Option<Axes<Vec<f64>>>,
     /// With gravity, the mean position error of the second-order tilt term per axis, m: the
     /// vertical's `−g(θ_x² + θ_y²)/2` through the vertical channel
-    /// ([`crate::navigation::vertical_tilt_mean_m`]); zero on x and y. Not in the 95 % bounds,
-    /// which are the linear analysis'.
+    /// ([`crate::navigation::vertical_tilt_mean_m`]); zero on x and y. The z bounds
+    /// (`position_error_p95_m`, `_p50_m`) include the term with its spread
+    /// ([`vertical`]); `position_error_direct_p95_m` is the linear analysis' alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position_error_mean_m: Option<Axes<Vec<f64>>>,
     /// With gravity, per axis, the time after which the linear analysis of navigation on
@@ -1208,12 +1210,22 @@ impl Predictor {
                 double_integral: &self.unit_var,
                 p,
             };
+            let nav = &self.settings.navigation;
             let (pos95, ori95, tilt95) = nav_axes(
-                crate::navigation::bounds(&[source], &g.est.quadratic, &self.settings.navigation),
-                &self.settings.navigation,
+                crate::navigation::bounds(&[source], &g.est.quadratic, nav),
+                nav,
+            );
+            let mut position = IntegralBounds::gaussian(pos95);
+            earth_vertical(
+                &mut position,
+                nav,
+                self.settings.record.sample_rate_hz(),
+                &self.time_s,
+                &[self.tilt_source(&g.c, g.k2)],
+                &ori95,
             );
             return Stage4 {
-                position: IntegralBounds::gaussian(pos95),
+                position,
                 velocity: None,
                 ori95,
                 tilt95,
@@ -1267,6 +1279,7 @@ impl Predictor {
             ori95,
             tilt95,
         } = bounds;
+        let mean_z = position.mean_z.clone();
         let crossover =
             Axes::from_fn(|a| crossover_hz(&self.freq, &s.linear_direct[a], &s.linear_leakage[a]));
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
@@ -1405,7 +1418,7 @@ impl Predictor {
             tau_s: self.taus.clone(),
             inputs,
         };
-        apply_linear_domain(&mut b, &self.settings.navigation);
+        apply_linear_domain(&mut b, &self.settings.navigation, mean_z);
         b.adev_intervals = Some(AdevIntervals::of(
             &b.tau_s,
             &b.linear_acceleration_adev,
@@ -1495,6 +1508,15 @@ impl Predictor {
             return Some(Err(overflow()));
         }
         Some(Ok(out))
+    }
+
+    /// This engine's angular-velocity error for the vertical's tilt term ([`vertical`]): the
+    /// design's covariance `c` at the noise scale² `k2`, with the structure function.
+    pub(crate) fn tilt_source(&self, c: &[[f64; 3]; 3], k2: f64) -> vertical::TiltSource<'_> {
+        vertical::TiltSource {
+            c: c.map(|r| r.map(|v| v * k2 * self.scale)),
+            d: self.structure.as_deref(),
+        }
     }
 
     /// The variance per axis of the initial angular-velocity error (rad²/s²).
@@ -1591,6 +1613,8 @@ pub(crate) struct IntegralBounds {
     pub(crate) direct_p95: Axes<Vec<f64>>,
     pub(crate) includes_leakage: bool,
     pub(crate) non_gaussian_from_s: Axes<Option<f64>>,
+    /// With gravity, the vertical's mean from its second-order terms ([`vertical`]).
+    pub(crate) mean_z: Option<Vec<f64>>,
 }
 
 /// How far the tail ratio `p95/p50` of |error| may depart (relatively) from a zero-mean
@@ -1614,6 +1638,7 @@ impl IntegralBounds {
             p50,
             includes_leakage: false,
             non_gaussian_from_s: Axes::default(),
+            mean_z: None,
         }
     }
 
@@ -1652,6 +1677,7 @@ impl IntegralBounds {
             direct_p95,
             includes_leakage: true,
             non_gaussian_from_s,
+            mean_z: None,
         }
     }
 }
@@ -1716,21 +1742,50 @@ pub(crate) fn motion_adev_warning(settings: &Settings) -> Option<String> {
     }
 }
 
-/// With gravity: the second-order tilt term's mean (`position_error_mean_m`), the linear
+/// With gravity, the vertical bounds of `position` with the second-order tilt term
+/// ([`vertical`]), for the tilt bounds `ori95` of the noise sources `sources`.
+pub(crate) fn earth_vertical(
+    position: &mut IntegralBounds,
+    nav: &crate::navigation::Navigation,
+    fs: f64,
+    time_s: &[f64],
+    sources: &[vertical::TiltSource<'_>],
+    ori95: &Axes<Vec<f64>>,
+) {
+    if nav.gravity_m_s2.is_none() {
+        return;
+    }
+    let tilt = crate::navigation::vertical_tilt_mean_m(nav, time_s, &ori95.x, &ori95.y);
+    vertical::apply(
+        position,
+        nav,
+        fs,
+        time_s,
+        sources,
+        [&ori95.x, &ori95.y],
+        &tilt,
+    );
+}
+
+/// With gravity: the second-order tilt term's mean (`position_error_mean_m`), the
 /// analysis' domain (`linear_analysis_valid_until_s`) and, when an output time passes it, the
 /// warning.
-pub(crate) fn apply_linear_domain(b: &mut NoiseBudget, nav: &crate::navigation::Navigation) {
+pub(crate) fn apply_linear_domain(
+    b: &mut NoiseBudget,
+    nav: &crate::navigation::Navigation,
+    mean_z: Option<Vec<f64>>,
+) {
     if nav.gravity_m_s2.is_none() {
         return;
     }
     let ori = &b.orientation_error_p95_rad;
-    let mean = crate::navigation::vertical_tilt_mean_m(nav, &b.time_s, &ori.x, &ori.y);
-    let [x, y, z] = crate::navigation::linear_domain_s(
-        &b.time_s,
-        [&ori.x, &ori.y],
-        &b.position_error_p95_m.z,
-        &mean,
-    );
+    let mean = mean_z.unwrap_or_else(|| {
+        crate::navigation::vertical_tilt_mean_m(nav, &b.time_s, &ori.x, &ori.y)
+            .into_iter()
+            .map(|v| -v.abs())
+            .collect()
+    });
+    let [x, y, z] = crate::navigation::linear_domain_s(&b.time_s, [&ori.x, &ori.y]);
     let zeros = vec![0.0; b.time_s.len()];
     b.position_error_mean_m = Some(Axes {
         x: zeros.clone(),
@@ -1749,15 +1804,13 @@ pub(crate) fn linear_domain_warning(until: &[Option<f64>; 3]) -> Option<String> 
         let f = |t: &Option<f64>| t.map_or("holds throughout".to_string(), |t| format!("ends at {t:.4} s"));
         format!(
             "the linear analysis of navigation on Earth ends within the record (x: {}, y: {}, z: {}; \
-             where the tilt 95 % bound reaches {} rad, or the vertical's second-order tilt \
-             term g(θx² + θy²)/2 reaches {} of its bound): the position and orientation bounds \
+             where the tilt 95 % bound reaches {} rad): the position and orientation bounds \
              beyond are outside its domain (`gfins check --gravity` simulates the navigator \
              as built)",
             f(&until[0]),
             f(&until[1]),
             f(&until[2]),
             crate::navigation::DOMAIN_TILT_RAD,
-            crate::navigation::DOMAIN_VERTICAL_FRACTION,
         )
     })
 }

@@ -40,7 +40,7 @@ pub(crate) const NODES: usize = 24;
 pub(crate) const KEPT: usize = 16;
 
 /// `D` at a fractional lag `x` (in samples) by linear interpolation (D(0) = 0).
-fn d_at(d: &[f64], x: f64) -> f64 {
+pub(crate) fn d_at(d: &[f64], x: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }

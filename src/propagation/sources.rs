@@ -497,10 +497,22 @@ pub fn predict_sensors(
             crate::navigation::bounds(&gains, &est.quadratic, &settings.navigation),
             &settings.navigation,
         );
-        (pos95, None, ori95, tilt95)
+        let mut position = super::IntegralBounds::gaussian(pos95);
+        let tilt: Vec<_> = (0..n_src)
+            .map(|s| single[s].tilt_source(&c[s], 1.0))
+            .collect();
+        super::earth_vertical(
+            &mut position,
+            &settings.navigation,
+            settings.record.sample_rate_hz(),
+            &p0.time_s,
+            &tilt,
+            &ori95,
+        );
+        (position, None, ori95, tilt95)
     } else {
         (
-            super::Axes::from_fn(|a| bound(&|s| p[s][a][a])),
+            super::IntegralBounds::gaussian(super::Axes::from_fn(|a| bound(&|s| p[s][a][a]))),
             Some(super::Axes::from_fn(|a| velocity_bound(&|s| p[s][a][a]))),
             super::Axes::from_fn(|a| bound(&|s| c[s][a][a])),
             None,
@@ -516,6 +528,7 @@ pub fn predict_sensors(
         angular_velocity,
     };
     let g0 = p0.gains(array, 1.0)?;
+    let mean_z = pos95.mean_z.clone();
     let mut b = p0.assemble(
         models.models[models.of_sensor[0]].clone(),
         array,
@@ -523,7 +536,7 @@ pub fn predict_sensors(
         spectra,
         allan,
         super::Stage4 {
-            position: super::IntegralBounds::gaussian(pos95),
+            position: pos95,
             velocity: vel95.map(super::IntegralBounds::gaussian),
             ori95,
             tilt95,
@@ -569,7 +582,7 @@ pub fn predict_sensors(
     {
         b.warnings.retain(|x| *x != w);
     }
-    super::apply_linear_domain(&mut b, &settings.navigation);
+    super::apply_linear_domain(&mut b, &settings.navigation, mean_z);
     // Source 0's budget carries its own warnings: each once.
     let mut seen = std::collections::HashSet::new();
     b.warnings.retain(|w| seen.insert(w.clone()));

@@ -1149,10 +1149,7 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
             if at_output {
                 if let Some((s, rest)) = &strap {
                     let t = true_at(idx, rest);
-                    for c in 0..3 {
-                        pos[0][c] = s.velocity[c] - t.velocity[c];
-                        pos[1][c] = s.position[c] - t.position[c];
-                    }
+                    pos = s.navigation_error(&t, &earth.gravity);
                     theta = s.orientation_error(&t, &earth.gravity);
                 }
             }

@@ -215,6 +215,30 @@ impl State {
         self.accel = aw;
     }
 
+    /// The velocity and position errors of `self` (the navigator) against `truth`: the
+    /// horizontal components in the start's frame, the vertical ones as the altitude's (the
+    /// distance from the Earth's centre, and its rate) with a point-mass Earth, so that a
+    /// horizontal error does not read as a vertical `−(x² + y²)/2R` of the start's frame.
+    pub(crate) fn navigation_error(&self, truth: &State, gravity: &Gravity) -> [Vec3; 2] {
+        let mut dv: Vec3 = std::array::from_fn(|c| self.velocity[c] - truth.velocity[c]);
+        let mut dp: Vec3 = std::array::from_fn(|c| self.position[c] - truth.position[c]);
+        if let Some(r) = gravity.radius_m {
+            let radial = |s: &State| {
+                let q = [s.position[0], s.position[1], r + s.position[2]];
+                let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
+                let rate = (q[0] * s.velocity[0] + q[1] * s.velocity[1] + q[2] * s.velocity[2]) / n;
+                // |q| − r without the cancellation of a large radius.
+                let h = (q[0] * q[0] + q[1] * q[1] + s.position[2] * (2.0 * r + s.position[2]))
+                    / (n + r);
+                (h, rate)
+            };
+            let ((hn, vn), (ht, vt)) = (radial(self), radial(truth));
+            dp[2] = hn - ht;
+            dv[2] = vn - vt;
+        }
+        [dv, dp]
+    }
+
     /// The orientation error of `self` (the navigator) against `truth`, in the level frames
     /// (module docs).
     pub(crate) fn orientation_error(&self, truth: &State, gravity: &Gravity) -> Vec3 {

@@ -66,7 +66,7 @@ fn white_noise_position_follows_the_t3_and_t7_laws() {
         assert_rel("tilt part", sd(tp.x[i]), tilt.sqrt(), 0.01);
         assert_rel(
             "vertical",
-            sd(earth.position_error_p95_m.z[i]),
+            sd(earth.position_error_direct_p95_m.z[i]),
             lin.sqrt(),
             0.01,
         );
@@ -150,8 +150,23 @@ fn initial_tilt_error_grows_as_g_sigma_t2_over_2_and_schuler_bounds_it() {
             (earth.orientation_error_p95_rad.y[i] - th).abs() <= 1e-6 * P95_FACTOR * sigma,
             "tilt t={t}"
         );
-        // No tilt error in the vertical channel (flat: the noise alone).
-        assert!(flat.position_error_p95_m.z[i] < 1e-6 * x);
+        // The vertical has none of the first-order tilt (flat: the noise alone), and its
+        // second-order term `−(g/2)(θx₀² + θy₀²)·t²/2 = −(gσ²t²/4)·χ²₂`, whose 95 % point is
+        // `gσ²t²·ln 20/2` (measured within 3e-6).
+        assert!(flat.position_error_direct_p95_m.z[i] < 1e-6 * x);
+        assert_rel(
+            "vertical, second order",
+            flat.position_error_p95_m.z[i],
+            G * sigma * sigma * t * t * 20f64.ln() / 2.0,
+            1e-4,
+        );
+        let mean = flat.position_error_mean_m.as_ref().unwrap();
+        assert_rel(
+            "its mean",
+            mean.z[i],
+            -G * sigma * sigma * t * t / 2.0,
+            1e-4,
+        );
     }
     // The Schuler loop bounds the tilt's position error at 2gθ₀/ω_s² (≈ 12.7 km per mrad).
     let most = earth
@@ -351,10 +366,57 @@ fn second_order_tilt_mean_and_domain_match_closed_forms() {
         checked += 1;
     }
     assert!(checked > 10);
+    // The tilt stays below 0.1 rad over the 1000 s: the analysis holds on every axis.
     let d = b.linear_analysis_valid_until_s.as_ref().unwrap();
-    let want = (0.1 * P95_FACTOR * (g0 / 12.0).sqrt() * 15.0 / (G * g0)).powf(1.0 / 3.5);
-    assert_rel("domain z", d.z.unwrap(), want, 5e-3);
-    assert!(d.x.is_none() && d.y.is_none());
+    assert!(d.x.is_none() && d.y.is_none() && d.z.is_none());
+    // The vertical's distribution against a seeded sample of its definition, built apart
+    // from the engine: X + Q, X ~ N(0, σ_d²) (the direct bound), Q = −(g/2)Σ∫(t − u)θ² du
+    // with θ_x, θ_y independent integrals of Brownian motions whose variance at t is the
+    // engine's tilt (white angular acceleration: Var θ(u) ∝ u³), on 400 trapezoid steps;
+    // 20 000 draws, the sample quantiles' standard error ~1 %: within 4 %.
+    let mut rng = gfins::simulate::rng::Stream::new(5, 0);
+    for t_out in [100.0, 300.0] {
+        let i = b.time_s.iter().position(|&t| t >= t_out).unwrap();
+        let t = b.time_s[i];
+        let var_t = (b.orientation_error_p95_rad.x[i] / P95_FACTOR).powi(2);
+        let sd_d = b.position_error_direct_p95_m.z[i] / P95_FACTOR;
+        // Var θ(u) = 2s²u³/3 for Var W(u) = 2s²u.
+        let s2 = 1.5 * var_t / t.powi(3);
+        let steps = 400;
+        let h = t / steps as f64;
+        let mut draws: Vec<f64> = (0..20_000)
+            .map(|_| {
+                let mut q = 0.0;
+                for _ in 0..2 {
+                    let (mut w, mut th) = (0.0f64, 0.0f64);
+                    let mut prev = 0.0;
+                    for k in 1..=steps {
+                        let w1 = w + (2.0 * s2 * h).sqrt() * rng.normal();
+                        th += 0.5 * h * (w + w1);
+                        w = w1;
+                        let u = k as f64 * h;
+                        let f = (t - u) * th * th;
+                        q += 0.5 * h * (prev + f);
+                        prev = f;
+                    }
+                }
+                (sd_d * rng.normal() - 0.5 * G * q).abs()
+            })
+            .collect();
+        draws.sort_by(f64::total_cmp);
+        assert_rel(
+            "vertical p95",
+            b.position_error_p95_m.z[i],
+            draws[19_000],
+            0.04,
+        );
+        assert_rel(
+            "vertical p50",
+            b.position_error_p50_m.z[i],
+            draws[10_000],
+            0.04,
+        );
+    }
     // Without gravity: neither.
     let plain = predict(&m, &cube, &Settings::new(record)).unwrap();
     assert!(plain.linear_analysis_valid_until_s.is_none() && plain.position_error_mean_m.is_none());
@@ -546,17 +608,19 @@ fn cli_gravity_flags_and_keys() {
     assert_eq!(last("position_error_tilt_p95_m", "z"), 0.0);
     // The domain per axis and the second-order mean (vertical only), and the warning.
     let d = &v["linear_analysis_valid_until_s"];
-    assert!(d["z"].as_f64().unwrap() < d["x"].as_f64().unwrap());
+    // z, which carries the second-order tilt term, ends with the tilt's domain.
+    assert_eq!(d["z"].as_f64(), d["x"].as_f64());
+    assert!(last("position_error_p95_m", "z") > last("position_error_direct_p95_m", "z"));
     assert!(last("position_error_mean_m", "z") < 0.0);
     assert_eq!(last("position_error_mean_m", "x"), 0.0);
     assert!(v["warnings"].as_array().unwrap().iter().any(|w| w
         .as_str()
         .unwrap()
         .contains("linear analysis of navigation on Earth ends within the record")));
-    // The table says where the domain ends and marks the crossings past it (LF's orientation
+    // The table says where the domain ends and marks the crossings past it (HF's orientation
     // reaches 2π long after the tilt passes 0.1 rad).
     let table = gfins()
-        .args(["predict", "lf", "--gravity", "--duration-s", "2000"])
+        .args(["predict", "hf", "--gravity"])
         .output()
         .unwrap();
     let table = String::from_utf8(table.stdout).unwrap();
