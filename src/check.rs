@@ -10,11 +10,12 @@
 //!   `½·sem/mean` of the variance.
 //! * Bounds (with gravity or initial-condition errors only): at every output time from 20
 //!   samples on, the simulated 95th percentile of |orientation error| (every axis) and, with
-//!   gravity, of the horizontal |position error| over the predicted 95 % bound, with the
-//!   Allan tolerance; uncertainty `0.95/√R` (the sample quantile of |N(0, σ²)|). Where no
-//!   tilt term dominates (the vertical channel; any axis without gravity) the leakage's
-//!   non-Gaussian position errors take over at long times and the Gaussian bound is not a
-//!   prediction of the percentile (docs/validation.md).
+//!   gravity, of |position error| (every axis: the tilt's first-order term on the horizontal
+//!   ones, its second-order one on the vertical) over the predicted 95 % bound, with the
+//!   Allan tolerance; uncertainty `0.95/√R` (the sample quantile of |N(0, σ²)|). Without
+//!   gravity no tilt term dominates: the leakage's non-Gaussian position errors take over at
+//!   long times and the navigation's Gaussian bound is not a prediction of the percentile
+//!   (docs/validation.md).
 //!
 //! A comparison fails when `|ratio − 1|` exceeds its tolerance: 0.20 for PSD bands and 0.15
 //! for Allan deviations by default — the agreement the engine is built to (docs/validation.md

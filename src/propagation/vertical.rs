@@ -364,21 +364,32 @@ impl Context<'_> {
             (a, b)
         };
         let (mx, my) = (means(&sx), means(&sy));
-        let form_eigen = |sigma: DMatrix<f64>| -> Vec<f64> {
-            let e = SymmetricEigen::new(sigma);
-            let dim = e.eigenvalues.len();
-            // A = VΛ^½, B = AᵀMA.
-            let mut a = e.eigenvectors;
-            for (q, mut col) in a.column_iter_mut().enumerate() {
-                col *= e.eigenvalues[q].max(0.0).sqrt();
+        // The eigenvalues of MΣ: those of LᵀML for Σ = LLᵀ (a jitter of 1e-12 of the mean
+        // variance keeps the Cholesky factor of a nearly singular Σ real), by eigenvalues only.
+        let form_eigen = |mut sigma: DMatrix<f64>| -> Vec<f64> {
+            let dim = sigma.nrows();
+            let jitter = 1e-12 * sigma.trace().max(0.0) / dim as f64;
+            for p in 0..dim {
+                sigma[(p, p)] += jitter;
             }
-            let mut ma = a.clone();
-            for (r, mut row) in ma.row_iter_mut().enumerate() {
+            let l = match sigma.clone().cholesky() {
+                Some(c) => c.unpack(),
+                None => {
+                    // Not positive: Λ^½ from the eigen-decomposition.
+                    let e = SymmetricEigen::new(sigma);
+                    let mut a = e.eigenvectors;
+                    for (q, mut col) in a.column_iter_mut().enumerate() {
+                        col *= e.eigenvalues[q].max(0.0).sqrt();
+                    }
+                    a
+                }
+            };
+            let mut ml = l.clone();
+            for (r, mut row) in ml.row_iter_mut().enumerate() {
                 row *= weight(r);
             }
-            let b = a.transpose() * ma;
-            debug_assert_eq!(b.nrows(), dim);
-            SymmetricEigen::new(b).eigenvalues.iter().copied().collect()
+            let b = l.transpose() * ml;
+            b.symmetric_eigenvalues().iter().copied().collect()
         };
         let kappa = if axes.len() == 2 {
             let c = scaled(&block(0, 1), &fx, &fy);
@@ -472,8 +483,7 @@ fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
     };
     let half_g = 0.5 * nav.gravity();
     let eig = |m: DMatrix<f64>| -> Vec<f64> {
-        SymmetricEigen::new(m)
-            .eigenvalues
+        m.symmetric_eigenvalues()
             .iter()
             .map(|v| half_g * v.max(0.0))
             .collect()
