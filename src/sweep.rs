@@ -16,12 +16,17 @@
 //!
 //! Axes (and base keys, except the lists): `model`, `array`, `estimator`, `half_size_m`,
 //! `noise_scale`, `sample_rate_hz`, `duration_s`, `leakage`, `motion_scale` (multiplies the
-//! motion's amplitudes) and `motion` (a motion TOML file). Rows follow the axes in the order
+//! motion's amplitudes), `motion` (a motion TOML file), and navigation on Earth:
+//! `gravity_m_s2` (0: none, the default; 9.80665 as `--gravity`), `schuler` (true, the
+//! default, or false as `--no-schuler`), `initial_tilt_error_rad` and
+//! `initial_angular_velocity_error_rad_s`. Rows follow the axes in the order
 //! written, the last fastest. Columns: the axis values under their own names; then for
 //! `linear_acceleration_adev` and `angular_velocity_adev`, per axis x, y, z, per τ,
 //! `<quantity>_<axis>_tau_<τ>s` (τ as Rust's `{}` prints it: `1`, `0.5`, `100`); then
 //! `position_error_p95_reaches_1m_s_<axis>`, `orientation_error_p95_reaches_2pi_s_<axis>`,
-//! `leakage_crossover_hz_<axis>` (empty where not reached) and `warnings`. Every value is what
+//! `leakage_crossover_hz_<axis>` (empty where not reached),
+//! `linear_analysis_valid_until_s_<axis>` (with gravity; empty without, or where the analysis
+//! holds at every output time) and `warnings`. Every value is what
 //! `gfins predict` gives for that design (the engine is prepared once per model, record,
 //! leakage and motion, [`Predictor`], and each design is a [`Predictor::summary`]).
 
@@ -53,7 +58,7 @@ pub const ENGINE_BATCH_BYTES: f64 = (1u64 << 30) as f64;
 pub const MAX_DESIGNS: usize = 1_000_000;
 
 /// The names an axis (or base key) may have.
-pub const AXES: [&str; 10] = [
+pub const AXES: [&str; 14] = [
     "model",
     "array",
     "estimator",
@@ -64,13 +69,32 @@ pub const AXES: [&str; 10] = [
     "leakage",
     "motion_scale",
     "motion",
+    "gravity_m_s2",
+    "schuler",
+    "initial_tilt_error_rad",
+    "initial_angular_velocity_error_rad_s",
 ];
 
 fn is_numeric(name: &str) -> bool {
     matches!(
         name,
-        "half_size_m" | "noise_scale" | "sample_rate_hz" | "duration_s" | "motion_scale"
+        "half_size_m"
+            | "noise_scale"
+            | "sample_rate_hz"
+            | "duration_s"
+            | "motion_scale"
+            | "gravity_m_s2"
+            | "initial_tilt_error_rad"
+            | "initial_angular_velocity_error_rad_s"
     )
+}
+
+/// A TOML boolean where a key takes one (`schuler`), as the text `true` or `false`.
+fn boolean(key: &str, v: &toml::Value) -> Option<Value> {
+    match v {
+        toml::Value::Boolean(b) if key == "schuler" => Some(Value::Text(b.to_string())),
+        _ => None,
+    }
 }
 
 /// One value of a design parameter.
@@ -116,6 +140,10 @@ struct SweepFile {
     leakage: Option<toml::Spanned<toml::Value>>,
     motion_scale: Option<toml::Spanned<toml::Value>>,
     motion: Option<toml::Spanned<toml::Value>>,
+    gravity_m_s2: Option<toml::Spanned<toml::Value>>,
+    schuler: Option<toml::Spanned<toml::Value>>,
+    initial_tilt_error_rad: Option<toml::Spanned<toml::Value>>,
+    initial_angular_velocity_error_rad_s: Option<toml::Spanned<toml::Value>>,
     record: Option<RecordSection>,
     axes: Option<toml::Spanned<toml::Table>>,
     outputs: Option<OutputsSection>,
@@ -177,6 +205,9 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
     let at = |span: std::ops::Range<usize>, key: &str| format!("{file}:{}: {key}", line(span));
     let scalar = |key: &str, v: &toml::Spanned<toml::Value>| -> Result<Value> {
         let where_ = at(v.span(), key);
+        if let Some(b) = boolean(key, v.get_ref()) {
+            return Ok(b);
+        }
         match (is_numeric(key), v.get_ref()) {
             (true, toml::Value::Float(x)) => Ok(Value::Num(*x)),
             (true, toml::Value::Integer(i)) => Ok(Value::Num(*i as f64)),
@@ -201,6 +232,13 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
         ("leakage", &raw.leakage),
         ("motion_scale", &raw.motion_scale),
         ("motion", &raw.motion),
+        ("gravity_m_s2", &raw.gravity_m_s2),
+        ("schuler", &raw.schuler),
+        ("initial_tilt_error_rad", &raw.initial_tilt_error_rad),
+        (
+            "initial_angular_velocity_error_rad_s",
+            &raw.initial_angular_velocity_error_rad_s,
+        ),
     ] {
         if let Some(v) = v {
             base.push((key.to_string(), scalar(key, v)?));
@@ -305,6 +343,9 @@ fn line_of_key(text: &str, from: usize, key: &str) -> Option<usize> {
 /// An axis: a list of values, or `{ from, to, points, spacing }` for a numeric one.
 fn axis_values(key: &str, v: &toml::Value) -> std::result::Result<Vec<Value>, String> {
     let one = |x: &toml::Value| -> std::result::Result<Value, String> {
+        if let Some(b) = boolean(key, x) {
+            return Ok(b);
+        }
         match (is_numeric(key), x) {
             (true, toml::Value::Float(f)) => Ok(Value::Num(*f)),
             (true, toml::Value::Integer(i)) => Ok(Value::Num(*i as f64)),
@@ -417,6 +458,7 @@ pub fn output_columns(tau_s: &[f64]) -> Vec<String> {
         "position_error_p95_reaches_1m_s",
         "orientation_error_p95_reaches_2pi_s",
         "leakage_crossover_hz",
+        "linear_analysis_valid_until_s",
     ] {
         for a in ["x", "y", "z"] {
             c.push(format!("{q}_{a}"));
@@ -485,6 +527,7 @@ struct EngineKey {
     leakage: String,
     motion: Option<String>,
     motion_scale_bits: u64,
+    navigation: [u64; 4],
 }
 
 /// Runs a sweep; `progress` is called with the number of designs done.
@@ -603,7 +646,32 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             }
             None => None,
         };
+        let gravity = num(d, "gravity_m_s2").unwrap_or(0.0);
+        let schuler = match text(d, "schuler").unwrap_or("true") {
+            "true" => true,
+            "false" => false,
+            other => {
+                return Err(in_design(
+                    i,
+                    Error::invalid("schuler", format!("{other:?}: use true or false")),
+                ))
+            }
+        };
+        let navigation = crate::navigation::Navigation {
+            gravity_m_s2: (gravity != 0.0).then_some(gravity),
+            schuler,
+            initial_tilt_error_rad: num(d, "initial_tilt_error_rad").unwrap_or(0.0),
+            initial_angular_velocity_error_rad_s: num(d, "initial_angular_velocity_error_rad_s")
+                .unwrap_or(0.0),
+        };
+        navigation.validate().map_err(|e| in_design(i, e))?;
         let key = EngineKey {
+            navigation: [
+                gravity.to_bits(),
+                u64::from(schuler),
+                navigation.initial_tilt_error_rad.to_bits(),
+                navigation.initial_angular_velocity_error_rad_s.to_bits(),
+            ],
             model: m.to_string(),
             fs_bits: fs.to_bits(),
             t_bits: t.to_bits(),
@@ -620,7 +688,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                     leakage,
                     tau_s: Some(spec.tau_s.clone()),
                     motion,
-                    navigation: Default::default(),
+                    navigation,
                 });
                 keys.len() - 1
             }
@@ -746,6 +814,13 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             for a in 0..3 {
                 row.push(q.get(a).map_or(Cell::Empty, Cell::Num));
             }
+        }
+        for a in 0..3 {
+            let until = summary
+                .linear_analysis_valid_until_s
+                .as_ref()
+                .and_then(|d| *d.get(a));
+            row.push(until.map_or(Cell::Empty, Cell::Num));
         }
         row.push(Cell::Text(summary.warnings.join("; ")));
         let c = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

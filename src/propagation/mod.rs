@@ -456,6 +456,9 @@ pub struct DesignSummary {
     pub leakage_crossover_hz: Axes<Option<f64>>,
     /// Feedback index of the angular rows.
     pub feedback_index: f64,
+    /// With gravity, per axis, where the analysis of navigation on Earth ends, s
+    /// ([`NoiseBudget::linear_analysis_valid_until_s`]).
+    pub linear_analysis_valid_until_s: Option<Axes<Option<f64>>>,
     /// Warnings (one line each).
     pub warnings: Vec<String>,
 }
@@ -471,6 +474,7 @@ impl DesignSummary {
             orientation_error_p95_reaches_2pi_s: b.orientation_error_p95_reaches_2pi_s.clone(),
             leakage_crossover_hz: b.leakage_crossover_hz.clone(),
             feedback_index: b.feedback_index,
+            linear_analysis_valid_until_s: b.linear_analysis_valid_until_s.clone(),
             warnings: b.warnings.clone(),
         }
     }
@@ -963,6 +967,13 @@ impl Predictor {
             motion.iter().flatten().flatten(),
         ));
         warnings.extend(motion_adev_warning(&self.settings));
+        // On Earth the domain, from the tilt bounds, and its warning, as the budget's.
+        let domain = self.settings.navigation.gravity_m_s2.map(|_| {
+            let d = crate::navigation::linear_domain_s(&self.time_s, [&ori95.x, &ori95.y]);
+            warnings.extend(linear_domain_warning(&d));
+            let [x, y, z] = d;
+            Axes { x, y, z }
+        });
         let [la, lb, lc] = allan.linear_acceleration;
         let [wa, wb, wc] = allan.angular_velocity;
         Ok(DesignSummary {
@@ -981,6 +992,7 @@ impl Predictor {
             orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
             leakage_crossover_hz: crossover,
             feedback_index,
+            linear_analysis_valid_until_s: domain,
             warnings,
         })
     }
@@ -992,9 +1004,26 @@ impl Predictor {
     fn summary_bounds(&self, g: &Gains) -> (Axes<Option<f64>>, Axes<Vec<f64>>, bool) {
         let reach =
             |v: &Axes<Vec<f64>>| Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), 1.0));
-        if self.nav.is_some() {
-            let st = self.bounds(g, false);
-            return (reach(&st.position.p95), st.ori95, false);
+        if let Some(k) = &self.nav {
+            // The vertical's second-order bound only around its crossing.
+            let nav = &self.settings.navigation;
+            let (pos95, ori95, _) = self.nav_gaussian(k, g);
+            let mut r = reach(&pos95);
+            if nav.gravity_m_s2.is_some() {
+                let tilt =
+                    crate::navigation::vertical_tilt_mean_m(nav, &self.time_s, &ori95.x, &ori95.y);
+                r.z = vertical::first_crossing(
+                    nav,
+                    self.settings.record.sample_rate_hz(),
+                    &self.time_s,
+                    &[self.tilt_source(&g.c, g.k2)],
+                    [&ori95.x, &ori95.y],
+                    &tilt,
+                    &pos95.z,
+                    1.0,
+                );
+            }
+            return (r, ori95, false);
         }
         let bound = |unit: &[f64], gain: f64| p95_bound(unit, gain * g.k2);
         let ori95 = Axes::from_fn(|a| bound(&self.unit_var, g.c[a][a]));
@@ -1196,6 +1225,27 @@ impl Predictor {
         Ok(out)
     }
 
+    /// The navigation bounds of the linear analysis (Gaussian): position, orientation and,
+    /// with gravity, the tilt's part of the position.
+    #[allow(clippy::type_complexity)]
+    fn nav_gaussian(
+        &self,
+        k: &crate::navigation::NavKernels,
+        g: &Gains,
+    ) -> (Axes<Vec<f64>>, Axes<Vec<f64>>, Option<Axes<Vec<f64>>>) {
+        let p = g.p.map(|r| r.map(|v| v * g.k2));
+        let source = crate::navigation::SourceGains {
+            kernels: k,
+            double_integral: &self.unit_var,
+            p,
+        };
+        let nav = &self.settings.navigation;
+        nav_axes(
+            crate::navigation::bounds(&[source], &g.est.quadratic, nav),
+            nav,
+        )
+    }
+
     /// Stage 4, bounds: the position, velocity and orientation bounds at `time_s`. Without
     /// gravity or initial errors, the direct noise's integrals from zero (Gaussian) and, with
     /// the finite-record structure function, the leakage's ([`position_distribution`]); with
@@ -1204,17 +1254,8 @@ impl Predictor {
     /// (The velocity's only `with_velocity`: a trade study's summary has none.)
     fn bounds(&self, g: &Gains, with_velocity: bool) -> Stage4 {
         if let Some(k) = &self.nav {
-            let p = g.p.map(|r| r.map(|v| v * g.k2));
-            let source = crate::navigation::SourceGains {
-                kernels: k,
-                double_integral: &self.unit_var,
-                p,
-            };
             let nav = &self.settings.navigation;
-            let (pos95, ori95, tilt95) = nav_axes(
-                crate::navigation::bounds(&[source], &g.est.quadratic, nav),
-                nav,
-            );
+            let (pos95, ori95, tilt95) = self.nav_gaussian(k, g);
             let mut position = IntegralBounds::gaussian(pos95);
             earth_vertical(
                 &mut position,

@@ -151,13 +151,11 @@ pub(crate) fn apply(
     ori95: [&[f64]; 2],
     mean_tilt: &[f64],
 ) {
-    let g = nav.gravity();
-    if g == 0.0 || time_s.is_empty() {
+    if nav.gravity() == 0.0 || time_s.is_empty() {
         return;
     }
     let integrals: Vec<Integrals<'_>> = sources.iter().map(|s| Integrals::new(s.d, fs)).collect();
-    let tilt_var: [Vec<f64>; 2] =
-        ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect());
+    let tilt_var = tilt_variances(ori95);
     let ctx = Context {
         nav,
         fs,
@@ -166,45 +164,10 @@ pub(crate) fn apply(
         time_s,
         tilt_var: &tilt_var,
     };
+    let direct = &position.direct_p95.z;
     let out: Vec<(f64, f64, f64)> = (0..time_s.len())
         .into_par_iter()
-        .map(|i| {
-            let t = time_s[i];
-            let var_x = (position.direct_p95.z[i] / P95_FACTOR).powi(2);
-            let tilt = mean_tilt[i].abs();
-            // A one-signed form's variance is at most 2·mean²: below these the Gaussian holds
-            // (and the centripetal term is smaller still).
-            if tilt <= 1e-3 * var_x.sqrt() || t <= 0.0 {
-                let sd = var_x.sqrt();
-                return (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt);
-            }
-            let centripetal =
-                nav.schuler_on() && g * t * t * nav.inverse_radius() >= CENTRIPETAL_FROM;
-            let (kappa, mean) = if centripetal {
-                // Scaled so that the tilt term's mean is the fine grid's.
-                let (k, tilt_disc, cent_disc) = ctx.schuler(t);
-                let r = if tilt_disc > 0.0 {
-                    tilt / tilt_disc
-                } else {
-                    1.0
-                };
-                (
-                    k.iter().map(|v| v * r).collect::<Vec<f64>>(),
-                    r * (tilt_disc - cent_disc),
-                )
-            } else {
-                let c = ctx.flat(t);
-                let sum: f64 = c.iter().sum();
-                let c = if sum > 0.0 {
-                    c.iter().map(|v| v * tilt / sum).collect()
-                } else {
-                    vec![tilt]
-                };
-                (c, tilt)
-            };
-            let (p50, p95) = abs_quantiles(var_x, &kappa);
-            (p50, p95, -mean)
-        })
+        .map(|i| ctx.at(i, direct[i], mean_tilt[i]))
         .collect();
     let gaussian = P95_FACTOR / MEDIAN_ABS_NORMAL;
     position.non_gaussian_from_s.z = out
@@ -214,6 +177,69 @@ pub(crate) fn apply(
     position.p50.z = out.iter().map(|v| v.0).collect();
     position.p95.z = out.iter().map(|v| v.1).collect();
     position.mean_z = Some(out.iter().map(|v| v.2).collect());
+}
+
+/// The first time the vertical 95 % point of [`apply`] reaches `level`, as
+/// [`super::crossing_time_s`] of its `p95.z` gives it, found by bisection over the output
+/// times (the point grows with time): what a trade study's summary needs, at ~log₂ of the
+/// times' cost. `direct_z` is X's 95 % bound.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn first_crossing(
+    nav: &Navigation,
+    fs: f64,
+    time_s: &[f64],
+    sources: &[TiltSource<'_>],
+    ori95: [&[f64]; 2],
+    mean_tilt: &[f64],
+    direct_z: &[f64],
+    level: f64,
+) -> Option<f64> {
+    if nav.gravity() == 0.0 {
+        return super::crossing_time_s(time_s, direct_z, level);
+    }
+    let integrals: Vec<Integrals<'_>> = sources.iter().map(|s| Integrals::new(s.d, fs)).collect();
+    let tilt_var = tilt_variances(ori95);
+    let ctx = Context {
+        nav,
+        fs,
+        sources,
+        integrals: &integrals,
+        time_s,
+        tilt_var: &tilt_var,
+    };
+    let memo = std::cell::RefCell::new(vec![None; time_s.len()]);
+    let p95 = |i: usize| -> f64 {
+        if let Some(v) = memo.borrow()[i] {
+            return v;
+        }
+        let v = ctx.at(i, direct_z[i], mean_tilt[i]).1;
+        memo.borrow_mut()[i] = Some(v);
+        v
+    };
+    let n = time_s.len();
+    if n == 0 || p95(n - 1) < level {
+        return None;
+    }
+    // The first index at or above the level.
+    let (mut lo, mut hi) = (0usize, n - 1);
+    if p95(0) >= level {
+        return Some(time_s[0]);
+    }
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if p95(mid) >= level {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let (v0, v1) = (p95(hi - 1), p95(hi));
+    let (t0, t1) = (time_s[hi - 1], time_s[hi]);
+    Some(t0 + (level - v0) / (v1 - v0) * (t1 - t0))
+}
+
+fn tilt_variances(ori95: [&[f64]; 2]) -> [Vec<f64>; 2] {
+    ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect())
 }
 
 /// What the eigenvalues at one time need.
@@ -227,6 +253,47 @@ struct Context<'a> {
 }
 
 impl Context<'_> {
+    /// `(p50, p95, mean)` of the vertical at output time `i`: X's 95 % bound `direct`, the tilt
+    /// term's mean `mean_tilt`.
+    fn at(&self, i: usize, direct: f64, mean_tilt: f64) -> (f64, f64, f64) {
+        let nav = self.nav;
+        let g = nav.gravity();
+        let t = self.time_s[i];
+        let var_x = (direct / P95_FACTOR).powi(2);
+        let tilt = mean_tilt.abs();
+        // A one-signed form's variance is at most 2·mean²: below these the Gaussian holds
+        // (and the centripetal term is smaller still).
+        if tilt <= 1e-3 * var_x.sqrt() || t <= 0.0 {
+            let sd = var_x.sqrt();
+            return (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt);
+        }
+        let centripetal = nav.schuler_on() && g * t * t * nav.inverse_radius() >= CENTRIPETAL_FROM;
+        let (kappa, mean) = if centripetal {
+            // Scaled so that the tilt term's mean is the fine grid's.
+            let (k, tilt_disc, cent_disc) = self.schuler(t);
+            let r = if tilt_disc > 0.0 {
+                tilt / tilt_disc
+            } else {
+                1.0
+            };
+            (
+                k.iter().map(|v| v * r).collect::<Vec<f64>>(),
+                r * (tilt_disc - cent_disc),
+            )
+        } else {
+            let c = self.flat(t);
+            let sum: f64 = c.iter().sum();
+            let c = if sum > 0.0 {
+                c.iter().map(|v| v * tilt / sum).collect()
+            } else {
+                vec![tilt]
+            };
+            (c, tilt)
+        };
+        let (p50, p95) = abs_quantiles(var_x, &kappa);
+        (p50, p95, -mean)
+    }
+
     /// The engine's tilt variance of `axis` at u.
     fn engine_var(&self, axis: usize, u: f64) -> f64 {
         crate::navigation::tilt_variance_at(self.time_s, &self.tilt_var[axis], u)

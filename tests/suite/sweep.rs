@@ -27,12 +27,39 @@ fn single(
     motion_scale: Option<f64>,
     tau_s: &[f64],
 ) -> gfins::NoiseBudget {
+    single_on(
+        model,
+        array,
+        half,
+        k,
+        Record::new(fs, t).unwrap(),
+        leakage,
+        motion_scale,
+        tau_s,
+        Default::default(),
+    )
+}
+
+/// [`single`] with navigation on Earth.
+#[allow(clippy::too_many_arguments)]
+fn single_on(
+    model: &str,
+    array: Option<&str>,
+    half: Option<f64>,
+    k: f64,
+    record: Record,
+    leakage: LeakageModel,
+    motion_scale: Option<f64>,
+    tau_s: &[f64],
+    navigation: gfins::navigation::Navigation,
+) -> gfins::NoiseBudget {
     let m = load_model(model.as_ref()).unwrap().scaled(k).unwrap();
     let a = match array {
         Some(a) => load_array_spec(a.as_ref()).unwrap().at_size(half).unwrap(),
         None => SensorArray::cube(half.unwrap_or(0.25)).unwrap(),
     };
-    let mut s = Settings::new(Record::new(fs, t).unwrap());
+    let mut s = Settings::new(record);
+    s.navigation = navigation;
     s.leakage = leakage;
     s.tau_s = Some(tau_s.to_vec());
     s.motion = motion_scale.map(|ms| {
@@ -75,6 +102,17 @@ fn check_row(row: &[Cell], first: usize, b: &gfins::NoiseBudget, what: &str) {
             }
             j += 1;
         }
+    }
+    for a in 0..3 {
+        match b
+            .linear_analysis_valid_until_s
+            .as_ref()
+            .and_then(|d| *d.get(a))
+        {
+            Some(v) => close(&row[j], v, "domain"),
+            None => assert_eq!(row[j], Cell::Empty, "{what}"),
+        }
+        j += 1;
     }
     assert_eq!(row[j], Cell::Text(b.warnings.join("; ")), "{what}");
 }
@@ -152,6 +190,58 @@ fn sweep_rows_equal_single_predictions() {
         check_row(row, 1, &b, &format!("motion scale {ms}"));
     }
     assert_ne!(table.rows[0][1], table.rows[1][1]);
+}
+
+#[test]
+fn sweep_rows_on_earth_equal_single_predictions() {
+    // Gravity (off and on), the Schuler loop and an initial tilt error as axes: each row, the
+    // vertical's second-order term and the domain included, equals `predict` of that design.
+    let s = spec(
+        "model = \"hf\"\n[record]\nsample_rate_hz = 20.0\nduration_s = 100.0\n[axes]\n\
+         gravity_m_s2 = [0, 9.80665]\nschuler = [true, false]\n\
+         initial_tilt_error_rad = [0.0, 1e-3]\nhalf_size_m = [0.1, 0.4]\n\
+         [outputs]\ntau_s = [1.0, 10.0]\n",
+    );
+    let table = run_sweep(&s, &quiet).unwrap();
+    assert_eq!(table.rows.len(), 16);
+    let domains = table
+        .columns
+        .iter()
+        .position(|c| c == "linear_analysis_valid_until_s_x")
+        .unwrap();
+    let mut on_earth_ended = 0;
+    for row in &table.rows {
+        let (Cell::Num(g), Cell::Text(sch), Cell::Num(tilt), Cell::Num(h)) =
+            (&row[0], &row[1], &row[2], &row[3])
+        else {
+            panic!("{row:?}")
+        };
+        let nav = gfins::navigation::Navigation {
+            gravity_m_s2: (*g != 0.0).then_some(*g),
+            schuler: sch == "true",
+            initial_tilt_error_rad: *tilt,
+            initial_angular_velocity_error_rad_s: 0.0,
+        };
+        let b = single_on(
+            "hf",
+            None,
+            Some(*h),
+            1.0,
+            Record::new(20.0, 100.0).unwrap(),
+            LeakageModel::FiniteRecord,
+            None,
+            &[1.0, 10.0],
+            nav,
+        );
+        check_row(row, 4, &b, &format!("{row:?}"));
+        if *g == 0.0 {
+            assert_eq!(row[domains], Cell::Empty);
+        } else if matches!(row[domains], Cell::Num(_)) {
+            on_earth_ended += 1;
+        }
+    }
+    // HF's tilt passes 0.1 rad within 100 s for every design on Earth.
+    assert_eq!(on_earth_ended, 8);
 }
 
 #[test]
@@ -249,6 +339,34 @@ fn bad_sweep_files_are_one_line_errors() {
     let err = run_sweep(&s, &quiet).unwrap_err().to_string();
     assert!(
         err.contains("design 2 (noise_scale = -2)") && err.contains("noise_scale"),
+        "{err}"
+    );
+    // Navigation parameters: checked per design, named.
+    for (text, needles) in [
+        (
+            "model = \"lf\"\n[axes]\ngravity_m_s2 = [9.8, -1.0]\n",
+            vec!["design 2 (gravity_m_s2 = -1)", "gravity_m_s2"],
+        ),
+        (
+            "model = \"lf\"\n[axes]\nschuler = [\"maybe\"]\n",
+            vec!["design 1", "schuler", "\"maybe\": use true or false"],
+        ),
+        (
+            "model = \"lf\"\ngravity_m_s2 = 9.8\n[axes]\ninitial_tilt_error_rad = [0.5]\n",
+            vec!["design 1", "initial_tilt_error_rad"],
+        ),
+    ] {
+        let err = run_sweep(&spec(text), &quiet).unwrap_err().to_string();
+        assert!(!err.contains('\n'), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "`{n}` not in: {err}");
+        }
+    }
+    let err = parse_sweep("model = \"lf\"\nschuler = 1\n", "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("s.toml:2: schuler") && err.contains("expected a string"),
         "{err}"
     );
     let s = spec("model = \"nope.toml\"\n");
