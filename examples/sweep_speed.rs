@@ -1,7 +1,8 @@
 //! The sweep benchmark, side by side in one run: 10 000 designs (100 cube half-sizes ×
 //! 100 noise scales on the LF paper record, τ = 1, 10, 100 s) by `gfins::sweep::run_sweep`,
 //! against `gfins::predict` called per design (timed on every 100th design, 100 calls, and
-//! scaled to 10 000: a full loop would take ~30 s). Best of 3 for the sweep.
+//! scaled to 10 000: a full loop would take ~30 s). Best of 3 for the sweep. Then the same
+//! sweep on Earth (`gravity_m_s2 = 9.80665`, the Schuler loop), once.
 //!
 //! Run: `cargo run --release --example sweep_speed`
 
@@ -60,5 +61,15 @@ fn main() -> gfins::Result<()> {
         per_call * 1e3
     );
     println!("ratio: {:.0}x", loop_s / best);
+    let earth = SWEEP.replacen("model = \"lf\"\n", "model = \"lf\"\ngravity_m_s2 = 9.80665\n", 1);
+    let spec = parse_sweep(&earth, "sweep_speed")?;
+    let t = Instant::now();
+    let table = run_sweep(&spec, &|_| {})?;
+    let s = t.elapsed().as_secs_f64();
+    println!(
+        "sweep on Earth: {} designs in {s:.2} s ({:.2} ms a design)",
+        table.rows.len(),
+        s / n as f64 * 1e3
+    );
     Ok(())
 }
