@@ -61,7 +61,11 @@ fn main() -> gfins::Result<()> {
         per_call * 1e3
     );
     println!("ratio: {:.0}x", loop_s / best);
-    let earth = SWEEP.replacen("model = \"lf\"\n", "model = \"lf\"\ngravity_m_s2 = 9.80665\n", 1);
+    let earth = SWEEP.replacen(
+        "model = \"lf\"\n",
+        "model = \"lf\"\ngravity_m_s2 = 9.80665\n",
+        1,
+    );
     let spec = parse_sweep(&earth, "sweep_speed")?;
     let t = Instant::now();
     let table = run_sweep(&spec, &|_| {})?;
