@@ -771,40 +771,30 @@ mod tests {
         assert!((p50 / (1.4 * 2f64.ln()) - 1.0).abs() < 1e-3, "{p50}");
     }
 
-    /// Against a seeded sample of 400 000 draws of |X + Σ c Z²| with a Gaussian as large as the
-    /// quadratic part and unequal eigenvalues, some folded into the Gaussian part: the sample
+    /// Against a seeded sample of 400 000 draws of |X + Σ c Z²|: with a Gaussian as large as the
+    /// quadratic part and unequal eigenvalues, some folded into the Gaussian part; and with
+    /// both signs (the tilt and the centripetal term) and a small Gaussian. The sample
     /// quantiles' standard error is ~0.2 %; within 1 %.
     #[test]
     fn quantiles_match_a_sample() {
-        use crate::simulate::rng::Stream;
-        let c = [1.0, 0.6, 0.25, 0.1, 0.04, 0.02, 0.01];
-        let var: f64 = 1.3;
-        let mut rng = Stream::new(7, 0);
-        let mut x: Vec<f64> = (0..400_000)
-            .map(|_| {
-                let q: f64 = c.iter().map(|k| k * rng.normal().powi(2)).sum();
-                (var.sqrt() * rng.normal() + q).abs()
-            })
-            .collect();
-        x.sort_by(f64::total_cmp);
-        let (p50, p95) = abs_quantiles(var, &c);
-        let (s50, s95) = (x[200_000], x[380_000]);
-        assert!((p50 / s50 - 1.0).abs() < 0.01, "{p50} {s50}");
-        assert!((p95 / s95 - 1.0).abs() < 0.01, "{p95} {s95}");
-        // Both signs (the tilt and the centripetal term), the Gaussian small.
-        let c = [1.0, 1.0, -0.3, -0.3, 0.05, -0.02];
-        let var: f64 = 0.01;
-        let mut x: Vec<f64> = (0..400_000)
-            .map(|_| {
-                let q: f64 = c.iter().map(|k| k * rng.normal().powi(2)).sum();
-                (var.sqrt() * rng.normal() + q).abs()
-            })
-            .collect();
-        x.sort_by(f64::total_cmp);
-        let (p50, p95) = abs_quantiles(var, &c);
-        let (s50, s95) = (x[200_000], x[380_000]);
-        assert!((p50 / s50 - 1.0).abs() < 0.01, "{p50} {s50}");
-        assert!((p95 / s95 - 1.0).abs() < 0.01, "{p95} {s95}");
+        let mut rng = crate::simulate::rng::Stream::new(7, 0);
+        let cases: [(&[f64], f64); 2] = [
+            (&[1.0, 0.6, 0.25, 0.1, 0.04, 0.02, 0.01], 1.3),
+            (&[1.0, 1.0, -0.3, -0.3, 0.05, -0.02], 0.01),
+        ];
+        for (c, var) in cases {
+            let mut x: Vec<f64> = (0..400_000)
+                .map(|_| {
+                    let q: f64 = c.iter().map(|k| k * rng.normal().powi(2)).sum();
+                    (var.sqrt() * rng.normal() + q).abs()
+                })
+                .collect();
+            x.sort_by(f64::total_cmp);
+            let (p50, p95) = abs_quantiles(var, c);
+            let (s50, s95) = (x[200_000], x[380_000]);
+            assert!((p50 / s50 - 1.0).abs() < 0.01, "{c:?}: {p50} {s50}");
+            assert!((p95 / s95 - 1.0).abs() < 0.01, "{c:?}: {p95} {s95}");
+        }
     }
 
     /// The white-acceleration shape: D(s) = s gives D₁ = s²/2, D₂ = s³/6 whether tabulated
