@@ -12,13 +12,13 @@ from __future__ import annotations
 import json
 import os
 from types import SimpleNamespace
-from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+from typing import Any, Iterable, Mapping, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _gfins
 
-__all__ = ["Model", "Result", "predict", "simulate", "sweep", "__version__"]
+__all__ = ["Adev", "Model", "Result", "adev", "predict", "simulate", "sweep", "__version__"]
 __version__ = _gfins.__version__
 
 
@@ -169,6 +169,44 @@ def _model(model: Union[str, os.PathLike, Model]) -> Model:
 
 def _floats(v) -> Optional[list]:
     return None if v is None else [float(x) for x in np.atleast_1d(v)]
+
+
+class Adev(NamedTuple):
+    """Overlapping Allan deviations of a rate series (``gfins.adev``), numpy arrays per τ:
+    the averaging times used (s, multiples of 1/fs), the deviation (the series' unit), the
+    interval's bounds, Greenhall's equivalent degrees of freedom and the identified noise type
+    α (``S_y ∝ f^α``); NaN where an interval, EDF or type has no value."""
+
+    tau_s: np.ndarray
+    adev: np.ndarray
+    adev_lo: np.ndarray
+    adev_hi: np.ndarray
+    edf: np.ndarray
+    noise_alpha: np.ndarray
+
+
+def adev(
+    y: Any,
+    sample_rate_hz: float,
+    tau_s: Optional[Sequence[float]] = None,
+    confidence: float = 0.683,
+) -> Adev:
+    """``gfins adev`` on an array: the overlapping Allan deviation of the rate series ``y``
+    (1-D, any numeric array-like; sampled at ``sample_rate_hz``, Hz) at ``tau_s`` (s; each
+    rounded to a multiple of 1/fs; default the octaves 1/fs, 2/fs, … up to a quarter of the
+    record), with its noise type, EDF and the interval at ``confidence`` (default 0.683,
+    one sigma). The same numbers as the command line's on the same samples; equal to
+    allantools' ``oadev`` (tested to 1e-10). Raises ``ValueError`` with gfins' one-line
+    message (a non-finite sample, a τ the record cannot hold), ``TypeError`` for an array that
+    is not 1-D or not numeric. Releases the GIL."""
+    a = np.asarray(y)
+    if a.ndim != 1:
+        raise TypeError(f"y must be a 1-D array, got {a.ndim} dimensions (shape {a.shape})")
+    if not (np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_) or np.iscomplexobj(a):
+        raise TypeError(f"y must be real numbers, got dtype {a.dtype}")
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    out = _gfins.adev_arrays(a, float(sample_rate_hz), _floats(tau_s), float(confidence))
+    return Adev(**{k: out[k] for k in Adev._fields})
 
 
 def predict(

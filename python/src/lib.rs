@@ -248,6 +248,45 @@ fn sweep_json(py: Python<'_>, spec: String, dir: Option<String>) -> PyResult<Str
     .map_err(err)
 }
 
+/// Overlapping Allan deviations of a rate series with their noise types, EDFs and intervals
+/// (`gfins adev`), from a contiguous float64 array, as numpy arrays (NaN where an interval,
+/// EDF or noise type has no value). The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (y, sample_rate_hz, tau_s, confidence))]
+#[allow(clippy::type_complexity)]
+fn adev_arrays<'py>(
+    py: Python<'py>,
+    y: numpy::PyReadonlyArray1<'py, f64>,
+    sample_rate_hz: f64,
+    tau_s: Option<Vec<f64>>,
+    confidence: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use numpy::IntoPyArray;
+    let y = y.as_slice().map_err(err)?;
+    let dev = py
+        .allow_threads(|| {
+            if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+                return Err(gfins::Error::invalid(
+                    "sample_rate_hz",
+                    format!("must be finite and > 0 Hz, got {sample_rate_hz}"),
+                ));
+            }
+            let taus = tau_s.unwrap_or_else(|| gfins::allan::octave_taus(y.len(), sample_rate_hz));
+            gfins::allan::confidence::overlapping_adev_with_ci(y, sample_rate_hz, &taus, confidence)
+        })
+        .map_err(err)?;
+    let nan = |v: &[Option<f64>]| -> Vec<f64> { v.iter().map(|x| x.unwrap_or(f64::NAN)).collect() };
+    let out = pyo3::types::PyDict::new(py);
+    out.set_item("tau_s", dev.tau_s.into_pyarray(py))?;
+    out.set_item("adev", dev.adev.into_pyarray(py))?;
+    out.set_item("adev_lo", nan(&dev.adev_lo).into_pyarray(py))?;
+    out.set_item("adev_hi", nan(&dev.adev_hi).into_pyarray(py))?;
+    out.set_item("edf", nan(&dev.edf).into_pyarray(py))?;
+    let alpha: Vec<Option<f64>> = dev.noise_alpha.iter().map(|a| a.map(f64::from)).collect();
+    out.set_item("noise_alpha", nan(&alpha).into_pyarray(py))?;
+    Ok(out)
+}
+
 /// A model as JSON (its terms, as gfins reads them), from a name, a path or TOML text.
 #[pyfunction]
 #[pyo3(signature = (model, is_text, dir))]
@@ -262,6 +301,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_json, m)?)?;
+    m.add_function(wrap_pyfunction!(adev_arrays, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.
     let names: Vec<&str> = gfins::io::bundled_models().iter().map(|b| b.name).collect();

@@ -256,3 +256,47 @@ def test_long_records_get_the_clis_frequency_points_and_limit():
     assert len(few.frequency_hz) <= 50
     with pytest.raises(ValueError, match="frequency_points"):
         gfins.predict("lf", frequency_points="many")
+
+
+def test_adev_on_arrays_equals_the_cli_and_allantools(tmp_path):
+    # A seeded random walk plus white noise (two noise types), 20 000 samples at 10 Hz.
+    rng = np.random.default_rng(4)
+    y = np.cumsum(rng.normal(size=20_000)) * 1e-3 + rng.normal(size=20_000)
+    f = tmp_path / "y.csv"
+    np.savetxt(f, y, fmt="%.17g")  # one number per line, every digit
+    want = cli_json("adev", str(f), "--sample-rate-hz", "10")
+    got = gfins.adev(y, 10.0)
+    assert isinstance(got, gfins.Adev)
+    tau, dev, lo, hi, edf, alpha = got  # unpacks in the documented order
+    assert np.array_equal(tau, np.array(want["tau_s"]))
+    np.testing.assert_allclose(dev, want["adev"], rtol=1e-12)
+    for k in ("adev_lo", "adev_hi", "edf", "noise_alpha"):
+        w = np.array([np.nan if v is None else v for v in want[k]], dtype=float)
+        np.testing.assert_allclose(getattr(got, k), w, rtol=1e-12, err_msg=k)
+    # Plain lists and integer arrays are numbers too; explicit τ and confidence.
+    two = gfins.adev(list(y), 10.0, tau_s=[0.1, 1.0, 10.0], confidence=0.95)
+    w = cli_json("adev", str(f), "--sample-rate-hz", "10", "--tau-s", "0.1,1,10",
+                 "--confidence", "0.95")
+    np.testing.assert_allclose(two.adev_hi, w["adev_hi"], rtol=1e-12)
+    assert gfins.adev(np.arange(100), 1.0).adev.shape == (5,)
+    allantools = pytest.importorskip("allantools")
+    t2, ad, _, _ = allantools.oadev(y, rate=10.0, data_type="freq", taus=tau)
+    assert np.array_equal(t2, tau)
+    np.testing.assert_allclose(dev, ad, rtol=1e-10)
+
+
+def test_adev_errors_are_the_libraries_messages():
+    y = np.ones(100)
+    y[2] = np.nan
+    with pytest.raises(ValueError, match="sample 3 is not a finite number"):
+        gfins.adev(y, 1.0)
+    with pytest.raises(ValueError, match="tau_s.*outside what the record supports"):
+        gfins.adev(np.ones(100), 1.0, tau_s=[1000.0])
+    with pytest.raises(ValueError, match="sample_rate_hz"):
+        gfins.adev(np.ones(100), 0.0)
+    with pytest.raises(ValueError, match="confidence"):
+        gfins.adev(np.ones(100), 1.0, confidence=1.5)
+    with pytest.raises(TypeError, match="1-D"):
+        gfins.adev(np.ones((10, 10)), 1.0)
+    with pytest.raises(TypeError, match="real numbers"):
+        gfins.adev(np.array(["a", "b"]), 1.0)

@@ -16,7 +16,7 @@ pub mod time_domain;
 
 pub(crate) use from_psd::avar_from_grids;
 pub use from_psd::{adev_from_grid, adev_from_psd, avar_from_psd, Sampling};
-pub use time_domain::overlapping_adev;
+pub use time_domain::{octave_taus, overlapping_adev};
 
 use serde::{Deserialize, Serialize};
 

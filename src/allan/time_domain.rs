@@ -15,6 +15,19 @@ use rayon::prelude::*;
 use super::AllanDeviation;
 use crate::error::{Error, Result};
 
+/// The default averaging times of a record of `samples` samples at `fs_hz` (`gfins adev`, the
+/// Python `gfins.adev`): octaves `m/fs`, m = 1, 2, 4, … up to a quarter of the record (at
+/// least one).
+pub fn octave_taus(samples: usize, fs_hz: f64) -> Vec<f64> {
+    let mut t = Vec::new();
+    let mut m = 1usize;
+    while m <= (samples / 4).max(1) {
+        t.push(m as f64 / fs_hz);
+        m *= 2;
+    }
+    t
+}
+
 /// Overlapping Allan deviation of `y` (a rate sampled at `fs_hz`) at the averaging times
 /// `tau_s`, each rounded to the nearest multiple `m/fs` (the τ actually used is returned).
 ///

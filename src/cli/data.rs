@@ -167,15 +167,7 @@ pub(super) fn cmd_adev(a: AdevArgs) -> Result<()> {
     check_sample_rate(a.sample_rate_hz)?;
     let taus = match &a.tau_s {
         Some(t) => t.clone(),
-        None => {
-            let mut t = Vec::new();
-            let mut m = 1usize;
-            while m <= (y.len() / 4).max(1) {
-                t.push(m as f64 / a.sample_rate_hz);
-                m *= 2;
-            }
-            t
-        }
+        None => gfins::allan::octave_taus(y.len(), a.sample_rate_hz),
     };
     if !(a.confidence > 0.0 && a.confidence < 1.0) {
         return Err(anyhow!(
