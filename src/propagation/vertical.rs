@@ -154,16 +154,7 @@ pub(crate) fn apply(
     if nav.gravity() == 0.0 || time_s.is_empty() {
         return;
     }
-    let integrals: Vec<Integrals<'_>> = sources.iter().map(|s| Integrals::new(s.d, fs)).collect();
-    let tilt_var = tilt_variances(ori95);
-    let ctx = Context {
-        nav,
-        fs,
-        sources,
-        integrals: &integrals,
-        time_s,
-        tilt_var: &tilt_var,
-    };
+    let ctx = Context::new(nav, fs, time_s, sources, ori95);
     let direct = &position.direct_p95.z;
     let out: Vec<(f64, f64, f64)> = (0..time_s.len())
         .into_par_iter()
@@ -197,16 +188,7 @@ pub(crate) fn first_crossing(
     if nav.gravity() == 0.0 {
         return super::crossing_time_s(time_s, direct_z, level);
     }
-    let integrals: Vec<Integrals<'_>> = sources.iter().map(|s| Integrals::new(s.d, fs)).collect();
-    let tilt_var = tilt_variances(ori95);
-    let ctx = Context {
-        nav,
-        fs,
-        sources,
-        integrals: &integrals,
-        time_s,
-        tilt_var: &tilt_var,
-    };
+    let ctx = Context::new(nav, fs, time_s, sources, ori95);
     let memo = std::cell::RefCell::new(vec![None; time_s.len()]);
     let p95 = |i: usize| -> f64 {
         if let Some(v) = memo.borrow()[i] {
@@ -238,18 +220,34 @@ pub(crate) fn first_crossing(
     Some(t0 + (level - v0) / (v1 - v0) * (t1 - t0))
 }
 
-fn tilt_variances(ori95: [&[f64]; 2]) -> [Vec<f64>; 2] {
-    ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect())
-}
-
 /// What the eigenvalues at one time need.
 struct Context<'a> {
     nav: &'a Navigation,
     fs: f64,
     sources: &'a [TiltSource<'a>],
-    integrals: &'a [Integrals<'a>],
+    integrals: Vec<Integrals<'a>>,
     time_s: &'a [f64],
-    tilt_var: &'a [Vec<f64>; 2],
+    /// The engine's tilt variances at the output times (x, y).
+    tilt_var: [Vec<f64>; 2],
+}
+
+impl<'a> Context<'a> {
+    fn new(
+        nav: &'a Navigation,
+        fs: f64,
+        time_s: &'a [f64],
+        sources: &'a [TiltSource<'a>],
+        ori95: [&[f64]; 2],
+    ) -> Self {
+        Context {
+            nav,
+            fs,
+            sources,
+            integrals: sources.iter().map(|s| Integrals::new(s.d, fs)).collect(),
+            time_s,
+            tilt_var: ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect()),
+        }
+    }
 }
 
 impl Context<'_> {
@@ -487,7 +485,7 @@ impl Context<'_> {
 /// The positive coefficients `c_j` of `Q = −Σ c_j Z_j²` at time t without the centripetal
 /// term (D₁ and D₂ exact), before the scaling to the mean.
 fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
-    let (nav, sources, integrals) = (ctx.nav, ctx.sources, ctx.integrals);
+    let (nav, sources, integrals) = (ctx.nav, ctx.sources, &ctx.integrals);
     let j = NODES;
     let h = t / j as f64;
     let (u, w) = ctx.nodes(t);
