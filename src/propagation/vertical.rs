@@ -403,7 +403,6 @@ impl Context<'_> {
             .sources
             .iter()
             .any(|s| s.c[0][1] != 0.0 || s.c[1][0] != 0.0);
-        let axes: Vec<usize> = if coupled { vec![0, 1] } else { vec![0] };
         let (xx, yy) = (block(0, 0), block(1, 1));
         let (fx, fy) = (factors(&xx, 0), factors(&yy, 1));
         let scaled = |m: &DMatrix<f64>, fa: &[f64], fb: &[f64]| {
@@ -456,28 +455,8 @@ impl Context<'_> {
             let b = l.transpose() * ml;
             b.symmetric_eigenvalues().iter().copied().collect()
         };
-        let kappa = if axes.len() == 2 {
-            let c = scaled(&block(0, 1), &fx, &fy);
-            let mut m = DMatrix::zeros(4 * j, 4 * j);
-            m.view_mut((0, 0), (2 * j, 2 * j)).copy_from(&sx);
-            m.view_mut((2 * j, 2 * j), (2 * j, 2 * j)).copy_from(&sy);
-            m.view_mut((0, 2 * j), (2 * j, 2 * j)).copy_from(&c);
-            m.view_mut((2 * j, 0), (2 * j, 2 * j))
-                .copy_from(&c.transpose());
-            form_eigen(m)
-        } else {
-            let same = sx
-                .iter()
-                .zip(sy.iter())
-                .all(|(a, b)| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()));
-            let mut ev = form_eigen(sx);
-            if same {
-                ev.extend_from_within(..);
-            } else {
-                ev.extend(form_eigen(sy));
-            }
-            ev
-        };
+        let xy = coupled.then(|| scaled(&block(0, 1), &fx, &fy));
+        let kappa = axis_eigenvalues(sx, sy, xy, form_eigen);
         (kappa, mx.0 + my.0, mx.1 + my.1)
     }
 }
@@ -553,27 +532,37 @@ fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
             .map(|v| half_g * v.max(0.0))
             .collect()
     };
-    if coupled {
-        let xy = block(0, 1);
-        let mut m = DMatrix::zeros(2 * j, 2 * j);
-        m.view_mut((0, 0), (j, j)).copy_from(&weigh(&xx, &fx, &fx));
-        m.view_mut((j, j), (j, j)).copy_from(&weigh(&yy, &fy, &fy));
-        let c = weigh(&xy, &fx, &fy);
-        m.view_mut((0, j), (j, j)).copy_from(&c);
-        m.view_mut((j, 0), (j, j)).copy_from(&c.transpose());
+    let xy = coupled.then(|| weigh(&block(0, 1), &fx, &fy));
+    axis_eigenvalues(weigh(&xx, &fx, &fx), weigh(&yy, &fy, &fy), xy, eig)
+}
+
+/// The eigenvalues `eig` gives for the two tilt axes' blocks `xx`, `yy`: of the whole matrix
+/// when the axes are coupled (`xy`), else of each block (once when the two are equal, as the
+/// cube's).
+fn axis_eigenvalues(
+    xx: DMatrix<f64>,
+    yy: DMatrix<f64>,
+    xy: Option<DMatrix<f64>>,
+    eig: impl Fn(DMatrix<f64>) -> Vec<f64>,
+) -> Vec<f64> {
+    let n = xx.nrows();
+    if let Some(c) = xy {
+        let mut m = DMatrix::zeros(2 * n, 2 * n);
+        m.view_mut((0, 0), (n, n)).copy_from(&xx);
+        m.view_mut((n, n), (n, n)).copy_from(&yy);
+        m.view_mut((0, n), (n, n)).copy_from(&c);
+        m.view_mut((n, 0), (n, n)).copy_from(&c.transpose());
         return eig(m);
     }
-    let wx = weigh(&xx, &fx, &fx);
-    let wy = weigh(&yy, &fy, &fy);
-    let same = wx
+    let same = xx
         .iter()
-        .zip(wy.iter())
+        .zip(yy.iter())
         .all(|(a, b)| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()));
-    let mut ev = eig(wx);
+    let mut ev = eig(xx);
     if same {
         ev.extend_from_within(..);
     } else {
-        ev.extend(eig(wy));
+        ev.extend(eig(yy));
     }
     ev
 }
