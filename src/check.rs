@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
-use crate::propagation::sources::{predict_sensors, SensorModels};
+use crate::propagation::sources::SensorModels;
 use crate::propagation::{Axis, NoiseBudget, Settings};
 use crate::psd::AccelerometerModel;
 use crate::simulate::{simulate_sensors, SimulationReport, SimulationSettings};
@@ -335,8 +335,7 @@ pub fn check_sensors(
     let model = &models.models[models.of_sensor.first().copied().unwrap_or(0)];
     let sim = simulate_sensors(models, array, settings, progress)?;
     let record = settings.record;
-    let budget = predict_sensors(
-        models,
+    let budget = models.predict(
         array,
         &Settings {
             record,

@@ -40,8 +40,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, SensorArray};
 use crate::io::{load_array_spec, load_model, load_motion, ArraySpec};
 use crate::motion::Motion;
-use crate::propagation::sources::predict_sensors;
-use crate::propagation::{DesignSummary, LeakageModel, Predictor, Settings};
+use crate::propagation::{Design, LeakageModel, Predictor, Settings};
 use crate::psd::AccelerometerModel;
 use crate::record::Record;
 
@@ -522,6 +521,8 @@ fn text<'a>(d: &'a [(String, Value)], k: &str) -> Option<&'a str> {
 #[derive(Debug, Clone, PartialEq, Hash, Eq)]
 struct EngineKey {
     model: String,
+    /// The array whose sensors name models of their own (the engine is prepared for them).
+    sensor_models: Option<String>,
     fs_bits: u64,
     t_bits: u64,
     leakage: String,
@@ -595,13 +596,32 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             }
         }
     }
-    // Each design's engine key and settings.
+    // Each design's engine key and settings; for an array whose sensors name models, the
+    // engine's models (the design's model first) and each sensor's.
     let mut keys: Vec<EngineKey> = Vec::new();
     let mut settings: Vec<Settings> = Vec::new();
+    let mut engine_models: Vec<Vec<AccelerometerModel>> = Vec::new();
+    let mut sensor_models: HashMap<(String, String), crate::propagation::sources::SensorModels> =
+        HashMap::new();
     let mut design_key = Vec::with_capacity(n);
+    let mut design_sensors: Vec<Option<Vec<usize>>> = Vec::with_capacity(n);
     for (i, d) in designs.iter().enumerate() {
         let m = text(d, "model").unwrap_or("lf");
         let model = &models[m];
+        let per_sensor =
+            text(d, "array").filter(|a| arrays[*a].sensor_models.iter().any(Option::is_some));
+        if let Some(a) = per_sensor {
+            let key = (a.to_string(), m.to_string());
+            if !sensor_models.contains_key(&key) {
+                let sm = arrays[a]
+                    .sensor_models(model, 1.0)
+                    .map_err(|e| in_design(i, e))?;
+                sensor_models.insert(key.clone(), sm);
+            }
+            design_sensors.push(Some(sensor_models[&key].of_sensor.clone()));
+        } else {
+            design_sensors.push(None);
+        }
         let default = model.record();
         let fs = num(d, "sample_rate_hz").or(default.map(|r| r.sample_rate_hz()));
         let t = num(d, "duration_s").or(default.map(|r| r.duration_s()));
@@ -673,6 +693,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                 navigation.initial_angular_velocity_error_rad_s.to_bits(),
             ],
             model: m.to_string(),
+            sensor_models: per_sensor.map(str::to_string),
             fs_bits: fs.to_bits(),
             t_bits: t.to_bits(),
             leakage: format!("{leakage:?}"),
@@ -682,6 +703,10 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         let k = match keys.iter().position(|x| *x == key) {
             Some(k) => k,
             None => {
+                engine_models.push(match &key.sensor_models {
+                    Some(a) => sensor_models[&(a.clone(), m.to_string())].models.clone(),
+                    None => vec![model.clone()],
+                });
                 keys.push(key);
                 settings.push(Settings {
                     record,
@@ -696,18 +721,24 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         design_key.push(k);
     }
     let first_design = |k: usize| design_key.iter().position(|&x| x == k).unwrap_or(0);
-    // Memory: each prepared engine holds ~ENGINE_BYTES_PER_BIN per frequency bin. Engines are
-    // prepared in batches of at most ENGINE_BATCH_BYTES (one engine alone when larger), their
-    // designs evaluated, and the batch dropped before the next; a design with per-sensor
-    // models prepares its own engine on each thread. The peak goes through the estimate
-    // before any work.
+    // Memory: each prepared spectrum holds ~ENGINE_BYTES_PER_BIN per frequency bin, and an
+    // engine one per part of its models (independent, common-mode) and per pair of parts.
+    // Engines are prepared in batches of at most ENGINE_BATCH_BYTES (one engine alone when
+    // larger), their designs evaluated, and the batch dropped before the next. The peak goes
+    // through the estimate before any work.
     let engine_bytes: Vec<f64> = settings
         .iter()
+        .zip(&engine_models)
         .enumerate()
-        .map(|(k, s)| {
+        .map(|(k, (s, ms))| {
+            let parts: usize = ms
+                .iter()
+                .map(|m| if m.has_common_mode() { 2 } else { 1 })
+                .sum();
+            let spectra = parts + parts * (parts - 1) / 2;
             s.record
                 .bins()
-                .map(|b| b as f64 * ENGINE_BYTES_PER_BIN)
+                .map(|b| b as f64 * ENGINE_BYTES_PER_BIN * spectra as f64)
                 .map_err(|e| in_design(first_design(k), e))
         })
         .collect::<Result<_>>()?;
@@ -727,34 +758,16 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         .iter()
         .map(|ks| ks.iter().map(|&k| engine_bytes[k]).sum::<f64>())
         .fold(0.0, f64::max);
-    let per_sensor_peak = designs
-        .iter()
-        .enumerate()
-        .filter(|(_, d)| {
-            text(d, "array").is_some_and(|a| arrays[a].sensor_models.iter().any(Option::is_some))
-        })
-        .map(|(i, _)| engine_bytes[design_key[i]])
-        .fold(0.0, f64::max)
-        * 2.0
-        * rayon::current_num_threads() as f64;
-    let need = batch_peak + per_sensor_peak;
+    let need = batch_peak;
     if need > crate::simulate::MAX_MEMORY_BYTES as f64 {
         return Err(Error::TooLarge {
             unit: "bytes of memory",
             what: format!(
                 "a sweep of {n} designs over {} distinct record{} (the largest engine {:.0} \
-                 MB{})",
+                 MB)",
                 settings.len(),
                 if settings.len() == 1 { "" } else { "s" },
                 engine_bytes.iter().fold(0.0f64, |a, &b| a.max(b)) / 1e6,
-                if per_sensor_peak > 0.0 {
-                    format!(
-                        ", prepared again on each of {} threads for per-sensor models",
-                        rayon::current_num_threads()
-                    )
-                } else {
-                    String::new()
-                }
             ),
             needed: need.min(u64::MAX as f64) as u64,
             limit: crate::simulate::MAX_MEMORY_BYTES,
@@ -779,16 +792,12 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
             None => array,
         };
         let k = num(d, "noise_scale").unwrap_or(1.0);
-        let per_sensor = spec_a.filter(|s| s.sensor_models.iter().any(Option::is_some));
-        let summary = match per_sensor {
-            None => engine.summary(&array, k),
-            Some(s) => {
-                let base = engine.model().clone().scaled(k)?;
-                let sm = s.sensor_models(&base, k)?;
-                predict_sensors(&sm, &array, engine.settings()).map(|b| DesignSummary::of(&b))
-            }
-        }
-        .map_err(|e| in_design(i, e))?;
+        let design = Design {
+            array,
+            sensor_models: design_sensors[i].clone(),
+            noise_scale: k,
+        };
+        let summary = engine.summary_of(&design).map_err(|e| in_design(i, e))?;
         let mut row: Vec<Cell> = spec
             .axes
             .iter()
@@ -834,8 +843,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         let engines: Vec<(usize, Predictor)> = ks
             .par_iter()
             .map(|&k| {
-                let key = &keys[k];
-                Predictor::new(&models[&key.model], &settings[k])
+                Predictor::with_models(&engine_models[k], &settings[k])
                     .map(|p| (k, p))
                     .map_err(|e| in_design(first_design(k), e))
             })

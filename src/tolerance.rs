@@ -38,7 +38,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{cross, dot, Estimator, SensorArray, Vec3};
 use crate::motion::Motion;
 use crate::navigation::{Integrator, Navigation};
-use crate::propagation::sources::{predict_sensors, SensorModels};
+use crate::propagation::sources::SensorModels;
 use crate::propagation::{Axes, LeakageModel, Settings};
 use crate::record::Record;
 use crate::simulate::rng::Stream;
@@ -657,8 +657,7 @@ pub fn tolerance(
         });
     }
     // The noise alone, on the same inputs.
-    let budget = predict_sensors(
-        models,
+    let budget = models.predict(
         array,
         &Settings {
             record,

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use gfins::geometry::EstimatorKind;
 use gfins::io::{load_array_spec, load_model, load_motion, parse_model};
 use gfins::propagation::bands::{check_output_size, FrequencyPoints};
-use gfins::propagation::sources::{predict_sensors, SensorModels};
+use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
 use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
 
@@ -166,7 +166,7 @@ fn predict_json(
                 initial_tilt_error_rad,
             )?,
         };
-        let mut b = predict_sensors(&models, &array_v, &settings)?;
+        let mut b = models.predict(&array_v, &settings)?;
         if let Some(n) = points.bands(b.frequency_hz.len()) {
             b = b.banded(n);
         }

@@ -33,7 +33,7 @@ use gfins::io::data_file::read_series;
 use gfins::io::export::{render, Report};
 use gfins::io::{bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format};
 use gfins::io::{load_motion, load_motion_csv};
-use gfins::propagation::sources::{predict_sensors, SensorModels};
+use gfins::propagation::sources::SensorModels;
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::SimulationSettings;
 use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};

@@ -171,7 +171,8 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 Some(spec) => spec.sensor_models(&model, 1.0)?,
                 None => SensorModels::uniform(&model, array.sensors().len()),
             };
-            let budget = predict_sensors(&models, array, &settings)
+            let budget = models
+                .predict(array, &settings)
                 .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.

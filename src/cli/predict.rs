@@ -73,7 +73,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         motion,
         navigation: a.scenario.navigation.navigation()?,
     };
-    let mut budget = predict_sensors(&models, &array, &settings).map_err(with_flag_names)?;
+    let mut budget = models.predict(&array, &settings).map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }

@@ -27,6 +27,7 @@
 
 pub mod bands;
 pub mod convolution;
+mod engine;
 mod motion;
 mod position_distribution;
 pub mod sources;
@@ -46,6 +47,7 @@ use crate::psd::{AccelerometerModel, BandLimitedModel, Psd};
 use crate::quad::{Kernel, TimeWeight};
 use crate::record::Record;
 use convolution::Convolver;
+pub use engine::{Design, Predictor};
 
 /// The exact finite-record periodogram is used from bin 1 up to the first bin ≥
 /// `EXACT_BINS_MIN` where it agrees with the local form to `EXACT_MATCH`, at most
@@ -493,26 +495,15 @@ pub fn predict(
     Predictor::new(model, settings)?.budget(array)
 }
 
-/// The engine prepared for one accelerometer model and one record: everything that does not
-/// depend on the array (the grid, the bin integrals, the leakage convolution, the finite-record
-/// structure function and its periodogram, the Allan and position-bound quadratures). Every
-/// array-independent quantity is kept for the unit spectrum `G_n/scale` (`scale` the largest
-/// grid value of `G_n`), so a noise scale factor k only rescales it: direct terms by k², the
-/// leakage by k⁴, the motion term by k².
-///
-/// ```
-/// use gfins::{AccelerometerModel, Predictor, Record, SensorArray, Settings};
-/// let model = AccelerometerModel::white(1e-6)?;
-/// let predictor = Predictor::new(&model, &Settings::new(Record::new(1.0, 1000.0)?))?;
-/// for half_size_m in [0.1, 0.25, 0.5] {
-///     let budget = predictor.budget(&SensorArray::cube(half_size_m)?)?;
-///     assert!(budget.linear_acceleration_adev.x[0] > 0.0);
-/// }
-/// # Ok::<(), gfins::Error>(())
-/// ```
+/// The engine prepared for one noise spectrum and one record: everything that does not
+/// depend on the array (the grid, the bin integrals, the leakage convolution, the
+/// finite-record structure function and its periodogram, the Allan and position-bound
+/// quadratures). Every array-independent quantity is kept for the unit spectrum `G_n/scale`
+/// (`scale` the largest grid value of `G_n`), so a noise scale factor k only rescales it:
+/// direct terms by k², the leakage by k⁴, the motion term by k². [`Predictor`] holds one per
+/// spectrum of its models and computes the designs' budgets from them.
 #[derive(Debug)]
-pub struct Predictor {
-    model: AccelerometerModel,
+pub(crate) struct Prepared {
     settings: Settings,
     taus: Vec<f64>,
     band: BandLimitedModel,
@@ -566,7 +557,7 @@ pub struct Predictor {
     integral_eigen: std::sync::OnceLock<Option<[position_distribution::RecordEigen; 2]>>,
 }
 
-impl Predictor {
+impl Prepared {
     /// Prepares the engine for `model` and `settings` (record, leakage treatment, τ, motion).
     ///
     /// # Errors
@@ -819,8 +810,7 @@ impl Predictor {
                 ),
             ));
         }
-        Ok(Predictor {
-            model: model.clone(),
+        Ok(Prepared {
             settings: settings.clone(),
             taus,
             band,
@@ -876,599 +866,6 @@ impl Predictor {
         }
     }
 
-    /// The model the engine was prepared for.
-    pub fn model(&self) -> &AccelerometerModel {
-        &self.model
-    }
-
-    /// The settings the engine was prepared for.
-    pub fn settings(&self) -> &Settings {
-        &self.settings
-    }
-
-    /// The noise budget of `array`.
-    ///
-    /// # Errors
-    /// [`Error::IllConditionedArray`]; [`Error::InvalidParameter`] naming `model` when the
-    /// propagated spectra overflow f64.
-    pub fn budget(&self, array: &SensorArray) -> Result<NoiseBudget> {
-        self.budget_scaled(array, 1.0)
-    }
-
-    /// The noise budget of `array` with the accelerometer noise amplitude (ASD) multiplied by
-    /// `noise_scale`: equal to [`predict`] with [`AccelerometerModel::scaled`], without
-    /// re-preparing the engine.
-    ///
-    /// # Errors
-    /// As [`Self::budget`]; [`Error::InvalidParameter`] naming `noise_scale` unless it is
-    /// finite and > 0.
-    pub fn budget_scaled(&self, array: &SensorArray, noise_scale: f64) -> Result<NoiseBudget> {
-        let model = self.model.clone().scaled(noise_scale)?;
-        let g = self.gains(array, noise_scale)?;
-        let spectra = self.spectra(&g)?;
-        let allan = if self.omega0_var() > 0.0 {
-            let motion = self.motion_psd_with(&g.est, &g.c, g.k2, 0.0, false)?;
-            self.allan(&g, motion.as_ref())?
-        } else {
-            self.allan(&g, spectra.motion.as_ref())?
-        };
-        let all_finite = allan.is_finite()
-            && all_finite(spectra.linear_total.iter().chain(&spectra.angular_velocity));
-        if !all_finite || !(self.v_bar * g.k2).is_finite() {
-            return Err(overflow());
-        }
-        let bounds = self.bounds(&g, true);
-        Ok(self.assemble(model, array, &g, spectra, allan, bounds))
-    }
-
-    /// What a trade study tabulates for `array` at noise scale `noise_scale`, without the
-    /// spectra of a full budget: the Allan deviations at the prepared τ, the times the 95 %
-    /// bounds reach 1 m and 2π rad, the leakage crossovers, the feedback index and warnings.
-    /// Every number is computed by the same stages as [`Self::budget_scaled`] and equals its
-    /// value bit for bit (tested).
-    ///
-    /// # Errors
-    /// As [`Self::budget_scaled`].
-    pub fn summary(&self, array: &SensorArray, noise_scale: f64) -> Result<DesignSummary> {
-        crate::psd::check_noise_scale(noise_scale)?;
-        let g = self.gains(array, noise_scale)?;
-        let k_bins = self.freq.len();
-        // Only the linear axes' direct and leakage spectra (for the crossovers) and the motion
-        // term (for the Allan variances).
-        let crossover = Axes::from_fn(|a| {
-            let gain = g.leakage[a]?;
-            let mean_gain = 0.5 * g.traces[a] * g.traces[a] * g.scale * g.scale;
-            let direct: Vec<f64> = self
-                .gn_window
-                .iter()
-                .map(|v| g.p[a][a] * (v * g.k2))
-                .collect();
-            let leak: Vec<f64> = (0..k_bins)
-                .map(|i| gain * self.unit_leak[i].max(0.0) + mean_gain * self.unit_mean[i])
-                .collect();
-            crossover_hz(&self.freq, &direct, &leak)
-        });
-        let motion = self.motion_psd_with(&g.est, &g.c, g.k2, 0.0, false)?;
-        let allan = self.allan(&g, motion.as_ref())?;
-        if !allan.is_finite() || !(self.v_bar * g.k2).is_finite() {
-            return Err(overflow());
-        }
-        let (position_reach, ori95, includes_leakage) = self.summary_bounds(&g);
-        let reach = |v: &Axes<Vec<f64>>, level: f64| {
-            Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
-        };
-        let (feedback_index, mut warnings) = self.feedback(&g);
-        warnings.extend(bounds_without_leakage_warning(
-            includes_leakage,
-            self.nav.is_some(),
-            &g.est,
-        ));
-        warnings.extend(bounds_without_motion_warning(
-            motion.iter().flatten().flatten(),
-        ));
-        warnings.extend(motion_adev_warning(&self.settings));
-        // On Earth the domain, from the tilt bounds, and its warning, as the budget's.
-        let domain = self.settings.navigation.gravity_m_s2.map(|_| {
-            let d = crate::navigation::linear_domain_s(&self.time_s, [&ori95.x, &ori95.y]);
-            warnings.extend(linear_domain_warning(&d));
-            let [x, y, z] = d;
-            Axes { x, y, z }
-        });
-        let [la, lb, lc] = allan.linear_acceleration;
-        let [wa, wb, wc] = allan.angular_velocity;
-        Ok(DesignSummary {
-            tau_s: self.taus.clone(),
-            linear_acceleration_adev: Axes {
-                x: la,
-                y: lb,
-                z: lc,
-            },
-            angular_velocity_adev: Axes {
-                x: wa,
-                y: wb,
-                z: wc,
-            },
-            position_error_p95_reaches_1m_s: position_reach,
-            orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
-            leakage_crossover_hz: crossover,
-            feedback_index,
-            linear_analysis_valid_until_s: domain,
-            warnings,
-        })
-    }
-
-    /// What [`Self::summary`] takes from stage 4: the time the 95 % position bound reaches
-    /// 1 m (with the leakage, computed only around the crossing:
-    /// [`position_distribution::first_crossing`]), the orientation bound and whether the
-    /// position's includes the leakage.
-    fn summary_bounds(&self, g: &Gains) -> (Axes<Option<f64>>, Axes<Vec<f64>>, bool) {
-        let reach =
-            |v: &Axes<Vec<f64>>| Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), 1.0));
-        if let Some(k) = &self.nav {
-            // The vertical's second-order bound only around its crossing.
-            let nav = &self.settings.navigation;
-            let (pos95, ori95, _) = self.nav_gaussian(k, g);
-            let mut r = reach(&pos95);
-            if nav.gravity_m_s2.is_some() {
-                let tilt =
-                    crate::navigation::vertical_tilt_mean_m(nav, &self.time_s, &ori95.x, &ori95.y);
-                r.z = vertical::first_crossing(
-                    nav,
-                    self.settings.record.sample_rate_hz(),
-                    &self.time_s,
-                    &[self.tilt_source(&g.c, g.k2)],
-                    [&ori95.x, &ori95.y],
-                    &tilt,
-                    &pos95.z,
-                    1.0,
-                );
-            }
-            return (r, ori95, false);
-        }
-        let bound = |unit: &[f64], gain: f64| p95_bound(unit, gain * g.k2);
-        let ori95 = Axes::from_fn(|a| bound(&self.unit_var, g.c[a][a]));
-        let quadratic = (0..3).any(|k| g.est.has_quadratic(k));
-        match self.integral_eigen().filter(|_| quadratic) {
-            Some(eig) => {
-                let mu = position_distribution::design_eigenvalues(g, self.scale);
-                let var: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                    self.unit_var.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
-                });
-                let [x, y, z] = position_distribution::first_crossing(
-                    &eig[1],
-                    [&var[0], &var[1], &var[2]],
-                    &mu,
-                    &self.time_s,
-                    1.0,
-                );
-                (Axes { x, y, z }, ori95, true)
-            }
-            None => {
-                let direct = Axes::from_fn(|a| bound(&self.unit_var, g.p[a][a]));
-                (reach(&direct), ori95, false)
-            }
-        }
-    }
-
-    /// The feedback index of a design and its warning (see [`crate::geometry::feedback_index`]).
-    fn feedback(&self, g: &Gains) -> (f64, Vec<String>) {
-        let t = self.settings.record.duration_s();
-        let omega_rms = ((g.c[0][0] + g.c[1][1] + g.c[2][2]) * g.k2 * self.v_bar).sqrt();
-        let kappa = crate::geometry::feedback_index(g.est.feedback_coefficient(), omega_rms, t);
-        let warnings = feedback_warning(kappa, omega_rms, t).into_iter().collect();
-        (kappa, warnings)
-    }
-
-    /// Stage 1, gains: the estimator of `array` and everything the later stages take from it
-    /// for noise scale `k` (the direct gains `P_kk`, `C_aa`, the leakage gains ∝ k⁴ and the
-    /// traces of the quadratic terms).
-    fn gains(&self, array: &SensorArray, k: f64) -> Result<Gains> {
-        let est = array.estimator()?;
-        check_initial_rate_error(&est, &self.settings.navigation)?;
-        let k2 = k * k;
-        let scale = self.scale * k2;
-        let p = est.gain_matrix();
-        let c = est.angular_gain();
-        let leakage = leakage_gains(&est, scale);
-        let traces = quadratic_traces(&est, &c);
-        Ok(Gains {
-            est,
-            k2,
-            scale,
-            p,
-            c,
-            leakage,
-            traces,
-        })
-    }
-
-    /// Stage 2, spectra (PSDs on the grid): direct `P_kk·G_n`, leakage (with the mean drift
-    /// `tr(M C)·2D(t)` for arrays with quadratic terms, zero for the cube), motion
-    /// up-conversion, their sums, and the angular velocity `G_Ω̇ / (2πf)²`.
-    fn spectra(&self, g: &Gains) -> Result<Spectra> {
-        let k_bins = self.freq.len();
-        let leakage: Vec<Option<Vec<f64>>> = g
-            .leakage
-            .iter()
-            .zip(&g.traces)
-            .map(|(gain, tr)| {
-                gain.map(|gain| {
-                    let mean_gain = 0.5 * tr * tr * g.scale * g.scale;
-                    self.unit_leak
-                        .iter()
-                        .zip(&self.unit_mean)
-                        .map(|(&v, &m)| gain * v.max(0.0) + mean_gain * m)
-                        .collect()
-                })
-            })
-            .collect();
-        if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
-            return Err(overflow());
-        }
-        let motion = self.motion_psd(&g.est, &g.c, g.k2, true)?;
-        let accelerometer: Vec<f64> = self.gn.iter().map(|v| v * g.k2).collect();
-        // The direct terms as a periodogram of the record shows them (the window's kernel
-        // against the model), as the leakage is; the angular velocity's spectrum is the
-        // model's, integrated (its periodogram is not a stationary one).
-        let windowed: Vec<f64> = self.gn_window.iter().map(|v| v * g.k2).collect();
-        let direct = |k: usize| -> Vec<f64> { windowed.iter().map(|v| g.p[k][k] * v).collect() };
-        let model_direct =
-            |k: usize| -> Vec<f64> { accelerometer.iter().map(|v| g.p[k][k] * v).collect() };
-        let mut linear_leak = leakage;
-        let angular_leak = linear_leak.split_off(3);
-        // The linear and the angular outputs are independent: built concurrently.
-        let (
-            (linear_direct, linear_leakage, linear_total),
-            (angular_acceleration, angular_velocity),
-        ) = rayon::join(
-            || {
-                let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
-                let linear_leakage: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                    linear_leak[k].take().unwrap_or_else(|| vec![0.0; k_bins])
-                });
-                let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                    (0..k_bins)
-                        .map(|i| {
-                            linear_direct[k][i]
-                                + linear_leakage[k][i]
-                                + motion.as_ref().map_or(0.0, |m| m[k][i])
-                        })
-                        .collect()
-                });
-                (linear_direct, linear_leakage, linear_total)
-            },
-            || {
-                let with_leak = |d: Vec<f64>, a: usize| match &angular_leak[a] {
-                    Some(l) => d.iter().zip(l).map(|(x, y)| x + y).collect(),
-                    None => d,
-                };
-                let angular_acceleration: [Vec<f64>; 3] =
-                    std::array::from_fn(|a| with_leak(direct(3 + a), a));
-                let angular_velocity: [Vec<f64>; 3] = std::array::from_fn(|a| {
-                    integrated_psd(&with_leak(model_direct(3 + a), a), &self.freq)
-                });
-                (angular_acceleration, angular_velocity)
-            },
-        );
-        Ok(Spectra {
-            accelerometer,
-            linear_direct,
-            linear_leakage,
-            motion,
-            linear_total,
-            angular_acceleration,
-            angular_velocity,
-        })
-    }
-
-    /// Stage 3, Allan deviations per τ: the model's (direct) Allan variances times the gains,
-    /// plus the leakage's (with the mean drift for the acceleration outputs, not for the
-    /// integrated angular velocity) and the motion spectrum's.
-    ///
-    /// `motion` is the motion term's spectrum without the initial angular-velocity error
-    /// (its Allan variance is taken on the grid); the error's cross term `2Ω₀ᵀM_k n` is added
-    /// exactly (see [`omega0_cross_gain`]).
-    fn allan(&self, g: &Gains, motion: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
-        let n_tau = self.taus.len();
-        let zeros = vec![0.0; n_tau];
-        let angular_leak_vel_avar: &[f64] = if g.leakage[3..].iter().any(|x| x.is_some()) {
-            self.angular_leak_vel_avar()?
-        } else {
-            &zeros
-        };
-        let leak_avar = |k: usize, unit: &[f64], mean: bool| -> Vec<f64> {
-            let gain = g.leakage[k].unwrap_or(0.0);
-            let mean_gain = if mean {
-                g.traces[k] * g.traces[k] * g.scale * g.scale
-            } else {
-                0.0
-            };
-            unit.iter()
-                .zip(&self.unit_mean_avar)
-                .map(|(v, m)| {
-                    if gain > 0.0 {
-                        gain * v.max(0.0) + mean_gain * m
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        };
-        let exact_motion = motion.and_then(|_| self.exact_motion_avar(g)).transpose()?;
-        let mut out = AllanStage::default();
-        for a in 0..3 {
-            let lv = leak_avar(a, &self.unit_leak_avar, true);
-            let mut mv = match (motion, &exact_motion) {
-                (Some(_), Some(e)) => e[a].clone(),
-                (Some(mp), None) => grid_avar(&self.freq, &mp[a], &self.taus, self.sampling())?,
-                (None, _) => zeros.clone(),
-            };
-            let w0 = omega0_cross_gain(&g.est.quadratic[a], &g.c, self.omega0_var()) * g.k2;
-            if w0 > 0.0 {
-                mv.iter_mut()
-                    .zip(&self.unit_int)
-                    .for_each(|(v, u)| *v += w0 * u);
-            }
-            let av = leak_avar(3 + a, angular_leak_vel_avar, false);
-            let aa = leak_avar(3 + a, &self.unit_leak_avar, true);
-            let (p, c, k2) = (g.p[a][a], g.c[a][a], g.k2);
-            out.linear_acceleration[a] = (0..n_tau)
-                .map(|i| (p * k2 * self.unit_lin[i] + lv[i] + mv[i]).sqrt())
-                .collect();
-            out.angular_velocity[a] = (0..n_tau)
-                .map(|i| (c * k2 * self.unit_int[i] + av[i]).sqrt())
-                .collect();
-            out.angular_acceleration[a] = (0..n_tau)
-                .map(|i| (c * k2 * self.unit_lin[i] + aa[i]).sqrt())
-                .collect();
-        }
-        Ok(out)
-    }
-
-    /// The navigation bounds of the linear analysis (Gaussian): position, orientation and,
-    /// with gravity, the tilt's part of the position.
-    #[allow(clippy::type_complexity)]
-    fn nav_gaussian(
-        &self,
-        k: &crate::navigation::NavKernels,
-        g: &Gains,
-    ) -> (Axes<Vec<f64>>, Axes<Vec<f64>>, Option<Axes<Vec<f64>>>) {
-        let p = g.p.map(|r| r.map(|v| v * g.k2));
-        let source = crate::navigation::SourceGains {
-            kernels: k,
-            double_integral: &self.unit_var,
-            p,
-        };
-        let nav = &self.settings.navigation;
-        nav_axes(
-            crate::navigation::bounds(&[source], &g.est.quadratic, nav),
-            nav,
-        )
-    }
-
-    /// Stage 4, bounds: the position, velocity and orientation bounds at `time_s`. Without
-    /// gravity or initial errors, the direct noise's integrals from zero (Gaussian) and, with
-    /// the finite-record structure function, the leakage's ([`position_distribution`]); with
-    /// them, the navigation-frame errors ([`crate::navigation::bounds`], Gaussian; no velocity)
-    /// and the tilt's part of the position bound (with gravity).
-    /// (The velocity's only `with_velocity`: a trade study's summary has none.)
-    fn bounds(&self, g: &Gains, with_velocity: bool) -> Stage4 {
-        if let Some(k) = &self.nav {
-            let nav = &self.settings.navigation;
-            let (pos95, ori95, tilt95) = self.nav_gaussian(k, g);
-            let mut position = IntegralBounds::gaussian(pos95);
-            earth_vertical(
-                &mut position,
-                nav,
-                self.settings.record.sample_rate_hz(),
-                &self.time_s,
-                &[self.tilt_source(&g.c, g.k2)],
-                &ori95,
-            );
-            return Stage4 {
-                position,
-                velocity: None,
-                ori95,
-                tilt95,
-            };
-        }
-        let bound = |unit: &[f64], gain: f64| p95_bound(unit, gain * g.k2);
-        let ori95 = Axes::from_fn(|a| bound(&self.unit_var, g.c[a][a]));
-        let quadratic = (0..3).any(|k| g.est.has_quadratic(k));
-        let eigen = self.integral_eigen().filter(|_| quadratic);
-        let mu = eigen.map(|_| position_distribution::design_eigenvalues(g, self.scale));
-        let of = |unit: &[f64], which: usize| {
-            let direct = Axes::from_fn(|a| bound(unit, g.p[a][a]));
-            match (eigen, &mu) {
-                (Some(eig), Some(mu)) => {
-                    let var: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                        unit.iter().map(|v| g.p[k][k] * g.k2 * v).collect()
-                    });
-                    let q =
-                        position_distribution::bounds(&eig[which], [&var[0], &var[1], &var[2]], mu);
-                    IntegralBounds::with_leakage(q, direct, &self.time_s)
-                }
-                _ => IntegralBounds::gaussian(direct),
-            }
-        };
-        let (velocity, position) = rayon::join(
-            || with_velocity.then(|| of(&self.single_var, 0)),
-            || of(&self.unit_var, 1),
-        );
-        Stage4 {
-            position,
-            velocity,
-            ori95,
-            tilt95: None,
-        }
-    }
-
-    /// The budget from its stages: ASDs from the PSDs, the crossings and the inputs echo.
-    #[allow(clippy::too_many_arguments)]
-    fn assemble(
-        &self,
-        model: AccelerometerModel,
-        array: &SensorArray,
-        g: &Gains,
-        s: Spectra,
-        allan: AllanStage,
-        bounds: Stage4,
-    ) -> NoiseBudget {
-        let Stage4 {
-            position,
-            velocity,
-            ori95,
-            tilt95,
-        } = bounds;
-        let mean_z = position.mean_z.clone();
-        let crossover =
-            Axes::from_fn(|a| crossover_hz(&self.freq, &s.linear_direct[a], &s.linear_leakage[a]));
-        let reach = |v: &Axes<Vec<f64>>, level: f64| {
-            Axes::from_fn(|a| crossing_time_s(&self.time_s, v.get(a), level))
-        };
-        let record = self.settings.record;
-        let (kappa, mut warnings) = self.feedback(g);
-        let leakage_onset_s = leakage_onset(
-            &g.est,
-            &self.time_s,
-            &[OnsetSource {
-                c: g.c.map(|r| r.map(|v| v * g.k2)),
-                p_linear: std::array::from_fn(|k| g.p[k][k] * g.k2),
-                single_var: &self.single_var,
-                band_power: self.band_power,
-            }],
-        );
-        warnings.extend(bounds_without_leakage_warning(
-            position.includes_leakage,
-            self.nav.is_some(),
-            &g.est,
-        ));
-        warnings.extend(bounds_without_motion_warning(
-            s.motion.iter().flatten().flatten(),
-        ));
-        warnings.extend(motion_adev_warning(&self.settings));
-        let inputs = Inputs {
-            model_file: None,
-            array_file: None,
-            model,
-            array: array.clone(),
-            sample_rate_hz: record.sample_rate_hz(),
-            duration_s: record.duration_s(),
-            leakage: self.settings.leakage,
-            resolution_hz: record.resolution_hz(),
-            frequency_points: None,
-            term_lowest_frequency_hz: self.band.terms.iter().map(|t| t.lo_hz).collect(),
-            term_highest_frequency_hz: self.band.terms.iter().map(|t| t.hi_hz).collect(),
-            condition_number: g.est.condition_number,
-            gain_matrix: g.p,
-            leakage_exact_below_hz: self.exact_below_hz,
-            sensor_models: None,
-            gravity_m_s2: self.settings.navigation.gravity_m_s2,
-            schuler: self.settings.navigation.schuler_on(),
-            initial_angular_velocity_error_rad_s: self
-                .settings
-                .navigation
-                .initial_angular_velocity_error_rad_s,
-            initial_tilt_error_rad: self.settings.navigation.initial_tilt_error_rad,
-        };
-        // PSD → ASD in place: the spectra are not needed after this (half the allocations).
-        let sqrt_all = |mut v: Vec<f64>| -> Vec<f64> {
-            v.iter_mut().for_each(|x| *x = x.sqrt());
-            v
-        };
-        let Spectra {
-            accelerometer,
-            linear_direct,
-            linear_leakage,
-            motion,
-            linear_total,
-            angular_acceleration,
-            angular_velocity,
-        } = s;
-        let axes = |v: [Vec<f64>; 3]| {
-            let [x, y, z] = v.map(sqrt_all);
-            Axes { x, y, z }
-        };
-        let [la, lb, lc] = allan.linear_acceleration;
-        let [wa, wb, wc] = allan.angular_velocity;
-        let [aa, ab, ac] = allan.angular_acceleration;
-        let accelerometer_components = if self.component_psd.is_empty() {
-            let name = self.band.components().pop().unwrap_or_default();
-            vec![AccelerometerComponent {
-                name,
-                asd: accelerometer.iter().map(|v| v.sqrt()).collect(),
-            }]
-        } else {
-            self.component_psd
-                .iter()
-                .map(|(name, v)| AccelerometerComponent {
-                    name: name.clone(),
-                    asd: v.iter().map(|x| (x * g.k2).sqrt()).collect(),
-                })
-                .collect()
-        };
-        let mut b = NoiseBudget {
-            accelerometer_components,
-            accelerometer_asd: sqrt_all(accelerometer),
-            angular_acceleration_asd: axes(angular_acceleration),
-            angular_velocity_asd: axes(angular_velocity),
-            linear_acceleration_asd: axes(linear_total),
-            linear_acceleration_direct_asd: axes(linear_direct),
-            linear_acceleration_leakage_asd: axes(linear_leakage),
-            linear_acceleration_motion_asd: motion.map(axes),
-            linear_acceleration_adev: Axes {
-                x: la,
-                y: lb,
-                z: lc,
-            },
-            angular_velocity_adev: Axes {
-                x: wa,
-                y: wb,
-                z: wc,
-            },
-            angular_acceleration_adev: Axes {
-                x: aa,
-                y: ab,
-                z: ac,
-            },
-            adev_intervals: None,
-            leakage_crossover_hz: crossover,
-            leakage_onset_s,
-            angular_velocity_record_rms: Axes::from_fn(|a| (g.c[a][a] * g.k2 * self.v_bar).sqrt()),
-            feedback_index: kappa,
-            warnings,
-            position_error_p95_reaches_1m_s: reach(&position.p95, 1.0),
-            orientation_error_p95_reaches_2pi_s: reach(&ori95, 2.0 * PI),
-            position_error_p95_m: position.p95,
-            position_error_p50_m: position.p50,
-            position_error_direct_p95_m: position.direct_p95,
-            position_error_includes_leakage: position.includes_leakage,
-            position_error_non_gaussian_from_s: position.non_gaussian_from_s,
-            velocity_error_p95_m_s: velocity.as_ref().map(|v| v.p95.clone()),
-            velocity_error_p50_m_s: velocity.as_ref().map(|v| v.p50.clone()),
-            velocity_error_direct_p95_m_s: velocity.as_ref().map(|v| v.direct_p95.clone()),
-            velocity_error_non_gaussian_from_s: velocity.map(|v| v.non_gaussian_from_s),
-            position_error_tilt_p95_m: tilt95,
-            orientation_error_p95_rad: ori95,
-            position_error_mean_m: None,
-            linear_analysis_valid_until_s: None,
-            time_s: self.time_s.clone(),
-            frequency_hz: self.freq.clone(),
-            frequency_band_lower_hz: None,
-            frequency_band_upper_hz: None,
-            tau_s: self.taus.clone(),
-            inputs,
-        };
-        apply_linear_domain(&mut b, &self.settings.navigation, mean_z);
-        b.adev_intervals = Some(AdevIntervals::of(
-            &b.tau_s,
-            &b.linear_acceleration_adev,
-            &b.angular_velocity_adev,
-            &record,
-        ));
-        b
-    }
-
     /// Unit Allan variance of the integrated leakage (local form with the windows' coverage).
     fn angular_leak_vel_avar(&self) -> Result<&[f64]> {
         if let Some(v) = self.angular_leak_vel_avar.get() {
@@ -1503,28 +900,11 @@ impl Predictor {
         })
     }
 
-    /// Motion up-conversion PSD on the linear axes (noise scale² `k2`), when the settings
-    /// have a rotating motion.
-    fn motion_psd(
-        &self,
-        est: &crate::geometry::Estimator,
-        c: &[[f64; 3]; 3],
-        k2: f64,
-        with_bias: bool,
-    ) -> Result<Option<[Vec<f64>; 3]>> {
-        self.motion_psd_with(est, c, k2, self.omega0_var(), with_bias)
-    }
-
     /// The motion term's Allan variances on the linear axes, exact (the overlapping
     /// estimator's expectation, [`motion::exact_motion_avar`]), for a motion of sinusoids on
     /// the finite record; `None` otherwise (a sampled motion, or the stationary leakage, whose
-    /// error has no start: the grid of the motion's spectrum then).
-    fn exact_motion_avar(&self, g: &Gains) -> Option<Result<[Vec<f64>; 3]>> {
-        self.exact_motion_avar_with(&g.est, &g.c, g.k2)
-    }
-
-    /// [`Self::exact_motion_avar`] for the estimator `est`, the angular-velocity error's
-    /// covariance `c` and the noise scale² `k2`.
+    /// error has no start: the grid of the motion's spectrum then), for the estimator `est`,
+    /// the angular-velocity error's covariance `c` and the noise scale² `k2`.
     pub(crate) fn exact_motion_avar_with(
         &self,
         est: &crate::geometry::Estimator,
@@ -1568,7 +948,8 @@ impl Predictor {
             .powi(2)
     }
 
-    /// [`Self::motion_psd`] with the initial error's variance `omega0_var` given.
+    /// Motion up-conversion PSD on the linear axes (noise scale² `k2`, the initial error's
+    /// variance `omega0_var`), when the settings have a rotating motion or an initial error.
     pub(crate) fn motion_psd_with(
         &self,
         est: &crate::geometry::Estimator,
@@ -1618,23 +999,6 @@ pub fn feedback_warning(kappa: f64, omega_rms_rad_s: f64, duration_s: f64) -> Op
             crate::error::num(duration_s)
         )
     })
-}
-
-/// What the stages take from the array's estimator, for one noise scale.
-struct Gains {
-    est: crate::geometry::Estimator,
-    /// Noise scale squared (the PSD factor).
-    k2: f64,
-    /// Largest grid value of the scaled `G_n` (the leakage's unit).
-    scale: f64,
-    /// Noise gain matrix `P = E Eᵀ`.
-    p: [[f64; 6]; 6],
-    /// Angular block of `P`.
-    c: [[f64; 3]; 3],
-    /// Leakage gain per output (None: no quadratic term).
-    leakage: Vec<Option<f64>>,
-    /// `tr(M_k C)` per output.
-    traces: Vec<f64>,
 }
 
 /// The bounds of stage 4.
@@ -1734,9 +1098,10 @@ pub(crate) fn bounds_without_leakage_warning(
     est: &crate::geometry::Estimator,
 ) -> Option<String> {
     (!includes_leakage && !navigation && (0..3).any(|k| est.has_quadratic(k))).then(|| {
-        "the position and velocity bounds leave out the leakage (it is included for one \
-             noise source with the finite-record treatment, records up to 2^20 samples, \
-             without gravity or initial errors): they are the direct part alone, low once the \
+        "the position and velocity bounds leave out the leakage (it is included for noise \
+             sources of one spectral shape — one model, or a common-mode fraction equal for all \
+             its terms — with the finite-record treatment, records up to 2^20 samples, without \
+             gravity or initial errors): they are the direct part alone, low once the \
              leakage's integral overtakes it"
             .to_string()
     })
@@ -2109,32 +1474,6 @@ fn model_quadratures_windows(
         .collect()
 }
 
-/// Leakage gain `tr(M_k C M_k C)·scale²` of each output with a quadratic term (for the cube
-/// the angular rows have none).
-fn leakage_gains(est: &crate::geometry::Estimator, scale: f64) -> Vec<Option<f64>> {
-    (0..6)
-        .map(|k| {
-            est.has_quadratic(k)
-                .then(|| 0.5 * est.leakage_gain(k, k) * scale * scale)
-        })
-        .collect()
-}
-
-/// `tr(M_k C)` of each output: the mean drift of its quadratic term.
-fn quadratic_traces(est: &crate::geometry::Estimator, c: &[[f64; 3]; 3]) -> Vec<f64> {
-    (0..6)
-        .map(|k| {
-            (0..3)
-                .map(|a| {
-                    (0..3)
-                        .map(|b| est.quadratic[k][a][b] * c[b][a])
-                        .sum::<f64>()
-                })
-                .sum()
-        })
-        .collect()
-}
-
 /// Allan variances of a PSD on the grid `freq` (the grid rule, with the f = 0 point), with
 /// the kernel of the estimator on samples (`sampling`).
 fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64], sampling: Sampling) -> Result<Vec<f64>> {
@@ -2357,182 +1696,4 @@ fn crossover_hz(freq: &[f64], direct: &[f64], leak: &[f64]) -> Option<f64> {
     let t = r0 / (r0 - r1);
     let (l0, l1) = (freq[idx].ln(), freq[idx + 1].ln());
     Some((l0 + t * (l1 - l0)).exp())
-}
-
-#[cfg(test)]
-mod stage_tests {
-    //! Each stage of [`Predictor::budget_scaled`] against closed forms, for white noise of
-    //! one-sided PSD `G` on the cube of half-size ℓ: `P_kk = 1/2` and `C_aa = 1/(2ℓ²)`
-    //! (docs/theory.md), no quadratic term on the angular rows.
-    use super::*;
-
-    const G: f64 = 1e-8;
-    const L: f64 = 0.25;
-    const K: f64 = 2.0;
-
-    fn prepared() -> (Predictor, SensorArray) {
-        let model = AccelerometerModel::white(G.sqrt()).unwrap();
-        let mut s = Settings::new(Record::new(10.0, 200.0).unwrap());
-        s.tau_s = Some(vec![1.0, 10.0, 50.0]);
-        (
-            Predictor::new(&model, &s).unwrap(),
-            SensorArray::cube(L).unwrap(),
-        )
-    }
-
-    fn close(what: &str, a: f64, b: f64, tol: f64) {
-        assert!((a / b - 1.0).abs() <= tol, "{what}: {a:e} vs {b:e}");
-    }
-
-    #[test]
-    fn gains_are_the_cubes_closed_forms() {
-        let (pr, cube) = prepared();
-        let g = pr.gains(&cube, K).unwrap();
-        close("k²", g.k2, K * K, 1e-15);
-        for a in 0..3 {
-            close("P_kk", g.p[a][a], 0.5, 1e-12);
-            close("C_aa", g.c[a][a], 1.0 / (2.0 * L * L), 1e-12);
-            assert!(g.leakage[a].is_some_and(|x| x > 0.0), "linear rows leak");
-            assert!(g.leakage[3 + a].is_none(), "the cube's angular rows do not");
-        }
-    }
-
-    #[test]
-    fn spectra_are_gains_times_the_model() {
-        let (pr, cube) = prepared();
-        let g = pr.gains(&cube, K).unwrap();
-        let s = pr.spectra(&g).unwrap();
-        let c = 1.0 / (2.0 * L * L);
-        for (i, &f) in pr.freq.iter().enumerate().step_by(97) {
-            close("accelerometer", s.accelerometer[i], K * K * G, 1e-12);
-            // The direct terms are the expected Hann periodogram of the model, which for
-            // white noise is the model (to the quadrature's 1e-6 at the lowest bins; the
-            // kernel itself is tested in `windowed`).
-            let window = pr.gn_window[i];
-            close("window", window, G, 1e-6);
-            close("direct", s.linear_direct[0][i], 0.5 * K * K * window, 1e-12);
-            close(
-                "angular",
-                s.angular_acceleration[1][i],
-                c * K * K * window,
-                1e-12,
-            );
-            let w = 2.0 * PI * f;
-            close(
-                "velocity",
-                s.angular_velocity[2][i],
-                c * K * K * G / (w * w),
-                1e-12,
-            );
-            let sum = s.linear_direct[0][i] + s.linear_leakage[0][i];
-            close("total", s.linear_total[0][i], sum, 1e-15);
-        }
-        assert!(s.motion.is_none());
-    }
-
-    /// White noise band-limited at F = fs/2: σ²(τ) = G/(2τ) less the Allan kernel
-    /// `2 sin⁴(πfτ)/(πfτ)²` beyond F, where sin⁴ averages 3/8: a relative
-    /// `1.5/(π²τF)` (3 % at τ = 1 s, F = 5 Hz). What remains of the oscillating tail is
-    /// O(1/(2πτF)) of that correction, < 0.1 %: tolerance 0.5 %.
-    #[test]
-    fn allan_stage_is_white_noise_avar_times_gain() {
-        let (pr, cube) = prepared();
-        let g = pr.gains(&cube, K).unwrap();
-        let a = pr.allan(&g, None).unwrap();
-        let c = 1.0 / (2.0 * L * L);
-        let fs = 10.0;
-        for (i, &tau) in pr.taus.iter().enumerate() {
-            // Means of m = τ·fs samples of variance G·fs/2: σ²/m = G/(2τ) exactly (the
-            // continuous kernel cut at fs/2 would be low by ≈ 3/(π²m), 3 % at m = 10).
-            let white = K * K * G / (2.0 * tau);
-            close(
-                "angular acceleration",
-                a.angular_acceleration[0][i].powi(2),
-                c * white,
-                1e-6,
-            );
-            // Linear: the direct part is a lower bound (leakage adds).
-            assert!(a.linear_acceleration[0][i].powi(2) >= 0.5 * white * (1.0 - 1e-6));
-            // Angular velocity, the trapezoid-rule integral of white angular acceleration
-            // noise (the navigator's), against its Allan variance in the time domain.
-            let m = tau * fs;
-            let sigma2 = K * K * c * G * fs / 2.0;
-            let dt = 1.0 / fs;
-            let expect = trapezoid_random_walk_avar(m.round() as usize, sigma2, dt);
-            close(
-                "angular velocity",
-                a.angular_velocity[0][i].powi(2),
-                expect,
-                1e-6,
-            );
-        }
-    }
-
-    /// The Allan variance at m samples of `Ω_n = Δt·Σ_{k<n} (α_k + α_{k+1})/2` for white α of
-    /// variance σ², in the time domain: the difference of two m-sample means is
-    /// `(Δt/m)·Σ_j w_j α_j` with `w_j` counted from the rule, so `σ²_A = ½(Δt/m)²σ²Σw_j²`.
-    fn trapezoid_random_walk_avar(m: usize, sigma2: f64, dt: f64) -> f64 {
-        let mut w = vec![0.0; 2 * m];
-        for i in 0..m {
-            // Ω_{m+i} − Ω_i = Δt·[(α_i + α_{m+i})/2 + Σ_{k=i+1}^{m+i−1} α_k].
-            w[i] += 0.5;
-            w[m + i] += 0.5;
-            for wk in &mut w[i + 1..m + i] {
-                *wk += 1.0;
-            }
-        }
-        let ss: f64 = w.iter().map(|x| x * x).sum();
-        0.5 * (dt / m as f64).powi(2) * sigma2 * ss
-    }
-
-    /// The double integral from zero of white noise of two-sided density G/2 has variance
-    /// (G/2)·t³/3, the single one (G/2)·t; band-limiting at fs/2 changes them by O(1/(fs·t)):
-    /// 2 % from t = 20 s.
-    #[test]
-    fn bounds_are_the_double_integral_of_white_noise() {
-        let (pr, cube) = prepared();
-        let g = pr.gains(&cube, K).unwrap();
-        let Stage4 {
-            position: pos,
-            velocity,
-            ori95: ori,
-            ..
-        } = pr.bounds(&g, true);
-        let vel = velocity.unwrap();
-        for (i, &t) in pr.time_s.iter().enumerate().filter(|(_, &t)| t >= 20.0) {
-            let var = K * K * G / 2.0 * t.powi(3) / 3.0;
-            close(
-                "position",
-                pos.direct_p95.x[i],
-                P95_FACTOR * (0.5 * var).sqrt(),
-                2e-2,
-            );
-            close(
-                "velocity",
-                vel.direct_p95.y[i],
-                P95_FACTOR * (0.5 * K * K * G / 2.0 * t).sqrt(),
-                2e-2,
-            );
-            close(
-                "orientation",
-                ori.z[i],
-                P95_FACTOR * (var / (2.0 * L * L)).sqrt(),
-                2e-2,
-            );
-        }
-    }
-
-    #[test]
-    fn integrated_psd_divides_by_omega_squared() {
-        let f = [0.5, 1.0, 2.0];
-        let v = integrated_psd(&[1.0, 1.0, 4.0], &f);
-        for (x, want) in v
-            .iter()
-            .zip([1.0 / PI.powi(2), 0.25 / PI.powi(2), 0.25 / PI.powi(2)])
-        {
-            close("1/(2πf)²", *x, want, 1e-15);
-        }
-        let b = p95_bound(&[4.0], 0.25);
-        close("p95", b[0], P95_FACTOR, 1e-15);
-    }
 }

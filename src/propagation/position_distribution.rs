@@ -646,19 +646,24 @@ fn newton_quantile(cdf_pdf: impl Fn(f64) -> (f64, f64), b_max: f64, prob: f64, s
     b
 }
 
-/// The nonzero eigenvalues of `C^½M_kC^½` per linear axis, times `k²·scale` (the angular
-/// velocity error's covariance is `k²C` times `scale·R` of the unit structure function).
-pub(crate) fn design_eigenvalues(g: &super::Gains, scale: f64) -> [Vec<f64>; 3] {
-    let c = nalgebra::Matrix3::from_fn(|i, j| g.c[i][j]);
+/// The nonzero eigenvalues of `C^½M_kC^½` per linear axis of the estimator `est`, times `gain`
+/// (the angular-velocity error's covariance is `C` times `gain·R`, R of the unit structure
+/// function: `gain = k²·scale`).
+pub(crate) fn design_eigenvalues(
+    est: &crate::geometry::Estimator,
+    c: &[[f64; 3]; 3],
+    gain: f64,
+) -> [Vec<f64>; 3] {
+    let c = nalgebra::Matrix3::from_fn(|i, j| c[i][j]);
     let ce = SymmetricEigen::new(c);
     let sqrt_c = ce.eigenvectors
         * nalgebra::Matrix3::from_diagonal(&ce.eigenvalues.map(|v| v.max(0.0).sqrt()))
         * ce.eigenvectors.transpose();
     std::array::from_fn(|k| {
-        if !g.est.has_quadratic(k) {
+        if !est.has_quadratic(k) {
             return Vec::new();
         }
-        let m = nalgebra::Matrix3::from_fn(|i, j| g.est.quadratic[k][i][j]);
+        let m = nalgebra::Matrix3::from_fn(|i, j| est.quadratic[k][i][j]);
         let s = sqrt_c * m * sqrt_c;
         let s = 0.5 * (s + s.transpose());
         let ev = SymmetricEigen::new(s).eigenvalues;
@@ -667,7 +672,7 @@ pub(crate) fn design_eigenvalues(g: &super::Gains, scale: f64) -> [Vec<f64>; 3] 
         let mut v: Vec<f64> = ev
             .iter()
             .filter(|v| v.abs() > 1e-12 * largest)
-            .map(|v| v * g.k2 * scale)
+            .map(|v| v * gain)
             .collect();
         v.sort_by(f64::total_cmp);
         v
@@ -912,7 +917,7 @@ mod against_the_simulator {
         super::check_budget(&budget, &sim, 7.0, "white");
         assert!(budget.time_s.iter().filter(|t| **t >= 7.0).count() > 40);
         // The Gaussian part alone is far below at the end of the record.
-        let last = pred.time_s.len() - 1;
+        let last = budget.time_s.len() - 1;
         assert!(
             budget.position_error_direct_p95_m.x[last] * 50.0 < budget.position_error_p95_m.x[last]
         );
@@ -1012,7 +1017,7 @@ mod paper_records {
             let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
             let array = SensorArray::cube(0.25).unwrap();
             let t0 = std::time::Instant::now();
-            let _ = pred.integral_eigen().unwrap();
+            let _ = pred.prepared(0).integral_eigen().unwrap();
             let t1 = std::time::Instant::now();
             let budget = pred.budget(&array).unwrap();
             let t2 = std::time::Instant::now();
@@ -1033,7 +1038,7 @@ mod paper_records {
                 .expect("non-Gaussian");
             super::non_gaussian_time_matches(&budget, &sim, from, 0.0);
             let mean3 = |v: &crate::Axes<Vec<f64>>, i: usize| (v.x[i] + v.y[i] + v.z[i]) / 3.0;
-            let last = pred.time_s.len() - 1;
+            let last = budget.time_s.len() - 1;
             eprintln!(
                 "{name}: Gaussian part's p95 at the end {:.3} of the simulated; non-Gaussian from {:?} s (position), {:?} s (velocity)",
                 budget.position_error_direct_p95_m.x[last] / mean3(&sim.position_error_p95_m, last),

@@ -485,7 +485,7 @@ fn leakage_onset_of_a_split_design_equals_the_uniform_one() {
     // The same model given to two groups of sensors goes through the multi-source path; the
     // covariance Σ(t) = Σ_s C_s v_s(t) and the direct power are sums over the sources, so the
     // onset must equal the single-model one to rounding (1e-12 relative).
-    use gfins::propagation::sources::{predict_sensors, SensorModels};
+    use gfins::propagation::sources::SensorModels;
     let m = AccelerometerModel::white(1e-2).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
     let s = Settings::new(Record::new(1.0, 1024.0).unwrap());
@@ -495,7 +495,7 @@ fn leakage_onset_of_a_split_design_equals_the_uniform_one() {
         of_sensor: vec![0, 1, 0, 1, 0, 1],
     };
     assert!(!split.is_uniform());
-    let b = predict_sensors(&split, &cube, &s).unwrap();
+    let b = split.predict(&cube, &s).unwrap();
     for a in 0..3 {
         let (u, v) = (
             uniform.leakage_onset_s.get(a).unwrap(),

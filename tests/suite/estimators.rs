@@ -4,7 +4,7 @@
 use gfins::check::{check, check_sensors, ADEV_TOLERANCE, PSD_TOLERANCE};
 use gfins::geometry::{EstimatorKind, Sensor, SensorArray, FEEDBACK_INDEX_LIMIT};
 use gfins::io::{load_array, load_array_spec, load_model, load_motion, parse_model};
-use gfins::propagation::sources::{predict_sensors, SensorModels};
+use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Settings};
 
@@ -442,9 +442,10 @@ fn alternating(a: &AccelerometerModel, b: &AccelerometerModel, n: usize) -> Sens
 
 #[test]
 fn two_copies_of_one_model_are_that_model() {
-    // The per-sensor path with the same spectrum under two names must reproduce the
-    // single-model engine: its leakage cross terms come by polarization from the engine
-    // prepared for the doubled spectrum, L[2R] = 4L[R], so (4 − 1 − 1)/2 = 1. Covered: the
+    // The same spectrum under two names (two sources) must reproduce the one-source engine:
+    // the leakage cross terms come by polarization from the spectrum prepared for the doubled
+    // one, L[2R] = 4L[R], so (4 − 1 − 1)/2 = 1; the two spectra are proportional (α = 1), so
+    // the bounds carry the leakage's distribution, with C = C₁ + C₂. Covered: the
     // skewed array (quadratic terms on every row, angular-velocity leakage) under the paper's
     // motion, on 2000 s of LF. Tolerance 1e-9: the two paths round differently in the
     // finite-record periodograms (tests/suite/engine.rs measures 1e-11 between such paths);
@@ -458,7 +459,9 @@ fn two_copies_of_one_model_are_that_model() {
     settings.motion = Some(load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let array = skew9();
     let single = predict(&lf, &array, &settings).unwrap();
-    let mixed = predict_sensors(&alternating(&lf, &copy, 9), &array, &settings).unwrap();
+    let mixed = alternating(&lf, &copy, 9)
+        .predict(&array, &settings)
+        .unwrap();
     assert!(mixed.inputs.sensor_models.is_some());
     let m1 = single.linear_acceleration_motion_asd.as_ref().unwrap();
     let m2 = mixed.linear_acceleration_motion_asd.as_ref().unwrap();
@@ -506,12 +509,20 @@ fn two_copies_of_one_model_are_that_model() {
             &mixed.angular_velocity_adev,
             "omega adev",
         ),
-        // The per-sensor path's bounds are the direct part's (the leakage's distribution is
-        // computed for one noise source only).
         (
-            &single.position_error_direct_p95_m,
+            &single.position_error_p95_m,
             &mixed.position_error_p95_m,
             "position",
+        ),
+        (
+            &single.position_error_p50_m,
+            &mixed.position_error_p50_m,
+            "position p50",
+        ),
+        (
+            &single.orientation_error_p95_rad,
+            &mixed.orientation_error_p95_rad,
+            "orientation",
         ),
     ];
     for (a, b, what) in pairs {
@@ -529,12 +540,175 @@ fn two_copies_of_one_model_are_that_model() {
             }
         }
     }
+    assert!(single.position_error_includes_leakage && mixed.position_error_includes_leakage);
     assert_rel(
         "feedback index",
         mixed.feedback_index,
         single.feedback_index,
         1e-12,
     );
+}
+
+#[test]
+fn two_copies_of_one_model_are_that_model_on_earth() {
+    // As above on Earth (HF, 60 s, the Schuler loop, an initial tilt error): the navigation
+    // bounds are sums over the sources' kernels, the vertical's second-order term takes the
+    // sources' tilt covariances together; both must give the one-source numbers to rounding
+    // (1e-9), the domain and the mean included.
+    let hf = load_model("hf".as_ref()).unwrap();
+    let copy = hf.clone().with_name("hf, again");
+    let mut settings = Settings::new(Record::new(100.0, 60.0).unwrap());
+    settings.navigation.gravity_m_s2 = Some(9.80665);
+    settings.navigation.initial_tilt_error_rad = 1e-4;
+    let cube = SensorArray::cube(0.25).unwrap();
+    let single = predict(&hf, &cube, &settings).unwrap();
+    let mixed = alternating(&hf, &copy, 6)
+        .predict(&cube, &settings)
+        .unwrap();
+    let mean = |b: &gfins::NoiseBudget| b.position_error_mean_m.clone().unwrap();
+    let until = |b: &gfins::NoiseBudget| b.linear_analysis_valid_until_s.clone().unwrap();
+    for (what, a, b) in [
+        (
+            "position",
+            &single.position_error_p95_m,
+            &mixed.position_error_p95_m,
+        ),
+        (
+            "position p50",
+            &single.position_error_p50_m,
+            &mixed.position_error_p50_m,
+        ),
+        (
+            "orientation",
+            &single.orientation_error_p95_rad,
+            &mixed.orientation_error_p95_rad,
+        ),
+        ("mean", &mean(&single), &mean(&mixed)),
+    ] {
+        for ax in 0..3 {
+            for (x, y) in a.get(ax).iter().zip(b.get(ax)) {
+                assert!(
+                    (x - y).abs() <= 1e-9 * x.abs().max(1e-300),
+                    "{what} {ax}: {x:e} vs {y:e}"
+                );
+            }
+        }
+    }
+    let (u, v) = (until(&single), until(&mixed));
+    assert!(u.z.is_some(), "HF's domain ends within 60 s");
+    for ax in 0..3 {
+        match (u.get(ax), v.get(ax)) {
+            (Some(x), Some(y)) => assert_rel("domain", *y, *x, 1e-9),
+            (None, None) => {}
+            other => panic!("axis {ax}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_mixed_design_is_the_sum_of_its_sources() {
+    // LF on three sensors of the cube and HF on the other three: every term linear in the
+    // noise covariance is the sum over the two sources of the one-model budget times the
+    // source's share of the gain, `Σ_{i∈S} E_ki² / Σ_i E_ki²` (the direct spectra, the
+    // angular rows' (no quadratic term on the cube) spectra and Allan variances, the
+    // orientation bound's variance, the direct position and velocity variances). To 1e-9:
+    // each source is prepared by the same code as the one-model budget, so only the sums'
+    // rounding differs.
+    let (lf, hf) = (
+        load_model("lf".as_ref()).unwrap(),
+        load_model("hf".as_ref()).unwrap(),
+    );
+    let settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let cube = SensorArray::cube(0.3).unwrap();
+    let models = SensorModels {
+        models: vec![lf.clone(), hf.clone()],
+        of_sensor: vec![1, 0, 0, 1, 0, 1],
+    };
+    let mixed = models.predict(&cube, &settings).unwrap();
+    let alone = [
+        predict(&lf, &cube, &settings).unwrap(),
+        predict(&hf, &cube, &settings).unwrap(),
+    ];
+    let est = cube.estimator().unwrap();
+    let share = |m: usize, k: usize| -> f64 {
+        let of = |i: usize| est.weights[i][k].powi(2);
+        (0..6)
+            .filter(|&i| models.of_sensor[i] == m)
+            .map(of)
+            .sum::<f64>()
+            / (0..6).map(of).sum::<f64>()
+    };
+    let check =
+        |what: &str, get: &dyn Fn(&gfins::NoiseBudget) -> &gfins::Axes<Vec<f64>>, row: usize| {
+            for ax in 0..3 {
+                let want: Vec<f64> = (0..get(&mixed).get(ax).len())
+                    .map(|i| {
+                        (0..2)
+                            .map(|m| share(m, row + ax) * get(&alone[m]).get(ax)[i].powi(2))
+                            .sum::<f64>()
+                            .sqrt()
+                    })
+                    .collect();
+                for (i, (x, y)) in get(&mixed).get(ax).iter().zip(&want).enumerate() {
+                    assert!(
+                        (x - y).abs() <= 1e-9 * y,
+                        "{what} {ax} [{i}]: {x:e} vs {y:e}"
+                    );
+                }
+            }
+        };
+    check("direct", &|b| &b.linear_acceleration_direct_asd, 0);
+    check("angular acceleration", &|b| &b.angular_acceleration_asd, 3);
+    check("angular velocity", &|b| &b.angular_velocity_asd, 3);
+    check(
+        "angular acceleration adev",
+        &|b| &b.angular_acceleration_adev,
+        3,
+    );
+    check("angular velocity adev", &|b| &b.angular_velocity_adev, 3);
+    check("orientation", &|b| &b.orientation_error_p95_rad, 3);
+    check("position direct", &|b| &b.position_error_direct_p95_m, 0);
+    check(
+        "velocity direct",
+        &|b| b.velocity_error_direct_p95_m_s.as_ref().unwrap(),
+        0,
+    );
+    // The mean accelerometer spectrum and the components: each model's on its share of the
+    // sensors (half each), named by model.
+    for i in (0..mixed.frequency_hz.len()).step_by(37) {
+        let want = (0.5
+            * (alone[0].accelerometer_asd[i].powi(2) + alone[1].accelerometer_asd[i].powi(2)))
+        .sqrt();
+        assert_rel("accelerometer", mixed.accelerometer_asd[i], want, 1e-12);
+        let power: f64 = mixed
+            .accelerometer_components
+            .iter()
+            .map(|c| c.asd[i].powi(2))
+            .sum();
+        assert_rel("components", power.sqrt(), want, 1e-9);
+    }
+    let names: Vec<&str> = mixed
+        .accelerometer_components
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    assert!(
+        names.iter().any(|n| n.starts_with(lf.name()))
+            && names.iter().any(|n| n.starts_with(hf.name())),
+        "{names:?}"
+    );
+    // The models' spectra are not proportional: the bounds are the direct part, and say so.
+    assert!(!mixed.position_error_includes_leakage);
+    assert!(mixed
+        .warnings
+        .iter()
+        .any(|w| w.contains("leave out the leakage")));
+    // The summary a sweep tabulates is the budget's, bit for bit, for this design too.
+    let p = gfins::Predictor::with_models(&models.models, &settings).unwrap();
+    let design = models.design(cube.clone()).with_noise_scale(1.7);
+    let b = p.budget_of(&design).unwrap();
+    let s = p.summary_of(&design).unwrap();
+    assert_eq!(gfins::propagation::DesignSummary::of(&b), s);
 }
 
 #[test]
@@ -558,7 +732,20 @@ fn common_mode_noise_cancels_where_the_estimator_rows_sum_to_zero() {
         )
         .unwrap();
         assert!(model.has_common_mode());
-        let b = predict_sensors(&SensorModels::uniform(&model, 6), &cube, &settings).unwrap();
+        let b = SensorModels::uniform(&model, 6)
+            .predict(&cube, &settings)
+            .unwrap();
+        // One fraction for all terms: the two parts are proportional, so the bounds carry the
+        // leakage; the engine prepared for the model gives the same budget, and its summary
+        // is the budget's bit for bit.
+        assert!(b.position_error_includes_leakage, "φ={phi}");
+        let p = gfins::Predictor::new(&model, &settings).unwrap();
+        let again = p.budget(&cube).unwrap();
+        assert_eq!(again.position_error_p95_m, b.position_error_p95_m);
+        assert_eq!(
+            gfins::propagation::DesignSummary::of(&p.budget_scaled(&cube, 0.7).unwrap()),
+            p.summary(&cube, 0.7).unwrap()
+        );
         let g = 1e-12;
         let psd = |v: &[f64]| v[10] * v[10];
         let expect = [

@@ -1470,19 +1470,27 @@ fn check_of_a_fully_common_mode_model_compares_what_does_not_cancel() {
 fn sweeps_and_tolerances_estimate_memory_before_working() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    // An engine holds a prepared spectrum per part of its models and per pair of parts: a
+    // model with a common-mode part and HF on some sensors are three parts, six spectra of
+    // 8e6 bins (12 GB at 256 B a bin).
     write(d, "mixed.toml", &cube_with_sensor_model("hf"));
+    write(
+        d,
+        "cm.toml",
+        "name = \"cm\"\nprovenance = \"t\"\n[[term]]\nkind = \"power_law\"\n\
+         psd_at_1hz = 1e-12\nexponent = 0.0\ncommon_mode_fraction = 0.5\n",
+    );
     let sweep = write(
         d,
         "s.toml",
-        "model = \"lf\"\narray = \"mixed.toml\"\n[record]\nsample_rate_hz = 1.0\n\
+        "model = \"cm.toml\"\narray = \"mixed.toml\"\n[record]\nsample_rate_hz = 1.0\n\
          duration_s = 1.6e7\n[axes]\nhalf_size_m = [0.1, 0.2]\n",
     );
     fails(
         &["sweep", sweep.to_str().unwrap(), "--threads", "4"],
         &[
             "bytes of memory",
-            "per-sensor models",
-            "4 threads",
+            "the largest engine 12288 MB",
             "limit of 8589934592",
         ],
     );

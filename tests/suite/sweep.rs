@@ -193,6 +193,60 @@ fn sweep_rows_equal_single_predictions() {
 }
 
 #[test]
+fn sweep_rows_with_common_mode_and_per_sensor_models_equal_single_predictions() {
+    // A model with a common-mode part (its two parts and their sum are prepared once per
+    // record) and an array whose sensors name models of their own (the engine prepared for
+    // all of them): each row equals `predict` of that design as the command line runs it (the
+    // models scaled first, a fresh engine) to 1e-12.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("cm.toml"),
+        "name = \"cm\"\nprovenance = \"test\"\n[[term]]\nkind = \"power_law\"\n\
+         psd_at_1hz = 1e-12\nexponent = 0.0\ncommon_mode_fraction = 0.9\n[[term]]\n\
+         kind = \"power_law\"\npsd_at_1hz = 1e-14\nexponent = -2.0\n",
+    )
+    .unwrap();
+    let cube = std::fs::read_to_string("arrays/cube.toml").unwrap();
+    let mut hybrid = String::new();
+    for (i, part) in cube.split("[[sensor]]").enumerate() {
+        if i > 0 {
+            hybrid.push_str("[[sensor]]");
+        }
+        hybrid.push_str(part.trim_end());
+        hybrid.push_str(if i == 2 || i == 5 {
+            "\nmodel = \"hf\"\n\n"
+        } else {
+            "\n\n"
+        });
+    }
+    std::fs::write(dir.path().join("hybrid.toml"), hybrid).unwrap();
+    let cm = dir.path().join("cm.toml").display().to_string();
+    let hy = dir.path().join("hybrid.toml").display().to_string();
+    let text = format!(
+        "model = \"lf\"\n[record]\nsample_rate_hz = 10.0\nduration_s = 500.0\n[axes]\n\
+         model = [{cm:?}, \"lf\"]\narray = [\"cube\", {hy:?}]\nnoise_scale = [0.5, 2.0]\n\
+         [outputs]\ntau_s = [1.0, 10.0]\n"
+    );
+    let s = spec(&text);
+    let table = run_sweep(&s, &quiet).unwrap();
+    assert_eq!(table.rows.len(), 8);
+    for (i, row) in table.rows.iter().enumerate() {
+        let (Cell::Text(m), Cell::Text(a), Cell::Num(k)) = (&row[0], &row[1], &row[2]) else {
+            panic!("{row:?}")
+        };
+        let model = load_model(m.as_ref()).unwrap().scaled(*k).unwrap();
+        let spec_a = load_array_spec(a.as_ref()).unwrap();
+        let models = spec_a.sensor_models(&model, *k).unwrap();
+        let mut settings = Settings::new(Record::new(10.0, 500.0).unwrap());
+        settings.tau_s = Some(vec![1.0, 10.0]);
+        let b = models.predict(&spec_a.array, &settings).unwrap();
+        check_row(row, 3, &b, &format!("design {i} ({m}, {a}, k {k})"));
+    }
+    // (Before the engine took the common-mode part, a sweep read this model as if all its
+    // noise were independent: the angular-velocity deviation on x 3.2× predict's.)
+}
+
+#[test]
 fn sweep_rows_on_earth_equal_single_predictions() {
     // Gravity (off and on), the Schuler loop and an initial tilt error as axes: each row, the
     // vertical's second-order term and the domain included, equals `predict` of that design.
