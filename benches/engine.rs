@@ -6,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 use gfins::allan::{adev_from_grid, overlapping_adev};
-use gfins::io::load_model;
+use gfins::input::load_model;
 use gfins::{predict, SensorArray, Settings};
 
 /// `n` log-spaced values from `lo` to `hi`.
@@ -70,7 +70,7 @@ fn bench_oadev(c: &mut Criterion) {
 
 /// Seeded white Gaussian samples (the simulator's stream for seed `seed`, realization 0).
 fn white_samples(n: usize, seed: u64) -> Vec<f64> {
-    let mut rng = gfins::simulate::rng::Stream::new(seed, 0);
+    let mut rng = gfins::synthesis::rng::Stream::new(seed, 0);
     (0..n).map(|_| rng.normal()).collect()
 }
 

@@ -23,7 +23,7 @@ fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 
 /// Seeded white Gaussian samples (the simulator's stream for seed `seed`, realization 0).
 fn white_samples(n: usize, seed: u64) -> Vec<f64> {
-    let mut rng = gfins::simulate::rng::Stream::new(seed, 0);
+    let mut rng = gfins::synthesis::rng::Stream::new(seed, 0);
     (0..n).map(|_| rng.normal()).collect()
 }
 
@@ -182,7 +182,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, exponent, peer_runs) in
         [("hf-power-law", -2.4, 20usize), ("lf-power-law", -2.0, 100)]
     {
-        let model = gfins::io::load_model(name.as_ref())?;
+        let model = gfins::input::load_model(name.as_ref())?;
         let record = model.record().ok_or("bundled model has a record")?;
         let mut s = gfins::simulate::SimulationSettings::new(record);
         s.runs = 1000;

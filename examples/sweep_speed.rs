@@ -2,13 +2,14 @@
 //! 100 noise scales on the LF paper record, τ = 1, 10, 100 s) by `gfins::sweep::run_sweep`,
 //! against `gfins::predict` called per design (timed on every 100th design, 100 calls, and
 //! scaled to 10 000: a full loop would take ~30 s). Best of 3 for the sweep. Then the same
-//! sweep on Earth (`gravity_m_s2 = 9.80665`, the Schuler loop), once.
+//! sweep on Earth (`gravity_m_s2 = 9.80665`, the Schuler loop), once; and over a hybrid cube
+//! (HF on sensors 2 and 5, LF on the others: one engine for both models), once.
 //!
 //! Run: `cargo run --release --example sweep_speed`
 
 use std::time::Instant;
 
-use gfins::io::load_model;
+use gfins::input::load_model;
 use gfins::sweep::{parse_sweep, run_sweep};
 use gfins::{predict, Record, SensorArray, Settings};
 
@@ -74,6 +75,46 @@ fn main() -> gfins::Result<()> {
         "sweep on Earth: {} designs in {s:.2} s ({:.2} ms a design)",
         table.rows.len(),
         s / n as f64 * 1e3
+    );
+    // The hybrid cube, written beside the sweep in a temporary directory.
+    let dir = std::env::temp_dir().join(format!("gfins-sweep-speed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| gfins::Error::invalid("dir", e.to_string()))?;
+    let cube = gfins::input::bundled_arrays()
+        .iter()
+        .find(|b| b.name == "cube")
+        .map(|b| b.text)
+        .unwrap_or_default();
+    let mut hybrid = String::new();
+    for (i, part) in cube.split("[[sensor]]").enumerate() {
+        if i > 0 {
+            hybrid.push_str("[[sensor]]");
+        }
+        hybrid.push_str(part.trim_end());
+        hybrid.push_str(if i == 2 || i == 5 {
+            "\nmodel = \"hf\"\n\n"
+        } else {
+            "\n\n"
+        });
+    }
+    let array = dir.join("hybrid.toml");
+    std::fs::write(&array, hybrid).map_err(|e| gfins::Error::invalid("dir", e.to_string()))?;
+    let hybrid_sweep = SWEEP.replacen(
+        "model = \"lf\"\n",
+        &format!(
+            "model = \"lf\"\narray = {:?}\n",
+            array.display().to_string()
+        ),
+        1,
+    );
+    let spec = parse_sweep(&hybrid_sweep, "sweep_speed")?;
+    let t = Instant::now();
+    let table = run_sweep(&spec, &|_| {})?;
+    let s = t.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    println!(
+        "sweep of the hybrid cube (LF and HF sensors): {} designs in {s:.2} s ({:.1} µs a design)",
+        table.rows.len(),
+        s / n as f64 * 1e6
     );
     Ok(())
 }

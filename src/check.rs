@@ -296,7 +296,7 @@ fn interp_loglog(x: &[f64], y: &[f64], at: f64) -> f64 {
 /// Runs both and compares.
 ///
 /// # Errors
-/// Those of [`predict`] and [`simulate`]; [`Error::InvalidParameter`] naming `duration_s` when
+/// Those of [`crate::propagation::predict`] and [`crate::simulate::simulate`]; [`Error::InvalidParameter`] naming `duration_s` when
 /// the record leaves no band or τ to compare (a check that compares nothing is no check).
 pub fn check(
     model: &AccelerometerModel,

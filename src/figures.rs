@@ -3,17 +3,17 @@
 //! Figure 11 style comparison with conventional IMUs and gyros.
 //!
 //! Every builder takes the typed outputs ([`NoiseBudget`], [`SimulationReport`], ...); `gfins
-//! plot json` reads a saved file back into them ([`crate::io::read_output`]), so a chart of a
+//! plot json` reads a saved file back into them ([`crate::output::read_output`]), so a chart of a
 //! saved file and of a live run are drawn by the same code, and a renamed field is a compile
 //! error here. The x axis of the cube's statistically identical axes is drawn unless a figure
 //! says otherwise.
 
 use crate::error::{Error, Result};
-use crate::io::Device;
+use crate::input::Device;
+use crate::output::report::{AdevReport, PsdReport};
 use crate::plot::{colors, Chart, Figure, Legend, Rgb, Series};
 use crate::propagation::NoiseBudget;
 use crate::psd::Quantity;
-use crate::report::{AdevReport, PsdReport};
 use crate::simulate::SimulationReport;
 
 /// A labelled, coloured output.

@@ -31,20 +31,23 @@ pub mod error;
 mod fft;
 #[cfg(feature = "charts")]
 pub mod figures;
+pub mod files;
 pub mod geometry;
-pub mod io;
+pub mod input;
 pub mod motion;
 pub mod navigation;
+pub mod output;
 #[cfg(feature = "charts")]
 pub mod plot;
 pub mod propagation;
 pub mod psd;
 pub mod quad;
 pub mod record;
-pub mod report;
+pub use output::report;
 pub mod simulate;
 pub mod stats;
 pub mod sweep;
+pub mod synthesis;
 pub mod tolerance;
 
 pub use allan::AllanDeviation;

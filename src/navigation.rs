@@ -618,7 +618,7 @@ pub(crate) fn bounds(
     let p95 = |v: [Vec<f64>; 3]| {
         v.map(|x| {
             x.into_iter()
-                .map(|v| crate::propagation::P95_FACTOR * v.max(0.0).sqrt())
+                .map(|v| crate::stats::P95_FACTOR * v.max(0.0).sqrt())
                 .collect()
         })
     };
@@ -638,7 +638,7 @@ pub const DOMAIN_TILT_RAD: f64 = 0.1;
 /// resolving the specific force `g·ẑ` through a tilt θ reads `g cos θ`, a vertical acceleration
 /// error `−g(θ_x² + θ_y²)/2 + O(θ⁴)` whose mean is `b(t) = −(g/2)(σ_x² + σ_y²)`, fed through
 /// the vertical channel `z̈ = κ²z + b` (κ² = 2g/R with the Schuler loop, 0 flat) from rest.
-/// σ from the tilt 95 % bounds `ori95_x`, `ori95_y` (÷ [`crate::propagation::P95_FACTOR`]), interpolated log-log between
+/// σ from the tilt 95 % bounds `ori95_x`, `ori95_y` (÷ [`crate::stats::P95_FACTOR`]), interpolated log-log between
 /// the output times (a power law below the first); the channel integrated by the implicit
 /// trapezoid on 4096 log-spaced steps (exact for a flat Earth's power laws to ~1e-5).
 pub fn vertical_tilt_mean_m(
@@ -655,7 +655,7 @@ pub fn vertical_tilt_mean_m(
     let var: Vec<f64> = ori95_x
         .iter()
         .zip(ori95_y)
-        .map(|(x, y)| (x * x + y * y) / crate::propagation::P95_FACTOR.powi(2))
+        .map(|(x, y)| (x * x + y * y) / crate::stats::P95_FACTOR.powi(2))
         .collect();
     let (t0, t_end) = (time_s[0], time_s[time_s.len() - 1]);
     let var_at = |u: f64| tilt_variance_at(time_s, &var, u);
@@ -729,7 +729,7 @@ pub(crate) fn tilt_variance_at(time_s: &[f64], var: &[f64], u: f64) -> f64 {
 /// the second-order tilt term (`g cos θ`'s next term, `gθ⁴/24`, is θ²/12 of it: 0.08 % at
 /// 0.1 rad), until the earlier of the two.
 pub fn linear_domain_s(time_s: &[f64], ori95: [&[f64]; 2]) -> [Option<f64>; 3] {
-    let cross = |v: &[f64], level: f64| crate::propagation::crossing_time_s(time_s, v, level);
+    let cross = |v: &[f64], level: f64| crate::stats::crossing_time_s(time_s, v, level);
     let x = cross(ori95[1], DOMAIN_TILT_RAD);
     let y = cross(ori95[0], DOMAIN_TILT_RAD);
     let z = [x, y].into_iter().flatten().reduce(f64::min);

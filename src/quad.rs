@@ -7,7 +7,7 @@
 //!    when `lo = 0`, which copes with integrable endpoint singularities; else log-spaced panels;
 //! 2. `[p/2, 400 p]`: Gauss–Legendre on every half period — for a power-law term and a
 //!    kernel of scaling form (Allan, double integral, uniform and Hann mean squares) from a
-//!    per-term table of 16-point panel integrals shared by every τ and t ([`Family`]); for
+//!    per-term table of 16-point panel integrals shared by every τ and t (`Family`); for
 //!    other kernels and measured terms 8 points per half period (error ~1e-11 relative,
 //!    tested against the 16-point rule);
 //! 3. `[400 p, hi]`: the kernel's period average on log-spaced panels. The neglected

@@ -39,6 +39,11 @@ impl TryFrom<RecordFields> for Record {
 /// resident for `gfins predict` of a white model at fs = 1 Hz, T = 2^24 s (docs/limits.md).
 pub const MAX_BINS: u64 = 1 << 23;
 
+/// Largest memory a simulation, a sweep or a tolerance analysis may plan for, bytes (8 GiB):
+/// each one's estimate (for the simulator [`crate::simulate::memory_estimate_bytes`]) is
+/// checked against it before anything is allocated.
+pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
+
 impl Record {
     /// A validated record: fs > 0, T ≥ 2/fs, both finite.
     ///

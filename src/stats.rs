@@ -1,6 +1,20 @@
-//! Ensemble statistics of the simulator: quantiles, histograms and distribution fits.
+//! Statistics below the engine and the simulator: the Gaussian's 95 % factor, crossing
+//! times, quantiles, histograms and distribution fits.
 
 use serde::{Deserialize, Serialize};
+
+/// Two-sided 95 % quantile of a Gaussian in units of σ.
+pub const P95_FACTOR: f64 = 1.959_963_984_540_054;
+
+/// The first time at which `values` reaches `level` (linear interpolation), if it does.
+pub fn crossing_time_s(time_s: &[f64], values: &[f64], level: f64) -> Option<f64> {
+    let i = values.iter().position(|&v| v >= level)?;
+    if i == 0 {
+        return Some(time_s[0]);
+    }
+    let (t0, t1, v0, v1) = (time_s[i - 1], time_s[i], values[i - 1], values[i]);
+    Some(t0 + (level - v0) / (v1 - v0) * (t1 - t0))
+}
 
 /// `y` scaled to unit size when its largest magnitude is beyond 1e±100, with the power of
 /// two `k` it was divided by (`y = k·y'`; 1 and `y` itself, borrowed, otherwise). Dividing by a

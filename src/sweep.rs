@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, SensorArray};
-use crate::io::{load_array_spec, load_model, load_motion, ArraySpec};
+use crate::input::{load_array_spec, load_model, load_motion, ArraySpec};
 use crate::motion::Motion;
 use crate::propagation::{Design, LeakageModel, Predictor, Settings};
 use crate::psd::AccelerometerModel;
@@ -167,7 +167,7 @@ struct OutputsSection {
 /// [`Error::Io`] if unreadable; [`Error::Parse`] naming `file:line` for TOML errors, unknown
 /// keys and axes, empty or invalid axes.
 pub fn load_sweep(path: &Path) -> Result<SweepSpec> {
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -182,7 +182,7 @@ pub fn load_sweep(path: &Path) -> Result<SweepSpec> {
 /// As [`load_sweep`].
 pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
     let raw: SweepFile = toml::from_str(text).map_err(|e| {
-        match crate::io::toml_error(file, text, &e) {
+        match crate::input::toml_error(file, text, &e) {
             // A record's fields written at the top: say where they go.
             Error::Parse { location, message }
                 if ["`sample_rate_hz`", "`duration_s`"]
@@ -200,7 +200,7 @@ pub fn parse_sweep(text: &str, file: &str) -> Result<SweepSpec> {
             other => other,
         }
     })?;
-    let line = |span: std::ops::Range<usize>| crate::io::line_col(text, span.start).0;
+    let line = |span: std::ops::Range<usize>| crate::input::line_col(text, span.start).0;
     let at = |span: std::ops::Range<usize>, key: &str| format!("{file}:{}: {key}", line(span));
     let scalar = |key: &str, v: &toml::Spanned<toml::Value>| -> Result<Value> {
         let where_ = at(v.span(), key);
@@ -332,7 +332,7 @@ fn line_of_key(text: &str, from: usize, key: &str) -> Option<usize> {
             .strip_prefix(key)
             .or_else(|| quoted.iter().find_map(|q| t.strip_prefix(q.as_str())));
         if rest.is_some_and(|r| r.trim_start().starts_with('=')) {
-            return Some(crate::io::line_col(text, off).0);
+            return Some(crate::input::line_col(text, off).0);
         }
         off += l.len() + 1;
     }
@@ -494,8 +494,8 @@ impl SweepSpec {
 
     /// A file the sweep names, relative to the sweep file (`bundled`: the short names that
     /// mean a bundled file instead).
-    fn resolve(&self, name: &str, bundled: &[crate::io::BundledFile]) -> PathBuf {
-        crate::io::beside(self.dir.as_deref(), name, bundled)
+    fn resolve(&self, name: &str, bundled: &[crate::input::BundledFile]) -> PathBuf {
+        crate::input::beside(self.dir.as_deref(), name, bundled)
     }
 }
 
@@ -561,13 +561,13 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
     for (i, d) in designs.iter().enumerate() {
         let m = text(d, "model").unwrap_or("lf").to_string();
         if let std::collections::hash_map::Entry::Vacant(slot) = models.entry(m) {
-            let model = load_model(&spec.resolve(slot.key(), crate::io::bundled_models()))
+            let model = load_model(&spec.resolve(slot.key(), crate::input::bundled_models()))
                 .map_err(|e| in_design(i, e))?;
             slot.insert(model);
         }
         if let Some(a) = text(d, "array") {
             if !arrays.contains_key(a) {
-                let s = load_array_spec(&spec.resolve(a, crate::io::bundled_arrays()))
+                let s = load_array_spec(&spec.resolve(a, crate::input::bundled_arrays()))
                     .map_err(|e| in_design(i, e))?;
                 arrays.insert(a.to_string(), s);
             }
@@ -759,7 +759,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         .map(|ks| ks.iter().map(|&k| engine_bytes[k]).sum::<f64>())
         .fold(0.0, f64::max);
     let need = batch_peak;
-    if need > crate::simulate::MAX_MEMORY_BYTES as f64 {
+    if need > crate::record::MAX_MEMORY_BYTES as f64 {
         return Err(Error::TooLarge {
             unit: "bytes of memory",
             what: format!(
@@ -770,7 +770,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                 engine_bytes.iter().fold(0.0f64, |a, &b| a.max(b)) / 1e6,
             ),
             needed: need.min(u64::MAX as f64) as u64,
-            limit: crate::simulate::MAX_MEMORY_BYTES,
+            limit: crate::record::MAX_MEMORY_BYTES,
             hint: "shorten the records, lower the sample rates, or use fewer `threads`".into(),
         });
     }

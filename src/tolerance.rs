@@ -41,7 +41,7 @@ use crate::navigation::{Integrator, Navigation};
 use crate::propagation::sources::SensorModels;
 use crate::propagation::{Axes, LeakageModel, Settings};
 use crate::record::Record;
-use crate::simulate::rng::Stream;
+use crate::synthesis::rng::Stream;
 
 /// Largest number of draws accepted.
 pub const MAX_DRAWS: usize = 1_000_000;
@@ -628,7 +628,7 @@ pub fn tolerance(
         return Err(Error::invalid(
             "gravity",
             "at rest without gravity the readings are zero and mounting errors cause no \
-             systematic error: add --gravity or a --motion",
+             systematic error: set `gravity_m_s2` or a `motion`",
         ));
     }
     let record = s.record;
@@ -644,7 +644,7 @@ pub fn tolerance(
     }
     let points = record.output_indices().len() as f64;
     let need = s.draws as f64 * (points * BYTES_PER_DRAW_POINT + 1024.0);
-    if need > crate::simulate::MAX_MEMORY_BYTES as f64 {
+    if need > crate::record::MAX_MEMORY_BYTES as f64 {
         return Err(Error::TooLarge {
             unit: "bytes of memory",
             what: format!(
@@ -652,7 +652,7 @@ pub fn tolerance(
                 s.draws
             ),
             needed: need as u64,
-            limit: crate::simulate::MAX_MEMORY_BYTES,
+            limit: crate::record::MAX_MEMORY_BYTES,
             hint: "lower `draws`".into(),
         });
     }

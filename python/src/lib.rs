@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use gfins::geometry::EstimatorKind;
-use gfins::io::{load_array_spec, load_model, load_motion, parse_model};
+use gfins::input::{load_array_spec, load_model, load_motion, parse_model};
 use gfins::propagation::bands::{check_output_size, FrequencyPoints};
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
@@ -153,7 +153,7 @@ fn predict_json(
             duration_s,
         )?;
         // The CLI's limit on the JSON it would write (the result arrives as that JSON).
-        check_output_size(&record, points, gfins::io::Format::Json, motion.is_some())?;
+        check_output_size(&record, points, gfins::output::Format::Json, motion.is_some())?;
         let settings = Settings {
             record,
             leakage: leakage_of(&leakage)?,
@@ -177,7 +177,7 @@ fn predict_json(
             Some(file) => Some(file.to_string()),
         };
         b.inputs.array_file = array.clone();
-        gfins::io::export::render(&b, gfins::io::Format::Json)
+        gfins::output::export::render(&b, gfins::output::Format::Json)
     })
     .map_err(err)
 }
@@ -230,7 +230,7 @@ fn simulate_json(
             initial_tilt_error_rad,
         )?;
         let r = simulate_sensors(&models, &array_v, &s, &|_| {})?;
-        gfins::io::export::render(&r, gfins::io::Format::Json)
+        gfins::output::export::render(&r, gfins::output::Format::Json)
     })
     .map_err(err)
 }
@@ -304,7 +304,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(adev_arrays, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.
-    let names: Vec<&str> = gfins::io::bundled_models().iter().map(|b| b.name).collect();
+    let names: Vec<&str> = gfins::input::bundled_models().iter().map(|b| b.name).collect();
     m.add("bundled_models", names)?;
     Ok(())
 }

@@ -470,7 +470,7 @@ fn fit_ieee952_unit(
             "adev",
             format!(
                 "{n} points cannot determine {} coefficients: give more averaging times or fewer \
-                 --terms",
+                 `terms`",
                 terms.len()
             ),
         ));
@@ -788,7 +788,7 @@ fn fit_series_unit(
     };
     let record = crate::Record::new(fs_hz, y.len() as f64 / fs_hz)?;
     let generator = match &model {
-        Some(m) => Some(crate::simulate::noise::NoiseGenerator::new(
+        Some(m) => Some(crate::synthesis::noise::NoiseGenerator::new(
             &m.band_limited(&record)?,
             &record,
         )),
@@ -801,8 +801,8 @@ fn fit_series_unit(
         .map(|k| -> Result<Vec<f64>> {
             let mut out = vec![vec![0.0; y.len()]];
             if let Some(g) = &generator {
-                let mut rng = crate::simulate::rng::Stream::new(seed, k);
-                let mut scratch = crate::simulate::noise::NoiseScratch::default();
+                let mut rng = crate::synthesis::rng::Stream::new(seed, k);
+                let mut scratch = crate::synthesis::noise::NoiseScratch::default();
                 g.generate(&mut rng, &mut scratch, &mut out);
             }
             let mut series = out.pop().unwrap_or_default();

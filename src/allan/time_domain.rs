@@ -312,7 +312,7 @@ mod tests {
     /// a remainder in the last quarter; below 256 samples it is the sequential one.
     #[test]
     fn chunked_phase_matches_the_sequential_one() {
-        let mut rng = crate::simulate::rng::Stream::new(3, 0);
+        let mut rng = crate::synthesis::rng::Stream::new(3, 0);
         for n in [255, 1000, 10_007] {
             let y: Vec<f64> = (0..n)
                 .map(|i| 1e3 + 1e-3 * i as f64 + rng.normal())

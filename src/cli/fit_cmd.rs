@@ -64,7 +64,7 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
     // Every output is checked before anything is written (one failing must not leave the
     // other replaced).
     for p in [&a.output, &a.report].into_iter().flatten() {
-        gfins::io::export::check_output(p)?;
+        gfins::output::export::check_output(p)?;
     }
     if let (Some(o), Some(r)) = (&a.output, &a.report) {
         if same_file(o, r) || o == r {
@@ -128,7 +128,7 @@ pub(super) fn cmd_fit(a: FitArgs) -> Result<()> {
                     "invalid --column: an Allan-deviation table has fixed columns (tau_s, adev, edf)"
                 ));
             }
-            let t = gfins::io::data_file::read_adev_table(table)?;
+            let t = gfins::input::data_file::read_adev_table(table)?;
             let fit = fit_ieee952(&t.tau_s, &t.adev, t.edf.as_deref(), &terms).map_err(flagged)?;
             let inputs = FitInputs {
                 file: table.display().to_string(),

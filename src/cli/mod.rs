@@ -29,10 +29,11 @@ use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 use gfins::geometry::EstimatorKind;
-use gfins::io::data_file::read_series;
-use gfins::io::export::{render, Report};
-use gfins::io::{bundled_models, load_array_spec, load_model, parse_model, write_atomic, Format};
-use gfins::io::{load_motion, load_motion_csv};
+use gfins::input::data_file::read_series;
+use gfins::input::{bundled_models, load_array_spec, load_model, parse_model};
+use gfins::input::{load_motion, load_motion_csv};
+use gfins::output::export::{render, Report};
+use gfins::output::{write_atomic, Format};
 use gfins::propagation::sources::SensorModels;
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::SimulationSettings;
@@ -153,7 +154,7 @@ struct ArrayArgs {
 
 impl ArrayArgs {
     /// The array, and its file's description when it came from one.
-    fn resolve_spec(&self) -> Result<(SensorArray, Option<gfins::io::ArraySpec>)> {
+    fn resolve_spec(&self) -> Result<(SensorArray, Option<gfins::input::ArraySpec>)> {
         let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));
         let (array, spec) = match &self.array {
             Some(p) => {
@@ -407,27 +408,51 @@ fn flag_names_in(msg: &str) -> String {
 fn with_flag_names(e: gfins::Error) -> anyhow::Error {
     match e {
         gfins::Error::InvalidParameter { field, message } => {
-            let flag = match field.as_str() {
-                "runs" => "--runs",
-                "segment_len" => "--segment-s",
-                "histogram_times_s" => "--histogram-times-s",
-                "tau_s" => "--tau-s",
-                "inflate" => "--kalibr-inflate",
-                "frequency_points" => "--frequency-points",
-                "sample_rate_hz" => "--sample-rate-hz",
-                "duration_s" => "--duration-s",
-                "noise_scale" => "--noise-scale",
-                "half_size_m" => "--half-size-m",
-                "leakage" => "--leakage",
-                "gravity_m_s2" => "--gravity-m-s2",
-                "initial_angular_velocity_error_rad_s" => "--initial-angular-velocity-error-rad-s",
-                "initial_tilt_error_rad" => "--initial-tilt-error-rad",
-                other => other,
-            };
-            anyhow!("invalid {flag}: {message}")
+            let flag = flag_of(&field).unwrap_or(&field);
+            anyhow!("invalid {flag}: {}", flags_in(&message))
         }
-        other => other.into(),
+        other => anyhow!(flags_in(&other.to_string())),
     }
+}
+
+/// The library parameters that are command-line flags, and their flags.
+const FLAGS: &[(&str, &str)] = &[
+    ("runs", "--runs"),
+    ("segment_len", "--segment-s"),
+    ("histogram_times_s", "--histogram-times-s"),
+    ("tau_s", "--tau-s"),
+    ("inflate", "--kalibr-inflate"),
+    ("frequency_points", "--frequency-points"),
+    ("sample_rate_hz", "--sample-rate-hz"),
+    ("duration_s", "--duration-s"),
+    ("noise_scale", "--noise-scale"),
+    ("half_size_m", "--half-size-m"),
+    ("leakage", "--leakage"),
+    ("gravity_m_s2", "--gravity-m-s2"),
+    ("schuler = false", "--no-schuler"),
+    ("motion", "--motion"),
+    ("terms", "--terms"),
+    ("threads", "--threads"),
+    (
+        "initial_angular_velocity_error_rad_s",
+        "--initial-angular-velocity-error-rad-s",
+    ),
+    ("initial_tilt_error_rad", "--initial-tilt-error-rad"),
+];
+
+/// The flag of a library parameter, if it is one.
+fn flag_of(field: &str) -> Option<&'static str> {
+    FLAGS.iter().find(|(p, _)| *p == field).map(|(_, f)| *f)
+}
+
+/// A library message with the parameters it names in backticks (`duration_s`) written as
+/// the flags that set them (--duration-s).
+fn flags_in(message: &str) -> String {
+    let mut out = message.to_string();
+    for (param, flag) in FLAGS {
+        out = out.replace(&format!("`{param}`"), flag);
+    }
+    out
 }
 
 /// Most worker threads accepted: beyond a few per core they only cost memory and start-up.
@@ -496,7 +521,7 @@ fn join_negative_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsStrin
 pub fn run() -> i32 {
     // An interrupted run removes its temporary files and directories, then exits 130.
     let _ = ctrlc::set_handler(|| {
-        gfins::io::export::remove_in_flight();
+        gfins::output::export::remove_in_flight();
         eprintln!("error: interrupted; partial outputs removed");
         std::process::exit(130);
     });
@@ -523,7 +548,7 @@ pub fn run() -> i32 {
     };
     // No output of a run replaces a file the run read (at any depth: a model named by a sweep,
     // a measured spectrum named by a model, a hard link to either).
-    gfins::io::guard_inputs();
+    gfins::files::guard_inputs();
     // Library messages name their parameters in backticks (`duration_s`); on the command line
     // they are the flags, except in a sweep, whose designs are written with the library's names
     // (its one flag of the kind, --threads, is still named).
@@ -613,7 +638,7 @@ impl std::error::Error for BrokenPipe {}
 /// that the error is the one line said.
 fn warn(warnings: &[String], out: &OutputArgs) -> Result<()> {
     if let Some(o) = &out.output {
-        gfins::io::export::check_output(o)?;
+        gfins::output::export::check_output(o)?;
     }
     if !(out.format == Format::Table && out.output.is_none()) {
         for w in warnings {
@@ -688,16 +713,17 @@ impl ScenarioArgs {
 }
 
 fn emit<R: Report>(report: &R, out: &OutputArgs) -> Result<()> {
-    emit_with(report, out, &gfins::io::kalibr::ImuExport::default())
+    emit_with(report, out, &gfins::output::kalibr::ImuExport::default())
 }
 
 /// [`emit`] with the options of the IMU noise formats.
 fn emit_with<R: Report>(
     report: &R,
     out: &OutputArgs,
-    imu: &gfins::io::kalibr::ImuExport,
+    imu: &gfins::output::kalibr::ImuExport,
 ) -> Result<()> {
-    let text = gfins::io::export::render_with(report, out.format, imu).map_err(with_flag_names)?;
+    let text =
+        gfins::output::export::render_with(report, out.format, imu).map_err(with_flag_names)?;
     match &out.output {
         Some(p) => write_atomic(p, text.as_bytes())?,
         None => write_stdout(&text)?,

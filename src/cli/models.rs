@@ -15,8 +15,8 @@ pub(super) fn cmd_models() -> Result<()> {
         "\n{:<12} {:<24} {:<22} name\n",
         "device", "file", "measures"
     );
-    for b in gfins::io::bundled_devices() {
-        let d = gfins::io::parse_device(b.text, b.path)?;
+    for b in gfins::input::bundled_devices() {
+        let d = gfins::input::parse_device(b.text, b.path)?;
         let what = match (&d.accelerometer, &d.gyro) {
             (Some(_), Some(_)) => "accelerometer, gyro",
             (Some(_), None) => "accelerometer",
@@ -30,8 +30,8 @@ pub(super) fn cmd_models() -> Result<()> {
 /// `gfins arrays`: the bundled arrays with their estimator, condition number and noise gains.
 pub(super) fn cmd_arrays(args: &ArraysArgs) -> Result<()> {
     let mut rows = Vec::new();
-    for b in gfins::io::bundled_arrays() {
-        let spec = gfins::io::parse_array_spec(b.text, b.path)?;
+    for b in gfins::input::bundled_arrays() {
+        let spec = gfins::input::parse_array_spec(b.text, b.path)?;
         let array = spec
             .at_size(args.half_size_m)
             .map_err(super::with_flag_names)?;

@@ -2,7 +2,7 @@
 
 use super::*;
 use gfins::figures::Entry;
-use gfins::io::Output;
+use gfins::output::Output;
 use gfins::simulate::SimulationReport;
 
 /// Chart output shared by the plot commands.
@@ -176,7 +176,7 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.
-            gfins::io::export::check_output(&a.chart.output)?;
+            gfins::output::export::check_output(&a.chart.output)?;
             for w in &budget.warnings {
                 eprintln!("warning: {}: {w}", path.display());
             }
@@ -263,7 +263,7 @@ pub(super) fn cmd_plot_compare(a: PlotCompareArgs) -> Result<()> {
         .enumerate()
         .map(|(i, p)| {
             Ok((
-                gfins::io::load_device(p)?,
+                gfins::input::load_device(p)?,
                 gfins::figures::device_color(&p.display().to_string(), i),
             ))
         })
@@ -320,7 +320,7 @@ pub(super) fn cmd_plot_json(a: PlotJsonArgs) -> Result<()> {
     let outputs = a
         .files
         .iter()
-        .map(|p| Ok((p.clone(), gfins::io::read_output(p)?)))
+        .map(|p| Ok((p.clone(), gfins::output::read_output(p)?)))
         .collect::<Result<Vec<_>>>()?;
     let named = |e: gfins::Error, p: &Path| anyhow!("{}: {e}", p.display());
     let title = a.chart.title.clone();
@@ -408,7 +408,7 @@ pub(super) fn cmd_plot_sweep(a: PlotSweepArgs) -> Result<()> {
     use gfins::sweep::{Cell, SweepTable};
     a.chart.check(&[a.table.as_path()])?;
     let file = a.table.display().to_string();
-    let text = gfins::io::read_input(&a.table)?;
+    let text = gfins::files::read_input(&a.table)?;
     let t = SweepTable::from_csv(&text, &file)?;
     let (xi, yi) = (t.column(&a.x, "--x")?, t.column(&a.y, "--y")?);
     if let Some(z) = &a.heatmap {

@@ -28,7 +28,7 @@ pub(super) struct PredictArgs {
     /// K are chosen: `bound`, the smallest pair whose deviation lies on or above the predicted
     /// one at every τ from 10 samples on, or `least-squares`, the closest pair [default: bound].
     #[arg(long, value_name = "bound|least-squares")]
-    kalibr_fit: Option<gfins::io::kalibr::ImuFit>,
+    kalibr_fit: Option<gfins::output::kalibr::ImuFit>,
     /// With --format kalibr|vins|openvins: multiply every density by K (1 to 1e6), as
     /// practitioners inflate Kalibr's values for unmodelled effects [default: 1].
     #[arg(long, value_name = "K")]
@@ -89,8 +89,8 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
 }
 
 /// The IMU export options, refused with a format that has no IMU noise file.
-fn imu_export(a: &PredictArgs) -> Result<gfins::io::kalibr::ImuExport> {
-    let mut imu = gfins::io::kalibr::ImuExport::default();
+fn imu_export(a: &PredictArgs) -> Result<gfins::output::kalibr::ImuExport> {
+    let mut imu = gfins::output::kalibr::ImuExport::default();
     if a.out.format.imu_stack().is_none() {
         for (flag, given) in [
             ("--kalibr-fit", a.kalibr_fit.is_some()),

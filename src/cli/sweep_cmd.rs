@@ -52,7 +52,7 @@ pub(super) fn cmd_sweep(a: SweepArgs) -> Result<()> {
     // Every file the designs name has been read by now: an output that is one is refused
     // before anything is said about the rows.
     if let Some(o) = &a.output {
-        gfins::io::export::check_output(o)?;
+        gfins::output::export::check_output(o)?;
     }
     let warned = table
         .rows

@@ -89,7 +89,7 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
                     })
                 }
             };
-            anyhow!("invalid {flag}: {message}")
+            anyhow!("invalid {flag}: {}", super::flags_in(&message))
         }
         other => with_flag_names(other),
     })?;
@@ -103,9 +103,9 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
     report.inputs.motion_file = a.motion.as_ref().map(|p| p.display().to_string());
     // Render first: nothing is written when a number is not finite; and both outputs are
     // checked before either is written.
-    let text = gfins::io::export::render(&report, a.out.format)?;
+    let text = gfins::output::export::render(&report, a.out.format)?;
     for p in [&a.chart, &a.out.output].into_iter().flatten() {
-        gfins::io::export::check_output(p)?;
+        gfins::output::export::check_output(p)?;
     }
     if let Some(c) = &a.chart {
         let title = format!(

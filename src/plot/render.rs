@@ -81,6 +81,6 @@ pub fn save_checked(
         }
     };
     check(&summary)?;
-    crate::io::write_atomic(path, &bytes)?;
+    crate::output::write_atomic(path, &bytes)?;
     Ok(summary)
 }

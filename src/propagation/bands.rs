@@ -223,10 +223,10 @@ pub const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
 pub fn check_output_size(
     record: &crate::record::Record,
     points: FrequencyPoints,
-    format: crate::io::Format,
+    format: crate::output::Format,
     motion: bool,
 ) -> crate::Result<()> {
-    use crate::io::Format;
+    use crate::output::Format;
     let bytes_per_value = match format {
         Format::Json => 30.0,
         Format::Csv => 64.0,

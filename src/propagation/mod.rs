@@ -59,8 +59,7 @@ const EXACT_MATCH: f64 = 2e-3;
 /// (2^20: ≈ 300 MB of work space).
 pub const EXACT_MAX_SAMPLES: u64 = 1 << 20;
 
-/// Two-sided 95 % quantile of a Gaussian in units of σ.
-pub const P95_FACTOR: f64 = 1.959_963_984_540_054;
+pub use crate::stats::{crossing_time_s, P95_FACTOR};
 
 /// How the leakage convolution treats the finite record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -335,7 +334,7 @@ pub struct NoiseBudget {
     /// vertical's `−g(θ_x² + θ_y²)/2` through the vertical channel
     /// ([`crate::navigation::vertical_tilt_mean_m`]); zero on x and y. The z bounds
     /// (`position_error_p95_m`, `_p50_m`) include the term with its spread
-    /// ([`vertical`]); `position_error_direct_p95_m` is the linear analysis' alone.
+    /// (docs/theory.md §13); `position_error_direct_p95_m` is the linear analysis' alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position_error_mean_m: Option<Axes<Vec<f64>>>,
     /// With gravity, per axis, the time after which the linear analysis of navigation on
@@ -1211,8 +1210,8 @@ pub(crate) fn linear_domain_warning(until: &[Option<f64>; 3]) -> Option<String> 
         format!(
             "the linear analysis of navigation on Earth ends within the record (x: {}, y: {}, z: {}; \
              where the tilt 95 % bound reaches {} rad): the position and orientation bounds \
-             beyond are outside its domain (`gfins check --gravity` simulates the navigator \
-             as built)",
+             beyond are outside its domain (the strapdown simulator, `check` on Earth, runs \
+             the navigator as built)",
             f(&until[0]),
             f(&until[1]),
             f(&until[2]),
@@ -1636,16 +1635,6 @@ pub(crate) fn leakage_onset(
             .then(|| crossing_time_s(time_s, &rms, direct))
             .flatten()
     })
-}
-
-/// The first time at which `values` reaches `level` (linear interpolation), if it does.
-pub fn crossing_time_s(time_s: &[f64], values: &[f64], level: f64) -> Option<f64> {
-    let i = values.iter().position(|&v| v >= level)?;
-    if i == 0 {
-        return Some(time_s[0]);
-    }
-    let (t0, t1, v0, v1) = (time_s[i - 1], time_s[i], values[i - 1], values[i]);
-    Some(t0 + (level - v0) / (v1 - v0) * (t1 - t0))
 }
 
 /// `v` with a leading 0 (the f = 0 point of the grid rule).

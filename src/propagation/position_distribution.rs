@@ -1012,7 +1012,7 @@ mod paper_records {
     #[ignore]
     fn hf_and_lf() {
         for name in ["hf", "lf"] {
-            let model = crate::io::model_file::load_model(std::path::Path::new(name)).unwrap();
+            let model = crate::input::model_file::load_model(std::path::Path::new(name)).unwrap();
             let record: Record = model.record().unwrap();
             let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
             let array = SensorArray::cube(0.25).unwrap();

@@ -307,7 +307,7 @@ mod tests {
         let mut cases: Vec<(String, AccelerometerModel, Record)> = ["lf", "hf"]
             .iter()
             .map(|name| {
-                let m = crate::io::load_model(name.as_ref()).unwrap();
+                let m = crate::input::load_model(name.as_ref()).unwrap();
                 let r = m.record().unwrap();
                 (name.to_string(), m, r)
             })

@@ -764,7 +764,7 @@ mod tests {
     /// quantiles' standard error is ~0.2 %; within 1 %.
     #[test]
     fn quantiles_match_a_sample() {
-        let mut rng = crate::simulate::rng::Stream::new(7, 0);
+        let mut rng = crate::synthesis::rng::Stream::new(7, 0);
         let cases: [(&[f64], f64); 2] = [
             (&[1.0, 0.6, 0.25, 0.1, 0.04, 0.02, 0.01], 1.3),
             (&[1.0, 1.0, -0.3, -0.3, 0.05, -0.02], 0.01),

@@ -202,7 +202,7 @@ impl MeasuredSpectrum {
     /// [`Error::Io`] if unreadable; [`Error::Parse`] naming `file:line` for a bad header, a
     /// cell that is not a number, or a value rejected by [`MeasuredSpectrum::new`].
     pub fn from_csv(path: &Path, extrapolate: Extrapolation) -> Result<Self> {
-        let text = crate::io::read_text(path).map_err(|source| Error::Io {
+        let text = crate::files::read_text(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -336,8 +336,8 @@ impl MeasuredSpectrum {
         if f.is_empty() {
             return Err(Error::parse(
                 format!("{name}:1"),
-                "a long-form CSV (quantity,axis,x_name,x,value,unit) needs `psd` rows: write it \
-                 with `gfins psd ... --format csv`",
+                "a long-form CSV (quantity,axis,x_name,x,value,unit) needs `psd` rows (the CSV \
+                 report of a PSD estimate, `report::PsdReport`)",
             ));
         }
         let m = Self::new(name, f, g, extrapolate)?;

@@ -16,6 +16,7 @@ mod measured;
 mod model;
 mod power_law;
 pub mod resonator;
+pub mod sensor_models;
 
 pub use estimate::{welch, Welch};
 pub use ieee952::{Ieee952, Quantity};
@@ -25,6 +26,7 @@ pub use model::{
 };
 pub use power_law::PowerLaw;
 pub use resonator::{Damping, Readout, Resonator};
+pub use sensor_models::SensorModels;
 
 /// A one-sided power spectral density G(f) in `[unit]²/Hz`.
 pub trait Psd {

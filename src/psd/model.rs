@@ -332,7 +332,7 @@ impl AccelerometerModel {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming `term` when there is none, or more than
-    /// [`MAX_TERMS`].
+    /// `MAX_TERMS`.
     pub fn new(name: impl Into<String>, terms: Vec<Term>) -> Result<Self> {
         if terms.is_empty() {
             return Err(Error::invalid(
@@ -397,7 +397,7 @@ impl AccelerometerModel {
     /// of 1 (each term carries its own model's amplitude scale).
     ///
     /// # Errors
-    /// More than [`MAX_TERMS`] terms together.
+    /// More than `MAX_TERMS` terms together.
     pub fn sum(a: &Self, b: &Self) -> Result<Self> {
         let scaled = |m: &Self| -> Result<Vec<Term>> {
             let k2 = m.asd_scale * m.asd_scale;

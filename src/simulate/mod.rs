@@ -1,11 +1,11 @@
 //! Time-domain Monte Carlo simulator that checks the engine (paper Sections 3–4).
 //!
-//! Each realization `k` (stream [`rng::Stream::new`]`(seed, k)`):
+//! Each realization `k` (stream [`crate::synthesis::rng::Stream::new`]`(seed, k)`):
 //!
 //! 1. draws independent coloured noise for every sensor from the same band-limited model the
-//!    engine uses ([`noise::NoiseGenerator`]);
+//!    engine uses ([`crate::synthesis::noise::NoiseGenerator`]);
 //! 2. forms the readings `A_i = u_i·(a + Ω̇×r_i + Ω×(Ω×r_i)) + n_i` from the true motion
-//!    ([`motion::Motion`], at rest by default; true Ω exact);
+//!    ([`crate::motion::Motion`], at rest by default; true Ω exact);
 //! 3. runs the engine's estimator: `Ω̇̂_n = E_ω A_n + Ω̂_nᵀM_ωΩ̂_n`,
 //!    `â_n = E_a A_n + Ω̂_nᵀM_aΩ̂_n`, with `Ω̂` integrated from the known `Ω̂_0 = Ω(0)` by the
 //!    **trapezoidal rule** `Ω̂_{n+1} = Ω̂_n + Δt(Ω̇̂_n + Ω̇̂_{n+1})/2` (Heun predictor–corrector
@@ -26,8 +26,6 @@
 // The per-sample loops index several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-pub mod noise;
-pub mod rng;
 mod strapdown;
 
 use rayon::prelude::*;
@@ -37,13 +35,13 @@ use crate::allan::time_domain::overlapping_avar_lags;
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
 use crate::motion::Motion;
-use crate::propagation::sources::SensorModels;
 use crate::propagation::Axes;
+use crate::psd::SensorModels;
 use crate::psd::{AccelerometerModel, Welch};
 use crate::record::Record;
 use crate::stats::{fitted_histogram, quantile_sorted, FittedHistogram};
-use noise::{NoiseGenerator, NoiseScratch};
-use rng::Stream;
+use crate::synthesis::noise::{NoiseGenerator, NoiseScratch};
+use crate::synthesis::rng::Stream;
 
 /// Realizations per wave (a fixed number, so that summation order never depends on threads).
 pub const WAVE: usize = 16;
@@ -51,9 +49,7 @@ pub const WAVE: usize = 16;
 /// Largest number of samples per realization accepted (2^25).
 pub const MAX_SAMPLES: u64 = 1 << 25;
 
-/// Largest memory a simulation may plan for, bytes (8 GiB): [`memory_estimate_bytes`] is
-/// checked against it before anything is allocated.
-pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
+pub use crate::record::MAX_MEMORY_BYTES;
 
 /// The memory a simulation needs, bytes, within ~20 %: the ideal readings and truth
 /// (`8N(sensors + 9)`; callers add 18 to `sensors` for the strapdown navigator's true states
@@ -230,7 +226,7 @@ pub struct SimulationInputs {
     pub array: SensorArray,
     /// Per-sensor models, when the sensors do not all have `model`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sensor_models: Option<crate::propagation::sources::SensorModels>,
+    pub sensor_models: Option<crate::psd::SensorModels>,
     /// Everything else.
     pub settings: SimulationSettings,
     /// Welch segment length used, samples.

@@ -453,7 +453,7 @@ fn predicted_single_record_intervals_match_the_simulated_spread() {
     // estimates it with an SE of ~4 % (a χ² variance's sample std): 15 % (measured 0.93–1.10
     // at τ = 1, 4, 16, 64 s).
     let m = gfins::AccelerometerModel::white(1e-6).unwrap();
-    let a = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    let a = gfins::input::load_array("tetra12".as_ref()).unwrap();
     let record = gfins::Record::new(1.0, 1024.0).unwrap();
     let taus = vec![1.0, 4.0, 16.0, 64.0];
     let mut st = gfins::Settings::new(record);

@@ -5,7 +5,7 @@ use std::f64::consts::{LN_2, PI};
 
 use gfins::allan::adev_from_psd;
 use gfins::geometry::SensorArray;
-use gfins::io::load_model;
+use gfins::input::load_model;
 use gfins::{predict, AccelerometerModel, Error, LeakageModel, NoiseBudget, Record, Settings};
 
 use crate::util::{assert_rel, rel};
@@ -393,7 +393,7 @@ fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
     use gfins::Predictor;
     let lf = load_model("lf".as_ref()).unwrap();
     let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
-    settings.motion = Some(gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap());
+    settings.motion = Some(gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let predictor = Predictor::new(&lf, &settings).unwrap();
     let skewed = crate::util::skew9();
     assert!(skewed.estimator().unwrap().has_quadratic(3));
@@ -449,7 +449,7 @@ fn leakage_onset_of_the_white_cube_is_the_closed_form() {
     let want2 = 2.0 * 0.25 * (1.0 / (4.0 * g0)).sqrt() + 2.0 / (PI * PI);
     assert!((b2.leakage_onset_s.x.unwrap() - want2).abs() < 0.01);
     // No quadratic term, no onset: the tensor estimator; and none within a short record.
-    let t12 = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    let t12 = gfins::input::load_array("tetra12".as_ref()).unwrap();
     assert_eq!(p.budget(&t12).unwrap().leakage_onset_s.x, None);
     let short = run(&m, 0.25, 1.0, 40.0, LeakageModel::FiniteRecord);
     assert_eq!(short.leakage_onset_s.x, None);
@@ -470,7 +470,7 @@ fn leakage_onset_of_the_white_cube_is_the_closed_form() {
 
 /// White floor plus a red f⁻² excess below 0.05 Hz.
 fn parse_red() -> AccelerometerModel {
-    gfins::io::parse_model(
+    gfins::input::parse_model(
         "name = \"red\"\nprovenance = \"test\"\n[[term]]\nkind = \"power_law\"\n\
          asd_at_1hz = 1e-2\nexponent = 0.0\n[[term]]\nkind = \"power_law\"\n\
          asd_at_1hz = 2e-4\nexponent = -2.0\nf_max_hz = 0.05\n",
@@ -515,7 +515,7 @@ fn motion_adev_warnings_name_where_the_expectation_is_not_exact() {
     let lf = load_model("lf".as_ref()).unwrap();
     let record = Record::new(1.0, 2000.0).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
-    let sines = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let sines = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
     // The same angular velocity, sampled at the record's rate.
     let dir = tempfile::tempdir().unwrap();
     let mut csv = String::from("omega_x_rad_s,omega_y_rad_s,omega_z_rad_s\n");
@@ -525,7 +525,7 @@ fn motion_adev_warnings_name_where_the_expectation_is_not_exact() {
     }
     let path = dir.path().join("paper.csv");
     std::fs::write(&path, csv).unwrap();
-    let sampled = gfins::io::load_motion_csv(&path, record.sample_rate_hz()).unwrap();
+    let sampled = gfins::input::load_motion_csv(&path, record.sample_rate_hz()).unwrap();
     let run = |motion: &gfins::motion::Motion, leakage: LeakageModel| {
         let mut s = Settings::new(record);
         s.motion = Some(motion.clone());

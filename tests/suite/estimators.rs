@@ -3,7 +3,7 @@
 
 use gfins::check::{check, check_sensors, ADEV_TOLERANCE, PSD_TOLERANCE};
 use gfins::geometry::{EstimatorKind, Sensor, SensorArray, FEEDBACK_INDEX_LIMIT};
-use gfins::io::{load_array, load_array_spec, load_model, load_motion, parse_model};
+use gfins::input::{load_array, load_array_spec, load_model, load_motion, parse_model};
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Settings};
@@ -409,7 +409,7 @@ fn skewed_array_below_and_above_the_feedback_threshold() {
         sim.warnings
     );
     // Every statistic is finite (the exporters refuse anything else).
-    gfins::io::export::Report::check_finite(&sim).unwrap();
+    gfins::output::export::Report::check_finite(&sim).unwrap();
     let r = check(
         &high,
         &array,
@@ -800,8 +800,8 @@ fn agreement_sensors(models: &SensorModels, array: &SensorArray, s: &SimulationS
         &quiet,
     )
     .unwrap();
-    // No warning but one: a design of several sources has Gaussian position bounds only (and
-    // so check compares no position or velocity bound for it).
+    // No warning but one: a design of sources of different spectral shapes has Gaussian
+    // position bounds only (and so check compares no position or velocity bound for it).
     let gaussian_only = r
         .warnings
         .iter()
@@ -852,6 +852,50 @@ fn analytic_vs_simulated_hybrid_array() {
     s.runs = 1000;
     s.seed = 51;
     agreement_sensors(&models, &SensorArray::cube(0.25).unwrap(), &s);
+}
+
+#[test]
+fn analytic_vs_simulated_common_mode_with_the_leakage_in_the_bounds() {
+    // One common-mode fraction for the whole model: its two parts are proportional, so the
+    // position and velocity bounds carry the leakage's distribution (C = Σ α_s C_s). White
+    // noise of 1e-2 m/s²/√Hz at 1 Hz over 1024 s is leakage-dominated: at the end the direct
+    // part alone is 1/160 of the bound. Every comparison of `check` passes, the bounds
+    // included (2000 runs, seed 1: simulated / predicted 95 % position 0.90–1.07 from 7 s).
+    let model = parse_model(
+        "name = \"w\"\nprovenance = \"t\"\n[[term]]\nkind = \"power_law\"\n\
+         asd_at_1hz = 1e-2\nexponent = 0.0\ncommon_mode_fraction = 0.5\n",
+        "w",
+        None,
+    )
+    .unwrap();
+    let mut s = SimulationSettings::new(Record::new(1.0, 1024.0).unwrap());
+    s.runs = 300;
+    s.seed = 53;
+    let models = SensorModels::uniform(&model, 6);
+    let cube = SensorArray::cube(0.25).unwrap();
+    let b = models.predict(&cube, &Settings::new(s.record)).unwrap();
+    assert!(b.position_error_includes_leakage);
+    let last = b.time_s.len() - 1;
+    assert!(b.position_error_direct_p95_m.x[last] * 50.0 < b.position_error_p95_m.x[last]);
+    let r = check_sensors(
+        &models,
+        &cube,
+        &s,
+        LeakageModel::FiniteRecord,
+        PSD_TOLERANCE,
+        ADEV_TOLERANCE,
+        &quiet,
+    )
+    .unwrap();
+    let bounds: Vec<_> = r
+        .comparisons
+        .iter()
+        .filter(|c| c.quantity == gfins::check::Checked::PositionErrorP95)
+        .collect();
+    assert!(bounds.len() > 30, "{}", bounds.len());
+    for c in &r.comparisons {
+        assert!(c.pass, "{c:?}");
+    }
 }
 
 #[test]

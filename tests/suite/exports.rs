@@ -3,7 +3,7 @@
 //! density of 0, the white-noise cube against the IEEE 952 closed forms. The files are also
 //! loaded with their consumers' parsers (PyYAML, OpenCV) in python/tests/test_exports.py.
 
-use gfins::io::kalibr::{fit_noise, yaml_float, ImuFit, FLOOR_VARIANCE_FRACTION};
+use gfins::output::kalibr::{fit_noise, yaml_float, ImuFit, FLOOR_VARIANCE_FRACTION};
 use gfins::{predict, AccelerometerModel, Record, SensorArray, Settings};
 
 /// YAML 1.1's float: `[-+]?([0-9][0-9_]*)?\.[0-9.]*([eE][-+][0-9]+)?` (PyYAML's resolver).
@@ -145,21 +145,21 @@ fn white_noise_cube_exports_the_ieee952_closed_forms() {
     )
     .unwrap();
     for fit in [ImuFit::Bound, ImuFit::LeastSquares] {
-        let opts = gfins::io::kalibr::ImuExport { fit, inflate: 1.0 };
+        let opts = gfins::output::kalibr::ImuExport { fit, inflate: 1.0 };
         for (format, acc_n, gyr_w) in [
             (
-                gfins::io::Format::Kalibr,
+                gfins::output::Format::Kalibr,
                 "accelerometer_noise_density",
                 "gyroscope_random_walk",
             ),
-            (gfins::io::Format::Vins, "acc_n", "gyr_w"),
+            (gfins::output::Format::Vins, "acc_n", "gyr_w"),
             (
-                gfins::io::Format::OpenVins,
+                gfins::output::Format::OpenVins,
                 "accelerometer_noise_density",
                 "gyroscope_random_walk",
             ),
         ] {
-            let text = gfins::io::export::render_with(&b, format, &opts).unwrap();
+            let text = gfins::output::export::render_with(&b, format, &opts).unwrap();
             let (n, k) = (value(&text, acc_n), value(&text, gyr_w));
             assert!(
                 (n / (g / 4.0).sqrt() - 1.0).abs() < 0.03,
@@ -172,7 +172,7 @@ fn white_noise_cube_exports_the_ieee952_closed_forms() {
         }
     }
     // The bounding pair lies on or above the predicted deviation at every τ it covers.
-    let (acc, gyr, _) = gfins::io::kalibr::fit_budget(&b, ImuFit::Bound).unwrap();
+    let (acc, gyr, _) = gfins::output::kalibr::fit_budget(&b, ImuFit::Bound).unwrap();
     assert!(acc.ratio_min >= 1.0 - 1e-12 && gyr.ratio_min >= 1.0 - 1e-12);
 }
 
@@ -181,14 +181,14 @@ fn bound_lies_on_or_above_the_bundled_models_deviations() {
     // The bundled models' deviations are flat or red over most of τ: least squares is up to
     // ~6× under them somewhere (ratio_min), the bound never is, on every axis and τ kept.
     for name in ["lf", "hf"] {
-        let m = gfins::io::load_model(name.as_ref()).unwrap();
+        let m = gfins::input::load_model(name.as_ref()).unwrap();
         let b = predict(
             &m,
             &SensorArray::cube(0.25).unwrap(),
             &Settings::new(m.record().unwrap()),
         )
         .unwrap();
-        let (acc, gyr, (lo, hi)) = gfins::io::kalibr::fit_budget(&b, ImuFit::Bound).unwrap();
+        let (acc, gyr, (lo, hi)) = gfins::output::kalibr::fit_budget(&b, ImuFit::Bound).unwrap();
         for (f, adev) in [
             (acc, &b.linear_acceleration_adev),
             (gyr, &b.angular_velocity_adev),
@@ -204,7 +204,7 @@ fn bound_lies_on_or_above_the_bundled_models_deviations() {
                 }
             }
         }
-        let (ls, _, _) = gfins::io::kalibr::fit_budget(&b, ImuFit::LeastSquares).unwrap();
+        let (ls, _, _) = gfins::output::kalibr::fit_budget(&b, ImuFit::LeastSquares).unwrap();
         assert!(ls.ratio_min < 0.5, "{name}: {ls:?}");
     }
 }

@@ -4,8 +4,8 @@
 
 use gfins::allan::fit::{fit_ieee952, fit_series, FitTerm};
 use gfins::psd::{AccelerometerModel, Ieee952, Quantity, Shape, Term};
-use gfins::simulate::noise::{NoiseGenerator, NoiseScratch};
-use gfins::simulate::rng::Stream;
+use gfins::synthesis::noise::{NoiseGenerator, NoiseScratch};
+use gfins::synthesis::rng::Stream;
 use gfins::Record;
 
 use crate::util::assert_rel;
@@ -164,7 +164,7 @@ fn cli_from_adev_and_model_file() {
     assert_rel("B", coef("B"), b, 1e-6);
     assert_rel("K", coef("K"), k, 1e-6);
     assert_eq!(v["weighting"], "relative");
-    let m = gfins::io::load_model(&model).unwrap();
+    let m = gfins::input::load_model(&model).unwrap();
     let band = m
         .band_limited(&Record::new(100.0, 1000.0).unwrap())
         .unwrap();

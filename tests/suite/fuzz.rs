@@ -7,7 +7,8 @@
 
 use proptest::prelude::*;
 
-use gfins::io::{parse_array, parse_device, parse_model, parse_motion, parse_output};
+use gfins::input::{parse_array, parse_device, parse_model, parse_motion};
+use gfins::output::parse_output;
 use gfins::psd::Psd;
 
 const ARRAY: &str = "name = \"a\"\n[[sensor]]\nposition_m = [0, 0, -0.25]\naxis = [1, 1, 0]\n\
@@ -16,11 +17,11 @@ axis = [0, 1, 1]\n[[sensor]]\nposition_m = [0.25, 0, 0]\naxis = [0, -1, 1]\n[[se
 position_m = [0, 0.25, 0]\naxis = [-1, 0, 1]\n[[sensor]]\nposition_m = [0, 0, 0.25]\naxis = [-1, 1, 0]\n";
 
 fn bundled(name: &str) -> &'static str {
-    gfins::io::bundled_models()
+    gfins::input::bundled_models()
         .iter()
         .map(|b| (b.name, b.text))
         .chain(
-            gfins::io::bundled_devices()
+            gfins::input::bundled_devices()
                 .iter()
                 .map(|b| (b.name, b.text)),
         )
@@ -201,7 +202,7 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.csv");
         std::fs::write(&p, mutate(ADEV_TABLE, &e)).unwrap();
-        if let Ok(t) = gfins::io::data_file::read_adev_table(&p) {
+        if let Ok(t) = gfins::input::data_file::read_adev_table(&p) {
             prop_assert!(t.tau_s.windows(2).all(|w| w[0] < w[1]));
             let terms = [
                 &[FitTerm::White][..],

@@ -1594,6 +1594,11 @@ fn messages_name_what_the_user_wrote() {
         &["simulate", "lf", "--runs", "100000000"],
         &["--runs", "--threads", "bytes of memory"],
     );
+    // A library message names its parameters; the command line, its flags.
+    fails(
+        &["tolerance", "lf", "--misalignment-rad", "1e-4"],
+        &["--gravity-m-s2", "--motion"],
+    );
     fails(
         &["tolerance", "lf", "--gravity"],
         &[
@@ -1622,7 +1627,7 @@ fn messages_name_what_the_user_wrote() {
         &["sweep", csv.to_str().unwrap()],
         &["design 1", "w.csv", "TOML file of sinusoids"],
     );
-    let e = gfins::io::load_motion(&d.join("w.csv"))
+    let e = gfins::input::load_motion(&d.join("w.csv"))
         .unwrap_err()
         .to_string();
     assert!(

@@ -140,7 +140,7 @@ fn cli_output_loads_as_a_measured_term() {
         "name = \"lpsd\"\nprovenance = \"p\"\n[[term]]\nkind = \"measured\"\nfile = \"spec.csv\"\n\
          extrapolate = \"power_law\"\n",
     );
-    let m = gfins::io::load_model(&model).unwrap();
+    let m = gfins::input::load_model(&model).unwrap();
     let gfins::psd::Shape::Measured(spec) = m.terms()[0].shape() else {
         panic!("a measured term")
     };

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use gfins::io::model_file::parse_model;
+use gfins::input::model_file::parse_model;
 use gfins::psd::{Extrapolation, MeasuredSpectrum};
 use gfins::{Psd, Record};
 
@@ -205,14 +205,14 @@ fn csv_errors_name_file_and_line() {
 fn term_errors_name_the_line_of_the_term() {
     let commented = "name = \"x\"\nprovenance = \"p\"\n\n# a [[term]] in a comment\n[[term]]\n\
                      kind = \"power_law\"\nasd_at_1hz = -1.0\nexponent = 0.0\n";
-    let err = gfins::io::parse_model(commented, "c.toml", None)
+    let err = gfins::input::parse_model(commented, "c.toml", None)
         .unwrap_err()
         .to_string();
     assert!(err.starts_with("c.toml:5: term 1: asd_at_1hz"), "{err}");
     let inline = "name = \"x\"\nprovenance = \"p\"\nterm = [\n  { kind = \"power_law\", \
                   asd_at_1hz = 1e-6, exponent = 0.0 },\n  { kind = \"power_law\", asd_at_1hz = \
                   -1.0, exponent = 0.0 } ]\n";
-    let err = gfins::io::parse_model(inline, "i.toml", None)
+    let err = gfins::input::parse_model(inline, "i.toml", None)
         .unwrap_err()
         .to_string();
     assert!(err.starts_with("i.toml:5: term 2: asd_at_1hz"), "{err}");
@@ -225,7 +225,7 @@ fn term_errors_name_the_line_of_the_term() {
             i as f64 * 0.1
         );
     }
-    let err = gfins::io::parse_array(&array, "a.toml")
+    let err = gfins::input::parse_array(&array, "a.toml")
         .unwrap_err()
         .to_string();
     assert!(err.starts_with("a.toml:8: sensor 3"), "{err}");

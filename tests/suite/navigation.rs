@@ -3,7 +3,7 @@
 
 use gfins::check::{check, ADEV_TOLERANCE, PSD_TOLERANCE};
 use gfins::geometry::SensorArray;
-use gfins::io::load_model;
+use gfins::input::load_model;
 use gfins::navigation::{Navigation, EARTH_RADIUS_M, STANDARD_GRAVITY_M_S2};
 use gfins::propagation::P95_FACTOR;
 use gfins::simulate::{simulate, SimulationSettings};
@@ -374,7 +374,7 @@ fn second_order_tilt_mean_and_domain_match_closed_forms() {
     // with θ_x, θ_y independent integrals of Brownian motions whose variance at t is the
     // engine's tilt (white angular acceleration: Var θ(u) ∝ u³), on 400 trapezoid steps;
     // 20 000 draws, the sample quantiles' standard error ~1 %: within 4 %.
-    let mut rng = gfins::simulate::rng::Stream::new(5, 0);
+    let mut rng = gfins::synthesis::rng::Stream::new(5, 0);
     for t_out in [100.0, 300.0] {
         let i = b.time_s.iter().position(|&t| t >= t_out).unwrap();
         let t = b.time_s[i];

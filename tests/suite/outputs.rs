@@ -3,8 +3,9 @@
 //! `float_roundtrip`), and the CSV export carries every series the JSON does.
 
 use gfins::check::{check, ADEV_TOLERANCE, PSD_TOLERANCE};
-use gfins::io::{load_model, parse_model, parse_output, Output};
+use gfins::input::{load_model, parse_model};
 use gfins::motion::Motion;
+use gfins::output::{parse_output, Output};
 use gfins::psd::{Extrapolation, MeasuredSpectrum, Shape, Term};
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::{predict, AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
@@ -42,7 +43,7 @@ fn mixed_model() -> AccelerometerModel {
 #[test]
 fn predict_outputs_read_back_equal() {
     let lf = load_model("lf".as_ref()).unwrap();
-    let motion: Motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let motion: Motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
     let mut settings = Settings::new(lf.record().unwrap());
     settings.motion = Some(motion);
     let b = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
@@ -168,8 +169,8 @@ fn numeric_series(v: &serde_json::Value) -> std::collections::BTreeSet<String> {
 /// Every numeric series of the JSON is a CSV field or a field's grid (`extra` lists the
 /// exceptions, with their reason at the call), and every field's values and abscissa are the
 /// JSON's, exactly.
-fn fields_match_json<R: gfins::io::export::Report>(r: &R, extra: &[&str]) {
-    use gfins::io::export::Values;
+fn fields_match_json<R: gfins::output::export::Report>(r: &R, extra: &[&str]) {
+    use gfins::output::export::Values;
     let v = serde_json::to_value(r).unwrap();
     let fields = r.fields();
     let mut covered: std::collections::BTreeSet<String> =
@@ -215,7 +216,7 @@ fn fields_match_json<R: gfins::io::export::Report>(r: &R, extra: &[&str]) {
             Values::Components(c) => c.iter().map(|c| c.asd.len()).sum(),
         })
         .sum();
-    let csv = gfins::io::export::render(r, gfins::io::Format::Csv).unwrap();
+    let csv = gfins::output::export::render(r, gfins::output::Format::Csv).unwrap();
     let rows = r.rows().len();
     assert_eq!(csv.lines().count(), rows + 1, "CSV rows (with header)");
     // Every point of every field, and rows of their own only for the `extra` series.
@@ -229,7 +230,7 @@ fn fields_match_json<R: gfins::io::export::Report>(r: &R, extra: &[&str]) {
 #[test]
 fn csv_fields_cover_every_json_series() {
     let lf = load_model("lf".as_ref()).unwrap();
-    let motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
     let mut settings = Settings::new(lf.record().unwrap());
     settings.motion = Some(motion);
     let b = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
@@ -273,7 +274,7 @@ fn csv_fields_cover_every_json_series() {
             "noise_alpha_method",
         ],
     );
-    let rows = gfins::io::export::Report::rows(&adev);
+    let rows = gfins::output::export::Report::rows(&adev);
     assert_eq!(rows.iter().filter(|r| r.quantity == "adev_lo").count(), 1);
     let methods: Vec<&str> = rows
         .iter()
@@ -302,11 +303,12 @@ fn kalibr_fit_recovers_closed_form_coefficients() {
             .collect()
     };
     let (n, k, miss) =
-        gfins::io::kalibr::fit_white_and_random_walk(&taus, &adev(2e-3, 5e-5)).unwrap();
+        gfins::output::kalibr::fit_white_and_random_walk(&taus, &adev(2e-3, 5e-5)).unwrap();
     assert!((n / 2e-3 - 1.0).abs() < 1e-10 && (k / 5e-5 - 1.0).abs() < 1e-10 && miss < 1e-10);
-    let (n, k, _) = gfins::io::kalibr::fit_white_and_random_walk(&taus, &adev(3e-4, 0.0)).unwrap();
+    let (n, k, _) =
+        gfins::output::kalibr::fit_white_and_random_walk(&taus, &adev(3e-4, 0.0)).unwrap();
     assert!((n / 3e-4 - 1.0).abs() < 1e-10 && k < 1e-12);
-    assert!(gfins::io::kalibr::fit_white_and_random_walk(&taus[..1], &[1.0]).is_err());
+    assert!(gfins::output::kalibr::fit_white_and_random_walk(&taus[..1], &[1.0]).is_err());
 }
 
 #[test]
@@ -319,10 +321,10 @@ fn kalibr_export_of_a_white_tensor_array() {
     // must add less than 2 % to the variance over the fitted τ.
     let g: f64 = 1e-12;
     let m = AccelerometerModel::white(g.sqrt()).unwrap();
-    let a = gfins::io::load_array("tetra12".as_ref()).unwrap();
+    let a = gfins::input::load_array("tetra12".as_ref()).unwrap();
     let b = predict(&m, &a, &Settings::new(Record::new(10.0, 4000.0).unwrap())).unwrap();
     let p = b.inputs.gain_matrix;
-    let text = gfins::io::export::render(&b, gfins::io::Format::Kalibr).unwrap();
+    let text = gfins::output::export::render(&b, gfins::output::Format::Kalibr).unwrap();
     let value = |key: &str| -> f64 {
         text.lines()
             .find_map(|l| l.strip_prefix(&format!("{key}: ")))

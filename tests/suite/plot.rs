@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use gfins::io::{load_device, parse_device, parse_model};
+use gfins::input::{load_device, parse_device, parse_model};
 use gfins::plot::{colors, save, Chart, Figure, Series};
 use gfins::psd::ieee952::{parse_coefficient, Coefficient, Ieee952, BIAS_INSTABILITY_FLOOR};
 use gfins::psd::Quantity;
@@ -766,9 +766,9 @@ fn reproduce_writes_every_figure_and_a_row_per_stated_number() {
 #[test]
 fn simulator_traces_are_estimates_and_change_nothing_else() {
     use gfins::simulate::{simulate, SimulationSettings};
-    let m = gfins::io::load_model(Path::new("lf")).unwrap();
+    let m = gfins::input::load_model(Path::new("lf")).unwrap();
     let cube = gfins::SensorArray::cube(0.25).unwrap();
-    let motion = gfins::io::parse_motion(
+    let motion = gfins::input::parse_motion(
         "[[angular_acceleration]]\naxis = \"z\"\namplitude_rad_s2 = 3e-3\nfrequency_hz = 0.02\n",
         "z.toml",
     )

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use gfins::io::model_file::{load_model, parse_model};
+use gfins::input::model_file::{load_model, parse_model};
 use gfins::psd::resonator::{BOLTZMANN_J_K, READOUT, READOUT_EXCESS, THERMAL};
 use gfins::psd::{Damping, Readout, Resonator};
 use gfins::{predict, Psd, Record, SensorArray, Settings};

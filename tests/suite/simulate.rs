@@ -3,12 +3,12 @@
 
 use gfins::check::{check, ADEV_TOLERANCE, PSD_TOLERANCE};
 use gfins::geometry::SensorArray;
-use gfins::io::load_model;
+use gfins::input::load_model;
 use gfins::psd::welch;
-use gfins::simulate::noise::{NoiseGenerator, NoiseScratch};
-use gfins::simulate::rng::Stream;
 use gfins::simulate::{simulate, SimulationSettings};
 use gfins::stats::fitted_histogram;
+use gfins::synthesis::noise::{NoiseGenerator, NoiseScratch};
+use gfins::synthesis::rng::Stream;
 use gfins::{AccelerometerModel, LeakageModel, Record};
 
 use crate::util::{assert_rel, rel};
@@ -162,7 +162,7 @@ fn noise_free_motion_is_recovered_to_the_integration_order() {
     // sample rate rises 4× (between 14× and 18× allowing the O(Δt⁴) remainder), and the
     // orientation error vanishes (the error is measured against the same rule).
     let m = AccelerometerModel::white(0.0).unwrap();
-    let motion = gfins::io::parse_motion(
+    let motion = gfins::input::parse_motion(
         "name = \"t\"\n[[angular_acceleration]]\naxis = \"x\"\namplitude_rad_s2 = 1e-3\nfrequency_hz = 0.01\nphase_rad = 0.5\n\
          [[angular_acceleration]]\naxis = \"z\"\namplitude_rad_s2 = 3e-3\nfrequency_hz = 0.02\n\
          [[linear_acceleration]]\naxis = \"y\"\namplitude_m_s2 = 0.5\nfrequency_hz = 0.05\n",
@@ -318,7 +318,7 @@ fn single_sinusoid_motion_peaks_where_and_as_high_as_simulated() {
     // 2000 s at 1 Hz; 300 runs: the peak bin's SE ≈ 1/√300·(heavy tail) ≈ 8 %; the issue's
     // target for the peak ratio is 30 %.
     let m = load_model("lf".as_ref()).unwrap();
-    let motion = gfins::io::parse_motion(
+    let motion = gfins::input::parse_motion(
         "[[angular_acceleration]]\naxis = \"z\"\namplitude_rad_s2 = 3e-3\nfrequency_hz = 0.02\n",
         "z.toml",
     )
@@ -360,7 +360,7 @@ fn single_sinusoid_motion_peaks_where_and_as_high_as_simulated() {
 #[test]
 fn sampled_angular_velocity_csv_equals_the_sinusoids() {
     let dir = tempfile::tempdir().unwrap();
-    let motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
     let record = Record::new(1.0, 4000.0).unwrap();
     let mut csv = String::from("time_s,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s\n");
     for i in 0..4000 {
@@ -369,7 +369,7 @@ fn sampled_angular_velocity_csv_equals_the_sinusoids() {
     }
     let p = dir.path().join("omega.csv");
     std::fs::write(&p, csv).unwrap();
-    let sampled = gfins::io::load_motion_csv(&p, 1.0).unwrap();
+    let sampled = gfins::input::load_motion_csv(&p, 1.0).unwrap();
     let m = load_model("lf".as_ref()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
     let run = |mo| {
@@ -389,7 +389,7 @@ fn sampled_angular_velocity_csv_equals_the_sinusoids() {
     }
     // A record longer than the series is an error.
     let mut s = gfins::Settings::new(Record::new(1.0, 5000.0).unwrap());
-    s.motion = Some(gfins::io::load_motion_csv(&p, 1.0).unwrap());
+    s.motion = Some(gfins::input::load_motion_csv(&p, 1.0).unwrap());
     assert!(gfins::predict(&m, &cube, &s)
         .unwrap_err()
         .to_string()
@@ -591,7 +591,7 @@ fn motion_term_holds_the_power_below_one_over_t() {
     let record = Record::new(10.0, 2000.0).unwrap();
     let taus = vec![5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
     let cube = SensorArray::cube(0.25).unwrap();
-    let motion = gfins::io::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
     let mut p = gfins::Settings::new(record);
     p.tau_s = Some(taus.clone());
     let b0 = gfins::propagation::predict(&model, &cube, &p).unwrap();

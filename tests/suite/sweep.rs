@@ -1,7 +1,7 @@
 //! Trade-study sweeps: rows equal single predictions, axis parsing and products, identical
 //! output for any thread count, bad sweep files.
 
-use gfins::io::{load_array_spec, load_model, load_motion};
+use gfins::input::{load_array_spec, load_model, load_motion};
 use gfins::sweep::{parse_sweep, run_sweep, Cell, SweepSpec, Value};
 use gfins::{predict, LeakageModel, Record, SensorArray, Settings};
 

@@ -1,7 +1,7 @@
 //! The paper's stated numbers, kept as data ([`CLAIMS`]), and how ours is measured for each
 //! ([`Ours`], [`measure`]).
 
-use gfins::io::Device;
+use gfins::input::Device;
 use gfins::propagation::{crossing_time_s, Axes, NoiseBudget};
 use gfins::psd::{AccelerometerModel, Psd, Quantity};
 use gfins::record::Record;

@@ -20,7 +20,7 @@ mod report;
 
 use gfins::error::{Error, Result};
 use gfins::figures::Entry;
-use gfins::io::{load_device, load_model, Device};
+use gfins::input::{load_device, load_model, Device};
 use gfins::motion::Motion;
 use gfins::plot::{self, colors, Figure};
 use gfins::propagation::{predict, LeakageModel, NoiseBudget, Settings};
@@ -81,7 +81,7 @@ impl Bundled {
             lft: model("lf-thermal")?,
             adis: load_device(Path::new("adis16490"))?,
             astrix: load_device(Path::new("astrix-ns"))?,
-            motion: gfins::io::parse_motion(
+            motion: gfins::input::parse_motion(
                 include_str!("../../../models/motion-paper.toml"),
                 "models/motion-paper.toml",
             )?,
@@ -181,7 +181,7 @@ fn last_sample_s(m: &AccelerometerModel) -> f64 {
 struct Staging {
     out_dir: PathBuf,
     tmp: tempfile::TempDir,
-    _registered: gfins::io::export::InFlight,
+    _registered: gfins::output::export::InFlight,
 }
 
 impl Staging {
@@ -211,7 +211,7 @@ impl Staging {
             .prefix(".gfins-reproduce-")
             .tempdir_in(&parent)
             .map_err(io(&parent))?;
-        let registered = gfins::io::export::InFlight::new(tmp.path());
+        let registered = gfins::output::export::InFlight::new(tmp.path());
         Ok(Staging {
             out_dir: out_dir.to_path_buf(),
             tmp,
@@ -231,7 +231,7 @@ impl Staging {
             move |source| Error::Io { path, source }
         };
         if !self.out_dir.exists() {
-            gfins::io::export::set_default_dir_mode(self.tmp.path())?;
+            gfins::output::export::set_default_dir_mode(self.tmp.path())?;
             let tmp = self.tmp.keep();
             return std::fs::rename(&tmp, &self.out_dir).map_err(|e| {
                 let _ = std::fs::remove_dir_all(&tmp);
@@ -246,7 +246,7 @@ impl Staging {
         for p in names {
             let bytes = std::fs::read(&p).map_err(io(&p))?;
             let name = p.file_name().expect("a file in the staging directory");
-            gfins::io::write_atomic(&self.out_dir.join(name), &bytes)?;
+            gfins::output::write_atomic(&self.out_dir.join(name), &bytes)?;
         }
         Ok(())
     }
@@ -451,7 +451,7 @@ pub fn reproduce(s: &ReproduceSettings, progress: &dyn Fn(&str)) -> Result<Repro
     let designs_md = recal + &designs_md;
     let report = s.out_dir.join("report.md");
     let text = report_markdown(s, &rows, &designs_md, &figs);
-    gfins::io::write_atomic(&staging.dir().join("report.md"), text.as_bytes())?;
+    gfins::output::write_atomic(&staging.dir().join("report.md"), text.as_bytes())?;
     staging.finish()?;
     Ok(ReproduceOutput {
         figures: figs,
@@ -549,12 +549,12 @@ fn designs(b: &Bundled) -> Result<(String, Figure)> {
         (
             "tetra12 (tensor)",
             colors::FOG,
-            gfins::io::load_array(Path::new("tetra12"))?,
+            gfins::input::load_array(Path::new("tetra12"))?,
         ),
         (
             "face12 (tensor)",
             colors::LF_THERMAL,
-            gfins::io::load_array(Path::new("face12"))?,
+            gfins::input::load_array(Path::new("face12"))?,
         ),
     ];
     let run = |array: &SensorArray, motion: Option<Motion>| {

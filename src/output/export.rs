@@ -24,7 +24,7 @@ pub enum Format {
     Json,
     /// Long-form CSV: `quantity,axis,x_name,x,value,unit`.
     Csv,
-    /// Kalibr's `imu.yaml` (predict only; [`crate::io::kalibr`]).
+    /// Kalibr's `imu.yaml` (predict only; [`crate::output::kalibr`]).
     Kalibr,
     /// VINS-Fusion's IMU noise parameters (predict only).
     Vins,
@@ -47,8 +47,8 @@ impl Format {
     }
 
     /// The estimation stack of an IMU noise format (`None` for table, JSON and CSV).
-    pub fn imu_stack(self) -> Option<crate::io::kalibr::ImuStack> {
-        use crate::io::kalibr::ImuStack;
+    pub fn imu_stack(self) -> Option<crate::output::kalibr::ImuStack> {
+        use crate::output::kalibr::ImuStack;
         match self {
             Format::Kalibr => Some(ImuStack::Kalibr),
             Format::Vins => Some(ImuStack::Vins),
@@ -246,11 +246,11 @@ pub trait Report: Serialize {
     /// prediction).
     ///
     /// # Errors
-    /// Those of [`crate::io::kalibr::imu_yaml`].
+    /// Those of [`crate::output::kalibr::imu_yaml`].
     fn imu_yaml(
         &self,
-        _stack: crate::io::kalibr::ImuStack,
-        _opts: &crate::io::kalibr::ImuExport,
+        _stack: crate::output::kalibr::ImuStack,
+        _opts: &crate::output::kalibr::ImuExport,
     ) -> Option<Result<String>> {
         None
     }
@@ -273,17 +273,17 @@ pub trait Report: Serialize {
 /// [`Error::NonFinite`] when a number of the report is not finite ([`Report::check_finite`]);
 /// [`Error::InvalidParameter`] if serialisation fails (it does not for gfins types).
 pub fn render<R: Report>(report: &R, format: Format) -> Result<String> {
-    render_with(report, format, &crate::io::kalibr::ImuExport::default())
+    render_with(report, format, &crate::output::kalibr::ImuExport::default())
 }
 
 /// [`render`] with the options of the IMU noise formats.
 ///
 /// # Errors
-/// As [`render`]; for the IMU formats, those of [`crate::io::kalibr::imu_yaml`].
+/// As [`render`]; for the IMU formats, those of [`crate::output::kalibr::imu_yaml`].
 pub fn render_with<R: Report>(
     report: &R,
     format: Format,
-    imu: &crate::io::kalibr::ImuExport,
+    imu: &crate::output::kalibr::ImuExport,
 ) -> Result<String> {
     report.check_finite()?;
     let Some(stack) = format.imu_stack() else {
@@ -329,7 +329,7 @@ fn output_dir(path: &Path) -> std::path::PathBuf {
 /// # Errors
 /// [`Error::Io`] naming `path` when it is not a file path, is a symbolic link, is not a
 /// regular file (a directory, device or FIFO), is read-only, is a file this run read as an
-/// input ([`crate::io::guard_inputs`]: the CLI's model, array, sweep, data or measured file,
+/// input ([`crate::files::guard_inputs`]: the CLI's model, array, sweep, data or measured file,
 /// or a hard link to one), or its directory does not exist.
 pub fn check_output(path: &Path) -> Result<Option<std::fs::Metadata>> {
     let io = |source| Error::Io {
@@ -360,7 +360,7 @@ pub fn check_output(path: &Path) -> Result<Option<std::fs::Metadata>> {
         if m.permissions().readonly() {
             return Err(refuse("is read-only; refusing to replace it"));
         }
-        if let Some(input) = crate::io::read_as_input(m) {
+        if let Some(input) = crate::files::read_as_input(m) {
             let how = if input == path {
                 String::new()
             } else {

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::io::export::{Field, Report, Row};
+use crate::output::export::{Field, Report, Row};
 use crate::propagation::{crossing_time_s, Axes, NoiseBudget};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -34,10 +34,10 @@ fn adev_table(tau_s: &[f64], linear: &Axes<Vec<f64>>, angular: &Axes<Vec<f64>>) 
 impl Report for NoiseBudget {
     fn imu_yaml(
         &self,
-        stack: crate::io::kalibr::ImuStack,
-        opts: &crate::io::kalibr::ImuExport,
+        stack: crate::output::kalibr::ImuStack,
+        opts: &crate::output::kalibr::ImuExport,
     ) -> Option<crate::Result<String>> {
-        Some(crate::io::kalibr::imu_yaml(self, stack, opts))
+        Some(crate::output::kalibr::imu_yaml(self, stack, opts))
     }
 
     fn table(&self) -> String {
@@ -170,7 +170,7 @@ impl Report for NoiseBudget {
                 unit: ASD_A,
                 grid: F,
                 x: f,
-                values: crate::io::export::Values::Components(&self.accelerometer_components),
+                values: crate::output::export::Values::Components(&self.accelerometer_components),
             },
             Field::per_axis(
                 "angular_acceleration_asd",

@@ -24,8 +24,8 @@ use serde::Deserialize;
 use super::toml_error;
 use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, Sensor, SensorArray};
-use crate::propagation::sources::SensorModels;
 use crate::psd::AccelerometerModel;
+use crate::psd::SensorModels;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -135,12 +135,12 @@ impl ArraySpec {
                     let idx = match names.iter().position(|n| n == name) {
                         Some(j) => j + 1,
                         None => {
-                            let path = crate::io::beside(
+                            let path = crate::input::beside(
                                 self.dir.as_deref(),
                                 name,
-                                crate::io::bundled_models(),
+                                crate::input::bundled_models(),
                             );
-                            let model = crate::io::load_model(&path)
+                            let model = crate::input::load_model(&path)
                                 .and_then(|m| m.scaled(scale))
                                 .map_err(|e| {
                                     Error::parse(
@@ -180,7 +180,7 @@ pub fn load_array_spec(path: &Path) -> Result<ArraySpec> {
         return parse_array_spec(b.text, b.path);
     }
     let file = path.display().to_string();
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 /// a missing column, or an empty series.
 pub fn read_series(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
     let name = path.display().to_string();
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -115,7 +115,7 @@ pub struct AdevTable {
 /// > 0, a missing column, τ not strictly increasing, or fewer than 2 points.
 pub fn read_adev_table(path: &Path) -> Result<AdevTable> {
     let name = path.display().to_string();
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -196,7 +196,7 @@ pub fn read_adev_table(path: &Path) -> Result<AdevTable> {
                 format!("{name}:1"),
                 format!(
                     "need columns `tau_s` and `adev` (optionally `edf`), or the long form of \
-                     `gfins adev --format csv`; the header is [{}]",
+                     an Allan-deviation CSV report (`report::AdevReport`); the header is [{}]",
                     header.iter().collect::<Vec<_>>().join(", ")
                 ),
             ))

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::io::toml_error;
+use crate::input::toml_error;
 use crate::motion::{Motion, SampledAngularVelocity, Sinusoid};
 
 #[derive(Deserialize)]
@@ -56,11 +56,11 @@ pub fn load_motion(path: &Path) -> Result<Motion> {
         return Err(Error::parse(
             path.display().to_string(),
             "a CSV motion is an angular velocity sampled at the record's rate, read with that \
-             rate (io::load_motion_csv; the CLI's --motion does this), not a TOML motion file",
+             rate (`io::load_motion_csv`), not a TOML motion file",
         ));
     }
     let file = path.display().to_string();
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -75,7 +75,7 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
     let raw: MotionFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
     let check =
         |table: &str, (i, offset): (usize, usize), axis: &str, amp: f64, f: f64, ph: f64| {
-            let line = crate::io::line_col(text, offset).0;
+            let line = crate::input::line_col(text, offset).0;
             let at = format!("{file}:{line}: {table} {}", i + 1);
             let axis = match axis {
                 "x" => 0,
@@ -172,7 +172,7 @@ pub fn load_motion_csv(path: &Path, sample_rate_hz: f64) -> Result<Motion> {
     let cols = ["omega_x_rad_s", "omega_y_rad_s", "omega_z_rad_s"];
     let series: Vec<Vec<f64>> = cols
         .iter()
-        .map(|c| crate::io::data_file::read_series(path, Some(c)))
+        .map(|c| crate::input::data_file::read_series(path, Some(c)))
         .collect::<Result<_>>()?;
     let n = series[0].len();
     let omega: Vec<[f64; 3]> = (0..n)

@@ -13,8 +13,8 @@ use serde::Deserialize;
 
 use crate::check::CheckReport;
 use crate::error::{Error, Result};
+use crate::output::report::{AdevReport, PsdReport};
 use crate::propagation::NoiseBudget;
-use crate::report::{AdevReport, PsdReport};
 use crate::simulate::SimulationReport;
 
 /// A saved output of one of the commands.
@@ -96,8 +96,7 @@ pub fn parse_output(text: &str, source: &str) -> Result<Output> {
     } else {
         return Err(Error::parse(
             source,
-            "not a gfins predict, simulate, check, adev or psd output (write one with \
-             --format json)",
+            "not a gfins predict, simulate, check, adev or psd output (their JSON form)",
         ));
     })
 }
@@ -107,7 +106,7 @@ pub fn parse_output(text: &str, source: &str) -> Result<Output> {
 /// # Errors
 /// [`Error::Io`] when it cannot be read; otherwise as [`parse_output`].
 pub fn read_output(path: &Path) -> Result<Output> {
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -113,7 +113,7 @@ pub fn load_device(path: &Path) -> Result<Device> {
     if let Some(b) = super::bundled_in(bundled_devices(), path) {
         return parse_device(b.text, b.path);
     }
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;

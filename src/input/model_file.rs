@@ -165,7 +165,7 @@ pub fn load_model(path: &Path) -> Result<AccelerometerModel> {
     if let Some(b) = super::bundled_in(bundled_models(), path) {
         return parse_model(b.text, b.path, None);
     }
-    let text = crate::io::read_text(path).map_err(|source| Error::Io {
+    let text = crate::files::read_text(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
