@@ -18,7 +18,18 @@ import numpy as np
 
 from . import _gfins
 
-__all__ = ["Adev", "Model", "Result", "adev", "predict", "simulate", "sweep", "__version__"]
+__all__ = [
+    "Adev",
+    "Model",
+    "Predictor",
+    "Result",
+    "Summary",
+    "adev",
+    "predict",
+    "simulate",
+    "sweep",
+    "__version__",
+]
 __version__ = _gfins.__version__
 
 
@@ -254,6 +265,103 @@ def predict(
         else frequency_points,
     )
     return _wrap(json.loads(text))
+
+
+class Summary(NamedTuple):
+    """What a trade study tabulates for one design (``Predictor.summary``; the columns of
+    ``gfins sweep``): numpy arrays, per axis (x, y, z) in rows, NaN where not reached."""
+
+    tau_s: np.ndarray
+    """Averaging times, s."""
+    linear_acceleration_adev: np.ndarray
+    """Linear-acceleration Allan deviation, m/s², shape (3, len(tau_s))."""
+    angular_velocity_adev: np.ndarray
+    """Angular-velocity Allan deviation, rad/s, shape (3, len(tau_s))."""
+    position_error_p95_reaches_1m_s: np.ndarray
+    """First time the 95 % position bound reaches 1 m, s, per axis."""
+    orientation_error_p95_reaches_2pi_s: np.ndarray
+    """First time the 95 % orientation bound reaches 2π rad, s, per axis."""
+    leakage_crossover_hz: np.ndarray
+    """Highest frequency at which the leakage PSD reaches the direct PSD, Hz, per axis."""
+    feedback_index: float
+    """Feedback index of the angular rows (the first-order analysis holds below 0.5)."""
+    linear_analysis_valid_until_s: Optional[np.ndarray]
+    """On Earth, where the linear analysis ends, s, per axis (NaN: holds throughout)."""
+    warnings: list
+    """The design's warnings, one line each."""
+
+
+class Predictor:
+    """The engine prepared once (``gfins::Predictor``): a model (and the models an array's
+    sensors name) on a record, with the leakage treatment, τ, a motion and navigation on
+    Earth — the keywords of ``predict``. ``summary`` and ``budget`` then answer a design (the
+    array's half-size, its estimator, the noise scale) without preparing again::
+
+        p = gfins.Predictor("lf", duration_s=2000.0, tau_s=[1.0, 10.0])
+        rows = [p.summary(half_size_m=h, noise_scale=k) for h in sizes for k in scales]
+
+    Each answer equals ``predict`` of that design (tested). The preparation and each call
+    release the GIL."""
+
+    def __init__(
+        self,
+        model: Union[str, os.PathLike, Model],
+        array: Optional[str] = None,
+        sample_rate_hz: Optional[float] = None,
+        duration_s: Optional[float] = None,
+        tau_s: Optional[Sequence[float]] = None,
+        leakage: str = "finite-record",
+        motion: Optional[str] = None,
+        gravity_m_s2: Optional[float] = None,
+        schuler: bool = True,
+        initial_angular_velocity_error_rad_s: float = 0.0,
+        initial_tilt_error_rad: float = 0.0,
+    ):
+        m = _model(model)
+        self._engine = _gfins.Predictor(
+            *m._args(),
+            None if array is None else os.fspath(array),
+            None if sample_rate_hz is None else float(sample_rate_hz),
+            None if duration_s is None else float(duration_s),
+            _floats(tau_s),
+            leakage,
+            None if motion is None else os.fspath(motion),
+            None if gravity_m_s2 is None else float(gravity_m_s2),
+            _schuler(schuler, gravity_m_s2),
+            float(initial_angular_velocity_error_rad_s),
+            float(initial_tilt_error_rad),
+        )
+
+    def summary(
+        self,
+        half_size_m: Optional[float] = None,
+        estimator: Optional[str] = None,
+        noise_scale: float = 1.0,
+    ) -> Summary:
+        """The design's tabulated numbers (``Summary``), without its spectra."""
+        return Summary._make(
+            self._engine.summary(
+                None if half_size_m is None else float(half_size_m), estimator, float(noise_scale)
+            )
+        )
+
+    def budget(
+        self,
+        half_size_m: Optional[float] = None,
+        estimator: Optional[str] = None,
+        noise_scale: float = 1.0,
+        frequency_points: Union[int, str] = "auto",
+    ) -> Result:
+        """The design's full budget, as ``predict`` returns it."""
+        text = self._engine.budget_json(
+            None if half_size_m is None else float(half_size_m),
+            estimator,
+            float(noise_scale),
+            str(_int(frequency_points, "frequency_points"))
+            if not isinstance(frequency_points, str)
+            else frequency_points,
+        )
+        return _wrap(json.loads(text))
 
 
 def simulate(

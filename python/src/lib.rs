@@ -153,7 +153,12 @@ fn predict_json(
             duration_s,
         )?;
         // The CLI's limit on the JSON it would write (the result arrives as that JSON).
-        check_output_size(&record, points, gfins::output::Format::Json, motion.is_some())?;
+        check_output_size(
+            &record,
+            points,
+            gfins::output::Format::Json,
+            motion.is_some(),
+        )?;
         let settings = Settings {
             record,
             leakage: leakage_of(&leakage)?,
@@ -287,6 +292,212 @@ fn adev_arrays<'py>(
     Ok(out)
 }
 
+/// The engine prepared once for a model (and the models an array's sensors name), a record,
+/// the leakage treatment, τ, a motion and navigation (`gfins::Predictor`); `summary` and
+/// `budget_json` then answer designs over it (the array's size and estimator, the noise scale)
+/// without preparing again.
+#[pyclass(name = "Predictor", module = "gfins._gfins", frozen)]
+struct PyPredictor {
+    engine: gfins::Predictor,
+    /// The array the engine was prepared for (at its written size) and each sensor's model.
+    array: gfins::input::ArraySpec,
+    sensor_models: Vec<usize>,
+    model_file: Option<String>,
+    array_file: Option<String>,
+}
+
+#[pymethods]
+impl PyPredictor {
+    #[new]
+    #[pyo3(signature = (model, model_text_name, model_dir, array, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        model: String,
+        model_text_name: Option<String>,
+        model_dir: Option<String>,
+        array: Option<String>,
+        sample_rate_hz: Option<f64>,
+        duration_s: Option<f64>,
+        tau_s: Option<Vec<f64>>,
+        leakage: String,
+        motion: Option<String>,
+        gravity_m_s2: Option<f64>,
+        schuler: bool,
+        initial_angular_velocity_error_rad_s: f64,
+        initial_tilt_error_rad: f64,
+    ) -> PyResult<Self> {
+        py.allow_threads(|| -> gfins::Result<Self> {
+            let (_, models, record) = design(
+                &model,
+                model_text_name.as_deref(),
+                model_dir.as_deref(),
+                array.as_deref(),
+                None,
+                None,
+                1.0,
+                sample_rate_hz,
+                duration_s,
+            )?;
+            let spec = match &array {
+                Some(p) => load_array_spec(&PathBuf::from(p))?,
+                None => gfins::input::load_array_spec(Path::new("cube"))?,
+            };
+            let settings = Settings {
+                record,
+                leakage: leakage_of(&leakage)?,
+                tau_s,
+                motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
+                navigation: navigation(
+                    gravity_m_s2,
+                    schuler,
+                    initial_angular_velocity_error_rad_s,
+                    initial_tilt_error_rad,
+                )?,
+            };
+            let engine = gfins::Predictor::with_models(&models.models, &settings)?;
+            Ok(PyPredictor {
+                engine,
+                array: spec,
+                sensor_models: models.of_sensor,
+                model_file: match model_text_name.as_deref() {
+                    None => Some(model.clone()),
+                    Some("<model>") => None,
+                    Some(file) => Some(file.to_string()),
+                },
+                array_file: array,
+            })
+        })
+        .map_err(err)
+    }
+
+    /// The numbers a trade study tabulates for one design, as a tuple in the order of
+    /// `gfins.Summary`'s fields: numpy arrays (per axis in rows; NaN where a bound is not
+    /// reached), the feedback index, the domain on Earth (None without gravity), the warnings.
+    #[pyo3(signature = (half_size_m, estimator, noise_scale))]
+    fn summary<'py>(
+        &self,
+        py: Python<'py>,
+        half_size_m: Option<f64>,
+        estimator: Option<String>,
+        noise_scale: f64,
+    ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        use numpy::{IntoPyArray, PyArrayMethods};
+        let s = py
+            .allow_threads(|| {
+                self.engine.summary_of(&self.design(
+                    half_size_m,
+                    estimator.as_deref(),
+                    noise_scale,
+                )?)
+            })
+            .map_err(err)?;
+        let n = s.tau_s.len();
+        let rows = |v: gfins::Axes<Vec<f64>>| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+            let mut flat = v.x;
+            flat.extend(v.y);
+            flat.extend(v.z);
+            flat.into_pyarray(py).reshape([3, n]).map_err(err)
+        };
+        let opt = |v: &gfins::Axes<Option<f64>>| {
+            [0, 1, 2]
+                .map(|a| v.get(a).unwrap_or(f64::NAN))
+                .to_vec()
+                .into_pyarray(py)
+        };
+        let domain = s.linear_analysis_valid_until_s.as_ref().map(opt);
+        let items: Vec<Bound<'py, PyAny>> = vec![
+            s.tau_s.into_pyarray(py).into_any(),
+            rows(s.linear_acceleration_adev)?.into_any(),
+            rows(s.angular_velocity_adev)?.into_any(),
+            opt(&s.position_error_p95_reaches_1m_s).into_any(),
+            opt(&s.orientation_error_p95_reaches_2pi_s).into_any(),
+            opt(&s.leakage_crossover_hz).into_any(),
+            s.feedback_index.into_pyobject(py)?.into_any(),
+            domain.into_pyobject(py)?.into_any(),
+            s.warnings.into_pyobject(py)?.into_any(),
+        ];
+        pyo3::types::PyTuple::new(py, items)
+    }
+
+    /// Seconds for `n` summaries of one design in Rust, the same calls as `summary` without
+    /// Python: the yardstick of the binding's own cost (`python/examples/overhead.py`).
+    #[pyo3(signature = (half_size_m, estimator, noise_scale, n))]
+    fn _rust_summary_loop_s(
+        &self,
+        py: Python<'_>,
+        half_size_m: Option<f64>,
+        estimator: Option<String>,
+        noise_scale: f64,
+        n: usize,
+    ) -> PyResult<f64> {
+        py.allow_threads(|| -> gfins::Result<f64> {
+            let t = std::time::Instant::now();
+            for _ in 0..n {
+                let d = self.design(half_size_m, estimator.as_deref(), noise_scale)?;
+                std::hint::black_box(self.engine.summary_of(&d)?);
+            }
+            Ok(t.elapsed().as_secs_f64())
+        })
+        .map_err(err)
+    }
+
+    /// One design's full budget as the CLI's JSON (`--frequency-points`, as `predict`).
+    #[pyo3(signature = (half_size_m, estimator, noise_scale, frequency_points))]
+    fn budget_json(
+        &self,
+        py: Python<'_>,
+        half_size_m: Option<f64>,
+        estimator: Option<String>,
+        noise_scale: f64,
+        frequency_points: String,
+    ) -> PyResult<String> {
+        py.allow_threads(|| -> gfins::Result<String> {
+            let points: FrequencyPoints = frequency_points
+                .parse()
+                .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
+            let settings = self.engine.settings();
+            check_output_size(
+                &settings.record,
+                points,
+                gfins::output::Format::Json,
+                settings.motion.is_some(),
+            )?;
+            let mut b = self.engine.budget_of(&self.design(
+                half_size_m,
+                estimator.as_deref(),
+                noise_scale,
+            )?)?;
+            if let Some(n) = points.bands(b.frequency_hz.len()) {
+                b = b.banded(n);
+            }
+            b.inputs.model_file.clone_from(&self.model_file);
+            b.inputs.array_file.clone_from(&self.array_file);
+            gfins::output::export::render(&b, gfins::output::Format::Json)
+        })
+        .map_err(err)
+    }
+}
+
+impl PyPredictor {
+    /// The design at `half_size_m` (the array's written size when None) with `estimator`.
+    fn design(
+        &self,
+        half_size_m: Option<f64>,
+        estimator: Option<&str>,
+        noise_scale: f64,
+    ) -> gfins::Result<gfins::propagation::Design> {
+        let array = self.array.at_size(half_size_m)?;
+        let array = match estimator {
+            Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
+            None => array,
+        };
+        Ok(gfins::propagation::Design::new(array)
+            .with_sensor_models(self.sensor_models.clone())
+            .with_noise_scale(noise_scale))
+    }
+}
+
 /// A model as JSON (its terms, as gfins reads them), from a name, a path or TOML text.
 #[pyfunction]
 #[pyo3(signature = (model, is_text, dir))]
@@ -302,9 +513,13 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_json, m)?)?;
     m.add_function(wrap_pyfunction!(adev_arrays, m)?)?;
+    m.add_class::<PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.
-    let names: Vec<&str> = gfins::input::bundled_models().iter().map(|b| b.name).collect();
+    let names: Vec<&str> = gfins::input::bundled_models()
+        .iter()
+        .map(|b| b.name)
+        .collect();
     m.add("bundled_models", names)?;
     Ok(())
 }

@@ -300,3 +300,56 @@ def test_adev_errors_are_the_libraries_messages():
         gfins.adev(np.ones((10, 10)), 1.0)
     with pytest.raises(TypeError, match="real numbers"):
         gfins.adev(np.array(["a", "b"]), 1.0)
+
+
+def test_a_prepared_predictor_answers_designs_as_predict_does(tmp_path):
+    # One engine, many designs: each budget equals the CLI's predict of that design to 1e-11
+    # (the prepared engine rescales the unit spectrum, the leakage by k⁴, where the CLI scales
+    # the model first: the leakage's last digits move, by 6e-12 at most here), and each
+    # summary equals the CLI's numbers to 1e-12.
+    p = gfins.Predictor("lf", duration_s=2000, tau_s=[1, 10, 100])
+    for h, k in [(0.1, 1.0), (0.4, 3.0), (1.0, 0.3)]:
+        want = cli_json(
+            "predict", "lf", "--duration-s", "2000", "--tau-s", "1,10,100",
+            "--half-size-m", str(h), "--noise-scale", str(k),
+        )
+        b = p.budget(half_size_m=h, noise_scale=k)
+        same(b, want, tol=1e-11)
+        s = p.summary(half_size_m=h, noise_scale=k)
+        np.testing.assert_array_equal(s.tau_s, want["tau_s"])
+        for i, a in enumerate("xyz"):
+            np.testing.assert_allclose(
+                s.linear_acceleration_adev[i], want["linear_acceleration_adev"][a], rtol=1e-12
+            )
+            np.testing.assert_allclose(
+                s.angular_velocity_adev[i], want["angular_velocity_adev"][a], rtol=1e-12
+            )
+            reach = want["position_error_p95_reaches_1m_s"][a]
+            got = s.position_error_p95_reaches_1m_s[i]
+            assert (math.isnan(got) and reach is None) or abs(got - reach) <= 1e-12 * reach
+        assert s.warnings == want["warnings"]
+        assert s.linear_analysis_valid_until_s is None
+    # An array whose sensors name models: the engine is prepared for them.
+    cube = (ROOT / "arrays" / "cube.toml").read_text().split("[[sensor]]")
+    hybrid = cube[0] + "".join(
+        "[[sensor]]" + part.rstrip() + ('\nmodel = "hf"\n\n' if i in (1, 4) else "\n\n")
+        for i, part in enumerate(cube[1:])
+    )
+    f = tmp_path / "hybrid.toml"
+    f.write_text(hybrid)
+    p = gfins.Predictor("lf", array=str(f), duration_s=500, tau_s=[1, 10])
+    want = cli_json(
+        "predict", "lf", "--array", str(f), "--duration-s", "500", "--tau-s", "1,10",
+        "--half-size-m", "0.2",
+    )
+    same(p.budget(half_size_m=0.2), want)
+    # On Earth, the domain of the linear analysis.
+    p = gfins.Predictor("hf", duration_s=30, gravity_m_s2=9.80665, tau_s=[0.1, 1])
+    want = cli_json(
+        "predict", "hf", "--duration-s", "30", "--gravity", "--tau-s", "0.1,1",
+    )
+    s = p.summary()
+    z = want["linear_analysis_valid_until_s"]["z"]
+    assert z is not None and abs(s.linear_analysis_valid_until_s[2] - z) <= 1e-12 * z
+    with pytest.raises(ValueError, match="noise_scale"):
+        p.summary(noise_scale=-1.0)
