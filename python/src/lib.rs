@@ -102,6 +102,24 @@ fn navigation(
     Ok(nav)
 }
 
+/// What `predict` and a prepared engine are asked for: the record, the leakage treatment, τ,
+/// a motion file and navigation.
+fn scenario(
+    record: Record,
+    leakage: &str,
+    tau_s: Option<Vec<f64>>,
+    motion: Option<String>,
+    navigation: gfins::navigation::Navigation,
+) -> gfins::Result<Settings> {
+    Ok(Settings {
+        record,
+        leakage: leakage_of(leakage)?,
+        tau_s,
+        motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
+        navigation,
+    })
+}
+
 fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
     match s {
         "finite-record" => Ok(LeakageModel::FiniteRecord),
@@ -159,18 +177,18 @@ fn predict_json(
             gfins::output::Format::Json,
             motion.is_some(),
         )?;
-        let settings = Settings {
+        let settings = scenario(
             record,
-            leakage: leakage_of(&leakage)?,
+            &leakage,
             tau_s,
-            motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
-            navigation: navigation(
+            motion,
+            navigation(
                 gravity_m_s2,
                 schuler,
                 initial_angular_velocity_error_rad_s,
                 initial_tilt_error_rad,
             )?,
-        };
+        )?;
         let mut b = models.predict(&array_v, &settings)?;
         if let Some(n) = points.bands(b.frequency_hz.len()) {
             b = b.banded(n);
@@ -343,18 +361,18 @@ impl PyPredictor {
                 Some(p) => load_array_spec(&PathBuf::from(p))?,
                 None => gfins::input::load_array_spec(Path::new("cube"))?,
             };
-            let settings = Settings {
+            let settings = scenario(
                 record,
-                leakage: leakage_of(&leakage)?,
+                &leakage,
                 tau_s,
-                motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
-                navigation: navigation(
+                motion,
+                navigation(
                     gravity_m_s2,
                     schuler,
                     initial_angular_velocity_error_rad_s,
                     initial_tilt_error_rad,
                 )?,
-            };
+            )?;
             let engine = gfins::Predictor::with_models(&models.models, &settings)?;
             Ok(PyPredictor {
                 engine,
