@@ -102,6 +102,16 @@ fn navigation(
     Ok(nav)
 }
 
+/// The file a model came from, for the inputs echo: its path (a name or path given), or the
+/// file its text was read from (None for text of no file).
+fn model_file(model: &str, text_name: Option<&str>) -> Option<String> {
+    match text_name {
+        None => Some(model.to_string()),
+        Some("<model>") => None,
+        Some(file) => Some(file.to_string()),
+    }
+}
+
 /// What `predict` and a prepared engine are asked for: the record, the leakage treatment, τ,
 /// a motion file and navigation.
 fn scenario(
@@ -193,12 +203,7 @@ fn predict_json(
         if let Some(n) = points.bands(b.frequency_hz.len()) {
             b = b.banded(n);
         }
-        // The file a model came from: its path, or the file its text was read from.
-        b.inputs.model_file = match model_text_name.as_deref() {
-            None => Some(model.clone()),
-            Some("<model>") => None,
-            Some(file) => Some(file.to_string()),
-        };
+        b.inputs.model_file = model_file(&model, model_text_name.as_deref());
         b.inputs.array_file = array.clone();
         gfins::output::export::render(&b, gfins::output::Format::Json)
     })
@@ -378,11 +383,7 @@ impl PyPredictor {
                 engine,
                 array: spec,
                 sensor_models: models.of_sensor,
-                model_file: match model_text_name.as_deref() {
-                    None => Some(model.clone()),
-                    Some("<model>") => None,
-                    Some(file) => Some(file.to_string()),
-                },
+                model_file: model_file(&model, model_text_name.as_deref()),
                 array_file: array,
             })
         })
