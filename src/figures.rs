@@ -216,6 +216,116 @@ pub fn budget_figure(title: &str, entries: &[Entry<'_, NoiseBudget>]) -> Result<
     ))
 }
 
+/// The budget-plot convention for one prediction's contributors ([`NoiseBudget::contributions`]):
+/// the total in black, each contributor alone in colour (a leakage cross term, which can be
+/// negative, as its magnitude, dashed), the legend ordered by size (each contributor's
+/// largest value on the panel): the linear-acceleration and angular-velocity ASDs (x axis),
+/// their Allan deviations and the 95 % position and orientation bounds.
+///
+/// # Errors
+/// [`Error::Parse`] naming `budget` when the prediction has no contributions (a saved output
+/// of an older gfins).
+pub fn contributions_figure(title: &str, b: &NoiseBudget) -> Result<Figure> {
+    use crate::propagation::{Axes, Contribution, ContributionKind};
+    if b.contributions.is_empty() {
+        return Err(Error::parse(
+            "budget",
+            "the prediction has no contributions (saved by an older gfins: predict again)",
+        ));
+    }
+    type Get = fn(&Contribution) -> &Option<Axes<Vec<f64>>>;
+    /// A panel: the chart, x, the total on x, each contributor's values, whether they are
+    /// squares (PSDs, Allan variances).
+    type Panel<'a> = (Chart, &'a [f64], &'a [f64], Get, bool);
+    let panels: [Panel<'_>; 6] = [
+        (
+            Chart::asd("Linear acceleration noise (x)", "m/s^2"),
+            &b.frequency_hz,
+            &b.linear_acceleration_asd.x,
+            |c| &c.linear_acceleration_psd,
+            true,
+        ),
+        (
+            Chart::asd("Angular velocity noise (x)", "rad/s"),
+            &b.frequency_hz,
+            &b.angular_velocity_asd.x,
+            |c| &c.angular_velocity_psd,
+            true,
+        ),
+        (
+            Chart::adev("Linear acceleration Allan deviation (x)", "m/s^2"),
+            &b.tau_s,
+            &b.linear_acceleration_adev.x,
+            |c| &c.linear_acceleration_avar,
+            true,
+        ),
+        (
+            Chart::adev("Angular velocity Allan deviation (x)", "rad/s"),
+            &b.tau_s,
+            &b.angular_velocity_adev.x,
+            |c| &c.angular_velocity_avar,
+            true,
+        ),
+        (
+            Chart::uncertainty("Position error bound (x)", "95 % |error|", "m"),
+            &b.time_s,
+            &b.position_error_p95_m.x,
+            |c| &c.position_error_p95_m,
+            false,
+        ),
+        (
+            Chart::uncertainty("Orientation error bound (x)", "95 % |error|", "rad"),
+            &b.time_s,
+            &b.orientation_error_p95_rad.x,
+            |c| &c.orientation_error_p95_rad,
+            false,
+        ),
+    ];
+    // One colour per contributor across the panels.
+    // (Black is the total's.)
+    let color_of = |i: usize| colors::CYCLE[1 + i % (colors::CYCLE.len() - 1)];
+    let mut charts = Vec::new();
+    for (mut chart, x, total, get, squares) in panels {
+        chart.legend = Legend::UpperLeft;
+        chart.series.push(Series::line(
+            "total",
+            x.to_vec(),
+            total.to_vec(),
+            Rgb(0, 0, 0),
+        ));
+        let mut parts: Vec<(f64, Series)> = b
+            .contributions
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| {
+                let v = get(c).as_ref()?;
+                let y: Vec<f64> =
+                    v.x.iter()
+                        .map(|&v| if squares { v.abs().sqrt() } else { v })
+                        .collect();
+                let size = y.iter().copied().fold(0.0f64, f64::max);
+                if size <= 0.0 {
+                    return None;
+                }
+                let series = if c.kind == ContributionKind::LeakageCross {
+                    Series::dashed(format!("|{}|", c.name), x.to_vec(), y, color_of(i))
+                } else {
+                    Series::line(c.name.clone(), x.to_vec(), y, color_of(i))
+                };
+                Some((size, series))
+            })
+            .collect();
+        parts.sort_by(|a, b| b.0.total_cmp(&a.0));
+        chart.series.extend(parts.into_iter().map(|p| p.1));
+        // The total again on top, without a legend entry.
+        chart
+            .series
+            .push(Series::line("", x.to_vec(), total.to_vec(), Rgb(0, 0, 0)));
+        charts.push(chart);
+    }
+    Ok(Figure::grid(title, charts, 2))
+}
+
 /// The (x, y) pairs of the six validation panels (x axis), in panel order: linear and
 /// angular acceleration ASDs, linear-acceleration and angular-velocity Allan deviations,
 /// 95 % position and orientation bounds.

@@ -491,21 +491,33 @@ pub struct NavKernels {
     pub parts: [Vec<f64>; PARTS],
 }
 
-/// Integrates the kernels against `band` at `times` (the rule of [`crate::quad`]: the first
-/// half period, half-period panels over 400 periods, then the period average).
-pub(crate) fn kernels(
+/// The kernels integrated against `band` at `times` (the rule of [`crate::quad`]: the first
+/// half period, half-period panels over 400 periods, then the period average), and those of
+/// each of its components named in `components` (its terms with that
+/// [`crate::psd::BandLimitedTerm::component`]) from the same per-term integrals: the
+/// components' kernels cost only their sums.
+pub(crate) fn kernels_by_component(
     band: &crate::psd::BandLimitedModel,
     times: &[f64],
     nav: &Navigation,
-) -> NavKernels {
+    components: &[String],
+) -> (NavKernels, Vec<NavKernels>) {
     use crate::psd::Psd;
     use rayon::prelude::*;
     let (lh, lv) = (nav.horizontal_lambda2(), nav.vertical_lambda2());
-    let per_time: Vec<[f64; PARTS]> = times
+    let terms: Vec<(&crate::psd::BandLimitedTerm, Option<usize>)> = band
+        .terms
+        .iter()
+        .filter(|x| x.lo_hz < x.hi_hz)
+        .map(|t| (t, components.iter().position(|c| c == &t.component)))
+        .collect();
+    let n_comp = components.len();
+    let per_time: Vec<Vec<[f64; PARTS]>> = times
         .par_iter()
         .map(|&t| {
-            let mut total = [0.0; PARTS];
-            for term in band.terms.iter().filter(|x| x.lo_hz < x.hi_hz) {
+            // [0]: the whole band; [1 + c]: component c.
+            let mut total = vec![[0.0; PARTS]; 1 + n_comp];
+            for &(term, comp) in &terms {
                 let g = |f: f64| term.psd(f);
                 let v = crate::quad::integrate_vector(
                     &g,
@@ -516,16 +528,20 @@ pub(crate) fn kernels(
                     &|f| kernel_averages(t, f, lh, lv),
                 );
                 for j in 0..PARTS {
-                    total[j] += v[j];
+                    total[0][j] += v[j];
+                    if let Some(c) = comp {
+                        total[1 + c][j] += v[j];
+                    }
                 }
             }
             total
         })
         .collect();
-    NavKernels {
+    let of = |i: usize| NavKernels {
         time_s: times.to_vec(),
-        parts: std::array::from_fn(|j| per_time.iter().map(|v| v[j]).collect()),
-    }
+        parts: std::array::from_fn(|j| per_time.iter().map(|v| v[i][j]).collect()),
+    };
+    (of(0), (0..n_comp).map(|c| of(1 + c)).collect())
 }
 
 /// One noise source's gains for [`bounds`]: its kernels, its flat double-integral variance

@@ -11,6 +11,8 @@ mod allan;
 #[cfg(feature = "cli")]
 #[path = "suite/cli.rs"]
 mod cli;
+#[path = "suite/contributions.rs"]
+mod contributions;
 #[path = "suite/convolution.rs"]
 mod convolution;
 #[path = "suite/engine.rs"]

@@ -438,6 +438,8 @@ const FLAGS: &[(&str, &str)] = &[
         "--initial-angular-velocity-error-rad-s",
     ),
     ("initial_tilt_error_rad", "--initial-tilt-error-rad"),
+    ("budget_at_tau_s", "--budget-at-tau"),
+    ("budget_at_time_s", "--budget-at-time"),
 ];
 
 /// The flag of a library parameter, if it is one.

@@ -56,6 +56,10 @@ pub(super) struct PlotPredictArgs {
     motion: Option<PathBuf>,
     #[command(flatten)]
     navigation: NavigationArgs,
+    /// Draw the noise budget by contributor (one model and one array): the total in black,
+    /// each contributor alone in colour, the legend ordered by size.
+    #[arg(long)]
+    budget: bool,
     #[command(flatten)]
     chart: ChartArgs,
 }
@@ -240,6 +244,21 @@ pub(super) fn save_chart(fig: &gfins::plot::Figure, chart: &ChartArgs) -> Result
 
 pub(super) fn cmd_plot_predict(a: PlotPredictArgs) -> Result<()> {
     let values = plot_budgets(&a)?;
+    if a.budget {
+        let [(label, b)] = values.as_slice() else {
+            return Err(anyhow!(
+                "invalid --budget: it draws one prediction's contributors; give one model and \
+                 one array (got {} designs)",
+                values.len()
+            ));
+        };
+        let title = a
+            .chart
+            .title
+            .clone()
+            .unwrap_or_else(|| format!("GF-INS noise budget by contributor: {label}"));
+        return save_chart(&gfins::figures::contributions_figure(&title, b)?, &a.chart);
+    }
     let e = entries(&values, &a.models);
     let title = a.chart.title.clone().unwrap_or_else(|| {
         format!(

@@ -33,6 +33,15 @@ pub(super) struct PredictArgs {
     /// practitioners inflate Kalibr's values for unmodelled effects [default: 1].
     #[arg(long, value_name = "K")]
     kalibr_inflate: Option<f64>,
+    /// Write the noise budget by contributor at this averaging time instead of the budget:
+    /// per Allan deviation and axis, the total and each contributor's deviation alone and
+    /// share of the Allan variance, largest first (the τ is added to --tau-s).
+    #[arg(long, value_name = "S")]
+    budget_at_tau: Option<f64>,
+    /// Write the noise budget by contributor at this time (s, within the record): per 95 %
+    /// position and orientation bound and axis, the total and each contributor's bound alone.
+    #[arg(long, value_name = "S")]
+    budget_at_time: Option<f64>,
     #[command(flatten)]
     out: OutputArgs,
 }
@@ -61,6 +70,26 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         }
         (None, _) => None,
     };
+    // The budget's τ among the averaging times.
+    let tau_s = match a.budget_at_tau {
+        None => tau_s,
+        Some(t) => {
+            if record.check_tau(t).is_err() {
+                return Err(anyhow!(
+                    "invalid --budget-at-tau: {t} s is outside what the record supports: \
+                     [1/fs, T/2] = [{}, {}] s",
+                    1.0 / record.sample_rate_hz(),
+                    record.duration_s() / 2.0
+                ));
+            }
+            let mut list = tau_s.unwrap_or_else(|| record.default_taus());
+            if !list.iter().any(|&u| (u - t).abs() <= 1e-9 * t) {
+                list.push(t);
+                list.sort_by(f64::total_cmp);
+            }
+            Some(list)
+        }
+    };
     let motion = a
         .motion
         .as_deref()
@@ -85,6 +114,19 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     warn(&budget.warnings, &a.out)?;
+    if a.budget_at_tau.is_some() || a.budget_at_time.is_some() {
+        if a.out.format.imu_stack().is_some() {
+            return Err(anyhow!(
+                "invalid --format {}: the budget by contributor (--budget-at-tau, \
+                 --budget-at-time) is written as table, json or csv",
+                a.out.format.name()
+            ));
+        }
+        let at = budget
+            .budget_at(a.budget_at_tau, a.budget_at_time)
+            .map_err(with_flag_names)?;
+        return emit(&at, &a.out);
+    }
     emit_with(&budget, &a.out, &imu)
 }
 

@@ -255,6 +255,12 @@ pub trait Report: Serialize {
         None
     }
 
+    /// The output's own CSV, for the results whose rows are not the long form of
+    /// [`Report::fields`] (the budget by contributor: [`crate::output::budget::BudgetAt`]).
+    fn csv(&self) -> Option<Result<String>> {
+        None
+    }
+
     /// The long-form rows, collected.
     fn rows(&self) -> Vec<Row<'_>> {
         let mut rows = Vec::new();
@@ -295,6 +301,9 @@ pub fn render_with<R: Report>(
                 })
                 .map_err(|e| Error::invalid("json", e.to_string())),
             Format::Csv => {
+                if let Some(csv) = report.csv() {
+                    return csv;
+                }
                 let mut w = csv::Writer::from_writer(Vec::new());
                 report.each_row(&mut |r| {
                     w.serialize(r)

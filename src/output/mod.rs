@@ -3,6 +3,7 @@
 //! following links or replacing an input, and the reader of saved outputs (what `plot`
 //! redraws).
 
+pub mod budget;
 pub mod export;
 pub mod kalibr;
 pub mod report;

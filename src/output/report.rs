@@ -159,6 +159,37 @@ impl Report for NoiseBudget {
         s
     }
 
+    fn check_finite(&self) -> crate::Result<()> {
+        self.each_row(&mut |r| r.check_finite())?;
+        // The contributions (in the JSON, not the long-form CSV).
+        for c in &self.contributions {
+            let series = [
+                ("linear_acceleration_psd", &c.linear_acceleration_psd),
+                ("angular_acceleration_psd", &c.angular_acceleration_psd),
+                ("angular_velocity_psd", &c.angular_velocity_psd),
+                ("linear_acceleration_avar", &c.linear_acceleration_avar),
+                ("angular_acceleration_avar", &c.angular_acceleration_avar),
+                ("angular_velocity_avar", &c.angular_velocity_avar),
+                ("position_error_p95_m", &c.position_error_p95_m),
+                ("orientation_error_p95_rad", &c.orientation_error_p95_rad),
+            ];
+            for (name, v) in series {
+                let Some(v) = v else { continue };
+                for (a, axis) in AXES.iter().enumerate() {
+                    if let Some((i, x)) = v.get(a).iter().enumerate().find(|(_, x)| !x.is_finite())
+                    {
+                        return Err(crate::Error::NonFinite {
+                            quantity: format!("contributions[{}].{name} ({axis})", c.name),
+                            at: format!("index {i}"),
+                            value: *x,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn fields(&self) -> Vec<Field<'_>> {
         const F: &str = "frequency_hz";
         const ASD_A: &str = "m/s^2/sqrt(Hz)";

@@ -94,6 +94,7 @@ impl NoiseBudget {
             angular_velocity_record_rms: self.angular_velocity_record_rms.clone(),
             feedback_index: self.feedback_index,
             warnings: self.warnings.clone(),
+            contributions: Vec::new(),
             inputs: self.inputs.clone(),
         }
     }
@@ -138,6 +139,26 @@ impl NoiseBudget {
         out.linear_acceleration_direct_asd = axes(&self.linear_acceleration_direct_asd);
         out.linear_acceleration_leakage_asd = axes(&self.linear_acceleration_leakage_asd);
         out.linear_acceleration_motion_asd = self.linear_acceleration_motion_asd.as_ref().map(axes);
+        // The contributions' PSDs (signed: a leakage cross term can be negative) by the
+        // same plain means, so that they still add up to the total's band by band.
+        let mean_psd = |v: &[f64]| -> Vec<f64> {
+            ranges
+                .iter()
+                .map(|&(a, b)| v[a..=b].iter().sum::<f64>() / (b - a + 1) as f64)
+                .collect()
+        };
+        let psd_axes =
+            |a: &Option<Axes<Vec<f64>>>| a.as_ref().map(|a| Axes::from_fn(|i| mean_psd(a.get(i))));
+        out.contributions = self
+            .contributions
+            .iter()
+            .map(|c| super::Contribution {
+                linear_acceleration_psd: psd_axes(&c.linear_acceleration_psd),
+                angular_acceleration_psd: psd_axes(&c.angular_acceleration_psd),
+                angular_velocity_psd: psd_axes(&c.angular_velocity_psd),
+                ..c.clone()
+            })
+            .collect();
         out.inputs.frequency_points = Some(points);
         out
     }

@@ -32,6 +32,8 @@ use std::f64::consts::PI;
 
 use rayon::prelude::*;
 
+mod contributions;
+
 use super::sources::SensorModels;
 use super::{
     all_finite, apply_linear_domain, bounds_without_leakage_warning, bounds_without_motion_warning,
@@ -138,6 +140,9 @@ pub struct Predictor {
 
 /// One source of a design: a spectrum on a set of sensors, its gains (unscaled).
 struct Src {
+    /// The model whose part it is, and whether the common-mode part.
+    model: usize,
+    common: bool,
     spectrum: usize,
     sensors: usize,
     p: [[f64; 6]; 6],
@@ -152,8 +157,11 @@ pub(crate) struct Gains {
     sources: Vec<Src>,
     /// Per model used (in index order): (model, number of its sensors).
     used: Vec<(usize, usize)>,
-    /// Per output k with a quadratic term: the leakage's pair terms (module docs).
+    /// Per output k with a quadratic term: the leakage's pair terms (module docs), one per
+    /// pair of sources in the order of `pairs`.
     leak: [Vec<LeakTerm>; 6],
+    /// The pairs `(i, j)`, `i ≤ j`, of sources the leakage terms are of.
+    pairs: Vec<(usize, usize)>,
 }
 
 /// One pair term of an output's leakage: `g·B + h·B̄` (g, h with the pair's multiplicity and
@@ -350,7 +358,10 @@ impl Predictor {
             return Err(overflow());
         }
         let bounds = self.bounds(&g, true);
-        self.assemble(design, &g, spectra, allan, bounds)
+        let contributions = self.contributions(&g, &spectra, &bounds)?;
+        let mut b = self.assemble(design, &g, spectra, allan, bounds)?;
+        b.contributions = contributions;
+        Ok(b)
     }
 
     /// The summary of `array` with the first model on every sensor at noise scale
@@ -460,6 +471,8 @@ impl Predictor {
                 let Some(spectrum) = s else { continue };
                 let p = super::sources::gain_matrix(&est, &sensors, common);
                 sources.push(Src {
+                    model: m,
+                    common,
                     spectrum,
                     sensors: sensors.len(),
                     p,
@@ -508,12 +521,16 @@ impl Predictor {
             }
             terms
         });
+        let pairs = (0..sources.len())
+            .flat_map(|i| (i..sources.len()).map(move |j| (i, j)))
+            .collect();
         Ok(Gains {
             est,
             k2,
             sources,
             used,
             leak,
+            pairs,
         })
     }
 }
@@ -584,15 +601,20 @@ impl Predictor {
     fn leak_psd(&self, g: &Gains, k: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.k_bins()];
         for t in &g.leak[k] {
-            let (fluct, mean): (&[f64], &[f64]) = match t.of {
-                TermOf::Diagonal(s) => (&self.spectra[s].unit_leak, &self.spectra[s].unit_mean),
-                TermOf::Cross(j) => (&self.cross[j].fluct, &self.cross[j].mean),
-            };
-            for ((o, v), m) in out.iter_mut().zip(fluct).zip(mean) {
-                *o += t.g * v.max(0.0) + t.h * m;
-            }
+            self.add_leak_term_psd(t, &mut out);
         }
         out
+    }
+
+    /// Adds one pair term's leakage spectrum to `out`.
+    fn add_leak_term_psd(&self, t: &LeakTerm, out: &mut [f64]) {
+        let (fluct, mean): (&[f64], &[f64]) = match t.of {
+            TermOf::Diagonal(s) => (&self.spectra[s].unit_leak, &self.spectra[s].unit_mean),
+            TermOf::Cross(j) => (&self.cross[j].fluct, &self.cross[j].mean),
+        };
+        for ((o, v), m) in out.iter_mut().zip(fluct).zip(mean) {
+            *o += t.g * v.max(0.0) + t.h * m;
+        }
     }
 
     /// The mean PSD of the design's sensors, `Σ_s |S_s|·G_s / N`.
@@ -718,12 +740,26 @@ impl Predictor {
         let n_tau = self.spectra[0].taus.len();
         let mut out = vec![0.0; n_tau];
         for t in &g.leak[k] {
+            self.add_leak_term_avar(t, velocity, mean, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    /// Adds one pair term's leakage Allan variances to `out` ([`Self::leak_avar`]).
+    fn add_leak_term_avar(
+        &self,
+        t: &LeakTerm,
+        velocity: bool,
+        mean: bool,
+        out: &mut [f64],
+    ) -> Result<()> {
+        {
             let (fluct, mean_avar): (&[f64], &[f64]) = match t.of {
                 TermOf::Diagonal(s) => {
                     let p = &self.spectra[s];
                     // A diagonal term's gain is a squared norm: zero for no leakage.
                     if t.g <= 0.0 {
-                        continue;
+                        return Ok(());
                     }
                     let f = if velocity {
                         p.angular_leak_vel_avar()?
@@ -745,7 +781,7 @@ impl Predictor {
                 *o += t.g * v.max(0.0) + h * m;
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// `Σ_s gain(s)·k²·unit(s)[i]` at every i.
@@ -777,35 +813,15 @@ impl Predictor {
     /// (its Allan variance is taken on the grid); the error's cross term `2Ω₀ᵀM_k n` is added
     /// exactly (see [`omega0_cross_gain`]).
     fn allan(&self, g: &Gains, motion: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
-        let p0 = &self.spectra[0];
-        let n_tau = p0.taus.len();
-        // The motion term's Allan variances, exact for sinusoids on the finite record (the
-        // sources' terms are independent: their variances add), else on the grid of its
-        // spectrum.
-        let exact_motion: Option<[Vec<f64>; 3]> = match motion {
-            None => None,
-            Some(_) => g
-                .sources
-                .iter()
-                .map(|s| self.spectra[s.spectrum].exact_motion_avar_with(&g.est, &s.c, g.k2))
-                .collect::<Option<Result<Vec<_>>>>()
-                .transpose()?
-                .map(|parts| {
-                    std::array::from_fn(|a| {
-                        (0..n_tau)
-                            .map(|i| parts.iter().map(|v| v[a][i]).sum())
-                            .collect()
-                    })
-                }),
-        };
+        let n_tau = self.spectra[0].taus.len();
+        let motion_avar = self.motion_avar(g, motion)?;
         let omega0_var = self.omega0_var();
         let mut out = AllanStage::default();
         for a in 0..3 {
             let lv = self.leak_avar(g, a, false, true)?;
-            let mut mv = match (motion, &exact_motion) {
-                (Some(_), Some(e)) => e[a].clone(),
-                (Some(mp), None) => grid_avar(&p0.freq, &mp[a], &p0.taus, p0.sampling())?,
-                (None, _) => vec![0.0; n_tau],
+            let mut mv = match &motion_avar {
+                Some(m) => m[a].clone(),
+                None => vec![0.0; n_tau],
             };
             for s in &g.sources {
                 let w0 = omega0_cross_gain(&g.est.quadratic[a], &s.c, omega0_var) * g.k2;
@@ -827,6 +843,46 @@ impl Predictor {
             out.angular_acceleration[a] = (0..n_tau).map(|i| (ang[i] + aa[i]).sqrt()).collect();
         }
         Ok(out)
+    }
+
+    /// The motion term's Allan variances on the linear axes (`motion` its spectrum without
+    /// the initial angular-velocity error), exact for sinusoids on the finite record (the
+    /// sources' terms are independent: their variances add), else on the grid of its
+    /// spectrum.
+    fn motion_avar(
+        &self,
+        g: &Gains,
+        motion: Option<&[Vec<f64>; 3]>,
+    ) -> Result<Option<[Vec<f64>; 3]>> {
+        let p0 = &self.spectra[0];
+        let n_tau = p0.taus.len();
+        let exact_motion: Option<[Vec<f64>; 3]> = match motion {
+            None => None,
+            Some(_) => g
+                .sources
+                .iter()
+                .map(|s| self.spectra[s.spectrum].exact_motion_avar_with(&g.est, &s.c, g.k2))
+                .collect::<Option<Result<Vec<_>>>>()
+                .transpose()?
+                .map(|parts| {
+                    std::array::from_fn(|a| {
+                        (0..n_tau)
+                            .map(|i| parts.iter().map(|v| v[a][i]).sum())
+                            .collect()
+                    })
+                }),
+        };
+        let Some(mp) = motion else { return Ok(None) };
+        Ok(Some(match exact_motion {
+            Some(e) => e,
+            None => {
+                let mut out: [Vec<f64>; 3] = Default::default();
+                for a in 0..3 {
+                    out[a] = grid_avar(&p0.freq, &mp[a], &p0.taus, p0.sampling())?;
+                }
+                out
+            }
+        }))
     }
 
     /// The record rms of the angular-velocity error's magnitude, rad/s.
@@ -1227,6 +1283,7 @@ impl Predictor {
             frequency_band_lower_hz: None,
             frequency_band_upper_hz: None,
             tau_s: p0.taus.clone(),
+            contributions: Vec::new(),
             inputs,
         };
         apply_linear_domain(&mut b, &self.settings.navigation, mean_z);

@@ -356,8 +356,120 @@ pub struct NoiseBudget {
     /// always present, usually empty).
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The budget by contributor ([`Contribution`]): each noise component of each sensor
+    /// model (independent and common mode apart), the leakage of each noise source and the
+    /// cross terms between sources, the motion up-conversion, the initial angular-velocity
+    /// error's cross term and bias, the initial errors and, on Earth, the tilt's path. Their
+    /// PSDs add up to the total's (`linear_acceleration_asd²`, `angular_acceleration_asd²`,
+    /// `angular_velocity_asd²`) bin by bin and their Allan variances to the total's
+    /// (`*_adev²`) τ by τ; their bounds are each contributor's alone (they do not add).
+    #[serde(default)]
+    pub contributions: Vec<Contribution>,
     /// Everything the prediction used.
     pub inputs: Inputs,
+}
+
+/// What a [`Contribution`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContributionKind {
+    /// A noise component through the estimator's linear combination (the direct term).
+    Direct,
+    /// The centripetal correction's leakage of one noise source's angular-velocity error.
+    Leakage,
+    /// The leakage's cross term between two noise sources (signed: it can be negative).
+    LeakageCross,
+    /// The motion's up-conversion of the angular-velocity error.
+    Motion,
+    /// The cross term `2Ω₀ᵀM_k n` of the initial angular-velocity error with the noise.
+    InitialRateCross,
+    /// The initial errors alone: the bias `Ω₀ᵀM_kΩ₀` in the spectra, the initial angular
+    /// velocity and tilt errors in the navigation bounds.
+    InitialErrors,
+    /// On Earth, the position error through the tilt (`θ × g`) of every noise source and the
+    /// initial errors: a path, not a source (it overlaps the others' bounds).
+    GravityTilt,
+}
+
+impl ContributionKind {
+    /// The kind's name as JSON and the tables write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContributionKind::Direct => "direct",
+            ContributionKind::Leakage => "leakage",
+            ContributionKind::LeakageCross => "leakage_cross",
+            ContributionKind::Motion => "motion",
+            ContributionKind::InitialRateCross => "initial_rate_cross",
+            ContributionKind::InitialErrors => "initial_errors",
+            ContributionKind::GravityTilt => "gravity_tilt",
+        }
+    }
+}
+
+/// One contributor to a [`NoiseBudget`] ([`NoiseBudget::contributions`]). Its spectra are
+/// PSDs (not ASDs: a leakage cross term can be negative) and its Allan deviations Allan
+/// variances, so that the contributions add up to the total; a key is absent where the
+/// contributor has no part (the motion in the angular outputs, the tilt in the spectra).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contribution {
+    /// `component`, `model: component` when the design has several models, with
+    /// ` (common mode)` for a common-mode part; `leakage`, `leakage: <source>`,
+    /// `leakage cross: <source> × <source>`; `motion`, `initial rate × noise`,
+    /// `initial errors`, `gravity tilt`.
+    pub name: String,
+    /// What it is.
+    pub kind: ContributionKind,
+    /// The sensor model it belongs to (direct and leakage terms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// Whether it is a common-mode part.
+    #[serde(default)]
+    pub common_mode: bool,
+    /// Its part of the linear-acceleration error PSD, (m/s²)²/Hz, on `frequency_hz`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_acceleration_psd: Option<Axes<Vec<f64>>>,
+    /// Its part of the angular-acceleration error PSD, (rad/s²)²/Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_acceleration_psd: Option<Axes<Vec<f64>>>,
+    /// Its part of the angular-velocity error PSD, (rad/s)²/Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_velocity_psd: Option<Axes<Vec<f64>>>,
+    /// Its part of the linear-acceleration Allan variance at `tau_s`, (m/s²)².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_acceleration_avar: Option<Axes<Vec<f64>>>,
+    /// Its part of the angular-acceleration Allan variance, (rad/s²)².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_acceleration_avar: Option<Axes<Vec<f64>>>,
+    /// Its part of the angular-velocity Allan variance, (rad/s)².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_velocity_avar: Option<Axes<Vec<f64>>>,
+    /// The 95 % position bound at `time_s` of this contributor alone, m (Gaussian for a noise
+    /// component; the generalised chi-square for the leakage of a one-source design; with
+    /// gravity or initial errors the linear navigation analysis').
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_error_p95_m: Option<Axes<Vec<f64>>>,
+    /// The 95 % orientation bound of this contributor alone, rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_error_p95_rad: Option<Axes<Vec<f64>>>,
+}
+
+impl Contribution {
+    fn new(name: impl Into<String>, kind: ContributionKind) -> Self {
+        Contribution {
+            name: name.into(),
+            kind,
+            model: None,
+            common_mode: false,
+            linear_acceleration_psd: None,
+            angular_acceleration_psd: None,
+            angular_velocity_psd: None,
+            linear_acceleration_avar: None,
+            angular_acceleration_avar: None,
+            angular_velocity_avar: None,
+            position_error_p95_m: None,
+            orientation_error_p95_rad: None,
+        }
+    }
 }
 
 /// One noise component of the single accelerometer ([`NoiseBudget::accelerometer_components`]).
@@ -554,6 +666,29 @@ pub(crate) struct Prepared {
     /// The record's part of the leakage's double integral at `time_s` (with the structure
     /// function), computed on first use.
     integral_eigen: std::sync::OnceLock<Option<[position_distribution::RecordEigen; 2]>>,
+    /// Each component's unit quantities, for the budget's contributions, computed on first
+    /// use ([`Self::component_data`]).
+    component_data: std::sync::OnceLock<Vec<ComponentData>>,
+    /// With navigation and several components, each component's navigation kernels.
+    component_nav: Vec<crate::navigation::NavKernels>,
+}
+
+/// One noise component of a prepared spectrum, in absolute units (the contributions of
+/// [`NoiseBudget::contributions`]): its PSD on the grid, its expected Hann periodogram (on
+/// the whole spectrum's mask, so the components' add up to the spectrum's:
+/// [`windowed::expected_hann_spectra`]), its Allan variances (of the quantity and of its
+/// integral, with the sampled estimator's correction), the variance of its double integral
+/// at the output times and, with navigation, its navigation kernels. Every one is linear in
+/// the component's PSD and sums over the components to the spectrum's own.
+#[derive(Debug)]
+pub(crate) struct ComponentData {
+    pub(crate) name: String,
+    pub(crate) gn: Vec<f64>,
+    pub(crate) gn_window: Vec<f64>,
+    pub(crate) unit_lin: Vec<f64>,
+    pub(crate) unit_int: Vec<f64>,
+    pub(crate) unit_var: Vec<f64>,
+    pub(crate) nav: Option<crate::navigation::NavKernels>,
 }
 
 impl Prepared {
@@ -783,10 +918,19 @@ impl Prepared {
                 .collect(),
             None => single_var,
         };
-        let nav = settings
-            .navigation
-            .is_active()
-            .then(|| crate::navigation::kernels(&band, &time_s, &settings.navigation));
+        // The navigation kernels, and each component's from the same per-term integrals.
+        let (nav, component_nav) = if settings.navigation.is_active() {
+            let names: Vec<String> = component_psd.iter().map(|(n, _)| n.clone()).collect();
+            let (k, c) = crate::navigation::kernels_by_component(
+                &band,
+                &time_s,
+                &settings.navigation,
+                &names,
+            );
+            (Some(k), c)
+        } else {
+            (None, Vec::new())
+        };
         if nav
             .as_ref()
             .is_some_and(|k| k.parts.iter().flatten().any(|v| !v.is_finite()))
@@ -838,7 +982,99 @@ impl Prepared {
             band_power,
             nav,
             integral_eigen: std::sync::OnceLock::new(),
+            component_data: std::sync::OnceLock::new(),
+            component_nav,
         })
+    }
+
+    /// The spectrum's noise components ([`ComponentData`]; one, the spectrum itself, for a
+    /// single component), computed on first use.
+    ///
+    /// # Errors
+    /// As the Allan sums of [`sampled_corrections`].
+    pub(crate) fn component_data(&self) -> Result<&[ComponentData]> {
+        if let Some(v) = self.component_data.get() {
+            return Ok(v);
+        }
+        let record = self.settings.record;
+        let data = if self.component_psd.is_empty() {
+            vec![ComponentData {
+                name: self.band.components().pop().unwrap_or_default(),
+                gn: self.gn.clone(),
+                gn_window: self.gn_window.clone(),
+                unit_lin: self.unit_lin.clone(),
+                unit_int: self.unit_int.clone(),
+                unit_var: self.unit_var.clone(),
+                nav: self.nav.clone(),
+            }]
+        } else {
+            let bands: Vec<BandLimitedModel> = self
+                .component_psd
+                .iter()
+                .map(|(name, _)| BandLimitedModel {
+                    terms: self
+                        .band
+                        .terms
+                        .iter()
+                        .filter(|t| &t.component == name)
+                        .cloned()
+                        .collect(),
+                })
+                .collect();
+            let parts: Vec<(&BandLimitedModel, &[f64])> = bands
+                .iter()
+                .zip(&self.component_psd)
+                .map(|(b, (_, g))| (b, g.as_slice()))
+                .collect();
+            let windows = windowed::expected_hann_spectra(
+                &self.band,
+                &self.freq,
+                &self.gn,
+                record.resolution_hz(),
+                &parts,
+            );
+            let fs = record.sample_rate_hz();
+            bands
+                .par_iter()
+                .zip(&self.component_psd)
+                .zip(windows)
+                .enumerate()
+                .map(|(i, ((band, (name, gn)), gn_window))| {
+                    let (mut unit_lin, mut unit_int): (Vec<f64>, Vec<f64>) = self
+                        .taus
+                        .iter()
+                        .map(|&t| {
+                            let avar = |integrated| {
+                                band.integrate(&Kernel::Allan {
+                                    tau_s: t,
+                                    integrated,
+                                })
+                            };
+                            (avar(false), avar(true))
+                        })
+                        .unzip();
+                    let (d_lin, d_int) = sampled_corrections(&self.freq, gn, &self.taus, fs)?;
+                    unit_lin.iter_mut().zip(&d_lin).for_each(|(v, d)| *v += d);
+                    unit_int.iter_mut().zip(&d_int).for_each(|(v, d)| *v += d);
+                    let unit_var = self
+                        .time_s
+                        .iter()
+                        .map(|&t| band.integrate(&Kernel::DoubleIntegral { time_s: t }))
+                        .collect();
+                    let nav = self.component_nav.get(i).cloned();
+                    Ok(ComponentData {
+                        name: name.clone(),
+                        gn: gn.clone(),
+                        gn_window,
+                        unit_lin,
+                        unit_int,
+                        unit_var,
+                        nav,
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?
+        };
+        Ok(self.component_data.get_or_init(|| data))
     }
 
     /// The record's part of the leakage's single and double integrals (velocity, position;

@@ -298,15 +298,28 @@ pub(crate) fn expected_hann_spectrum(
     gn: &[f64],
     df: f64,
 ) -> Vec<f64> {
-    use crate::psd::Psd;
-    use rayon::prelude::*;
+    expected_hann_spectra(band, freq, gn, df, &[(band, gn)])
+        .pop()
+        .unwrap_or_default()
+}
+
+/// [`expected_hann_spectrum`] of each part `(band_c, gn_c)` of `band` (its components: the
+/// terms of `band` split among them, `gn_c` on the grid), with the bins done in full, the
+/// panels and the band edges chosen for the whole `band`: every step is linear in the PSD,
+/// so the parts' spectra sum to the whole's to rounding.
+pub(crate) fn expected_hann_spectra(
+    band: &crate::psd::BandLimitedModel,
+    freq: &[f64],
+    gn: &[f64],
+    df: f64,
+    parts: &[(&crate::psd::BandLimitedModel, &[f64])],
+) -> Vec<Vec<f64>> {
     let n = gn.len();
     if n < 3 {
-        return gn.to_vec();
+        return parts.iter().map(|(_, g)| g.to_vec()).collect();
     }
     let nyquist = freq[n - 1];
-    let t = 1.0 / df;
-    let d2 = |i: usize| gn[i - 1] - 2.0 * gn[i] + gn[i + 1];
+    let d2 = |i: usize| second_difference(gn, i);
     // Every term's band edge strictly inside the grid's span.
     let mut edges: Vec<f64> = band
         .terms
@@ -340,7 +353,40 @@ pub(crate) fn expected_hann_spectrum(
         mark(((e / df).round() as usize).saturating_sub(1).min(n - 1));
     }
     let top = n.saturating_sub(NEAR_BINS);
-    let g = |nu: f64| band.psd(nu);
+    let lowest = band.lowest_hz().max(0.0);
+    parts
+        .iter()
+        .map(|&(part, gp)| {
+            hann_spectrum_of(part, freq, gp, df, &edges, &exact, top, lowest, nyquist)
+        })
+        .collect()
+}
+
+/// `G_{i−1} − 2G_i + G_{i+1}`.
+fn second_difference(gn: &[f64], i: usize) -> f64 {
+    gn[i - 1] - 2.0 * gn[i] + gn[i + 1]
+}
+
+/// One part's expected Hann periodogram on the whole model's mask `exact` and `edges`
+/// ([`expected_hann_spectra`]).
+#[allow(clippy::too_many_arguments)]
+fn hann_spectrum_of(
+    part: &crate::psd::BandLimitedModel,
+    freq: &[f64],
+    gn: &[f64],
+    df: f64,
+    edges: &[f64],
+    exact: &[bool],
+    top: usize,
+    lowest: f64,
+    nyquist: f64,
+) -> Vec<f64> {
+    use crate::psd::Psd;
+    use rayon::prelude::*;
+    let n = gn.len();
+    let t = 1.0 / df;
+    let d2 = |i: usize| second_difference(gn, i);
+    let g = |nu: f64| part.psd(nu);
     // ∫ G·(k̄(f−ν) + k̄(f+ν))·T dν over [a, b] (both > 0 or a = 0), split at the band edges.
     let far = |f: f64, a: f64, b: f64| -> f64 {
         let weight =
@@ -365,7 +411,6 @@ pub(crate) fn expected_hann_spectrum(
             })
             .sum()
     };
-    let lowest = band.lowest_hz().max(0.0);
     let full = |i: usize| -> f64 {
         let f = freq[i];
         let near_lo = (f - NEAR_BINS as f64 * df).max(0.0);
