@@ -26,7 +26,10 @@
 //! `position_error_p95_reaches_1m_s_<axis>`, `orientation_error_p95_reaches_2pi_s_<axis>`,
 //! `leakage_crossover_hz_<axis>` (empty where not reached),
 //! `linear_analysis_valid_until_s_<axis>` (with gravity; empty without, or where the analysis
-//! holds at every output time) and `warnings`. Every value is what
+//! holds at every output time), per axis and τ the dominant contributor of the two Allan
+//! variances, `linear_acceleration_dominant_<axis>_tau_<τ>s` and
+//! `angular_velocity_dominant_<axis>_tau_<τ>s` (the name of the largest of the budget's
+//! `contributions` there) and `warnings`. Every value is what
 //! `gfins predict` gives for that design (the engine is prepared once per model, record,
 //! leakage and motion, [`Predictor`], and each design is a [`Predictor::summary`]).
 
@@ -463,6 +466,13 @@ pub fn output_columns(tau_s: &[f64]) -> Vec<String> {
             c.push(format!("{q}_{a}"));
         }
     }
+    for q in ["linear_acceleration_dominant", "angular_velocity_dominant"] {
+        for a in ["x", "y", "z"] {
+            for &t in tau_s {
+                c.push(format!("{q}_{a}_tau_{}s", tau_name(t)));
+            }
+        }
+    }
     c.push("warnings".into());
     c
 }
@@ -830,6 +840,14 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                 .as_ref()
                 .and_then(|d| *d.get(a));
             row.push(until.map_or(Cell::Empty, Cell::Num));
+        }
+        for q in [
+            &summary.linear_acceleration_dominant,
+            &summary.angular_velocity_dominant,
+        ] {
+            for a in 0..3 {
+                row.extend(q.get(a).iter().map(|v| Cell::Text(v.clone())));
+            }
         }
         row.push(Cell::Text(summary.warnings.join("; ")));
         let c = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

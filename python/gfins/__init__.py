@@ -289,6 +289,11 @@ class Summary(NamedTuple):
     """On Earth, where the linear analysis ends, s, per axis (NaN: holds throughout)."""
     warnings: list
     """The design's warnings, one line each."""
+    linear_acceleration_dominant: list
+    """Per axis (x, y, z), per τ, the name of the contributor with the largest part of the
+    linear-acceleration Allan variance (the budget's ``contributions``)."""
+    angular_velocity_dominant: list
+    """The same of the angular-velocity Allan variance."""
 
 
 class Predictor:

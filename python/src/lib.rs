@@ -392,7 +392,8 @@ impl PyPredictor {
 
     /// The numbers a trade study tabulates for one design, as a tuple in the order of
     /// `gfins.Summary`'s fields: numpy arrays (per axis in rows; NaN where a bound is not
-    /// reached), the feedback index, the domain on Earth (None without gravity), the warnings.
+    /// reached), the feedback index, the domain on Earth (None without gravity), the warnings,
+    /// the dominant contributors per axis and τ.
     #[pyo3(signature = (half_size_m, estimator, noise_scale))]
     fn summary<'py>(
         &self,
@@ -435,6 +436,20 @@ impl PyPredictor {
             s.feedback_index.into_pyobject(py)?.into_any(),
             domain.into_pyobject(py)?.into_any(),
             s.warnings.into_pyobject(py)?.into_any(),
+            [
+                s.linear_acceleration_dominant.x,
+                s.linear_acceleration_dominant.y,
+                s.linear_acceleration_dominant.z,
+            ]
+            .into_pyobject(py)?
+            .into_any(),
+            [
+                s.angular_velocity_dominant.x,
+                s.angular_velocity_dominant.y,
+                s.angular_velocity_dominant.z,
+            ]
+            .into_pyobject(py)?
+            .into_any(),
         ];
         pyo3::types::PyTuple::new(py, items)
     }

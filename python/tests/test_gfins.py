@@ -329,6 +329,14 @@ def test_a_prepared_predictor_answers_designs_as_predict_does(tmp_path):
             assert (math.isnan(got) and reach is None) or abs(got - reach) <= 1e-12 * reach
         assert s.warnings == want["warnings"]
         assert s.linear_analysis_valid_until_s is None
+        # The dominant contributor per axis and τ: the budget's largest Allan variance.
+        for i, a in enumerate("xyz"):
+            for j in range(len(s.tau_s)):
+                best = max(
+                    want["contributions"],
+                    key=lambda c: c["linear_acceleration_avar"][a][j],
+                )
+                assert s.linear_acceleration_dominant[i][j] == best["name"]
     # An array whose sensors name models: the engine is prepared for them.
     cube = (ROOT / "arrays" / "cube.toml").read_text().split("[[sensor]]")
     hybrid = cube[0] + "".join(
@@ -353,3 +361,21 @@ def test_a_prepared_predictor_answers_designs_as_predict_does(tmp_path):
     assert z is not None and abs(s.linear_analysis_valid_until_s[2] - z) <= 1e-12 * z
     with pytest.raises(ValueError, match="noise_scale"):
         p.summary(noise_scale=-1.0)
+
+
+def test_the_contributions_add_up_to_the_total():
+    # The budget by contributor: the contributions' PSDs add up to the total's squared ASD
+    # bin by bin, their Allan variances to the squared deviations τ by τ (to 1e-9: only the
+    # sums' rounding separates them, 3e-15 measured).
+    b = gfins.predict("lf", duration_s=2000)
+    names = [c.name for c in b.contributions]
+    assert names == ["read-out floor", "excess", "leakage"], names
+    for a in "xyz":
+        for total, key in [
+            (b.linear_acceleration_asd, "linear_acceleration_psd"),
+            (b.angular_velocity_asd, "angular_velocity_psd"),
+        ]:
+            s = sum(getattr(getattr(c, key), a) for c in b.contributions if hasattr(c, key))
+            np.testing.assert_allclose(s, getattr(total, a) ** 2, rtol=1e-9)
+        s = sum(c.linear_acceleration_avar.__dict__[a] for c in b.contributions)
+        np.testing.assert_allclose(s, b.linear_acceleration_adev.__dict__[a] ** 2, rtol=1e-9)

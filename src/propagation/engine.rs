@@ -393,10 +393,12 @@ impl Predictor {
             crossover_hz(&self.spectra[0].freq, &direct, &leak)
         });
         let motion = self.motion_psd(&g, 0.0, false)?;
-        let allan = self.allan(&g, motion.as_ref())?;
+        let motion_avar = self.motion_avar(&g, motion.as_ref())?;
+        let allan = self.allan_of(&g, motion_avar.as_ref())?;
         if !allan.is_finite() || !self.omega_rms(&g).is_finite() {
             return Err(overflow());
         }
+        let [linear_dominant, angular_dominant] = self.dominant(&g, motion_avar.as_ref())?;
         let time_s = &self.spectra[0].time_s;
         let (position_reach, ori95, includes_leakage) = self.summary_bounds(&g);
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
@@ -439,6 +441,8 @@ impl Predictor {
             feedback_index,
             linear_analysis_valid_until_s: domain,
             warnings,
+            linear_acceleration_dominant: linear_dominant,
+            angular_velocity_dominant: angular_dominant,
         })
     }
 
@@ -813,13 +817,18 @@ impl Predictor {
     /// (its Allan variance is taken on the grid); the error's cross term `2Ω₀ᵀM_k n` is added
     /// exactly (see [`omega0_cross_gain`]).
     fn allan(&self, g: &Gains, motion: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
-        let n_tau = self.spectra[0].taus.len();
         let motion_avar = self.motion_avar(g, motion)?;
+        self.allan_of(g, motion_avar.as_ref())
+    }
+
+    /// [`Self::allan`] with the motion term's Allan variances given ([`Self::motion_avar`]).
+    fn allan_of(&self, g: &Gains, motion_avar: Option<&[Vec<f64>; 3]>) -> Result<AllanStage> {
+        let n_tau = self.spectra[0].taus.len();
         let omega0_var = self.omega0_var();
         let mut out = AllanStage::default();
         for a in 0..3 {
             let lv = self.leak_avar(g, a, false, true)?;
-            let mut mv = match &motion_avar {
+            let mut mv = match motion_avar {
                 Some(m) => m[a].clone(),
                 None => vec![0.0; n_tau],
             };

@@ -574,6 +574,24 @@ pub struct DesignSummary {
     pub linear_analysis_valid_until_s: Option<Axes<Option<f64>>>,
     /// Warnings (one line each).
     pub warnings: Vec<String>,
+    /// Per axis and τ, the name of the contributor with the largest part of the
+    /// linear-acceleration Allan variance ([`NoiseBudget::contributions`]).
+    #[serde(default)]
+    pub linear_acceleration_dominant: Axes<Vec<String>>,
+    /// The same of the angular-velocity Allan variance.
+    #[serde(default)]
+    pub angular_velocity_dominant: Axes<Vec<String>>,
+}
+
+/// The name with the largest value (the first of equals; empty for none).
+pub(crate) fn largest<'n>(it: impl Iterator<Item = (&'n str, f64)>) -> String {
+    let mut best: Option<(&str, f64)> = None;
+    for (name, v) in it {
+        if best.map_or(true, |b| v > b.1) {
+            best = Some((name, v));
+        }
+    }
+    best.map_or_else(String::new, |b| b.0.to_string())
 }
 
 impl DesignSummary {
@@ -589,8 +607,28 @@ impl DesignSummary {
             feedback_index: b.feedback_index,
             linear_analysis_valid_until_s: b.linear_analysis_valid_until_s.clone(),
             warnings: b.warnings.clone(),
+            linear_acceleration_dominant: dominant_of(b, |c| &c.linear_acceleration_avar),
+            angular_velocity_dominant: dominant_of(b, |c| &c.angular_velocity_avar),
         }
     }
+}
+
+/// Per axis and τ, the contributor of `b` with the largest Allan variance of `get`.
+fn dominant_of(
+    b: &NoiseBudget,
+    get: fn(&Contribution) -> &Option<Axes<Vec<f64>>>,
+) -> Axes<Vec<String>> {
+    Axes::from_fn(|a| {
+        (0..b.tau_s.len())
+            .map(|i| {
+                largest(
+                    b.contributions
+                        .iter()
+                        .filter_map(|c| Some((c.name.as_str(), get(c).as_ref()?.get(a)[i]))),
+                )
+            })
+            .collect()
+    })
 }
 
 /// Runs the engine: [`Predictor::new`] then [`Predictor::budget`]. See the module docs for the

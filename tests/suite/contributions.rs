@@ -294,3 +294,112 @@ fn the_budget_at_a_tau_shares_the_allan_variance() {
     let e = b.budget_at(None, Some(1e9)).unwrap_err().to_string();
     assert!(e.contains("budget_at_time_s"), "{e}");
 }
+
+#[cfg(feature = "cli")]
+mod cli {
+    use crate::cli::{fails, succeeds};
+
+    #[test]
+    fn predict_writes_the_budget_at_a_tau_and_a_time() {
+        let csv = succeeds(&[
+            "predict",
+            "lf",
+            "--budget-at-tau",
+            "100",
+            "--budget-at-time",
+            "60",
+            "--format",
+            "csv",
+        ]);
+        let mut r = csv::Reader::from_reader(csv.as_bytes());
+        let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(
+            head,
+            [
+                "output",
+                "axis",
+                "contributor",
+                "kind",
+                "at_name",
+                "at",
+                "value",
+                "unit",
+                "share"
+            ]
+        );
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        let of = |output: &str, axis: &str| -> Vec<&csv::StringRecord> {
+            rows.iter()
+                .filter(|x| &x[0] == output && &x[1] == axis)
+                .collect()
+        };
+        let json: serde_json::Value =
+            serde_json::from_str(&succeeds(&["predict", "lf", "--format", "json"])).unwrap();
+        let taus: Vec<f64> = serde_json::from_value(json["tau_s"].clone()).unwrap();
+        let i = taus.iter().position(|&t| t == 100.0).unwrap();
+        for (output, key) in [
+            ("linear_acceleration_adev", "linear_acceleration_adev"),
+            ("angular_velocity_adev", "angular_velocity_adev"),
+        ] {
+            let lines = of(output, "y");
+            assert_eq!(&lines[0][3], "total");
+            let total: f64 = lines[0][6].parse().unwrap();
+            assert_eq!(total, json[key]["y"][i].as_f64().unwrap(), "{output}");
+            let shares: f64 = lines[1..]
+                .iter()
+                .map(|l| l[8].parse::<f64>().unwrap())
+                .sum();
+            assert!((shares - 1.0).abs() < 1e-12, "{output}: shares {shares}");
+        }
+        assert_eq!(
+            of("position_error_p95_m", "z")[0][5]
+                .parse::<f64>()
+                .unwrap(),
+            60.0
+        );
+        let table = succeeds(&["predict", "lf", "--budget-at-tau", "100"]);
+        assert!(
+            table.contains("linear_acceleration_adev x at tau_s = 100 s")
+                && table.contains("leakage"),
+            "{table}"
+        );
+        // A τ outside the record, a time outside the output times, an IMU format.
+        fails(
+            &["predict", "lf", "--budget-at-tau", "1e6"],
+            &["--budget-at-tau", "[1/fs, T/2]"],
+        );
+        fails(
+            &["predict", "lf", "--budget-at-time", "1e9"],
+            &["--budget-at-time", "outside the output times"],
+        );
+        fails(
+            &[
+                "predict",
+                "lf",
+                "--budget-at-tau",
+                "10",
+                "--format",
+                "kalibr",
+            ],
+            &["--format kalibr", "table, json or csv"],
+        );
+    }
+
+    #[cfg(feature = "charts")]
+    #[test]
+    fn plot_predict_draws_the_budget_by_contributor() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("b.svg");
+        let o = out.to_str().unwrap();
+        succeeds(&["plot", "predict", "lf", "--budget", "-o", o]);
+        let svg = std::fs::read_to_string(&out).unwrap();
+        // The total and every contributor in the legend.
+        for name in ["total", "leakage", "excess", "read-out floor"] {
+            assert!(svg.contains(name), "{name} missing");
+        }
+        fails(
+            &["plot", "predict", "lf", "hf", "--budget", "-o", o],
+            &["--budget", "one model and one array"],
+        );
+    }
+}

@@ -114,6 +114,21 @@ fn check_row(row: &[Cell], first: usize, b: &gfins::NoiseBudget, what: &str) {
         }
         j += 1;
     }
+    // The dominant contributor per axis and τ: the budget's contribution with the largest
+    // Allan variance.
+    let s = gfins::propagation::DesignSummary::of(b);
+    for q in [
+        &s.linear_acceleration_dominant,
+        &s.angular_velocity_dominant,
+    ] {
+        for a in 0..3 {
+            for name in q.get(a) {
+                assert!(!name.is_empty(), "{what}: no contributor");
+                assert_eq!(row[j], Cell::Text(name.clone()), "{what}: dominant");
+                j += 1;
+            }
+        }
+    }
     assert_eq!(row[j], Cell::Text(b.warnings.join("; ")), "{what}");
 }
 

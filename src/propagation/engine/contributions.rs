@@ -15,8 +15,9 @@
 //! The bounds are each contributor's alone: they do not add (a Gaussian's variances do, its
 //! 95 % bounds in quadrature; the leakage's generalised chi-square does not).
 
-use super::{Gains, Predictor, TermOf};
+use super::{Gains, Predictor};
 use crate::error::Result;
+use crate::propagation::ComponentData;
 use crate::propagation::{
     earth_vertical, integrated_psd, p95_bound, position_distribution, Axes, Contribution,
     ContributionKind, IntegralBounds, Spectra, Stage4,
@@ -53,6 +54,133 @@ impl Predictor {
         parts.join(", ")
     }
 
+    /// The name of component `cd` of source `src` as a direct contributor.
+    fn direct_name(&self, g: &Gains, src: &super::Src, cd: &ComponentData) -> String {
+        let model = &self.models[src.model];
+        let mut name = if g.used.len() > 1 {
+            format!("{}: {}", model.name(), cd.name)
+        } else {
+            cd.name.clone()
+        };
+        if src.common {
+            name += " (common mode)";
+        }
+        name
+    }
+
+    /// Whether the j-th pair of sources has a leakage term on any output, whether it is a
+    /// source's own (diagonal) and its name.
+    fn leak_name(&self, g: &Gains, j: usize) -> Option<(bool, String)> {
+        let live = (0..6).any(|k| g.leak[k].get(j).is_some_and(|t| t.g != 0.0 || t.h != 0.0));
+        if !live {
+            return None;
+        }
+        let (ia, ib) = g.pairs[j];
+        let (la, lb) = (self.source_label(g, ia), self.source_label(g, ib));
+        Some(if ia == ib {
+            (
+                true,
+                if la.is_empty() {
+                    "leakage".to_string()
+                } else {
+                    format!("leakage: {la}")
+                },
+            )
+        } else {
+            (false, format!("leakage cross: {la} × {lb}"))
+        })
+    }
+
+    /// The j-th pair's leakage Allan variances of output k (with the mean drift for the
+    /// accelerations, of the integral for `velocity`).
+    fn leak_pair_avar(&self, g: &Gains, j: usize, k: usize, velocity: bool) -> Result<Vec<f64>> {
+        let mut v = vec![0.0; self.spectra[0].taus.len()];
+        if let Some(t) = g.leak[k].get(j) {
+            self.add_leak_term_avar(t, velocity, !velocity, &mut v)?;
+        }
+        Ok(v)
+    }
+
+    /// The initial rate error's cross term's Allan variance on linear axis a.
+    fn initial_rate_avar(&self, g: &Gains, a: usize) -> Vec<f64> {
+        let omega0_var = self.omega0_var();
+        let mut v = vec![0.0; self.spectra[0].taus.len()];
+        for s in &g.sources {
+            let w0 = super::omega0_cross_gain(&g.est.quadratic[a], &s.c, omega0_var) * g.k2;
+            if w0 > 0.0 {
+                v.iter_mut()
+                    .zip(&self.spectra[s.spectrum].unit_int)
+                    .for_each(|(x, u)| *x += w0 * u);
+            }
+        }
+        v
+    }
+
+    /// The dominant contributor of the linear acceleration's and of the angular velocity's
+    /// Allan variance per axis and τ: the largest of the contributions' (as
+    /// [`crate::propagation::DesignSummary::of`] reads them from a budget), from the gains and
+    /// the motion's Allan variances, without the spectra.
+    pub(super) fn dominant(
+        &self,
+        g: &Gains,
+        motion_avar: Option<&[Vec<f64>; 3]>,
+    ) -> Result<[Axes<Vec<String>>; 2]> {
+        let n_tau = self.spectra[0].taus.len();
+        /// A contributor's name, its linear and angular-velocity Allan variances per axis.
+        type Part = (String, [Vec<f64>; 3], Option<[Vec<f64>; 3]>);
+        let mut parts: Vec<Part> = Vec::new();
+        for src in &g.sources {
+            for cd in self.spectra[src.spectrum].component_data()? {
+                parts.push((
+                    self.direct_name(g, src, cd),
+                    std::array::from_fn(|a| scaled(&cd.unit_lin, src.p[a][a] * g.k2)),
+                    Some(std::array::from_fn(|a| {
+                        scaled(&cd.unit_int, src.c[a][a] * g.k2)
+                    })),
+                ));
+            }
+        }
+        for j in 0..g.pairs.len() {
+            let Some((_, name)) = self.leak_name(g, j) else {
+                continue;
+            };
+            let lin = [
+                self.leak_pair_avar(g, j, 0, false)?,
+                self.leak_pair_avar(g, j, 1, false)?,
+                self.leak_pair_avar(g, j, 2, false)?,
+            ];
+            let vel = [
+                self.leak_pair_avar(g, j, 3, true)?,
+                self.leak_pair_avar(g, j, 4, true)?,
+                self.leak_pair_avar(g, j, 5, true)?,
+            ];
+            parts.push((name, lin, Some(vel)));
+        }
+        if let Some(m) = motion_avar {
+            parts.push(("motion".into(), m.clone(), None));
+        }
+        if self.omega0_var() > 0.0 {
+            parts.push((
+                "initial rate × noise".into(),
+                std::array::from_fn(|a| self.initial_rate_avar(g, a)),
+                None,
+            ));
+        }
+        let pick = |angular: bool| {
+            Axes::from_fn(|a| {
+                (0..n_tau)
+                    .map(|i| {
+                        crate::propagation::largest(parts.iter().filter_map(|(name, lin, vel)| {
+                            let v = if angular { vel.as_ref()? } else { lin };
+                            Some((name.as_str(), v[a][i]))
+                        }))
+                    })
+                    .collect()
+            })
+        };
+        Ok([pick(false), pick(true)])
+    }
+
     /// The design's contributions (module docs), from its gains, its spectra (for the motion
     /// terms) and its bounds (for the tilt's).
     pub(super) fn contributions(
@@ -71,21 +199,13 @@ impl Predictor {
             initial_tilt_error_rad: 0.0,
             ..*nav
         };
-        let several = g.used.len() > 1;
         let mut out = Vec::new();
         // The direct terms: each component of each source.
         for src in &g.sources {
             let prepared = &self.spectra[src.spectrum];
             let model = &self.models[src.model];
             for cd in prepared.component_data()? {
-                let mut name = if several {
-                    format!("{}: {}", model.name(), cd.name)
-                } else {
-                    cd.name.clone()
-                };
-                if src.common {
-                    name += " (common mode)";
-                }
+                let name = self.direct_name(g, src, cd);
                 let mut c = Contribution::new(name, ContributionKind::Direct);
                 c.model = Some(model.name().to_string());
                 c.common_mode = src.common;
@@ -137,39 +257,20 @@ impl Predictor {
         } else {
             self.leakage_shape(g)
         };
-        let n_leak_terms = g
-            .pairs
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| {
-                (0..6).any(|k| g.leak[k].get(j).is_some_and(|t| t.g != 0.0 || t.h != 0.0))
-            })
+        let n_leak_terms = (0..g.pairs.len())
+            .filter(|&j| self.leak_name(g, j).is_some())
             .count();
-        for (j, &(ia, ib)) in g.pairs.iter().enumerate() {
-            let live = (0..6).any(|k| g.leak[k].get(j).is_some_and(|t| t.g != 0.0 || t.h != 0.0));
-            if !live {
+        for (j, &(ia, _)) in g.pairs.iter().enumerate() {
+            let Some((diagonal, name)) = self.leak_name(g, j) else {
                 continue;
-            }
-            let (la, lb) = (self.source_label(g, ia), self.source_label(g, ib));
-            let diagonal = matches!(
-                g.leak[(0..6).find(|&k| !g.leak[k].is_empty()).unwrap_or(0)][j].of,
-                TermOf::Diagonal(_)
-            );
+            };
             let mut c = if diagonal {
-                let name = if la.is_empty() {
-                    "leakage".to_string()
-                } else {
-                    format!("leakage: {la}")
-                };
                 let mut c = Contribution::new(name, ContributionKind::Leakage);
                 c.model = Some(self.models[g.sources[ia].model].name().to_string());
                 c.common_mode = g.sources[ia].common;
                 c
             } else {
-                Contribution::new(
-                    format!("leakage cross: {la} × {lb}"),
-                    ContributionKind::LeakageCross,
-                )
+                Contribution::new(name, ContributionKind::LeakageCross)
             };
             let psd = |k: usize| {
                 let mut v = vec![0.0; freq.len()];
@@ -178,48 +279,20 @@ impl Predictor {
                 }
                 v
             };
-            let n_tau = p0.taus.len();
-            let avar = |k: usize, velocity: bool, mean: bool| -> Result<Vec<f64>> {
-                let mut v = vec![0.0; n_tau];
-                if let Some(t) = g.leak[k].get(j) {
-                    self.add_leak_term_avar(t, velocity, mean, &mut v)?;
-                }
-                Ok(v)
-            };
             c.linear_acceleration_psd = Some(Axes::from_fn(psd));
             let angular = Axes::from_fn(|a| psd(3 + a));
             c.angular_velocity_psd = Some(Axes::from_fn(|a| integrated_psd(angular.get(a), freq)));
             c.angular_acceleration_psd = Some(angular);
-            let [lx, ly, lz] = [
-                avar(0, false, true)?,
-                avar(1, false, true)?,
-                avar(2, false, true)?,
-            ];
-            c.linear_acceleration_avar = Some(Axes {
-                x: lx,
-                y: ly,
-                z: lz,
-            });
-            let [ax, ay, az] = [
-                avar(3, false, true)?,
-                avar(4, false, true)?,
-                avar(5, false, true)?,
-            ];
-            c.angular_acceleration_avar = Some(Axes {
-                x: ax,
-                y: ay,
-                z: az,
-            });
-            let [vx, vy, vz] = [
-                avar(3, true, false)?,
-                avar(4, true, false)?,
-                avar(5, true, false)?,
-            ];
-            c.angular_velocity_avar = Some(Axes {
-                x: vx,
-                y: vy,
-                z: vz,
-            });
+            let avar = |k0: usize, velocity: bool| -> Result<Axes<Vec<f64>>> {
+                Ok(Axes {
+                    x: self.leak_pair_avar(g, j, k0, velocity)?,
+                    y: self.leak_pair_avar(g, j, k0 + 1, velocity)?,
+                    z: self.leak_pair_avar(g, j, k0 + 2, velocity)?,
+                })
+            };
+            c.linear_acceleration_avar = Some(avar(0, false)?);
+            c.angular_acceleration_avar = Some(avar(3, false)?);
+            c.angular_velocity_avar = Some(avar(3, true)?);
             // The leakage alone, where the design's leakage is this one term and its
             // distribution is known.
             if let (true, 1, Some((eig, mu))) = (diagonal, n_leak_terms, &leak_shape) {
@@ -256,19 +329,7 @@ impl Predictor {
                 c.linear_acceleration_psd = Some(Axes::from_fn(|a| {
                     minus(&with_error[a], plain.as_ref().map_or(&zero, |m| &m[a]))
                 }));
-                c.linear_acceleration_avar = Some(Axes::from_fn(|a| {
-                    let mut v = vec![0.0; n_tau];
-                    for s in &g.sources {
-                        let w0 =
-                            super::omega0_cross_gain(&g.est.quadratic[a], &s.c, omega0_var) * g.k2;
-                        if w0 > 0.0 {
-                            v.iter_mut()
-                                .zip(&self.spectra[s.spectrum].unit_int)
-                                .for_each(|(x, u)| *x += w0 * u);
-                        }
-                    }
-                    v
-                }));
+                c.linear_acceleration_avar = Some(Axes::from_fn(|a| self.initial_rate_avar(g, a)));
                 out.push(c);
                 let mut c = Contribution::new("initial errors", ContributionKind::InitialErrors);
                 c.linear_acceleration_psd =
