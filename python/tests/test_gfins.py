@@ -39,7 +39,10 @@ def same(a, b, path="", tol=1e-12):
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         assert a.shape == b.shape, path
-        bad = np.abs(a - b) > tol * np.abs(b)
+        # A contribution's PSD or Allan variance is the square of an ASD or a deviation:
+        # twice its relative difference.
+        squared = ".contributions" in path and path.rsplit(".", 2)[-2].endswith(("_psd", "_avar"))
+        bad = np.abs(a - b) > (2.0 if squared else 1.0) * tol * np.abs(b)
         assert not bad.any(), f"{path}: {a[bad][:3]} vs {b[bad][:3]}"
     elif isinstance(b, list):
         assert len(a) == len(b), path
