@@ -175,9 +175,13 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 Some(spec) => spec.sensor_models(&model, 1.0)?,
                 None => SensorModels::uniform(&model, array.sensors().len()),
             };
-            let budget = models
-                .predict(array, &settings)
-                .with_context(|| path.display().to_string())?;
+            // The contributions only for the chart of them.
+            let budget = if a.budget {
+                models.predict(array, &settings)
+            } else {
+                models.predict_totals(array, &settings)
+            }
+            .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.
             gfins::output::export::check_output(&a.chart.output)?;

@@ -102,7 +102,14 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         motion,
         navigation: a.scenario.navigation.navigation()?,
     };
-    let mut budget = models.predict(&array, &settings).map_err(with_flag_names)?;
+    let by_contributor = a.budget_at_tau.is_some() || a.budget_at_time.is_some();
+    // The table shows the totals only: the contributions are left out there.
+    let mut budget = if a.out.format == Format::Table && !by_contributor {
+        models.predict_totals(&array, &settings)
+    } else {
+        models.predict(&array, &settings)
+    }
+    .map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }
@@ -114,7 +121,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .as_ref()
         .map(|p| p.display().to_string());
     warn(&budget.warnings, &a.out)?;
-    if a.budget_at_tau.is_some() || a.budget_at_time.is_some() {
+    if by_contributor {
         if a.out.format.imu_stack().is_some() {
             return Err(anyhow!(
                 "invalid --format {}: the budget by contributor (--budget-at-tau, \

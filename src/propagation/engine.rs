@@ -344,6 +344,20 @@ impl Predictor {
     /// predictor, `initial_angular_velocity_error_rad_s` for an estimator that cannot carry
     /// one, and `model` when the propagated spectra overflow f64.
     pub fn budget_of(&self, design: &Design) -> Result<NoiseBudget> {
+        self.budget_with(design, true)
+    }
+
+    /// [`Self::budget_of`] without [`NoiseBudget::contributions`] (left empty): every other
+    /// field equal, for the outputs that show only the totals (a table, a chart of totals).
+    /// On a 1e6-bin record the contributions' spectra are most of the budget's memory.
+    ///
+    /// # Errors
+    /// As [`Self::budget_of`].
+    pub fn budget_totals_of(&self, design: &Design) -> Result<NoiseBudget> {
+        self.budget_with(design, false)
+    }
+
+    fn budget_with(&self, design: &Design, contributions: bool) -> Result<NoiseBudget> {
         let g = self.gains(design)?;
         let spectra = self.spectra(&g)?;
         let allan = if self.spectra[0].omega0_var() > 0.0 {
@@ -358,7 +372,11 @@ impl Predictor {
             return Err(overflow());
         }
         let bounds = self.bounds(&g, true);
-        let contributions = self.contributions(&g, &spectra, &bounds)?;
+        let contributions = if contributions {
+            self.contributions(&g, &spectra, &bounds)?
+        } else {
+            Vec::new()
+        };
         let mut b = self.assemble(design, &g, spectra, allan, bounds)?;
         b.contributions = contributions;
         Ok(b)

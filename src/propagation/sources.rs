@@ -50,4 +50,17 @@ impl SensorModels {
         super::Predictor::with_models(&self.models, settings)?
             .budget_of(&self.design(array.clone()))
     }
+
+    /// [`Self::predict`] without the contributions ([`super::Predictor::budget_totals_of`]).
+    ///
+    /// # Errors
+    /// As [`Self::predict`].
+    pub fn predict_totals(
+        &self,
+        array: &SensorArray,
+        settings: &super::Settings,
+    ) -> Result<super::NoiseBudget> {
+        super::Predictor::with_models(&self.models, settings)?
+            .budget_totals_of(&self.design(array.clone()))
+    }
 }
