@@ -34,6 +34,11 @@ fn bench_predict(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("prepared_budget_noise_scale", name), |b| {
             b.iter(|| predictor.budget_scaled(&cube, 0.3).unwrap())
         });
+        // The same without the contributions (what a table or a chart of totals uses).
+        let design = gfins::Design::new(other.clone());
+        g.bench_function(BenchmarkId::new("prepared_totals_new_size", name), |b| {
+            b.iter(|| predictor.budget_totals_of(&design).unwrap())
+        });
     }
     g.finish();
 }

@@ -53,7 +53,7 @@ pub mod tolerance;
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};
 pub use geometry::{Estimator, Sensor, SensorArray};
-pub use propagation::{predict, Axes, LeakageModel, NoiseBudget, Predictor, Settings};
+pub use propagation::{predict, Axes, Design, LeakageModel, NoiseBudget, Predictor, Settings};
 pub use psd::{AccelerometerModel, Psd};
 pub use record::Record;
 

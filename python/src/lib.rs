@@ -186,6 +186,7 @@ fn predict_json(
             points,
             gfins::output::Format::Json,
             motion.is_some(),
+            gfins::propagation::sources::contributions_bound(&models.models, &record)?,
         )?;
         let settings = scenario(
             record,
@@ -496,6 +497,10 @@ impl PyPredictor {
                 points,
                 gfins::output::Format::Json,
                 settings.motion.is_some(),
+                gfins::propagation::sources::contributions_bound(
+                    self.engine.models(),
+                    &settings.record,
+                )?,
             )?;
             let mut b = self.engine.budget_of(&self.design(
                 half_size_m,

@@ -207,7 +207,10 @@ fn ln_gamma(x: f64) -> f64 {
 }
 
 /// Regularized lower incomplete gamma `P(a, x)` (series below a + 1, Lentz's continued
-/// fraction above).
+/// fraction above). Kept rather than statrs' `gamma_lr`, which it equals to 1e-12 (tested
+/// below): every Newton step of the Allan intervals' chi-square quantiles (per τ, axis and
+/// bound) calls it, and with statrs' the prepared HF budget took 8.2 ms instead of 6.7 ms
+/// (criterion, `predict/prepared_budget_new_size/hf`, 2026-12-20, back to back).
 fn gamma_p(a: f64, x: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
@@ -587,4 +590,25 @@ pub fn predicted_interval(
         out.3.push(alpha);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The incomplete gamma against statrs' (an independent implementation: Numerical
+    /// Recipes' series and continued fraction in its own arrangement), over the shapes the
+    /// intervals use (a = edf/2 from 1/4 to 10⁴) and x on both sides of a.
+    #[test]
+    fn incomplete_gamma_equals_statrs() {
+        for a in [0.25, 0.5, 1.0, 2.5, 10.0, 50.0, 500.0, 1e4] {
+            for r in [0.05, 0.3, 0.8, 0.95, 1.0, 1.05, 1.3, 2.0, 4.0] {
+                let x = a * r;
+                let (ours, theirs) = (gamma_p(a, x), statrs::function::gamma::gamma_lr(a, x));
+                // Relative where P is away from 0, absolute near it.
+                let err = (ours - theirs).abs() / theirs.max(1e-3);
+                assert!(err < 1e-12, "P({a}, {x}): {ours} vs {theirs} ({err:e})");
+            }
+        }
+    }
 }

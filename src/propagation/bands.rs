@@ -236,7 +236,9 @@ pub const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
 
 /// Refuses, before predicting, a JSON or CSV output whose spectra would exceed
 /// [`MAX_OUTPUT_BYTES`]: up to 21 series per frequency point (the accelerometer, five spectra
-/// per axis, the motion term and band edges), ~30 bytes a value in JSON, ~64 a CSV row.
+/// per axis, the motion term and band edges) and, in JSON, nine per contribution
+/// (`contributions`, at most [`super::sources::contributions_bound`]), ~30 bytes a value in
+/// JSON, ~64 a CSV row.
 ///
 /// # Errors
 /// [`crate::Error::InvalidParameter`] naming `frequency_points`; those of
@@ -246,6 +248,7 @@ pub fn check_output_size(
     points: FrequencyPoints,
     format: crate::output::Format,
     motion: bool,
+    contributions: usize,
 ) -> crate::Result<()> {
     use crate::output::Format;
     let bytes_per_value = match format {
@@ -255,7 +258,15 @@ pub fn check_output_size(
     };
     let bins = record.bins()?;
     let n = points.bands(bins).map_or(bins, |b| b.min(bins)) as f64;
-    let series = 16.0 + if motion { 3.0 } else { 0.0 } + 2.0;
+    // The budget's own spectra and, in JSON, each contribution's three per-axis PSDs.
+    let series = 16.0
+        + if motion { 3.0 } else { 0.0 }
+        + 2.0
+        + if format == Format::Json {
+            9.0 * contributions as f64
+        } else {
+            0.0
+        };
     let bytes = n * series * bytes_per_value;
     if bytes > MAX_OUTPUT_BYTES {
         return Err(crate::Error::invalid(

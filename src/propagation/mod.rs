@@ -444,8 +444,9 @@ pub struct Contribution {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angular_velocity_avar: Option<Axes<Vec<f64>>>,
     /// The 95 % position bound at `time_s` of this contributor alone, m (Gaussian for a noise
-    /// component; the generalised chi-square for the leakage of a one-source design; with
-    /// gravity or initial errors the linear navigation analysis').
+    /// component; for the leakage of a one-source design whose quadratic forms have a pair of
+    /// eigenvalues ±m, the cube's family, its distribution (a mixture); with gravity or
+    /// initial errors the linear navigation analysis').
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position_error_p95_m: Option<Axes<Vec<f64>>>,
     /// The 95 % orientation bound of this contributor alone, rad.

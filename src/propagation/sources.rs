@@ -30,6 +30,27 @@ use crate::geometry::SensorArray;
 pub(crate) use crate::psd::sensor_models::{check_assignment, gain_matrix};
 pub use crate::psd::sensor_models::{SensorModels, Source};
 
+/// At most how many contributions ([`super::NoiseBudget::contributions`]) a budget over
+/// `models` has on `record`: each model's components in each of its parts (independent,
+/// common mode), the leakage of each part and of each pair of parts, and the motion and
+/// initial-error terms.
+///
+/// # Errors
+/// Those of [`crate::psd::AccelerometerModel::band_limited`].
+pub fn contributions_bound(
+    models: &[crate::psd::AccelerometerModel],
+    record: &crate::record::Record,
+) -> Result<usize> {
+    let mut direct = 0;
+    let mut parts = 0;
+    for m in models {
+        let n_parts = if m.has_common_mode() { 2 } else { 1 };
+        direct += n_parts * m.band_limited(record)?.components().len();
+        parts += n_parts;
+    }
+    Ok(direct + parts * (parts + 1) / 2 + 4)
+}
+
 impl SensorModels {
     /// The design of `array` with these models on its sensors (noise scale 1), for a
     /// [`super::Predictor`] prepared with [`Self::models`].

@@ -85,6 +85,27 @@ fn contributions_add_up_to_the_total() {
             ContributionKind::Leakage
         ]
     );
+    // The leakage's bound alone: at the record's end, where the direct part is ~1 % of the
+    // total in amplitude (the excess's alone, 5e1 m against 6e3 m), it is the total's bound
+    // to well within 1 %; at 60 s, where the direct part dominates, far below it.
+    let leak = b
+        .contributions
+        .iter()
+        .find(|c| c.kind == ContributionKind::Leakage)
+        .unwrap();
+    let lp = leak
+        .position_error_p95_m
+        .as_ref()
+        .expect("the cube's leakage bound");
+    let n = b.time_s.len();
+    assert_rel(
+        "leakage alone at the end",
+        lp.x[n - 1],
+        b.position_error_p95_m.x[n - 1],
+        1e-2,
+    );
+    let i60 = b.time_s.partition_point(|&t| t < 60.0);
+    assert!(lp.x[i60] < 0.1 * b.position_error_p95_m.x[i60]);
     // Banded spectra: the bands' plain means keep the sums.
     assert_adds_up("lf, 64 bands", &b.clone().banded(64), 1e-9);
     let b = predict(&hf, &cube, &Settings::new(hf.record().unwrap())).unwrap();

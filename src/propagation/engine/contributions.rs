@@ -295,7 +295,15 @@ impl Predictor {
             c.angular_velocity_avar = Some(avar(3, true)?);
             // The leakage alone, where the design's leakage is this one term and its
             // distribution is known.
-            if let (true, 1, Some((eig, mu))) = (diagonal, n_leak_terms, &leak_shape) {
+            // Only where the quadratic form's eigenvalues are a pair ±m on every axis (the
+            // cube's family: its distribution is a mixture, quick to invert); the general
+            // generalised chi-square with no Gaussian part to damp its characteristic function
+            // took seconds a budget to integrate.
+            let pairs = leak_shape.as_ref().is_some_and(|(_, mu)| {
+                mu.iter()
+                    .all(|m| matches!(m.as_slice(), [a, b] if (a + b).abs() <= 1e-9 * b.abs()))
+            });
+            if let (true, 1, true, Some((eig, mu))) = (diagonal, n_leak_terms, pairs, &leak_shape) {
                 let zero = vec![0.0; p0.time_s.len()];
                 let q = position_distribution::bounds(&eig[1], [&zero, &zero, &zero], mu);
                 let [x, y, z] = q.p95;
