@@ -153,6 +153,21 @@ fn contributions_add_up_to_the_total() {
     ] {
         assert!(kinds(&b).contains(&k), "{k:?} missing: {:?}", kinds(&b));
     }
+    // Its budget at a τ and a time: the shares of every Allan variance add up to 1.
+    let tau = b.tau_s[b.tau_s.len() / 2];
+    let at = b.budget_at(Some(tau), Some(30.0)).unwrap();
+    for output in ["linear_acceleration_adev", "angular_velocity_adev"] {
+        for axis in ["x", "y", "z"] {
+            let shares: f64 = at
+                .lines
+                .iter()
+                .filter(|l| l.output == output && l.axis == axis && l.kind != "total")
+                .map(|l| l.share)
+                .sum();
+            assert_rel(&format!("{output} {axis} shares"), shares, 1.0, 1e-12);
+        }
+    }
+    assert!(at.lines.iter().any(|l| l.kind == "gravity_tilt"));
     // The tilt's contributor is the budget's tilt path on x and y.
     let tilt = b
         .contributions
