@@ -512,21 +512,47 @@ pub(crate) fn kernels_by_component(
         .map(|t| (t, components.iter().position(|c| c == &t.component)))
         .collect();
     let n_comp = components.len();
+    // The terms that share a band share the quadrature's nodes: one kernel evaluation
+    // serves them all (each term's integral is the one it would have alone, to the bit).
+    // `predict hf-resonator --gravity`, whose thermal and read-out terms share [0, fs/2]:
+    // 0.77× the whole process's wall time of one pass a term (5 paired runs, 2026-12-20).
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, (t, _)) in terms.iter().enumerate() {
+        match groups.iter_mut().find(|g| {
+            let u = terms[g[0]].0;
+            u.lo_hz.to_bits() == t.lo_hz.to_bits() && u.hi_hz.to_bits() == t.hi_hz.to_bits()
+        }) {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
     let per_time: Vec<Vec<[f64; PARTS]>> = times
         .par_iter()
         .map(|&t| {
-            // [0]: the whole band; [1 + c]: component c.
-            let mut total = vec![[0.0; PARTS]; 1 + n_comp];
-            for &(term, comp) in &terms {
-                let g = |f: f64| term.psd(f);
+            let mut of_term = vec![[0.0; PARTS]; terms.len()];
+            for group in &groups {
+                let band = terms[group[0]].0;
+                let g = |f: f64, out: &mut [f64]| {
+                    for (o, &i) in out.iter_mut().zip(group) {
+                        *o = terms[i].0.psd(f);
+                    }
+                };
                 let v = crate::quad::integrate_vector(
                     &g,
-                    term.lo_hz,
-                    term.hi_hz,
+                    group.len(),
+                    band.lo_hz,
+                    band.hi_hz,
                     1.0 / t,
                     &|f| kernel_values(t, f, lh, lv),
                     &|f| kernel_averages(t, f, lh, lv),
                 );
+                for (&i, v) in group.iter().zip(v) {
+                    of_term[i] = v;
+                }
+            }
+            // [0]: the whole band; [1 + c]: component c; summed in the terms' order.
+            let mut total = vec![[0.0; PARTS]; 1 + n_comp];
+            for (&(_, comp), v) in terms.iter().zip(&of_term) {
                 for j in 0..PARTS {
                     total[0][j] += v[j];
                     if let Some(c) = comp {

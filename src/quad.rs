@@ -464,46 +464,52 @@ fn integrate_with(
     total
 }
 
-/// `∫_lo^hi g(f)·K(f) df` for a vector of `N` kernels sharing one oscillation period `period_hz`
-/// (`K = eval`, and `average` its mean over an oscillation): the rule of
-/// [`integrate_kernel`] — the first half period (tanh-sinh per component from 0, else
-/// log panels), half-period panels with 8-point Gauss–Legendre up to 400 periods, then log
-/// panels of the average. One evaluation of `eval` serves every component.
+/// `∫_lo^hi g_m(f)·K(f) df` for `M` spectra `g_m` (`g(f, out)` writes the M values at f) and a
+/// vector of `N` kernels sharing one oscillation period `period_hz` (`K = eval`, and
+/// `average` its mean over an oscillation): the rule of [`integrate_kernel`] — the first half
+/// period (tanh-sinh per component from 0, else log panels), half-period panels with 8-point
+/// Gauss–Legendre up to 400 periods, then log panels of the average. One evaluation of `eval`
+/// serves every component and every spectrum (the spectra share the band `[lo, hi]`, and so
+/// the nodes); each spectrum's result is the one it would have alone, to the bit.
 pub(crate) fn integrate_vector<const N: usize>(
-    g: &dyn Fn(f64) -> f64,
+    g: &dyn Fn(f64, &mut [f64]),
+    m: usize,
     lo: f64,
     hi: f64,
     period_hz: f64,
     eval: &dyn Fn(f64) -> [f64; N],
     average: &dyn Fn(f64) -> [f64; N],
-) -> [f64; N] {
-    let mut total = [0.0; N];
+) -> Vec<[f64; N]> {
+    let mut total = vec![[0.0; N]; m];
     if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return total;
     }
-    let weighted = |k: &dyn Fn(f64) -> [f64; N], f: f64| -> [f64; N] {
-        let v = g(f);
-        if v == 0.0 {
-            [0.0; N]
-        } else {
-            k(f).map(|x| v * x)
-        }
-    };
     let rule_sum = |rule: &(Vec<f64>, Vec<f64>),
                     k: &dyn Fn(f64) -> [f64; N],
                     a: f64,
                     b: f64,
-                    acc: &mut [f64; N]| {
+                    acc: &mut [[f64; N]]| {
         let c = 0.5 * (b - a);
         let d = 0.5 * (a + b);
+        let mut v = vec![0.0; m];
         for (xi, wi) in rule.0.iter().zip(&rule.1) {
-            let v = weighted(k, c * xi + d);
-            for j in 0..N {
-                acc[j] += wi * c * v[j];
+            let f = c * xi + d;
+            g(f, &mut v);
+            if v.iter().all(|&x| x == 0.0) {
+                continue;
+            }
+            let kv = k(f);
+            for (acc, &vm) in acc.iter_mut().zip(&v) {
+                if vm == 0.0 {
+                    continue;
+                }
+                for j in 0..N {
+                    acc[j] += wi * c * (vm * kv[j]);
+                }
             }
         }
     };
-    let log_sum = |k: &dyn Fn(f64) -> [f64; N], a: f64, b: f64, acc: &mut [f64; N]| {
+    let log_sum = |k: &dyn Fn(f64) -> [f64; N], a: f64, b: f64, acc: &mut [[f64; N]]| {
         let n = (8.0 * (b / a).log10()).ceil().max(1.0) as usize;
         let r = (b / a).powf(1.0 / n as f64);
         let mut x = a;
@@ -517,8 +523,27 @@ pub(crate) fn integrate_vector<const N: usize>(
     let mut a = lo;
     if a < first_end {
         if a == 0.0 {
-            for (j, t) in total.iter_mut().enumerate() {
-                *t += tanh_sinh(&|f| weighted(eval, f)[j], 0.0, first_end);
+            // Adaptive: each spectrum and component on its own nodes.
+            for (i, t) in total.iter_mut().enumerate() {
+                let one = |f: f64| {
+                    let mut v = vec![0.0; m];
+                    g(f, &mut v);
+                    v[i]
+                };
+                for (j, t) in t.iter_mut().enumerate() {
+                    *t += tanh_sinh(
+                        &|f| {
+                            let v = one(f);
+                            if v == 0.0 {
+                                0.0
+                            } else {
+                                v * eval(f)[j]
+                            }
+                        },
+                        0.0,
+                        first_end,
+                    );
+                }
             }
         } else {
             log_sum(eval, a, first_end, &mut total);
