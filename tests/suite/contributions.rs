@@ -176,6 +176,24 @@ fn contributions_add_up_to_the_total() {
         .unwrap();
     let t = tilt.position_error_p95_m.as_ref().unwrap();
     assert_eq!(&t.x, &b.position_error_tilt_p95_m.as_ref().unwrap().x);
+    // A datasheet model: each IEEE 952 coefficient is a contributor of its own.
+    let ds = parse_model(
+        "name = \"datasheet\"\nprovenance = \"test\"\n[record]\nsample_rate_hz = 10.0\n\
+         duration_s = 2000.0\n[[term]]\nkind = \"ieee952\"\nrandom_walk = \"25 ug/sqrt(Hz)\"\n\
+         bias_instability_adev = \"3.6 ug\"\nrate_random_walk = \"1e-6 m/s^2/sqrt(s)\"\n",
+        "datasheet.toml",
+        None,
+    )
+    .unwrap();
+    let b = predict(&ds, &cube, &Settings::new(ds.record().unwrap())).unwrap();
+    assert_adds_up("IEEE 952", &b, 1e-9);
+    let direct: Vec<&str> = b
+        .contributions
+        .iter()
+        .filter(|c| c.kind == ContributionKind::Direct)
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(direct.len(), 3, "{direct:?}");
     // Common mode: a fraction of the excess shared by every sensor.
     let text = std::fs::read_to_string("models/lf.toml").unwrap().replace(
         "exponent = -2.03",
