@@ -57,7 +57,8 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         a.frequency_points,
         a.out.format,
         a.motion.is_some(),
-        gfins::propagation::sources::contributions_bound(&models.models, &record)?,
+        gfins::propagation::sources::contributions_bound(&models.models, &record)
+            .map_err(with_flag_names)?,
     )
     .map_err(with_flag_names)?;
     let tau_s = match (&a.tau_s, a.out.format) {
