@@ -153,10 +153,18 @@ impl NoiseBudget {
             .contributions
             .iter()
             .map(|c| super::Contribution {
+                name: c.name.clone(),
+                kind: c.kind,
+                model: c.model.clone(),
+                common_mode: c.common_mode,
                 linear_acceleration_psd: psd_axes(&c.linear_acceleration_psd),
                 angular_acceleration_psd: psd_axes(&c.angular_acceleration_psd),
                 angular_velocity_psd: psd_axes(&c.angular_velocity_psd),
-                ..c.clone()
+                linear_acceleration_avar: c.linear_acceleration_avar.clone(),
+                angular_acceleration_avar: c.angular_acceleration_avar.clone(),
+                angular_velocity_avar: c.angular_velocity_avar.clone(),
+                position_error_p95_m: c.position_error_p95_m.clone(),
+                orientation_error_p95_rad: c.orientation_error_p95_rad.clone(),
             })
             .collect();
         out.inputs.frequency_points = Some(points);

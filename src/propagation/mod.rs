@@ -121,6 +121,13 @@ pub struct Axes<T> {
     pub z: T,
 }
 
+impl<T> From<[T; 3]> for Axes<T> {
+    /// `[x, y, z]`.
+    fn from([x, y, z]: [T; 3]) -> Self {
+        Axes { x, y, z }
+    }
+}
+
 impl<T> Axes<T> {
     /// From a function of the axis index 0, 1, 2.
     pub fn from_fn(mut f: impl FnMut(usize) -> T) -> Self {

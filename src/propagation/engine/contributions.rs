@@ -230,18 +230,8 @@ impl Predictor {
                         &g.est.quadratic,
                         &noise_nav,
                     );
-                    let [px, py, pz] = b.position;
-                    let [ox, oy, oz] = b.orientation;
-                    c.position_error_p95_m = Some(Axes {
-                        x: px,
-                        y: py,
-                        z: pz,
-                    });
-                    c.orientation_error_p95_rad = Some(Axes {
-                        x: ox,
-                        y: oy,
-                        z: oz,
-                    });
+                    c.position_error_p95_m = Some(b.position.into());
+                    c.orientation_error_p95_rad = Some(b.orientation.into());
                 } else {
                     c.position_error_p95_m =
                         Some(Axes::from_fn(|a| p95_bound(&cd.unit_var, lin(a))));
@@ -306,8 +296,7 @@ impl Predictor {
             if let (true, 1, true, Some((eig, mu))) = (diagonal, n_leak_terms, pairs, &leak_shape) {
                 let zero = vec![0.0; p0.time_s.len()];
                 let q = position_distribution::bounds(&eig[1], [&zero, &zero, &zero], mu);
-                let [x, y, z] = q.p95;
-                c.position_error_p95_m = Some(Axes { x, y, z });
+                c.position_error_p95_m = Some(q.p95.into());
             }
             out.push(c);
         }
@@ -323,8 +312,7 @@ impl Predictor {
                 let avar = self
                     .motion_avar(g, Some(m))?
                     .expect("a motion spectrum has Allan variances");
-                let [x, y, z] = avar;
-                c.linear_acceleration_avar = Some(Axes { x, y, z });
+                c.linear_acceleration_avar = Some(avar.into());
                 out.push(c);
             }
             if omega0_var > 0.0 {
@@ -361,8 +349,6 @@ impl Predictor {
                 &g.est.quadratic,
                 nav,
             );
-            let [px, py, pz] = b.position;
-            let [ox, oy, oz] = b.orientation;
             let c = match out
                 .iter_mut()
                 .find(|c| c.kind == ContributionKind::InitialErrors)
@@ -376,16 +362,8 @@ impl Predictor {
                     out.last_mut().expect("just pushed")
                 }
             };
-            c.position_error_p95_m = Some(Axes {
-                x: px,
-                y: py,
-                z: pz,
-            });
-            c.orientation_error_p95_rad = Some(Axes {
-                x: ox,
-                y: oy,
-                z: oz,
-            });
+            c.position_error_p95_m = Some(b.position.into());
+            c.orientation_error_p95_rad = Some(b.orientation.into());
         }
         if let Some(t) = &bounds.tilt95 {
             // x, y: the tilt's linear path θ × g; z: the vertical's second-order tilt term
