@@ -228,16 +228,26 @@ fn moments(y: f64, count: usize) -> [C; MOMENTS] {
             out[n] = (out[n - 1] * n as f64 - e) / iy;
         }
     } else {
-        let mut i = C::new(0.0, 0.0);
+        // `(iy·I + e)/n` with iy·I written out (iy is imaginary) and 1/n from a table: the
+        // recurrence is a chain of dependent steps, and a division per step doubled its cost.
+        let inv = reciprocals();
+        let (mut re, mut im) = (0.0f64, 0.0f64);
         let start = 36 + (3.0 * y.abs()).ceil() as usize;
         for n in (1..=start).rev() {
-            i = (iy * i + e) / n as f64;
+            let r = inv[n];
+            (re, im) = ((e.re - y * im) * r, (e.im + y * re) * r);
             if n - 1 < MOMENTS {
-                out[n - 1] = i;
+                out[n - 1] = C::new(re, im);
             }
         }
     }
     out
+}
+
+/// `1/n` for the backward recurrence of [`moments`] (its start is at most `36 + 3·16`).
+fn reciprocals() -> &'static [f64; 90] {
+    static TABLE: std::sync::OnceLock<[f64; 90]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|n| if n == 0 { 0.0 } else { 1.0 / n as f64 }))
 }
 
 /// The non-oscillating parts `(A_n, B_n)` of `I_n(y) = A_n e^{−iy} + B_n` (forward
@@ -301,12 +311,32 @@ pub struct Transfer {
 /// modes `e^{±rv}`, `r² = −λ²`, with `F_t[e^{ρv}] = t·φ₁((ρ − iω)t)` (no singularity at
 /// resonance).
 pub fn transfer(t_s: f64, omega_rad_s: f64, lambda2: f64) -> Transfer {
+    let y = omega_rad_s * t_s;
+    transfer_with(
+        t_s,
+        omega_rad_s,
+        lambda2,
+        &moments(y, moment_count(t_s, lambda2)),
+    )
+}
+
+/// The moments [`transfer`] needs at `t_s` for `λ²`.
+fn moment_count(t_s: f64, lambda2: f64) -> usize {
+    let mu = -lambda2 * t_s * t_s;
+    if mu.abs() <= SERIES_LIMIT {
+        2 * series_terms(mu) + 2
+    } else {
+        2
+    }
+}
+
+/// [`transfer`] from the moments `m = I_n(ωt)` (at least [`moment_count`] of them): one set
+/// serves both channels at one (t, ω).
+fn transfer_with(t_s: f64, omega_rad_s: f64, lambda2: f64, m: &[C; MOMENTS]) -> Transfer {
     let t = t_s;
-    let y = omega_rad_s * t;
     let mu = -lambda2 * t * t;
     if mu.abs() <= SERIES_LIMIT {
         let terms = series_terms(mu);
-        let m = moments(y, 2 * terms + 2);
         let (mut f1, mut f3, mut fc2) = (C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0));
         let mut p = 1.0;
         for k in 0..terms {
@@ -329,7 +359,6 @@ pub fn transfer(t_s: f64, omega_rad_s: f64, lambda2: f64) -> Transfer {
     } else {
         C::new((-lambda2).sqrt(), 0.0)
     };
-    let m = moments(y, 2);
     let iw = C::new(0.0, omega_rad_s);
     let e = |rho: C| phi1((rho - iw) * t) * t;
     let (ep, em) = (e(r), e(-r));
@@ -439,11 +468,12 @@ pub const PARTS: usize = 9;
 /// `|F1|², |Fc2|², Re F1Fc2*`.
 fn kernel_values(t: f64, f_hz: f64, lh: f64, lv: f64) -> [f64; PARTS] {
     let w = 2.0 * PI * f_hz;
-    let h = transfer(t, w, lh);
+    let m = moments(w * t, moment_count(t, lh).max(moment_count(t, lv)));
+    let h = transfer_with(t, w, lh, &m);
     let v = if lv.to_bits() == lh.to_bits() {
         h
     } else {
-        transfer(t, w, lv)
+        transfer_with(t, w, lv, &m)
     };
     let re = |a: C, b: C| (a * b.conj()).re;
     [
@@ -482,6 +512,120 @@ fn kernel_averages(t: f64, f_hz: f64, lh: f64, lv: f64) -> [f64; PARTS] {
     ]
 }
 
+/// The kernels split as `K_j = S_j + Re(C_j·e^{−iωt})` (for ωt ≥ 16): with `F = A·e^{−iωt} + B`,
+/// `|F|²` has `S = |A|² + |B|²`, `C = 2AB̄`, and `Re(F_a F̄_b)` has `S = Re(A_aĀ_b + B_aB̄_b)`,
+/// `C = A_aB̄_b + A_bB̄_a`; `S` is [`kernel_averages`].
+fn kernel_split(t: f64, f_hz: f64, lh: f64, lv: f64) -> ([f64; PARTS], [C; PARTS]) {
+    let w = 2.0 * PI * f_hz;
+    let h = transfer_parts(t, w, lh);
+    let v = if lv.to_bits() == lh.to_bits() {
+        h
+    } else {
+        transfer_parts(t, w, lv)
+    };
+    let sq = |p: (C, C)| p.0.norm_sqr() + p.1.norm_sqr();
+    let re = |a: (C, C), b: (C, C)| (a.0 * b.0.conj()).re + (a.1 * b.1.conj()).re;
+    let osc = |a: (C, C), b: (C, C)| a.0 * b.1.conj() + b.0 * a.1.conj();
+    (
+        [
+            sq(h[0]),
+            sq(h[1]),
+            sq(h[2]),
+            re(h[0], h[1]),
+            re(h[0], h[2]),
+            re(h[1], h[2]),
+            sq(v[0]),
+            sq(v[2]),
+            re(v[0], v[2]),
+        ],
+        [
+            osc(h[0], h[0]),
+            osc(h[1], h[1]),
+            osc(h[2], h[2]),
+            osc(h[0], h[1]),
+            osc(h[0], h[2]),
+            osc(h[1], h[2]),
+            osc(v[0], v[0]),
+            osc(v[2], v[2]),
+            osc(v[0], v[2]),
+        ],
+    )
+}
+
+/// The rule of one piece of a term's band in [`kernels_by_component`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rule {
+    /// `[lo, 1/(2t)]`: the kernels from [`FirstHalfPeriod`].
+    First,
+    /// Half-period panels ([`crate::quad::integrate_vector`]).
+    Panels,
+    /// Filon's rule on log panels ([`crate::quad::integrate_split`]).
+    Split,
+}
+
+/// Chebyshev points (first kind) of [`FirstHalfPeriod`].
+const FIRST_NODES: usize = 20;
+
+/// The kernels on `[0, 1/(2t)]` as their interpolant on [`FIRST_NODES`] Chebyshev points:
+/// `|F_t|²` and the cross terms are entire in f and vary on the scale 1/t, so on half a
+/// period (`ωt ≤ π`) the interpolant's error is of order `(π/2)^n/(2^{n−1} n!)`, below 1e-17
+/// for n = 20 (tested to 1e-13 against the kernels). A term's integral over the first half
+/// period (log panels from 1/T, or tanh-sinh from 0) then costs 20 kernel evaluations per
+/// time, not hundreds.
+struct FirstHalfPeriod {
+    b: f64,
+    nodes: [f64; FIRST_NODES],
+    weights: [f64; FIRST_NODES],
+    values: [[f64; PARTS]; FIRST_NODES],
+}
+
+impl FirstHalfPeriod {
+    fn new(t: f64, lh: f64, lv: f64) -> Self {
+        let b = 0.5 / t;
+        let n = FIRST_NODES;
+        let theta = |k: usize| PI * (k as f64 + 0.5) / n as f64;
+        let nodes: [f64; FIRST_NODES] = std::array::from_fn(|k| 0.5 * b * (1.0 - theta(k).cos()));
+        let weights = std::array::from_fn(|k| {
+            let s = theta(k).sin();
+            if k % 2 == 0 {
+                s
+            } else {
+                -s
+            }
+        });
+        let values = std::array::from_fn(|k| kernel_values(t, nodes[k], lh, lv));
+        FirstHalfPeriod {
+            b,
+            nodes,
+            weights,
+            values,
+        }
+    }
+
+    /// The interpolant at `f_hz` ∈ [0, 1/(2t)] (barycentric form).
+    fn at(&self, f_hz: f64) -> [f64; PARTS] {
+        debug_assert!((0.0..=self.b * (1.0 + 1e-12)).contains(&f_hz));
+        let mut num = [0.0; PARTS];
+        let mut den = 0.0;
+        for k in 0..FIRST_NODES {
+            let d = f_hz - self.nodes[k];
+            if d == 0.0 {
+                return self.values[k];
+            }
+            let c = self.weights[k] / d;
+            den += c;
+            for j in 0..PARTS {
+                num[j] += c * self.values[k][j];
+            }
+        }
+        num.map(|v| v / den)
+    }
+}
+
+/// Periods of `1/t` above which [`kernels_by_component`] splits the kernels (ωt ≥ 6π > 16,
+/// where [`transfer_parts`]' forward recurrence is stable).
+const SPLIT_PERIODS: f64 = 3.0;
+
 /// The kernel integrals `∫G·K_j df` at each time (absolute, unit gains).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NavKernels {
@@ -512,42 +656,114 @@ pub(crate) fn kernels_by_component(
         .map(|t| (t, components.iter().position(|c| c == &t.component)))
         .collect();
     let n_comp = components.len();
-    // The terms that share a band share the quadrature's nodes: one kernel evaluation
-    // serves them all (each term's integral is the one it would have alone, to the bit).
-    // `predict hf-resonator --gravity`, whose thermal and read-out terms share [0, fs/2]:
-    // 0.77× the whole process's wall time of one pass a term (5 paired runs, 2026-12-20).
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for (i, (t, _)) in terms.iter().enumerate() {
-        match groups.iter_mut().find(|g| {
-            let u = terms[g[0]].0;
-            u.lo_hz.to_bits() == t.lo_hz.to_bits() && u.hi_hz.to_bits() == t.hi_hz.to_bits()
-        }) {
-            Some(g) => g.push(i),
-            None => groups.push(vec![i]),
-        }
-    }
+    // Above `split_from(t)` the transforms are `A·e^{−iωt} + B` with smooth A, B (ωt ≥ 16, and
+    // clear of the Schuler resonance's poles of A and B at f_s): a power-law term's integral
+    // there is Filon's ([`crate::quad::integrate_split`], the oscillation integrated on log
+    // panels), below it the rule of [`crate::quad`] on half periods. Other shapes (measured,
+    // read-out notches) keep that rule on their whole band.
+    let schuler_hz = if lh > 0.0 {
+        lh.sqrt() / (2.0 * PI)
+    } else {
+        0.0
+    };
+    let split_from = |t: f64| (SPLIT_PERIODS / t).max(3.0 * schuler_hz);
+    let smooth: Vec<bool> = terms
+        .iter()
+        .map(|(t, _)| matches!(t.shape(), crate::psd::Shape::PowerLaw(_)))
+        .collect();
+    // Analytic at f = 0 (a power law of non-negative integer exponent): the first half period
+    // by 16-point Gauss–Legendre, exact there, instead of tanh-sinh per part.
+    let analytic: Vec<bool> = terms
+        .iter()
+        .map(|(t, _)| match t.shape() {
+            crate::psd::Shape::PowerLaw(p) => p.exponent() >= 0.0 && p.exponent().fract() == 0.0,
+            _ => false,
+        })
+        .collect();
     let per_time: Vec<Vec<[f64; PARTS]>> = times
         .par_iter()
         .map(|&t| {
+            // Each term's band in pieces: below half a period of 1/t (the kernels from a
+            // Chebyshev interpolant, [`FirstHalfPeriod`]), half-period panels up to
+            // `split_from(t)`, then Filon's split rule. Pieces with one band and rule share
+            // the nodes (each term's integral is the one it would have alone, to the bit).
+            let half = 0.5 / t;
+            let x = split_from(t);
+            let mut pieces: Vec<(usize, f64, f64, Rule)> = Vec::new();
+            for (i, (term, _)) in terms.iter().enumerate() {
+                let (lo, hi) = (term.lo_hz, term.hi_hz);
+                let split_at = if smooth[i] && hi - lo.max(x) >= 2.0 / t {
+                    lo.max(x)
+                } else {
+                    hi
+                };
+                let first_end = half.min(split_at);
+                if lo < first_end {
+                    pieces.push((i, lo, first_end, Rule::First));
+                }
+                if lo.max(half) < split_at {
+                    pieces.push((i, lo.max(half), split_at, Rule::Panels));
+                }
+                if split_at < hi {
+                    pieces.push((i, split_at, hi, Rule::Split));
+                }
+            }
+            let mut groups: Vec<Vec<usize>> = Vec::new();
+            for (k, p) in pieces.iter().enumerate() {
+                match groups.iter_mut().find(|g| {
+                    let q = pieces[g[0]];
+                    q.1.to_bits() == p.1.to_bits()
+                        && q.2.to_bits() == p.2.to_bits()
+                        && q.3 == p.3
+                        && (p.1 > 0.0 || analytic[q.0] == analytic[p.0])
+                }) {
+                    Some(g) => g.push(k),
+                    None => groups.push(vec![k]),
+                }
+            }
+            let first = std::cell::OnceCell::new();
             let mut of_term = vec![[0.0; PARTS]; terms.len()];
             for group in &groups {
-                let band = terms[group[0]].0;
+                let (term, lo, hi, rule) = pieces[group[0]];
                 let g = |f: f64, out: &mut [f64]| {
-                    for (o, &i) in out.iter_mut().zip(group) {
-                        *o = terms[i].0.psd(f);
+                    for (o, &k) in out.iter_mut().zip(group) {
+                        *o = terms[pieces[k].0].0.psd(f);
                     }
                 };
-                let v = crate::quad::integrate_vector(
-                    &g,
-                    group.len(),
-                    band.lo_hz,
-                    band.hi_hz,
-                    1.0 / t,
-                    &|f| kernel_values(t, f, lh, lv),
-                    &|f| kernel_averages(t, f, lh, lv),
-                );
-                for (&i, v) in group.iter().zip(v) {
-                    of_term[i] = v;
+                let v = match rule {
+                    Rule::Split => crate::quad::integrate_split(&g, group.len(), lo, hi, t, &|f| {
+                        kernel_split(t, f, lh, lv)
+                    }),
+                    Rule::Panels => crate::quad::integrate_vector(
+                        &g,
+                        group.len(),
+                        lo,
+                        hi,
+                        1.0 / t,
+                        false,
+                        &|f| kernel_values(t, f, lh, lv),
+                        &|f| kernel_averages(t, f, lh, lv),
+                    ),
+                    Rule::First => {
+                        let k: &FirstHalfPeriod =
+                            first.get_or_init(|| FirstHalfPeriod::new(t, lh, lv));
+                        crate::quad::integrate_vector(
+                            &g,
+                            group.len(),
+                            lo,
+                            hi,
+                            1.0 / t,
+                            analytic[term],
+                            &|f| k.at(f),
+                            &|f| k.at(f),
+                        )
+                    }
+                };
+                for (&k, v) in group.iter().zip(v) {
+                    let o = &mut of_term[pieces[k].0];
+                    for j in 0..PARTS {
+                        o[j] += v[j];
+                    }
                 }
             }
             // [0]: the whole band; [1 + c]: component c; summed in the terms' order.
@@ -857,6 +1073,143 @@ mod tests {
                         avg[p]
                     );
                 }
+            }
+        }
+    }
+
+    /// Each part against its own scale: a square against itself, a cross term `Re(F G*)`
+    /// against `√(|F|²|G|²)`, its Cauchy–Schwarz bound.
+    fn part_scale(v: &[f64; PARTS], p: usize) -> f64 {
+        let own = [0, 1, 2, 0, 0, 1, 6, 7, 6];
+        let other = [0, 1, 2, 1, 2, 2, 6, 7, 7];
+        (v[own[p]] * v[other[p]]).abs().sqrt()
+    }
+
+    /// The split `S + Re(C·e^{−iωt})` is the kernel itself from ωt = 6π on (the Filon rule's
+    /// start), flat, Schuler (both sides of the series limit) and vertical, up to 400 periods:
+    /// relative 1e-11 of each part's scale. Both sides round: the modal form of `F_t[s₃]`
+    /// cancels up to 100× above the series limit (`SERIES_LIMIT`), in the kernel and in its
+    /// parts alike (largest seen 1.0e-12, |F₃|² at t = 900 s).
+    #[test]
+    fn split_kernels_are_the_kernels() {
+        let ws2 = STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M;
+        for &(lh, lv) in &[(0.0, 0.0), (ws2, -2.0 * ws2)] {
+            for &t in &[2.0, 150.0, 900.0, 10_000.0] {
+                // (Pointwise, far beyond a few hundred periods both sides carry the rounding of
+                // the phase ωt itself, ~ωt·1e-16; the Filon rule does not: its parts have no
+                // phase, and it reduces the panel's phase mod one cycle.)
+                for &periods in &[3.0, 3.7, 40.0, 399.0] {
+                    let f = periods / t;
+                    let k = kernel_values(t, f, lh, lv);
+                    let (sp, cp) = kernel_split(t, f, lh, lv);
+                    let e = C::from_polar(1.0, -2.0 * PI * f * t);
+                    for p in 0..PARTS {
+                        let got = sp[p] + (cp[p] * e).re;
+                        let scale = part_scale(&k, p);
+                        assert!(
+                            (got - k[p]).abs() <= 1e-11 * scale,
+                            "part {p} λ²={lh:e} t={t} {periods} periods: {got} vs {}",
+                            k[p]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The first half period's interpolant against the kernels at points between its nodes,
+    /// flat, Schuler and vertical, from 1 s to 1e5 s: within 1e-13 of each part's largest
+    /// scale on the half period (a kernel can pass near zero there: the Schuler response
+    /// after almost two periods at t = 1e4 s; relative to such a value the interpolant is only
+    /// as good as that scale allows).
+    #[test]
+    fn first_half_period_interpolant_is_the_kernels() {
+        let ws2 = STANDARD_GRAVITY_M_S2 / EARTH_RADIUS_M;
+        for &(lh, lv) in &[(0.0, 0.0), (ws2, -2.0 * ws2), (ws2, ws2)] {
+            for &t in &[1.0, 77.0, 2_000.0, 10_000.0, 1e5] {
+                let k = FirstHalfPeriod::new(t, lh, lv);
+                let f: Vec<f64> = (0..=40)
+                    .map(|i| 0.5 / t * (i as f64 / 40.0).powi(2))
+                    .collect();
+                let want: Vec<[f64; PARTS]> =
+                    f.iter().map(|&f| kernel_values(t, f, lh, lv)).collect();
+                for (&f, here) in f.iter().zip(&want) {
+                    let got = k.at(f);
+                    for p in 0..PARTS {
+                        let scale = want.iter().map(|w| part_scale(w, p)).fold(0.0, f64::max);
+                        assert!(
+                            (got[p] - here[p]).abs() <= 1e-13 * scale,
+                            "part {p} λ²=({lh:e}, {lv:e}) t={t} f={f:e}: {} vs {}",
+                            got[p],
+                            here[p]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`kernels_by_component`] (interpolated first half period, half-period panels, Filon's
+    /// split rule) against a reference that evaluates the kernels themselves everywhere with
+    /// no average: 16-point Gauss–Legendre on every half period of the band, log panels from
+    /// 1/T to the first half period. The LF model's two power laws (white from 0 and
+    /// f^−2.03 from 1/T) on Earth over its 1e4 s record. Relative 1e-9 of each part's scale
+    /// (measured: below 1e-11); the old rule's neglected oscillation beyond 400 periods was
+    /// up to 1e-6.
+    #[test]
+    fn kernels_match_a_reference_without_averages() {
+        use crate::psd::Psd;
+        let nav = Navigation::on_earth();
+        let (lh, lv) = (nav.horizontal_lambda2(), nav.vertical_lambda2());
+        let record = crate::record::Record::new(1.0, 10_000.0).unwrap();
+        let model = crate::input::load_model("lf".as_ref()).unwrap();
+        let band = model.band_limited(&record).unwrap();
+        let times = [3.0, 40.0, 700.0, 4_000.0, 9_999.0];
+        let (got, _) = kernels_by_component(&band, &times, &nav, &[]);
+        for (ti, &t) in times.iter().enumerate() {
+            let mut want = [0.0; PARTS];
+            for term in band.terms.iter().filter(|x| x.lo_hz < x.hi_hz) {
+                let (lo, hi) = (term.lo_hz, term.hi_hz);
+                let half = 0.5 / t;
+                let mut add = |a: f64, b: f64| {
+                    for p in 0..PARTS {
+                        want[p] += crate::quad::gauss_legendre(
+                            &|f| term.psd(f) * kernel_values(t, f, lh, lv)[p],
+                            a,
+                            b,
+                        );
+                    }
+                };
+                let mut a = lo;
+                if a < half {
+                    let end = half.min(hi);
+                    if a == 0.0 {
+                        add(0.0, end);
+                    } else {
+                        let n = (16.0 * (end / a).log10()).ceil().max(1.0) as usize;
+                        let r = (end / a).powf(1.0 / n as f64);
+                        for _ in 0..n {
+                            add(a, (a * r).min(end));
+                            a *= r;
+                        }
+                    }
+                    a = end;
+                }
+                let n = ((hi - a) / half).ceil() as usize;
+                let h = (hi - a) / n.max(1) as f64;
+                for i in 0..n {
+                    add(a + i as f64 * h, a + (i + 1) as f64 * h);
+                }
+            }
+            let g: [f64; PARTS] = std::array::from_fn(|p| got.parts[p][ti]);
+            for p in 0..PARTS {
+                let scale = part_scale(&want, p);
+                assert!(
+                    (g[p] - want[p]).abs() <= 1e-9 * scale,
+                    "part {p} t={t}: {} vs {}",
+                    g[p],
+                    want[p]
+                );
             }
         }
     }

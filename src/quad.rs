@@ -16,9 +16,16 @@
 //!
 //! Non-oscillating kernels use step 1 then log panels. Log panels are 8 per decade with
 //! 16-point Gauss–Legendre, exact to ~1e-12 for power laws.
+//!
+//! Kernels of the form `S(f) + Re(C(f)·e^{−i2πft})` with smooth S and C (the navigation
+//! kernels far above 1/t) have a rule without step 3's approximation, [`integrate_split`]:
+//! log panels for `g·S` and the Filon–Legendre weights ([`filon_weights`]) for `g·C`, which
+//! integrate the oscillation exactly for the degree-15 interpolant of `g·C` on each panel.
 
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
+
+use realfft::num_complex::Complex;
 
 /// Kernels `K(f)` of the spectral integrals used by the engine.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -467,16 +474,19 @@ fn integrate_with(
 /// `∫_lo^hi g_m(f)·K(f) df` for `M` spectra `g_m` (`g(f, out)` writes the M values at f) and a
 /// vector of `N` kernels sharing one oscillation period `period_hz` (`K = eval`, and
 /// `average` its mean over an oscillation): the rule of [`integrate_kernel`] — the first half
-/// period (tanh-sinh per component from 0, else log panels), half-period panels with 8-point
+/// period (from 0: 16-point Gauss–Legendre if `analytic_at_zero` — `g·K` analytic there —
+/// else tanh-sinh per component; log panels from `lo > 0`), half-period panels with 8-point
 /// Gauss–Legendre up to 400 periods, then log panels of the average. One evaluation of `eval`
 /// serves every component and every spectrum (the spectra share the band `[lo, hi]`, and so
 /// the nodes); each spectrum's result is the one it would have alone, to the bit.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_vector<const N: usize>(
     g: &dyn Fn(f64, &mut [f64]),
     m: usize,
     lo: f64,
     hi: f64,
     period_hz: f64,
+    analytic_at_zero: bool,
     eval: &dyn Fn(f64) -> [f64; N],
     average: &dyn Fn(f64) -> [f64; N],
 ) -> Vec<[f64; N]> {
@@ -522,7 +532,11 @@ pub(crate) fn integrate_vector<const N: usize>(
     let first_end = (0.5 * period_hz).min(hi);
     let mut a = lo;
     if a < first_end {
-        if a == 0.0 {
+        if a == 0.0 && analytic_at_zero {
+            // g·K analytic on [0, p/2] (K is entire in f): 16-point Gauss–Legendre is exact
+            // there to rounding.
+            rule_sum(gl16(), eval, 0.0, first_end, &mut total);
+        } else if a == 0.0 {
             // Adaptive: each spectrum and component on its own nodes.
             for (i, t) in total.iter_mut().enumerate() {
                 let one = |f: f64| {
@@ -568,6 +582,157 @@ pub(crate) fn integrate_vector<const N: usize>(
     }
     if a < hi {
         log_sum(average, a, hi, &mut total);
+    }
+    total
+}
+
+/// `j_n(κ)`, n = 0 … 15, the spherical Bessel functions: the power series for κ < 1, the
+/// forward recurrence `j_{n+1} = (2n+1)/κ·j_n − j_{n−1}` for κ > 30 (stable while n < κ),
+/// else Miller's backward recurrence from `n = 2κ + 40` normalised on the larger of the
+/// closed forms `j_0`, `j_1` (the start's error is below `j_N/y_N < 1e-18` of the result).
+pub(crate) fn spherical_bessel(kappa: f64) -> [f64; 16] {
+    let k = kappa;
+    let mut j = [0.0; 16];
+    if k < 1.0 {
+        // j_n = κⁿ/(2n+1)!! Σ_s (−κ²/2)^s / (s!·(2n+3)(2n+5)…(2n+2s+1)).
+        let mut lead = 1.0;
+        for (n, jn) in j.iter_mut().enumerate() {
+            if n > 0 {
+                lead *= k / (2 * n + 1) as f64;
+            }
+            let (mut term, mut sum) = (1.0, 1.0);
+            for s in 1..16 {
+                term *= -0.5 * k * k / (s as f64 * (2 * n + 2 * s + 1) as f64);
+                sum += term;
+            }
+            *jn = lead * sum;
+        }
+        return j;
+    }
+    let (sin, cos) = k.sin_cos();
+    let j0 = sin / k;
+    let j1 = (sin / k - cos) / k;
+    if k > 30.0 {
+        j[0] = j0;
+        j[1] = j1;
+        for n in 1..15 {
+            j[n + 1] = (2 * n + 1) as f64 / k * j[n] - j[n - 1];
+        }
+        return j;
+    }
+    let start = (2.0 * k).ceil() as usize + 40;
+    let (mut above, mut here) = (0.0, 1e-280);
+    for n in (1..=start).rev() {
+        let below = (2 * n + 1) as f64 / k * here - above;
+        above = here;
+        here = below;
+        if n - 1 < 16 {
+            j[n - 1] = here;
+        }
+    }
+    let scale = if j0.abs() >= j1.abs() {
+        j0 / j[0]
+    } else {
+        j1 / j[1]
+    };
+    j.iter_mut().for_each(|v| *v *= scale);
+    j
+}
+
+/// `T[n][i] = (2n+1)·w_i·P_n(x_i)` on the 16-point Gauss–Legendre nodes: the weights of the
+/// Legendre coefficients of the degree-15 interpolant through the nodes.
+fn filon_table() -> &'static [[f64; 16]; 16] {
+    static TABLE: OnceLock<[[f64; 16]; 16]> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let (x, w) = gl16();
+        let mut t = [[0.0; 16]; 16];
+        for i in 0..16 {
+            let (mut p0, mut p1) = (1.0, x[i]);
+            t[0][i] = w[i];
+            t[1][i] = 3.0 * w[i] * p1;
+            for n in 1..15 {
+                let p2 = ((2 * n + 1) as f64 * x[i] * p1 - n as f64 * p0) / (n + 1) as f64;
+                p0 = p1;
+                p1 = p2;
+                t[n + 1][i] = (2 * n + 3) as f64 * w[i] * p1;
+            }
+        }
+        t
+    })
+}
+
+/// The Filon–Legendre weights `Ω_i(κ)` on the 16 Gauss–Legendre nodes:
+/// `∫₋₁¹ h(x)·e^{−iκx} dx ≈ Σ_i Ω_i·h(x_i)`, exact for polynomials of degree ≤ 15 at every κ
+/// (`∫ P_n e^{−iκx} = 2(−i)ⁿ j_n(κ)`); at κ = 0 they are the Gauss–Legendre weights.
+pub(crate) fn filon_weights(kappa: f64) -> [Complex<f64>; 16] {
+    let j = spherical_bessel(kappa);
+    let t = filon_table();
+    let mut out = [Complex::new(0.0, 0.0); 16];
+    for (n, (row, &jn)) in t.iter().zip(&j).enumerate() {
+        // (−i)ⁿ
+        let phase = match n % 4 {
+            0 => Complex::new(jn, 0.0),
+            1 => Complex::new(0.0, -jn),
+            2 => Complex::new(-jn, 0.0),
+            _ => Complex::new(0.0, jn),
+        };
+        for (o, &r) in out.iter_mut().zip(row) {
+            *o += phase * r;
+        }
+    }
+    out
+}
+
+/// `∫_lo^hi g_m(f)·K_j(f) df` for `M` spectra and kernels of the form
+/// `K_j = S_j(f) + Re(C_j(f)·e^{−i2πft})` with smooth `S_j`, `C_j` (`parts(f)` returns them):
+/// log panels (8 per decade) with 16-point Gauss–Legendre for `g·S`, and the Filon–Legendre
+/// rule ([`filon_weights`]) for `g·C` against the oscillation, exact for the degree-15
+/// interpolant of `g·C` on each panel however many periods the panel spans. Requires
+/// `lo > 0`, `g` smooth on the band (a power law). The oscillating part is integrated, not
+/// neglected as beyond 400 periods in [`integrate_vector`].
+pub(crate) fn integrate_split<const N: usize>(
+    g: &dyn Fn(f64, &mut [f64]),
+    m: usize,
+    lo: f64,
+    hi: f64,
+    t_s: f64,
+    parts: &dyn Fn(f64) -> ([f64; N], [Complex<f64>; N]),
+) -> Vec<[f64; N]> {
+    let mut total = vec![[0.0; N]; m];
+    if !(lo > 0.0 && hi > lo) {
+        return total;
+    }
+    let (x, w) = gl16();
+    let n = (8.0 * (hi / lo).log10()).ceil().max(1.0) as usize;
+    let r = (hi / lo).powf(1.0 / n as f64);
+    let mut v = vec![0.0; m];
+    let mut a = lo;
+    for p in 0..n {
+        let b = if p + 1 == n { hi } else { a * r };
+        let c = 0.5 * (b - a);
+        let d = 0.5 * (a + b);
+        let omega = filon_weights(2.0 * PI * t_s * c);
+        // e^{−i2πtd}, with the phase reduced mod 1 first (t·d can be ~1e6 cycles).
+        let cycles = t_s * d;
+        let phase = Complex::from_polar(1.0, -2.0 * PI * (cycles - cycles.round()));
+        for i in 0..16 {
+            let f = c * x[i] + d;
+            g(f, &mut v);
+            if v.iter().all(|&q| q == 0.0) {
+                continue;
+            }
+            let (s, cc) = parts(f);
+            let wo = phase * omega[i];
+            for (acc, &vm) in total.iter_mut().zip(&v) {
+                if vm == 0.0 {
+                    continue;
+                }
+                for j in 0..N {
+                    acc[j] += c * vm * (w[i] * s[j] + (wo * cc[j]).re);
+                }
+            }
+        }
+        a = b;
     }
     total
 }
@@ -750,6 +915,144 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// `∫₋₁¹ h(x)e^{−iκx} dx` by brute force: 16-point Gauss–Legendre on panels of at most
+    /// 1/8 of a period (exact to ~1e-15 for the smooth h here).
+    fn brute_oscillatory(h: &dyn Fn(f64) -> f64, kappa: f64) -> Complex<f64> {
+        let panels = ((kappa * 8.0 / PI).ceil() as usize).max(16);
+        let (x, w) = gauss_legendre_rule(16);
+        let d = 2.0 / panels as f64;
+        let mut s = Complex::new(0.0, 0.0);
+        for p in 0..panels {
+            let c = -1.0 + (p as f64 + 0.5) * d;
+            for (xi, wi) in x.iter().zip(&w) {
+                let u = c + 0.5 * d * xi;
+                s += Complex::from_polar(h(u), -kappa * u) * (0.5 * d * wi);
+            }
+        }
+        s
+    }
+
+    /// `j_n(κ)` in each regime of [`spherical_bessel`] (series below 1, Miller to 30, forward
+    /// above) against the closed forms of j₀…j₃ and, for every n ≤ 15, against
+    /// `∫₋₁¹ P_n(x)e^{−iκx} dx = 2(−i)ⁿ j_n(κ)` by brute force. Tolerance: relative 1e-12 where
+    /// `|j_n|` is above 1e-3 of its envelope `1/κ`, else absolute 1e-15 (rounding of the
+    /// recurrences near a zero of j_n).
+    #[test]
+    fn spherical_bessel_matches_closed_forms_and_integrals() {
+        for &k in &[
+            0.05, 0.3, 0.999, 1.0, 1.7, 5.0, 17.3, 29.9, 30.1, 64.0, 200.0,
+        ] {
+            let j = spherical_bessel(k);
+            let (s, c) = k.sin_cos();
+            let closed = [
+                s / k,
+                s / (k * k) - c / k,
+                (3.0 / (k * k) - 1.0) * s / k - 3.0 * c / (k * k),
+                (15.0 / k.powi(3) - 6.0 / k) * s / k - (15.0 / (k * k) - 1.0) * c / k,
+            ];
+            for (n, want) in closed.iter().enumerate() {
+                let err = (j[n] - want).abs();
+                // The closed forms themselves cancel for small κ (j₃ at κ = 0.05 loses
+                // ~κ⁻⁶ of its digits): for n ≥ 2 there only the integrals below check it.
+                if k < 1.0 && n >= 2 {
+                    continue;
+                }
+                assert!(
+                    err <= 1e-12 * want.abs().max(1e-3 / k),
+                    "n={n} κ={k}: {} vs {want}",
+                    j[n]
+                );
+            }
+            for (n, &jn) in j.iter().enumerate() {
+                let p = |x: f64| {
+                    let (mut p0, mut p1) = (1.0, x);
+                    if n == 0 {
+                        return 1.0;
+                    }
+                    for m in 1..n {
+                        let p2 = ((2 * m + 1) as f64 * x * p1 - m as f64 * p0) / (m + 1) as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    p1
+                };
+                // The integral is 2(−i)ⁿ j_n.
+                let unit = match n % 4 {
+                    0 => Complex::new(1.0, 0.0),
+                    1 => Complex::new(0.0, -1.0),
+                    2 => Complex::new(-1.0, 0.0),
+                    _ => Complex::new(0.0, 1.0),
+                };
+                let want = (brute_oscillatory(&p, k) / (unit * 2.0)).re;
+                let err = (jn - want).abs();
+                assert!(
+                    err <= 1e-12 * jn.abs() + 1e-15,
+                    "n={n} κ={k}: {jn} vs brute {want}"
+                );
+            }
+        }
+    }
+
+    /// The Filon–Legendre weights integrate `xᵏ·e^{−iκx}` (k ≤ 15) exactly at every κ, from
+    /// κ = 0 (the Gauss–Legendre weights) to thousands of periods, against brute force to
+    /// 1e-13 absolute (the integrals are at most 2 in size).
+    #[test]
+    fn filon_weights_are_exact_for_polynomials() {
+        let (x, _) = gl16();
+        for &k in &[0.0, 0.4, 3.0, 29.0, 31.0, 400.0, 5000.0] {
+            let w = filon_weights(k);
+            for deg in 0..16 {
+                let h = |u: f64| u.powi(deg);
+                let got: Complex<f64> = x.iter().zip(&w).map(|(&xi, &wi)| wi * h(xi)).sum();
+                let want = brute_oscillatory(&h, k);
+                assert!(
+                    (got - want).norm() < 1e-13,
+                    "κ={k} x^{deg}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// [`integrate_split`] against half-period panels of the whole kernel, for a kernel of
+    /// the split form with smooth parts: `K = S + Re(C·e^{−i2πft})`, `S = 1/(1 + (f/f₀)²)`,
+    /// `C = (1 + 2i)·f₀/(f + f₀)`, and red, white and blue power laws over 2–4 decades at
+    /// t = 300 s. Relative 1e-11: the reference's 16-point rule on half periods is exact to
+    /// ~1e-14; the log panels' interpolation of `g·C` to ~1e-13.
+    #[test]
+    fn split_rule_matches_half_period_panels() {
+        let t = 300.0;
+        let f0 = 0.05;
+        let parts = |f: f64| -> ([f64; 1], [Complex<f64>; 1]) {
+            (
+                [1.0 / (1.0 + (f / f0).powi(2))],
+                [Complex::new(1.0, 2.0) * (f0 / (f + f0))],
+            )
+        };
+        let kernel = |f: f64| {
+            let (s, c) = parts(f);
+            s[0] + (c[0] * Complex::from_polar(1.0, -2.0 * PI * f * t)).re
+        };
+        for &alpha in &[-2.0, -0.7, 0.0, 2.0] {
+            for &(lo, hi) in &[(0.01, 0.5), (0.0123, 7.3), (0.02, 200.0)] {
+                let g = |f: f64, out: &mut [f64]| out[0] = f.powf(alpha);
+                let got = integrate_split(&g, 1, lo, hi, t, &parts)[0][0];
+                let half = 0.5 / t;
+                let n = ((hi - lo) / half).ceil() as usize;
+                let h = (hi - lo) / n as f64;
+                let want: f64 = (0..n)
+                    .map(|i| {
+                        let a = lo + i as f64 * h;
+                        gauss_legendre(&|f| f.powf(alpha) * kernel(f), a, a + h)
+                    })
+                    .sum();
+                assert!(
+                    (got / want - 1.0).abs() < 1e-11,
+                    "α={alpha} [{lo}, {hi}]: {got} vs {want}"
+                );
             }
         }
     }

@@ -371,7 +371,7 @@ impl Predictor {
         if !all_finite || !self.omega_rms(&g).is_finite() {
             return Err(overflow());
         }
-        let bounds = self.bounds(&g, true);
+        let bounds = self.bounds(&g, true, contributions);
         let contributions = if contributions {
             self.contributions(&g, &spectra, &bounds)?
         } else {
@@ -995,13 +995,15 @@ impl Predictor {
     /// ([`position_distribution`]); with them, the navigation-frame errors
     /// ([`crate::navigation::bounds`], Gaussian; no velocity) and the tilt's part of the
     /// position bound (with gravity) with the vertical's second-order terms ([`vertical`]).
-    /// (The velocity's only `with_velocity`: a trade study's summary has none.)
-    pub(crate) fn bounds(&self, g: &Gains, with_velocity: bool) -> Stage4 {
+    /// (The velocity's only `with_velocity`: a trade study's summary has none; the vertical's
+    /// second-order terms alone, for the gravity tilt's contribution, only `with_tilt_alone`.)
+    pub(crate) fn bounds(&self, g: &Gains, with_velocity: bool, with_tilt_alone: bool) -> Stage4 {
         let p0 = &self.spectra[0];
         if self.settings.navigation.is_active() {
             let nav = &self.settings.navigation;
             let (pos95, ori95, tilt95) = self.nav_gaussian(g);
             let mut position = IntegralBounds::gaussian(pos95);
+            let mut alone = Vec::new();
             earth_vertical(
                 &mut position,
                 nav,
@@ -1009,12 +1011,14 @@ impl Predictor {
                 &p0.time_s,
                 &self.tilt_sources(g),
                 &ori95,
+                with_tilt_alone.then_some(&mut alone),
             );
             return Stage4 {
                 position,
                 velocity: None,
                 ori95,
                 tilt95,
+                tilt_alone_z95: (with_tilt_alone && nav.gravity_m_s2.is_some()).then_some(alone),
             };
         }
         let ori95 =
@@ -1042,6 +1046,7 @@ impl Predictor {
             velocity,
             ori95,
             tilt95: None,
+            tilt_alone_z95: None,
         }
     }
 
@@ -1152,6 +1157,7 @@ impl Predictor {
             velocity,
             ori95,
             tilt95,
+            ..
         } = bounds;
         let mean_z = position.mean_z.clone();
         let crossover =
@@ -1499,7 +1505,7 @@ mod stage_tests {
             velocity,
             ori95: ori,
             ..
-        } = pr.bounds(&g, true);
+        } = pr.bounds(&g, true, false);
         let vel = velocity.unwrap();
         for (i, &t) in pr.spectra[0]
             .time_s

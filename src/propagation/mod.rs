@@ -1289,6 +1289,8 @@ pub(crate) struct Stage4 {
     pub(crate) velocity: Option<IntegralBounds>,
     pub(crate) ori95: Axes<Vec<f64>>,
     pub(crate) tilt95: Option<Axes<Vec<f64>>>,
+    /// With gravity, the vertical's 95 % point of its second-order terms alone.
+    pub(crate) tilt_alone_z95: Option<Vec<f64>>,
 }
 
 /// The bounds of an integral from zero of the linear-acceleration error (the position's, see
@@ -1430,7 +1432,8 @@ pub(crate) fn motion_adev_warning(settings: &Settings) -> Option<String> {
 }
 
 /// With gravity, the vertical bounds of `position` with the second-order tilt term
-/// ([`vertical`]), for the tilt bounds `ori95` of the noise sources `sources`.
+/// ([`vertical`]), for the tilt bounds `ori95` of the noise sources `sources`; with `alone`,
+/// the 95 % point of the second-order terms alone there (the gravity tilt's contribution).
 pub(crate) fn earth_vertical(
     position: &mut IntegralBounds,
     nav: &crate::navigation::Navigation,
@@ -1438,6 +1441,7 @@ pub(crate) fn earth_vertical(
     time_s: &[f64],
     sources: &[vertical::TiltSource<'_>],
     ori95: &Axes<Vec<f64>>,
+    alone: Option<&mut Vec<f64>>,
 ) {
     if nav.gravity_m_s2.is_none() {
         return;
@@ -1451,6 +1455,7 @@ pub(crate) fn earth_vertical(
         sources,
         [&ori95.x, &ori95.y],
         &tilt,
+        alone,
     );
 }
 

@@ -141,7 +141,9 @@ impl<'a> Integrals<'a> {
 /// `time_s`: `position.direct_p95.z` is X's 95 % bound, `ori95` the engine's tilt bounds,
 /// `mean_tilt` the tilt term's mean ([`crate::navigation::vertical_tilt_mean_m`]), `fs` the
 /// record's sample rate. Sets the z median and 95 % point, the time the distribution turns
-/// non-Gaussian and `position.mean_z`, Q's mean (the centripetal term's included).
+/// non-Gaussian and `position.mean_z`, Q's mean (the centripetal term's included). With
+/// `alone`, writes there the 95 % point of Q alone (X = 0), from the same eigenvalues.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn apply(
     position: &mut IntegralBounds,
     nav: &Navigation,
@@ -150,16 +152,22 @@ pub(crate) fn apply(
     sources: &[TiltSource<'_>],
     ori95: [&[f64]; 2],
     mean_tilt: &[f64],
+    alone: Option<&mut Vec<f64>>,
 ) {
     if nav.gravity() == 0.0 || time_s.is_empty() {
         return;
     }
     let ctx = Context::new(nav, fs, time_s, sources, ori95);
     let direct = &position.direct_p95.z;
-    let out: Vec<(f64, f64, f64)> = (0..time_s.len())
+    let want_alone = alone.is_some();
+    let both: Vec<((f64, f64, f64), Option<f64>)> = (0..time_s.len())
         .into_par_iter()
-        .map(|i| ctx.at(i, direct[i], mean_tilt[i]))
+        .map(|i| ctx.at_with_alone(i, direct[i], mean_tilt[i], want_alone))
         .collect();
+    if let Some(a) = alone {
+        *a = both.iter().map(|v| v.1.unwrap_or(0.0)).collect();
+    }
+    let out: Vec<(f64, f64, f64)> = both.into_iter().map(|v| v.0).collect();
     let gaussian = P95_FACTOR / MEDIAN_ABS_NORMAL;
     position.non_gaussian_from_s.z = out
         .iter()
@@ -254,17 +262,47 @@ impl Context<'_> {
     /// `(p50, p95, mean)` of the vertical at output time `i`: X's 95 % bound `direct`, the tilt
     /// term's mean `mean_tilt`.
     fn at(&self, i: usize, direct: f64, mean_tilt: f64) -> (f64, f64, f64) {
-        let nav = self.nav;
-        let g = nav.gravity();
+        self.at_with_alone(i, direct, mean_tilt, false).0
+    }
+
+    /// [`Self::at`], and with `alone` the 95 % point of the second-order terms alone (`X = 0`)
+    /// from the same eigenvalues.
+    fn at_with_alone(
+        &self,
+        i: usize,
+        direct: f64,
+        mean_tilt: f64,
+        alone: bool,
+    ) -> ((f64, f64, f64), Option<f64>) {
         let t = self.time_s[i];
         let var_x = (direct / P95_FACTOR).powi(2);
         let tilt = mean_tilt.abs();
         // A one-signed form's variance is at most 2·mean²: below these the Gaussian holds
         // (and the centripetal term is smaller still).
-        if tilt <= 1e-3 * var_x.sqrt() || t <= 0.0 {
+        let gaussian = tilt <= 1e-3 * var_x.sqrt() || t <= 0.0;
+        if gaussian && !(alone && tilt > 0.0 && t > 0.0) {
             let sd = var_x.sqrt();
-            return (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt);
+            return (
+                (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt),
+                alone.then_some(0.0),
+            );
         }
+        let (kappa, mean) = self.form(t, tilt);
+        let total = if gaussian {
+            let sd = var_x.sqrt();
+            (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt)
+        } else {
+            let (p50, p95) = abs_quantiles(var_x, &kappa);
+            (p50, p95, -mean)
+        };
+        (total, alone.then(|| abs_quantiles(0.0, &kappa).1))
+    }
+
+    /// The quadratic form's eigenvalues at t, scaled to the tilt term's mean `tilt`, and the
+    /// form's mean (the centripetal term's included).
+    fn form(&self, t: f64, tilt: f64) -> (Vec<f64>, f64) {
+        let nav = self.nav;
+        let g = nav.gravity();
         let centripetal = nav.schuler_on() && g * t * t * nav.inverse_radius() >= CENTRIPETAL_FROM;
         let (kappa, mean) = if centripetal {
             // Scaled so that the tilt term's mean is the fine grid's.
@@ -288,8 +326,7 @@ impl Context<'_> {
             };
             (c, tilt)
         };
-        let (p50, p95) = abs_quantiles(var_x, &kappa);
-        (p50, p95, -mean)
+        (kappa, mean)
     }
 
     /// The engine's tilt variance of `axis` at u.
@@ -330,14 +367,18 @@ impl Context<'_> {
         let ws = nav.horizontal_lambda2().sqrt();
         let inv_r = nav.inverse_radius();
         let s: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * dl).collect();
-        // Rows: θ at the nodes, then δv; the sub-cells before each node.
-        let resp = |tau: f64| ((ws * tau).cos(), g * (ws * tau).sin() / ws);
+        // Rows: θ at the nodes, then δv; the sub-cells before each node. The responses
+        // `cos ω_s(u − s)`, `g·sin ω_s(u − s)/ω_s` by the angle-difference formulas from the
+        // sines and cosines of ω_s·u and ω_s·s (120 evaluations instead of ~2300).
+        let (su, cu): (Vec<f64>, Vec<f64>) = u.iter().map(|&x| (ws * x).sin_cos()).unzip();
+        let (ss, cs): (Vec<f64>, Vec<f64>) = s.iter().map(|&x| (ws * x).sin_cos()).unzip();
         let mut k = DMatrix::zeros(2 * j, n);
         for i in 0..j {
-            for (c, &sc) in s.iter().enumerate().take(i * m + m / 2) {
-                let (a, b) = resp(u[i] - sc);
-                k[(i, c)] = dl * a;
-                k[(j + i, c)] = dl * b;
+            for c in 0..(i * m + m / 2).min(n) {
+                let cos = cu[i] * cs[c] + su[i] * ss[c];
+                let sin = su[i] * cs[c] - cu[i] * ss[c];
+                k[(i, c)] = dl * cos;
+                k[(j + i, c)] = dl * (g * sin / ws);
             }
         }
         // K R Kᵀ per source (R of unit c).
@@ -399,10 +440,7 @@ impl Context<'_> {
                 })
                 .collect()
         };
-        let coupled = self
-            .sources
-            .iter()
-            .any(|s| s.c[0][1] != 0.0 || s.c[1][0] != 0.0);
+        let coupled = coupled(self.sources);
         let (xx, yy) = (block(0, 0), block(1, 1));
         let (fx, fy) = (factors(&xx, 0), factors(&yy, 1));
         let scaled = |m: &DMatrix<f64>, fa: &[f64], fb: &[f64]| {
@@ -461,6 +499,16 @@ impl Context<'_> {
     }
 }
 
+/// Whether a source's C couples the x and y tilts beyond rounding: the cube's `C_xy` is 2e-16
+/// of its diagonal, and taking that for a coupling made the form one 96×96 matrix instead of
+/// two equal 48×48 ones (8× the eigenvalues' cost, for eigenvalues that differ by ~1e-16).
+fn coupled(sources: &[TiltSource<'_>]) -> bool {
+    sources.iter().any(|s| {
+        let scale = (s.c[0][0] * s.c[1][1]).abs().sqrt();
+        s.c[0][1].abs().max(s.c[1][0].abs()) > 1e-12 * scale
+    })
+}
+
 /// The positive coefficients `c_j` of `Q = −Σ c_j Z_j²` at time t without the centripetal
 /// term (D₁ and D₂ exact), before the scaling to the mean.
 fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
@@ -505,7 +553,7 @@ fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
         m
     };
     let (xx, yy) = (block(0, 0), block(1, 1));
-    let coupled = sources.iter().any(|s| s.c[0][1] != 0.0 || s.c[1][0] != 0.0);
+    let coupled = coupled(sources);
     // The diagonal scaled to the engine's tilt variance, then the weights.
     let scale = |m: &DMatrix<f64>, axis: usize| -> Vec<f64> {
         (0..j)
@@ -625,9 +673,9 @@ pub(crate) fn abs_quantiles(var: f64, kappa: &[f64]) -> (f64, f64) {
             0.0
         }
     };
-    let mut acc: Vec<f64> = (0..CELLS)
-        .map(|i| normal_sf(lo + i as f64 * h) - normal_sf(lo + (i + 1) as f64 * h))
-        .collect();
+    // (Each cell edge's value once: the masses are the differences of neighbours.)
+    let edges: Vec<f64> = (0..=CELLS).map(|i| normal_sf(lo + i as f64 * h)).collect();
+    let mut acc: Vec<f64> = edges.windows(2).map(|e| e[0] - e[1]).collect();
     // Lumping each part's cell masses at the cells' centres moves its mean by up to half a
     // cell (a narrow Gaussian part, a χ²'s first cell): `shift` adds back, part by part, the
     // exact mean of the mass on the window less the lumped one.
@@ -664,8 +712,11 @@ pub(crate) fn abs_quantiles(var: f64, kappa: &[f64]) -> (f64, f64) {
         buf.iter_mut().for_each(|v| *v = 0.0);
         // A positive law on [0, CELLS·h]; a negative one on [−CELLS·h, 0], cells reversed.
         let mut lumped = 0.0;
+        let mut upper = sf(0.0);
         for q in 0..CELLS {
-            let mass = sf(q as f64 * h) - sf((q + 1) as f64 * h);
+            let next = sf((q + 1) as f64 * h);
+            let mass = upper - next;
+            upper = next;
             let at = if k > 0.0 { q } else { CELLS - 1 - q };
             buf[at] = mass;
             lumped += mass * (q as f64 + 0.5) * h;

@@ -608,8 +608,11 @@ fn cli_gravity_flags_and_keys() {
     assert_eq!(last("position_error_tilt_p95_m", "z"), 0.0);
     // The domain per axis and the second-order mean (vertical only), and the warning.
     let d = &v["linear_analysis_valid_until_s"];
-    // z, which carries the second-order tilt term, ends with the tilt's domain.
-    assert_eq!(d["z"].as_f64(), d["x"].as_f64());
+    // z, which carries the second-order tilt term, ends with the earlier of the tilts'
+    // domains (x's and y's differ in the last digits: the cube's C_xx and C_yy do).
+    let (dx, dy) = (d["x"].as_f64().unwrap(), d["y"].as_f64().unwrap());
+    assert!((dx / dy - 1.0).abs() < 1e-12);
+    assert_eq!(d["z"].as_f64(), Some(dx.min(dy)));
     assert!(last("position_error_p95_m", "z") > last("position_error_direct_p95_m", "z"));
     assert!(last("position_error_mean_m", "z") < 0.0);
     assert_eq!(last("position_error_mean_m", "x"), 0.0);

@@ -19,8 +19,8 @@ use super::{Gains, Predictor};
 use crate::error::Result;
 use crate::propagation::ComponentData;
 use crate::propagation::{
-    earth_vertical, integrated_psd, p95_bound, position_distribution, Axes, Contribution,
-    ContributionKind, IntegralBounds, Spectra, Stage4,
+    integrated_psd, p95_bound, position_distribution, Axes, Contribution, ContributionKind,
+    Spectra, Stage4,
 };
 
 /// `v·gain` element by element.
@@ -368,18 +368,12 @@ impl Predictor {
         if let Some(t) = &bounds.tilt95 {
             // x, y: the tilt's linear path θ × g; z: the vertical's second-order tilt term
             // alone (its bounds without the linear analysis' vertical errors).
+            // (Computed in stage 4 from the total's eigenvalues.)
             let mut tilt = t.clone();
-            let n = p0.time_s.len();
-            let mut alone = IntegralBounds::gaussian(Axes::from_fn(|_| vec![0.0; n]));
-            earth_vertical(
-                &mut alone,
-                nav,
-                self.settings.record.sample_rate_hz(),
-                &p0.time_s,
-                &self.tilt_sources(g),
-                &bounds.ori95,
-            );
-            tilt.z = alone.p95.z;
+            tilt.z = bounds
+                .tilt_alone_z95
+                .clone()
+                .unwrap_or_else(|| vec![0.0; p0.time_s.len()]);
             let mut c = Contribution::new("gravity tilt", ContributionKind::GravityTilt);
             c.position_error_p95_m = Some(tilt);
             out.push(c);
