@@ -20,12 +20,18 @@ from . import _gfins
 
 __all__ = [
     "Adev",
+    "Fit",
+    "Lpsd",
     "Model",
     "Predictor",
+    "Psd",
     "Result",
     "Summary",
     "adev",
+    "fit",
+    "lpsd",
     "predict",
+    "psd",
     "simulate",
     "sweep",
     "__version__",
@@ -73,6 +79,13 @@ def _bool(v: Any, name: str) -> bool:
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     raise TypeError(f"invalid {name}: must be True or False, got {v!r}")
+
+
+def _count(v: Any, name: str) -> int:
+    n = _int(v, name)
+    if n < 0:
+        raise ValueError(f"invalid {name}: must be >= 0, got {n}")
+    return n
 
 
 def _int(v: Any, name: str) -> int:
@@ -158,6 +171,32 @@ class Model:
             lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in term.items()]
         return cls.from_toml("\n".join(lines) + "\n")
 
+    def psd(
+        self,
+        f_hz: Any,
+        sample_rate_hz: Optional[float] = None,
+        duration_s: Optional[float] = None,
+    ) -> Result:
+        """The model's one-sided PSD ((m/s²)²/Hz) at the frequencies ``f_hz`` (Hz, any
+        array-like of finite values >= 0) as predict sees it on a record: each term limited
+        to its band on ``sample_rate_hz`` and ``duration_s`` (default the model's
+        ``[record]``). Returns ``.psd`` (the total, a numpy array shaped as ``f_hz``) and
+        ``.components`` (a dict: each noise component's PSD)."""
+        record = self.record or {}
+        fs = sample_rate_hz if sample_rate_hz is not None else record.get("sample_rate_hz")
+        t = duration_s if duration_s is not None else record.get("duration_s")
+        if fs is None or t is None:
+            raise ValueError(
+                "invalid record: the model has no [record]; give sample_rate_hz and duration_s "
+                "(a term's band depends on them)"
+            )
+        f = np.asarray(f_hz, dtype=np.float64)
+        out = _gfins.model_psd(*self._args(), np.ascontiguousarray(f.ravel()), float(fs), float(t))
+        return Result(
+            psd=out["psd"].reshape(f.shape),
+            components={k: v.reshape(f.shape) for k, v in out["components"].items()},
+        )
+
     def _label(self):
         return self._text or None
 
@@ -210,14 +249,141 @@ def adev(
     allantools' ``oadev`` (tested to 1e-10). Raises ``ValueError`` with gfins' one-line
     message (a non-finite sample, a τ the record cannot hold), ``TypeError`` for an array that
     is not 1-D or not numeric. Releases the GIL."""
+    out = _gfins.adev_arrays(_series(y), float(sample_rate_hz), _floats(tau_s), float(confidence))
+    return Adev(**{k: out[k] for k in Adev._fields})
+
+
+def _series(y: Any, name: str = "y") -> np.ndarray:
+    """A 1-D real series as a contiguous float64 array (``TypeError`` otherwise)."""
     a = np.asarray(y)
     if a.ndim != 1:
-        raise TypeError(f"y must be a 1-D array, got {a.ndim} dimensions (shape {a.shape})")
+        raise TypeError(f"{name} must be a 1-D array, got {a.ndim} dimensions (shape {a.shape})")
     if not (np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_) or np.iscomplexobj(a):
-        raise TypeError(f"y must be real numbers, got dtype {a.dtype}")
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    out = _gfins.adev_arrays(a, float(sample_rate_hz), _floats(tau_s), float(confidence))
-    return Adev(**{k: out[k] for k in Adev._fields})
+        raise TypeError(f"{name} must be real numbers, got dtype {a.dtype}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+class Psd(NamedTuple):
+    """A Welch PSD (``gfins.psd``): frequencies (Hz), the one-sided PSD (the series' unit²/Hz)
+    and its square root, the ASD."""
+
+    frequency_hz: np.ndarray
+    psd: np.ndarray
+    asd: np.ndarray
+
+
+def psd(y: Any, sample_rate_hz: float, segment_s: Optional[float] = None) -> Psd:
+    """``gfins psd`` on an array: the Welch PSD of ``y`` (sampled at ``sample_rate_hz``, Hz)
+    with a Hann window on segments of ``segment_s`` seconds (default the whole series),
+    50 % overlap, one-sided. The same numbers as the command line's on the same samples.
+    Raises ``ValueError`` with gfins' one-line message, ``TypeError`` for an array that is not
+    1-D and real. Releases the GIL."""
+    seg = None if segment_s is None else float(segment_s)
+    out = _gfins.psd_arrays(_series(y), float(sample_rate_hz), seg)
+    return Psd(**{k: out[k] for k in Psd._fields})
+
+
+class Lpsd(NamedTuple):
+    """An LPSD estimate (``gfins.lpsd``), per frequency: the frequency (Hz), the one-sided PSD
+    and ASD, the standard deviation of one segment's PSD over the segments (NaN where one
+    segment is averaged), the resolution fs/L (Hz), the segment length L and the segments
+    averaged K, the window's equivalent noise bandwidth (Hz); and the overlap used."""
+
+    frequency_hz: np.ndarray
+    psd: np.ndarray
+    asd: np.ndarray
+    psd_std: np.ndarray
+    resolution_hz: np.ndarray
+    segment_len: np.ndarray
+    averages: np.ndarray
+    enbw_hz: np.ndarray
+    overlap: float
+
+
+def lpsd(
+    y: Any,
+    sample_rate_hz: float,
+    points: int = 100,
+    window: str = "hann",
+    psll_db: float = 200.0,
+    averages: int = 100,
+    overlap: Optional[float] = None,
+) -> Lpsd:
+    """``gfins psd --log-frequency POINTS`` on an array: the LPSD of Tröbs & Heinzel (2006),
+    about ``points`` log-spaced frequencies, each with its own segment length; ``window``
+    ``"hann"`` or ``"kaiser"`` (peak side-lobe level ``psll_db``, dB), ``averages`` the
+    desired number of segments per frequency, ``overlap`` in [0, 1) (default the window's
+    recommended, 0.5 for Hann). The command line's defaults and numbers. Releases the GIL."""
+    ov = None if overlap is None else float(overlap)
+    out = _gfins.lpsd_arrays(
+        _series(y), float(sample_rate_hz), _count(points, "points"), str(window),
+        float(psll_db), _count(averages, "averages"), ov,
+    )
+    return Lpsd(**{k: out[k] for k in Lpsd._fields})
+
+
+class Fit(NamedTuple):
+    """An IEEE 952 fit (``gfins.fit``): ``coefficients`` maps each term (``"white"``, …) to a
+    dict of its ``value``, 1σ ``sigma`` (for an unresolved term, the 1σ upper limit),
+    ``symbol`` (N, K, …), ``unit``, ``resolved`` and ``bootstrap_bias``; the fitted τ (s),
+    the deviations and the fit's at them, the residuals ``adev/adev_fit − 1``, χ² and its
+    degrees of freedom, the weighting and how the uncertainties were found; ``model``, the
+    fitted noise as a ``gfins.Model`` that predict takes; ``model_toml``, its file."""
+
+    coefficients: dict
+    tau_s: np.ndarray
+    adev: np.ndarray
+    adev_fit: np.ndarray
+    residual: np.ndarray
+    chi2: float
+    dof: int
+    weighting: str
+    uncertainty: str
+    model: "Model"
+    model_toml: str
+
+
+def fit(
+    y: Any = None,
+    sample_rate_hz: Optional[float] = None,
+    *,
+    tau_s: Any = None,
+    adev: Any = None,
+    edf: Any = None,
+    terms: Sequence[str] = ("white", "flicker", "random-walk"),
+    bootstrap: int = 200,
+    seed: int = 1,
+) -> Fit:
+    """``gfins fit`` on arrays: the IEEE 952 coefficients (quantization, white, flicker,
+    random-walk, rate-ramp) of a rate series ``y`` (m/s², at ``sample_rate_hz``) with 1σ
+    uncertainties from a parametric bootstrap of ``bootstrap`` replicas seeded ``seed``; or,
+    with ``tau_s`` and ``adev`` (and optionally ``edf``) instead of ``y``, of an Allan
+    deviation table (covariance uncertainties). The command line's defaults and numbers.
+    Releases the GIL."""
+    series = None if y is None else _series(y)
+    table = [None if v is None else [float(x) for x in np.atleast_1d(v)] for v in (tau_s, adev, edf)]
+    fs = None if sample_rate_hz is None else float(sample_rate_hz)
+    text, toml = _gfins.fit_json(
+        series, fs, *table, [str(t) for t in terms], _count(bootstrap, "bootstrap"), _count(seed, "seed")
+    )
+    d = json.loads(text)
+    coefficients = {
+        c["term"]: {k: c[k] for k in ("value", "sigma", "symbol", "unit", "resolved", "bootstrap_bias")}
+        for c in d["coefficients"]
+    }
+    return Fit(
+        coefficients=coefficients,
+        tau_s=np.asarray(d["tau_s"]),
+        adev=np.asarray(d["adev"]),
+        adev_fit=np.asarray(d["adev_fit"]),
+        residual=np.asarray(d["residual"]),
+        chi2=float(d["chi2"]),
+        dof=int(d["dof"]),
+        weighting=d["weighting"],
+        uncertainty=d["uncertainty"],
+        model=Model.from_toml(toml),
+        model_toml=toml,
+    )
 
 
 def predict(

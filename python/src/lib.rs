@@ -316,6 +316,238 @@ fn adev_arrays<'py>(
     Ok(out)
 }
 
+/// The series of a measured-data call, with its sample rate checked (as the CLI's).
+fn check_fs(sample_rate_hz: f64) -> gfins::Result<()> {
+    if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
+        Ok(())
+    } else {
+        Err(gfins::Error::invalid(
+            "sample_rate_hz",
+            format!("must be finite and > 0 Hz, got {sample_rate_hz}"),
+        ))
+    }
+}
+
+/// The Welch PSD (Hann window, 50 % overlap) of a series (`gfins psd`): `segment_s` the
+/// segment length in s (default the whole series). Returns `frequency_hz`, `psd` (one-sided,
+/// the series' unit²/Hz) and `asd`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (y, sample_rate_hz, segment_s))]
+fn psd_arrays<'py>(
+    py: Python<'py>,
+    y: numpy::PyReadonlyArray1<'py, f64>,
+    sample_rate_hz: f64,
+    segment_s: Option<f64>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use numpy::IntoPyArray;
+    let y = y.as_slice().map_err(err)?;
+    let (f, p) = py
+        .allow_threads(|| {
+            check_fs(sample_rate_hz)?;
+            let seg = match segment_s {
+                Some(s) if !(s.is_finite() && s > 0.0) => {
+                    return Err(gfins::Error::invalid(
+                        "segment_s",
+                        format!("must be finite and > 0 s, got {s}"),
+                    ))
+                }
+                Some(s) => (s * sample_rate_hz).round() as usize,
+                None => y.len(),
+            };
+            // The library's segment is in samples; the keyword is in seconds.
+            gfins::psd::welch(y, sample_rate_hz, seg).map_err(|e| match e {
+                gfins::Error::InvalidParameter { field, message } if field == "segment_len" => {
+                    gfins::Error::invalid(
+                        "segment_s",
+                        format!(
+                            "{message} samples ({} s at {sample_rate_hz} Hz)",
+                            seg as f64 / sample_rate_hz
+                        ),
+                    )
+                }
+                other => other,
+            })
+        })
+        .map_err(err)?;
+    let out = pyo3::types::PyDict::new(py);
+    let asd: Vec<f64> = p.iter().map(|v| v.sqrt()).collect();
+    out.set_item("frequency_hz", f.into_pyarray(py))?;
+    out.set_item("psd", p.into_pyarray(py))?;
+    out.set_item("asd", asd.into_pyarray(py))?;
+    Ok(out)
+}
+
+/// The LPSD of a series (`gfins psd --log-frequency`, Tröbs & Heinzel 2006): about `points`
+/// log-spaced frequencies, `window` hann or kaiser (`psll_db`), `averages` desired per
+/// frequency, `overlap` (default the window's). Returns `frequency_hz`, `psd`, `asd`,
+/// `psd_std` (NaN where one segment is averaged), `resolution_hz`, `segment_len`,
+/// `averages`, `enbw_hz` and `overlap`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (y, sample_rate_hz, points, window, psll_db, averages, overlap))]
+#[allow(clippy::too_many_arguments)]
+fn lpsd_arrays<'py>(
+    py: Python<'py>,
+    y: numpy::PyReadonlyArray1<'py, f64>,
+    sample_rate_hz: f64,
+    points: usize,
+    window: &str,
+    psll_db: f64,
+    averages: usize,
+    overlap: Option<f64>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use gfins::psd::lpsd::{lpsd, LpsdSettings, LpsdWindow};
+    use numpy::IntoPyArray;
+    let y = y.as_slice().map_err(err)?;
+    let window = match window {
+        "hann" => LpsdWindow::Hann,
+        "kaiser" => LpsdWindow::Kaiser { psll_db },
+        w => {
+            return Err(err(format!(
+                "invalid window: `{w}`: expected hann or kaiser"
+            )))
+        }
+    };
+    let settings = LpsdSettings {
+        frequencies: points,
+        averages,
+        min_bins: 1.0,
+        window,
+        overlap,
+    };
+    let est = py
+        .allow_threads(|| {
+            check_fs(sample_rate_hz)?;
+            lpsd(y, sample_rate_hz, &settings)
+        })
+        // The library names its settings' fields; the Python keyword for `frequencies` is
+        // `points`.
+        .map_err(|e| err(e.to_string().replace("frequencies:", "points:")))?;
+    let out = pyo3::types::PyDict::new(py);
+    let asd: Vec<f64> = est.psd.iter().map(|v| v.sqrt()).collect();
+    let std: Vec<f64> = est.psd_std.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+    let as_f64 = |v: &[usize]| -> Vec<f64> { v.iter().map(|&x| x as f64).collect() };
+    out.set_item("segment_len", as_f64(&est.segment_len).into_pyarray(py))?;
+    out.set_item("averages", as_f64(&est.averages).into_pyarray(py))?;
+    out.set_item("frequency_hz", est.frequency_hz.into_pyarray(py))?;
+    out.set_item("psd", est.psd.into_pyarray(py))?;
+    out.set_item("asd", asd.into_pyarray(py))?;
+    out.set_item("psd_std", std.into_pyarray(py))?;
+    out.set_item("resolution_hz", est.resolution_hz.into_pyarray(py))?;
+    out.set_item("enbw_hz", est.enbw_hz.into_pyarray(py))?;
+    out.set_item("overlap", est.overlap)?;
+    Ok(out)
+}
+
+/// The IEEE 952 fit (`gfins fit`) of a rate series `y` at `sample_rate_hz` (a parametric
+/// bootstrap of `bootstrap` replicas seeded `seed` for the uncertainties), or of an Allan
+/// deviation table `tau_s`, `adev` (optionally `edf`). Returns `(fit JSON, model TOML)`: the
+/// fit as `gfins fit --format json` writes its `fit`, and the model file `gfins fit -o`
+/// writes. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (y, sample_rate_hz, tau_s, adev, edf, terms, bootstrap, seed))]
+#[allow(clippy::too_many_arguments)]
+fn fit_json(
+    py: Python<'_>,
+    y: Option<numpy::PyReadonlyArray1<'_, f64>>,
+    sample_rate_hz: Option<f64>,
+    tau_s: Option<Vec<f64>>,
+    adev: Option<Vec<f64>>,
+    edf: Option<Vec<f64>>,
+    terms: Vec<String>,
+    bootstrap: usize,
+    seed: u64,
+) -> PyResult<(String, String)> {
+    use gfins::allan::fit::{fit_ieee952, fit_series, FitTerm};
+    let terms = terms
+        .iter()
+        .map(|t| FitTerm::parse(t.trim()))
+        .collect::<gfins::Result<Vec<_>>>()
+        .map_err(err)?;
+    let y = match &y {
+        Some(a) => Some(a.as_slice().map_err(err)?),
+        None => None,
+    };
+    py.allow_threads(|| {
+        if let Some(fs) = sample_rate_hz {
+            check_fs(fs)?;
+        }
+        let (fit, record, what) = match (y, &tau_s, &adev) {
+            (Some(y), None, None) => {
+                let fs = sample_rate_hz.ok_or_else(|| {
+                    gfins::Error::invalid("sample_rate_hz", "a series needs its sample rate, Hz")
+                })?;
+                let fit = fit_series(y, fs, &terms, bootstrap, seed)?;
+                (fit, Record::new(fs, y.len() as f64 / fs).ok(), "a series")
+            }
+            (None, Some(t), Some(a)) => (
+                fit_ieee952(t, a, edf.as_deref(), &terms)?,
+                None,
+                "an Allan-deviation table",
+            ),
+            _ => {
+                return Err(gfins::Error::invalid(
+                    "y",
+                    "give a series `y` (with `sample_rate_hz`) or an Allan-deviation table \
+                     (`tau_s` and `adev`), not both",
+                ))
+            }
+        };
+        let provenance = format!(
+            "Fitted by gfins.fit to the overlapping Allan deviation of {what} ({} weights, {} \
+             uncertainties); coefficients and 1-sigma uncertainties are in the comments above.",
+            fit.weighting, fit.uncertainty
+        );
+        let toml = fit.model_toml("IEEE 952 fit", &provenance, sample_rate_hz, record)?;
+        let json =
+            serde_json::to_string(&fit).map_err(|e| gfins::Error::invalid("fit", e.to_string()))?;
+        Ok((json, toml))
+    })
+    // The library's `replicas` is the keyword `bootstrap`.
+    .map_err(|e| {
+        err(e
+            .to_string()
+            .replace("invalid replicas:", "invalid bootstrap:"))
+    })
+}
+
+/// A model's PSD as predict sees it on a record (`sample_rate_hz`, `duration_s`; each term
+/// band-limited to it): the total and each component's, at the frequencies `f_hz`.
+#[pyfunction]
+#[pyo3(signature = (model, is_text, dir, f_hz, sample_rate_hz, duration_s))]
+#[allow(clippy::too_many_arguments)]
+fn model_psd<'py>(
+    py: Python<'py>,
+    model: String,
+    is_text: Option<String>,
+    dir: Option<String>,
+    f_hz: numpy::PyReadonlyArray1<'py, f64>,
+    sample_rate_hz: f64,
+    duration_s: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use gfins::psd::Psd;
+    use numpy::IntoPyArray;
+    let f = f_hz.as_slice().map_err(err)?;
+    if let Some(bad) = f.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        return Err(err(format!(
+            "invalid f_hz: every frequency must be finite and >= 0 Hz, got {bad}"
+        )));
+    }
+    let m = model_of(&model, is_text.as_deref(), dir.as_deref()).map_err(err)?;
+    let band = m
+        .band_limited(&Record::new(sample_rate_hz, duration_s).map_err(err)?)
+        .map_err(err)?;
+    let total: Vec<f64> = f.iter().map(|&x| band.psd(x)).collect();
+    let out = pyo3::types::PyDict::new(py);
+    out.set_item("psd", total.into_pyarray(py))?;
+    let comps = pyo3::types::PyDict::new(py);
+    for name in band.components() {
+        let v: Vec<f64> = f.iter().map(|&x| band.component_psd(&name, x)).collect();
+        comps.set_item(name, v.into_pyarray(py))?;
+    }
+    out.set_item("components", comps)?;
+    Ok(out)
+}
+
 /// The engine prepared once for a model (and the models an array's sensors name), a record,
 /// the leakage treatment, τ, a motion and navigation (`gfins::Predictor`); `summary` and
 /// `budget_json` then answer designs over it (the array's size and estimator, the noise scale)
@@ -552,6 +784,10 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_json, m)?)?;
     m.add_function(wrap_pyfunction!(adev_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(psd_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(lpsd_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_json, m)?)?;
+    m.add_function(wrap_pyfunction!(model_psd, m)?)?;
     m.add_class::<PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.

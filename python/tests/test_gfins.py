@@ -382,3 +382,121 @@ def test_the_contributions_add_up_to_the_total():
             np.testing.assert_allclose(s, getattr(total, a) ** 2, rtol=1e-9)
         s = sum(c.linear_acceleration_avar.__dict__[a] for c in b.contributions)
         np.testing.assert_allclose(s, b.linear_acceleration_adev.__dict__[a] ** 2, rtol=1e-9)
+
+
+def _series_file(tmp_path, y, name="y.csv"):
+    f = tmp_path / name
+    np.savetxt(f, y, fmt="%.17g")  # one number per line, every digit
+    return f
+
+
+def test_psd_and_lpsd_on_arrays_equal_the_cli(tmp_path):
+    # White plus a random walk, 8192 samples at 10 Hz; the same samples to both.
+    rng = np.random.default_rng(7)
+    y = rng.normal(size=8192) * 1e-6 + np.cumsum(rng.normal(size=8192)) * 1e-8
+    f = _series_file(tmp_path, y)
+    want = cli_json("psd", str(f), "--sample-rate-hz", "10", "--segment-s", "40")
+    got = gfins.psd(y, 10.0, segment_s=40)
+    assert isinstance(got, gfins.Psd)
+    # The same estimator on the same samples: only the text round trip (17 digits) differs.
+    np.testing.assert_array_equal(got.frequency_hz, want["frequency_hz"])
+    np.testing.assert_allclose(got.psd, want["psd"], rtol=1e-12)
+    np.testing.assert_allclose(got.asd, want["asd"], rtol=1e-12)
+    whole = gfins.psd(list(y), 10.0)  # default: one segment, the whole series
+    assert whole.frequency_hz.shape == (4097,)
+    want = cli_json("psd", str(f), "--sample-rate-hz", "10", "--log-frequency", "60",
+                    "--window", "kaiser", "--psll-db", "150", "--averages", "20")
+    got = gfins.lpsd(y, 10.0, points=60, window="kaiser", psll_db=150, averages=20)
+    assert isinstance(got, gfins.Lpsd)
+    lp = want  # the report's LPSD fields are at its top level
+    np.testing.assert_allclose(got.frequency_hz, lp["frequency_hz"], rtol=1e-12)
+    for k in ("psd", "resolution_hz", "enbw_hz", "segment_len", "averages"):
+        np.testing.assert_allclose(getattr(got, k), lp[k], rtol=1e-12, err_msg=k)
+    std = np.array([np.nan if v is None else v for v in lp["psd_std"]], dtype=float)
+    np.testing.assert_allclose(got.psd_std, std, rtol=1e-12)
+    assert got.overlap == lp["overlap"]
+    # One-sided Parseval on the Welch estimate of white noise: the PSD's integral is the
+    # variance within the estimate's scatter (8192 samples, 40 s segments: ~2 %).
+    w = rng.normal(size=8192)
+    p = gfins.psd(w, 10.0, segment_s=40)
+    df = p.frequency_hz[1] - p.frequency_hz[0]
+    assert abs(np.sum(p.psd) * df / np.var(w) - 1) < 0.05
+
+
+def test_fit_on_arrays_equals_the_cli(tmp_path):
+    rng = np.random.default_rng(11)
+    y = rng.normal(size=20_000) * 3e-6 + np.cumsum(rng.normal(size=20_000)) * 2e-9
+    f = _series_file(tmp_path, y)
+    model = tmp_path / "fit.toml"
+    want = cli_json("fit", str(f), "--sample-rate-hz", "10", "--bootstrap", "30", "--seed", "5",
+                    "--terms", "white,random-walk", "-o", str(model))
+    got = gfins.fit(y, 10.0, terms=["white", "random-walk"], bootstrap=30, seed=5)
+    assert isinstance(got, gfins.Fit)
+    for c in want["coefficients"]:
+        mine = got.coefficients[c["term"]]
+        for k in ("value", "sigma", "bootstrap_bias"):
+            assert mine[k] == pytest.approx(c[k], rel=1e-12, abs=1e-300), (c["term"], k)
+        assert mine["resolved"] == c["resolved"] and mine["symbol"] == c["symbol"]
+    np.testing.assert_allclose(got.adev_fit, want["adev_fit"], rtol=1e-12)
+    assert got.chi2 == pytest.approx(want["chi2"], rel=1e-12)
+    # The fitted model is the CLI's model file: the same PSD on the same record.
+    fr = np.logspace(-3, np.log10(5.0), 40)
+    np.testing.assert_allclose(got.model.psd(fr).psd, gfins.Model(str(model)).psd(fr).psd,
+                               rtol=1e-12)
+    # White samples of standard deviation σ at fs have σ_A(τ) = σ/√(fs·τ): N = σ/√fs (the
+    # bootstrap's 1σ is ~1 % here; 5 % leaves room for the random walk's share).
+    assert got.coefficients["white"]["value"] == pytest.approx(3e-6 / np.sqrt(10), rel=0.05)
+    # From an Allan-deviation table, as `gfins fit --from-adev`.
+    a = gfins.adev(y, 10.0)
+    table = tmp_path / "adev.csv"
+    with open(table, "w") as fh:
+        fh.write("tau_s,adev,edf\n")
+        for t, d, e in zip(a.tau_s, a.adev, a.edf):
+            fh.write(f"{float(t)!r},{float(d)!r},{float(e)!r}\n")
+    want = cli_json("fit", "--from-adev", str(table), "--terms", "white,random-walk")
+    got = gfins.fit(tau_s=a.tau_s, adev=a.adev, edf=a.edf, terms=["white", "random-walk"])
+    for c in want["coefficients"]:
+        assert got.coefficients[c["term"]]["value"] == pytest.approx(c["value"], rel=1e-12)
+        assert got.coefficients[c["term"]]["sigma"] == pytest.approx(c["sigma"], rel=1e-12)
+    assert got.uncertainty == want["uncertainty"] == "covariance"
+
+
+def test_model_psd_is_predicts_accelerometer_spectrum():
+    want = cli_json("predict", "lf")
+    f = np.array(want["frequency_hz"])
+    got = gfins.Model("lf").psd(f)
+    np.testing.assert_allclose(np.sqrt(got.psd), want["accelerometer_asd"], rtol=1e-12)
+    total = sum(got.components.values())
+    np.testing.assert_allclose(total, got.psd, rtol=1e-12)
+    # The band: LF's record is 1 Hz, so nothing above 0.5 Hz; shapes follow f_hz.
+    two = gfins.Model("lf").psd([[0.1, 0.6], [0.2, 0.3]])
+    assert two.psd.shape == (2, 2) and two.psd[0, 1] == 0.0
+    with pytest.raises(ValueError, match="f_hz"):
+        gfins.Model("lf").psd([np.nan])
+    with pytest.raises(ValueError, match="sample_rate_hz and duration_s"):
+        gfins.Model.from_terms("w", [{"kind": "power_law", "asd_at_1hz": 1e-6,
+                                      "exponent": 0.0}]).psd([1.0])
+
+
+def test_analysis_errors_are_the_libraries_messages():
+    y = np.ones(100)
+    with pytest.raises(ValueError, match="invalid segment_s: must be between 2"):
+        gfins.psd(y, 1.0, segment_s=1000)
+    with pytest.raises(ValueError, match="invalid segment_s: must be finite"):
+        gfins.psd(y, 1.0, segment_s=-1)
+    with pytest.raises(ValueError, match="invalid points"):
+        gfins.lpsd(y, 1.0, points=1)
+    with pytest.raises(ValueError, match="invalid window"):
+        gfins.lpsd(y, 1.0, window="boxcar")
+    with pytest.raises(ValueError, match="invalid averages: must be >= 0"):
+        gfins.lpsd(y, 1.0, averages=-3)
+    with pytest.raises(ValueError, match="sample_rate_hz"):
+        gfins.fit(np.random.default_rng(1).normal(size=1000))
+    with pytest.raises(ValueError, match="unknown term `bogus`"):
+        gfins.fit(np.ones(1000), 1.0, terms=["bogus"])
+    with pytest.raises(ValueError, match="not both"):
+        gfins.fit(np.ones(1000), 1.0, tau_s=[1.0], adev=[1.0])
+    with pytest.raises(ValueError, match="invalid bootstrap: a bootstrap needs at least 10"):
+        gfins.fit(np.random.default_rng(1).normal(size=1000), 1.0, bootstrap=5)
+    with pytest.raises(TypeError, match="1-D"):
+        gfins.psd(np.ones((3, 3)), 1.0)
