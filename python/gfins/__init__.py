@@ -20,6 +20,7 @@ from . import _gfins
 
 __all__ = [
     "Adev",
+    "Budget",
     "Fit",
     "Lpsd",
     "Model",
@@ -44,7 +45,26 @@ class Result(SimpleNamespace):
     ``{"x", "y", "z"}`` objects are ``Result``s with those attributes."""
 
     def keys(self):
-        return list(vars(self))
+        return [k for k in vars(self) if not k.startswith("_")]
+
+
+class Budget(Result):
+    """``gfins.predict``'s result (and ``Predictor.budget``'s): the keys of ``gfins predict
+    --format json`` as attributes, and the IMU noise files of the estimation stacks."""
+
+    def to_kalibr(self, stack: str = "kalibr", fit: str = "bound", inflate: float = 1.0) -> str:
+        """The file ``gfins predict --format STACK`` writes for this budget: Kalibr's
+        ``imu.yaml`` (``stack="kalibr"``), VINS-Fusion's IMU block (``"vins"``) or OpenVINS'
+        ``imu.yaml`` (``"openvins"``); ``fit`` the rule choosing each sensor's white density
+        and random walk (``"bound"``: the smallest pair on or above the predicted deviation at
+        every τ; ``"least-squares"``), ``inflate`` a factor (1 to 1e6) on every density."""
+        return _gfins.imu_yaml(self._json, str(stack), str(fit), float(inflate))
+
+
+def _budget(text: str) -> Budget:
+    b = Budget(**{k: _wrap(x) for k, x in json.loads(text).items()})
+    b._json = text  # the engine's numbers as written, for the exports
+    return b
 
 
 def _wrap(v: Any) -> Any:
@@ -402,14 +422,15 @@ def predict(
     initial_angular_velocity_error_rad_s: float = 0.0,
     initial_tilt_error_rad: float = 0.0,
     frequency_points: Union[int, str] = "auto",
-) -> Result:
+) -> Budget:
     """``gfins predict``: the noise budget of a model on an array (default: the paper's cube
     of half-size 0.25 m) over a record (default: the model's ``[record]``). ``gravity_m_s2``
     (e.g. 9.80665) navigates on Earth, with the Schuler loop unless ``schuler=False``; the
     initial errors are standard deviations drawn per realization (the CLI's flags).
     ``frequency_points`` is the CLI's ``--frequency-points``: ``"auto"`` (every bin up to
     65 536 bins, 4096 log-spaced bands above), ``"all"`` or a number of bands; the spectra
-    are refused beyond the CLI's 2 GiB of JSON."""
+    are refused beyond the CLI's 2 GiB of JSON. The result is a ``Budget``: its
+    ``to_kalibr()`` writes the estimation stacks' IMU noise files."""
     m = _model(model)
     text = _gfins.predict_json(
         *m._args(),
@@ -430,7 +451,7 @@ def predict(
         if not isinstance(frequency_points, str)
         else frequency_points,
     )
-    return _wrap(json.loads(text))
+    return _budget(text)
 
 
 class Summary(NamedTuple):
@@ -522,7 +543,7 @@ class Predictor:
         estimator: Optional[str] = None,
         noise_scale: float = 1.0,
         frequency_points: Union[int, str] = "auto",
-    ) -> Result:
+    ) -> Budget:
         """The design's full budget, as ``predict`` returns it."""
         text = self._engine.budget_json(
             None if half_size_m is None else float(half_size_m),
@@ -532,7 +553,7 @@ class Predictor:
             if not isinstance(frequency_points, str)
             else frequency_points,
         )
-        return _wrap(json.loads(text))
+        return _budget(text)
 
 
 def simulate(

@@ -548,6 +548,44 @@ fn model_psd<'py>(
     Ok(out)
 }
 
+/// The IMU noise file of a budget (`gfins predict --format kalibr|vins|openvins`): `budget`
+/// the JSON `gfins predict --format json` writes (and `gfins.predict` keeps), `stack` kalibr,
+/// vins or openvins, `fit` bound or least-squares (`--kalibr-fit`), `inflate` the density
+/// factor (`--kalibr-inflate`).
+#[pyfunction]
+#[pyo3(signature = (budget, stack, fit, inflate))]
+fn imu_yaml(
+    py: Python<'_>,
+    budget: String,
+    stack: String,
+    fit: String,
+    inflate: f64,
+) -> PyResult<String> {
+    use gfins::output::kalibr::{ImuExport, ImuFit, ImuStack};
+    py.allow_threads(|| {
+        let stack = match stack.as_str() {
+            "kalibr" => ImuStack::Kalibr,
+            "vins" => ImuStack::Vins,
+            "openvins" => ImuStack::OpenVins,
+            other => {
+                return Err(gfins::Error::invalid(
+                    "stack",
+                    format!("unknown stack `{other}`: expected kalibr, vins or openvins"),
+                ))
+            }
+        };
+        let fit: ImuFit = fit
+            .parse()
+            .map_err(|m: String| gfins::Error::invalid("fit", m))?;
+        let opts = ImuExport { fit, inflate };
+        opts.validate()?;
+        let b: gfins::NoiseBudget = serde_json::from_str(&budget)
+            .map_err(|e| gfins::Error::invalid("budget", e.to_string()))?;
+        gfins::output::kalibr::imu_yaml(&b, stack, &opts)
+    })
+    .map_err(err)
+}
+
 /// The engine prepared once for a model (and the models an array's sensors name), a record,
 /// the leakage treatment, τ, a motion and navigation (`gfins::Predictor`); `summary` and
 /// `budget_json` then answer designs over it (the array's size and estimator, the noise scale)
@@ -788,6 +826,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lpsd_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(fit_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_psd, m)?)?;
+    m.add_function(wrap_pyfunction!(imu_yaml, m)?)?;
     m.add_class::<PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.

@@ -500,3 +500,33 @@ def test_analysis_errors_are_the_libraries_messages():
         gfins.fit(np.random.default_rng(1).normal(size=1000), 1.0, bootstrap=5)
     with pytest.raises(TypeError, match="1-D"):
         gfins.psd(np.ones((3, 3)), 1.0)
+
+
+@pytest.mark.parametrize("stack", ["kalibr", "vins", "openvins"])
+def test_budget_to_kalibr_is_the_clis_file(stack):
+    # The same budget's file as `gfins predict --format STACK`, to the byte; Kalibr's is read
+    # with its consumer's parser (PyYAML) and holds the four densities.
+    b = gfins.predict("hf", array="tetra12")
+    assert isinstance(b, gfins.Budget) and "_json" not in b.keys()
+    for fit, inflate in (("bound", 1.0), ("least-squares", 3.0)):
+        got = b.to_kalibr(stack, fit=fit, inflate=inflate)
+        args = ["predict", "hf", "--array", "tetra12", "--format", stack, "--kalibr-fit", fit]
+        if inflate != 1.0:
+            args += ["--kalibr-inflate", "3"]
+        r = cli(*args)
+        assert r.returncode == 0, r.stderr
+        assert got == r.stdout, (stack, fit)
+    if stack == "kalibr":
+        yaml = pytest.importorskip("yaml")
+        d = yaml.safe_load(b.to_kalibr())
+        for k in ("accelerometer_noise_density", "accelerometer_random_walk",
+                  "gyroscope_noise_density", "gyroscope_random_walk"):
+            assert d[k] > 0
+    p = gfins.Predictor("hf", array="tetra12")
+    assert p.budget().to_kalibr(stack) == b.to_kalibr(stack)
+    with pytest.raises(ValueError, match="invalid inflate"):
+        b.to_kalibr(stack, inflate=0.5)
+    with pytest.raises(ValueError, match="unknown fit `median`"):
+        b.to_kalibr(stack, fit="median")
+    with pytest.raises(ValueError, match="unknown stack"):
+        b.to_kalibr("ros")
