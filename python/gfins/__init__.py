@@ -35,6 +35,7 @@ __all__ = [
     "psd",
     "simulate",
     "sweep",
+    "tolerance",
     "__version__",
 ]
 __version__ = _gfins.__version__
@@ -586,6 +587,56 @@ def simulate(
         _floats(tau_s),
         _int(runs, "runs"),
         _int(seed, "seed"),
+        None if motion is None else os.fspath(motion),
+        None if gravity_m_s2 is None else float(gravity_m_s2),
+        _schuler(schuler, gravity_m_s2),
+        float(initial_angular_velocity_error_rad_s),
+        float(initial_tilt_error_rad),
+    )
+    return _wrap(json.loads(text))
+
+
+def tolerance(
+    model: Union[str, os.PathLike, Model],
+    array: Optional[str] = None,
+    half_size_m: Optional[float] = None,
+    sample_rate_hz: Optional[float] = None,
+    duration_s: Optional[float] = None,
+    tau_s: Optional[Sequence[float]] = None,
+    misalignment_rad: float = 0.0,
+    misplacement_m: float = 0.0,
+    scale_factor_ppm: float = 0.0,
+    draws: int = 1000,
+    seed: int = 1,
+    estimator: Optional[str] = None,
+    noise_scale: float = 1.0,
+    motion: Optional[str] = None,
+    gravity_m_s2: Optional[float] = None,
+    schuler: bool = True,
+    initial_angular_velocity_error_rad_s: float = 0.0,
+    initial_tilt_error_rad: float = 0.0,
+) -> Result:
+    """``gfins tolerance``: the systematic errors of mounting tolerances — each sensor
+    misaligned by ``misalignment_rad`` (rad, 1σ per axis), misplaced by ``misplacement_m``
+    (m), its scale factor off by ``scale_factor_ppm`` (ppm) — against the noise, first order
+    and in exact geometry, over ``draws`` seeded draws; at rest on Earth (``gravity_m_s2``,
+    e.g. 9.80665) or under ``motion`` (a motion file). The keys of ``gfins tolerance --format
+    json``; the same numbers for the same seed."""
+    m = _model(model)
+    text = _gfins.tolerance_json(
+        *m._args(),
+        None if array is None else os.fspath(array),
+        None if half_size_m is None else float(half_size_m),
+        estimator,
+        float(noise_scale),
+        None if sample_rate_hz is None else float(sample_rate_hz),
+        None if duration_s is None else float(duration_s),
+        _floats(tau_s),
+        float(misalignment_rad),
+        float(misplacement_m),
+        float(scale_factor_ppm),
+        _count(draws, "draws"),
+        _count(seed, "seed"),
         None if motion is None else os.fspath(motion),
         None if gravity_m_s2 is None else float(gravity_m_s2),
         _schuler(schuler, gravity_m_s2),

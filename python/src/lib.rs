@@ -586,6 +586,77 @@ fn imu_yaml(
     .map_err(err)
 }
 
+/// `tolerance` as JSON (`gfins tolerance --format json`): the systematic errors of the mounting
+/// tolerances (misalignment, misplacement, scale factor; `draws` seeded draws) against the
+/// noise, at rest on Earth or under a motion. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, misalignment_rad, misplacement_m, scale_factor_ppm, draws, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
+#[allow(clippy::too_many_arguments)]
+fn tolerance_json(
+    py: Python<'_>,
+    model: String,
+    model_text_name: Option<String>,
+    model_dir: Option<String>,
+    array: Option<String>,
+    half_size_m: Option<f64>,
+    estimator: Option<String>,
+    noise_scale: f64,
+    sample_rate_hz: Option<f64>,
+    duration_s: Option<f64>,
+    tau_s: Option<Vec<f64>>,
+    misalignment_rad: f64,
+    misplacement_m: f64,
+    scale_factor_ppm: f64,
+    draws: usize,
+    seed: u64,
+    motion: Option<String>,
+    gravity_m_s2: Option<f64>,
+    schuler: bool,
+    initial_angular_velocity_error_rad_s: f64,
+    initial_tilt_error_rad: f64,
+) -> PyResult<String> {
+    py.allow_threads(|| -> gfins::Result<String> {
+        let (array_v, models, record) = design(
+            &model,
+            model_text_name.as_deref(),
+            model_dir.as_deref(),
+            array.as_deref(),
+            half_size_m,
+            estimator.as_deref(),
+            noise_scale,
+            sample_rate_hz,
+            duration_s,
+        )?;
+        let mut s = gfins::tolerance::ToleranceSettings::new(
+            record,
+            gfins::tolerance::Tolerances {
+                misalignment_rad,
+                misplacement_m,
+                scale_factor_ppm,
+            },
+        );
+        s.navigation = navigation(
+            gravity_m_s2,
+            schuler,
+            initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad,
+        )?;
+        s.motion = motion
+            .as_ref()
+            .map(|m| load_motion(Path::new(m)))
+            .transpose()?;
+        s.draws = draws;
+        s.seed = seed;
+        s.tau_s = tau_s;
+        let mut report = gfins::tolerance::tolerance(&models, &array_v, &s)?;
+        report.inputs.model_file = model_file(&model, model_text_name.as_deref());
+        report.inputs.array_file = array.clone();
+        report.inputs.motion_file = motion;
+        gfins::output::export::render(&report, gfins::output::Format::Json)
+    })
+    .map_err(err)
+}
+
 /// The engine prepared once for a model (and the models an array's sensors name), a record,
 /// the leakage treatment, τ, a motion and navigation (`gfins::Predictor`); `summary` and
 /// `budget_json` then answer designs over it (the array's size and estimator, the noise scale)
@@ -827,6 +898,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_psd, m)?)?;
     m.add_function(wrap_pyfunction!(imu_yaml, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance_json, m)?)?;
     m.add_class::<PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.

@@ -530,3 +530,19 @@ def test_budget_to_kalibr_is_the_clis_file(stack):
         b.to_kalibr(stack, fit="median")
     with pytest.raises(ValueError, match="unknown stack"):
         b.to_kalibr("ros")
+
+
+def test_tolerance_equals_the_cli_for_the_same_seed():
+    # HF on Earth, 200 s, all three tolerances, 60 draws: every key of the CLI's JSON.
+    args = ["tolerance", "hf", "--gravity", "--duration-s", "200", "--misalignment-rad", "1e-4",
+            "--misplacement-m", "1e-4", "--scale-factor-ppm", "100", "--draws", "60",
+            "--seed", "3", "--tau-s", "1,10"]
+    want = cli_json(*args)
+    got = gfins.tolerance("hf", duration_s=200, misalignment_rad=1e-4, misplacement_m=1e-4,
+                          scale_factor_ppm=100, draws=60, seed=3, tau_s=[1, 10],
+                          gravity_m_s2=9.80665)
+    same(got, want, tol=0.0)
+    with pytest.raises(ValueError, match="tolerances"):
+        gfins.tolerance("hf", gravity_m_s2=9.80665)
+    with pytest.raises(ValueError, match="invalid draws: must be >= 0"):
+        gfins.tolerance("hf", draws=-1, misalignment_rad=1e-4, gravity_m_s2=9.80665)
