@@ -546,3 +546,27 @@ def test_tolerance_equals_the_cli_for_the_same_seed():
         gfins.tolerance("hf", gravity_m_s2=9.80665)
     with pytest.raises(ValueError, match="invalid draws: must be >= 0"):
         gfins.tolerance("hf", draws=-1, misalignment_rad=1e-4, gravity_m_s2=9.80665)
+
+
+def test_the_package_is_typed_and_the_stub_matches_the_native_module():
+    # `py.typed` and `_gfins.pyi` are installed with the package; every function and class
+    # of the native module has a stub, every stub's parameters are the function's own
+    # (PyO3 records them in `__text_signature__`), and no stub names a function that is gone.
+    import ast
+    import inspect
+
+    pkg = Path(gfins.__file__).parent
+    assert (pkg / "py.typed").exists()
+    tree = ast.parse((pkg / "_gfins.pyi").read_text())
+    stubs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    native = {n for n in dir(gfins._gfins) if not n.startswith("_") and n != "bundled_models"}
+    assert native == set(stubs), native ^ set(stubs)
+    for name, node in stubs.items():
+        if isinstance(node, ast.FunctionDef):
+            want = list(inspect.signature(getattr(gfins._gfins, name)).parameters)
+            assert [a.arg for a in node.args.args] == want, name
+    cls = stubs["Predictor"]
+    methods = {m.name: m for m in cls.body if isinstance(m, ast.FunctionDef)}
+    for name in ("summary", "budget_json"):
+        want = list(inspect.signature(getattr(gfins._gfins.Predictor, name)).parameters)
+        assert [a.arg for a in methods[name].args.args] == want, name
