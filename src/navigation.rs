@@ -916,7 +916,20 @@ pub fn vertical_tilt_mean_m(
         .map(|(x, y)| (x * x + y * y) / crate::stats::P95_FACTOR.powi(2))
         .collect();
     let (t0, t_end) = (time_s[0], time_s[time_s.len() - 1]);
-    let var_at = |u: f64| tilt_variance_at(time_s, &var, u);
+    // The grid only rises: the interval of each node by a cursor, and each interval's
+    // exponent once (the values of `tilt_variance_at`, to the bit, at a fraction of its cost).
+    let exponents: Vec<f64> = (0..time_s.len().saturating_sub(1))
+        .map(|i| log_log_exponent(time_s, &var, i, i + 1))
+        .collect();
+    let cursor = std::cell::Cell::new(0usize);
+    let var_at = |u: f64| {
+        let mut j = cursor.get();
+        while j < time_s.len() && time_s[j] < u {
+            j += 1;
+        }
+        cursor.set(j);
+        tilt_variance_in(time_s, &var, u, j, Some(&exponents))
+    };
     let kappa2 = -nav.vertical_lambda2();
     let start = t0 / 64.0;
     let ratio = (t_end / start).powf(1.0 / STEPS as f64);
@@ -957,6 +970,25 @@ pub fn vertical_tilt_mean_m(
 /// power law below the first (the tilt of white angular acceleration), the last two's power
 /// law beyond the last.
 pub(crate) fn tilt_variance_at(time_s: &[f64], var: &[f64], u: f64) -> f64 {
+    let j = time_s.partition_point(|&t| t < u);
+    tilt_variance_in(time_s, var, u, j, None)
+}
+
+/// The log-log exponent between the tabulated points `i0 < i1` (clamped to ±8).
+fn log_log_exponent(time_s: &[f64], var: &[f64], i0: usize, i1: usize) -> f64 {
+    let (ta, tb, va, vb) = (time_s[i0], time_s[i1], var[i0], var[i1]);
+    ((vb / va).ln() / (tb / ta).ln()).clamp(-8.0, 8.0)
+}
+
+/// [`tilt_variance_at`] with `j` the number of times below `u`, and optionally each
+/// interval's exponent ([`log_log_exponent`] of `(i, i + 1)`) computed beforehand.
+fn tilt_variance_in(
+    time_s: &[f64],
+    var: &[f64],
+    u: f64,
+    j: usize,
+    exponents: Option<&[f64]>,
+) -> f64 {
     if time_s.is_empty() {
         return 0.0;
     }
@@ -965,7 +997,6 @@ pub(crate) fn tilt_variance_at(time_s: &[f64], var: &[f64], u: f64) -> f64 {
         let flat = var.len() > 1 && var[0] > 0.0 && (var[1] / var[0] - 1.0).abs() < 1e-9;
         return if flat { var[0] } else { 0.0 };
     }
-    let j = time_s.partition_point(|&t| t < u);
     let (i0, i1) = match j {
         0 => (0, 1.min(time_s.len() - 1)),
         j if j >= time_s.len() => (time_s.len() - 2.min(time_s.len() - 1), time_s.len() - 1),
@@ -975,7 +1006,10 @@ pub(crate) fn tilt_variance_at(time_s: &[f64], var: &[f64], u: f64) -> f64 {
     if i0 == i1 || va <= 0.0 || vb <= 0.0 || tb <= ta {
         return if va > 0.0 { va * (u / ta).powi(3) } else { 0.0 };
     }
-    let p = ((vb / va).ln() / (tb / ta).ln()).clamp(-8.0, 8.0);
+    let p = match exponents {
+        Some(e) => e[i0],
+        None => log_log_exponent(time_s, var, i0, i1),
+    };
     va * (u / ta).powf(p)
 }
 

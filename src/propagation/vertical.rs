@@ -207,14 +207,44 @@ pub(crate) fn first_crossing(
         v
     };
     let n = time_s.len();
-    if n == 0 || p95(n - 1) < level {
+    if n == 0 {
         return None;
     }
-    // The first index at or above the level.
-    let (mut lo, mut hi) = (0usize, n - 1);
-    if p95(0) >= level {
-        return Some(time_s[0]);
-    }
+    // The first index at or above the level. The search starts where a cheap estimate of the
+    // 95 % point crosses it — X's bound and three times the tilt term's mean (a χ²₂'s 95 %
+    // point is ln 20 ≈ 3 of its mean) — and gallops from there to a bracket `p95(lo) < level
+    // ≤ p95(hi)`: the point grows with time, so the bracket is the one a bisection over all
+    // the times finds, and two exact evaluations suffice when the estimate is within a step
+    // (the LF sweep on Earth: 2–3 a design against 9).
+    let est = |i: usize| direct_z[i].hypot(3.0 * mean_tilt[i].abs());
+    let guess = (0..n).find(|&i| est(i) >= level).unwrap_or(n - 1);
+    let (mut lo, mut hi) = if p95(guess) >= level {
+        let (mut hi, mut step) = (guess, 1);
+        loop {
+            if hi == 0 {
+                return Some(time_s[0]);
+            }
+            let j = hi.saturating_sub(step);
+            if p95(j) < level {
+                break (j, hi);
+            }
+            hi = j;
+            step *= 2;
+        }
+    } else {
+        let (mut lo, mut step) = (guess, 1);
+        loop {
+            if lo == n - 1 {
+                return None;
+            }
+            let j = (lo + step).min(n - 1);
+            if p95(j) >= level {
+                break (lo, j);
+            }
+            lo = j;
+            step *= 2;
+        }
+    };
     while hi - lo > 1 {
         let mid = (lo + hi) / 2;
         if p95(mid) >= level {
@@ -233,7 +263,9 @@ struct Context<'a> {
     nav: &'a Navigation,
     fs: f64,
     sources: &'a [TiltSource<'a>],
-    integrals: Vec<Integrals<'a>>,
+    /// D₁ and D₂ per source, for the flat path (built on its first use: the Schuler path
+    /// reads the structure function itself, and a sweep's summary visits a few times only).
+    integrals: std::sync::OnceLock<Vec<Integrals<'a>>>,
     time_s: &'a [f64],
     /// The engine's tilt variances at the output times (x, y).
     tilt_var: [Vec<f64>; 2],
@@ -251,7 +283,7 @@ impl<'a> Context<'a> {
             nav,
             fs,
             sources,
-            integrals: sources.iter().map(|s| Integrals::new(s.d, fs)).collect(),
+            integrals: std::sync::OnceLock::new(),
             time_s,
             tilt_var: ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect()),
         }
@@ -512,7 +544,13 @@ fn coupled(sources: &[TiltSource<'_>]) -> bool {
 /// The positive coefficients `c_j` of `Q = −Σ c_j Z_j²` at time t without the centripetal
 /// term (D₁ and D₂ exact), before the scaling to the mean.
 fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
-    let (nav, sources, integrals) = (ctx.nav, ctx.sources, &ctx.integrals);
+    let (nav, sources) = (ctx.nav, ctx.sources);
+    let integrals = ctx.integrals.get_or_init(|| {
+        sources
+            .iter()
+            .map(|s| Integrals::new(s.d, ctx.fs))
+            .collect()
+    });
     let j = NODES;
     let h = t / j as f64;
     let (u, w) = ctx.nodes(t);
