@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 from types import SimpleNamespace
-from typing import Any, Iterable, Mapping, NamedTuple, Optional, Sequence, Union
+from typing import Any, Iterable, List, Mapping, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 
@@ -27,7 +27,9 @@ __all__ = [
     "Predictor",
     "Psd",
     "Result",
+    "Simulation",
     "Summary",
+    "SweepTable",
     "adev",
     "fit",
     "lpsd",
@@ -60,6 +62,22 @@ class Budget(Result):
         and random walk (``"bound"``: the smallest pair on or above the predicted deviation at
         every τ; ``"least-squares"``), ``inflate`` a factor (1 to 1e6) on every density."""
         return _gfins.imu_yaml(self._json, str(stack), str(fit), float(inflate))
+
+    def to_xarray(self):
+        """The budget as an xarray Dataset: per-axis spectra over ``(axis, frequency_hz)``,
+        Allan deviations over ``(axis, tau_s)``, bounds over ``(axis, time_s)``, per-axis
+        numbers over ``axis``, the contributions over ``contributor`` (NaN where a
+        contributor has no such output); units in each variable's ``units``, the inputs as
+        attributes. Needs xarray."""
+        return _dataset(self, "predict")
+
+
+class Simulation(Result):
+    """``gfins.simulate``'s result: the keys of ``gfins simulate --format json``."""
+
+    def to_xarray(self):
+        """The simulation as an xarray Dataset (as ``Budget.to_xarray``). Needs xarray."""
+        return _dataset(self, "simulate")
 
 
 def _budget(text: str) -> Budget:
@@ -573,7 +591,7 @@ def simulate(
     schuler: bool = True,
     initial_angular_velocity_error_rad_s: float = 0.0,
     initial_tilt_error_rad: float = 0.0,
-) -> Result:
+) -> Simulation:
     """``gfins simulate``: the time-domain Monte Carlo of the same design (seeded)."""
     m = _model(model)
     text = _gfins.simulate_json(
@@ -593,7 +611,7 @@ def simulate(
         float(initial_angular_velocity_error_rad_s),
         float(initial_tilt_error_rad),
     )
-    return _wrap(json.loads(text))
+    return Simulation(**vars(_wrap(json.loads(text))))
 
 
 def tolerance(
@@ -646,6 +664,160 @@ def tolerance(
     return _wrap(json.loads(text))
 
 
+def _optional(name: str):
+    """An optional dependency, or an ImportError naming the package to install."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError as e:
+        raise ImportError(
+            f"this needs the optional package `{name}`: pip install {name}"
+        ) from e
+
+
+_QUANTITY_UNITS = {
+    "linear_acceleration": "m/s^2",
+    "angular_acceleration": "rad/s^2",
+    "angular_velocity": "rad/s",
+    "accelerometer": "m/s^2",
+}
+
+
+def _unit(key: str) -> str:
+    """The unit of a JSON key (gfins names its keys with their units)."""
+    for q, u in _QUANTITY_UNITS.items():
+        if key.startswith(q):
+            rest = key[len(q):]
+            if rest.endswith("_asd"):
+                return f"{u}/sqrt(Hz)"
+            if rest.endswith("_psd"):
+                return f"({u})^2/Hz"
+            if rest.endswith("_avar"):
+                return f"({u})^2"
+            if rest.endswith("_edf"):
+                return "1"
+            if "_adev" in rest or rest.endswith("_rms"):
+                return u
+    for suffix, u in (("_m_s", "m/s"), ("_rad", "rad"), ("_hz", "Hz"), ("_s", "s"), ("_m", "m")):
+        if key.endswith(suffix):
+            return u
+    return "1"
+
+
+def _dim(key: str, n: int, sizes: Mapping[str, int]) -> Optional[str]:
+    """The coordinate a per-axis curve of length n runs along."""
+    if key.endswith(("_asd", "_psd")):
+        want = "frequency_hz"
+    elif "_adev" in key or key.endswith(("_edf", "_avar")):
+        want = "tau_s"
+    else:
+        want = "time_s"
+    return want if sizes.get(want) == n else None
+
+
+def _axes_values(v: Any) -> Optional[list]:
+    if isinstance(v, Result) and sorted(v.keys()) == ["x", "y", "z"]:
+        return [getattr(v, a) for a in "xyz"]
+    return None
+
+
+def _dataset(r: Result, what: str):
+    """An xarray Dataset of a budget or a simulation: dimensions ``axis``, ``frequency_hz``,
+    ``tau_s``, ``time_s`` (and ``contributor`` for a budget's contributions), units in each
+    variable's ``units``, the scalar inputs as attributes."""
+    xr = _optional("xarray")
+    coords: dict = {"axis": ["x", "y", "z"]}
+    sizes = {}
+    for d in ("frequency_hz", "tau_s", "time_s"):
+        if d in r.keys():
+            coords[d] = (d, np.asarray(getattr(r, d), dtype=float), {"units": _unit(d)})
+            sizes[d] = len(getattr(r, d))
+    data: dict = {}
+    attrs: dict = {"gfins": what, "gfins_version": __version__}
+
+    def per_axis(key, vals):
+        if all(isinstance(a, np.ndarray) and a.ndim == 1 for a in vals):
+            dim = _dim(key, len(vals[0]), sizes)
+            if dim is not None and all(len(a) == sizes[dim] for a in vals):
+                return (("axis", dim), np.vstack(vals))
+            return None
+        if all(a is None or isinstance(a, (int, float)) and not isinstance(a, bool) for a in vals):
+            return (("axis",), np.array([np.nan if a is None else a for a in vals], dtype=float))
+        return None
+
+    for k in r.keys():
+        if k in coords or k in ("inputs", "contributions"):
+            continue
+        v = getattr(r, k)
+        vals = _axes_values(v)
+        if vals is not None:
+            got = per_axis(k, vals)
+            if got is not None:
+                data[k] = (*got, {"units": _unit(k)})
+        elif isinstance(v, np.ndarray) and v.ndim == 1:
+            dim = _dim(k, len(v), sizes)
+            if dim is not None:
+                data[k] = ((dim,), v, {"units": _unit(k)})
+        elif isinstance(v, (int, float, str)) and not isinstance(v, bool):
+            attrs[k] = v
+        elif isinstance(v, bool):
+            attrs[k] = int(v)
+        elif k == "warnings" and isinstance(v, list):
+            attrs[k] = "\n".join(str(w) for w in v)
+    contributions = getattr(r, "contributions", None) if "contributions" in r.keys() else None
+    if contributions:
+        names = [c.name for c in contributions]
+        coords["contributor"] = names
+        coords["contributor_kind"] = ("contributor", [c.kind for c in contributions])
+        fields = []
+        for c in contributions:
+            for k in c.keys():
+                if _axes_values(getattr(c, k)) is not None and k not in fields:
+                    fields.append(k)
+        for k in fields:
+            stack = []
+            for c in contributions:
+                vals = _axes_values(getattr(c, k, None)) if k in c.keys() else None
+                got = per_axis(k, vals) if vals is not None else None
+                stack.append(got)
+            shape = next((g for g in stack if g is not None), None)
+            if shape is None:
+                continue
+            dims, arr = shape
+            filled = [g[1] if g is not None else np.full(arr.shape, np.nan) for g in stack]
+            data[f"contribution_{k}"] = (("contributor", *dims), np.stack(filled), {"units": _unit(k)})
+    inputs = getattr(r, "inputs", None)
+    if isinstance(inputs, Result):
+        for k in inputs.keys():
+            v = getattr(inputs, k)
+            if isinstance(v, bool):
+                attrs[f"inputs_{k}"] = int(v)
+            elif isinstance(v, (int, float, str)):
+                attrs[f"inputs_{k}"] = v
+    return xr.Dataset(data_vars=data, coords=coords, attrs=attrs)
+
+
+class SweepTable(dict):
+    """``gfins.sweep``'s result: its columns in order (numpy arrays, NaN where not reached;
+    lists for text columns), ``axes`` the names of the sweep's axes (its leading columns)."""
+
+    axes: List[str]
+
+    def to_pandas(self):
+        """A pandas DataFrame, one row per design (tidy: the axes and every output column,
+        axis and τ in the column names as the CLI writes them). Needs pandas."""
+        pd = _optional("pandas")
+        return pd.DataFrame({k: v for k, v in self.items()})
+
+    def to_xarray(self):
+        """An xarray Dataset with the sweep's axes as dimensions (each output column a
+        variable over them). Needs pandas and xarray."""
+        _optional("xarray")
+        df = self.to_pandas()
+        return df.set_index(list(self.axes)).to_xarray()
+
+
 def sweep_toml(spec: Mapping[str, Any]) -> str:
     """A sweep file's text from a dict: top-level keys, and the tables ``record``, ``axes``
     and ``outputs``."""
@@ -659,7 +831,7 @@ def sweep_toml(spec: Mapping[str, Any]) -> str:
     return "\n".join(top + tables) + "\n"
 
 
-def sweep(spec: Union[str, os.PathLike, Mapping[str, Any]], dir=None) -> dict:
+def sweep(spec: Union[str, os.PathLike, Mapping[str, Any]], dir=None) -> SweepTable:
     """``gfins sweep``: a dict of columns (numpy arrays for numeric columns, NaN where a time
     or crossover is not reached; lists for text columns), in the table's order. ``spec`` is a
     sweep file's path, its TOML text, or a dict of the same keys."""
@@ -673,7 +845,8 @@ def sweep(spec: Union[str, os.PathLike, Mapping[str, Any]], dir=None) -> dict:
     else:
         text = str(spec)
     cols = json.loads(_gfins.sweep_json(text, None if dir is None else os.fspath(dir)))
-    out = {}
+    out = SweepTable()
+    out.axes = _gfins.sweep_axes(text)
     for k, v in cols.items():
         if all(x is None or isinstance(x, (int, float)) for x in v) and any(
             isinstance(x, (int, float)) for x in v

@@ -277,6 +277,14 @@ fn sweep_json(py: Python<'_>, spec: String, dir: Option<String>) -> PyResult<Str
     .map_err(err)
 }
 
+/// The names of a sweep file's axes, in the order written (the leading columns of its table).
+#[pyfunction]
+#[pyo3(signature = (spec))]
+fn sweep_axes(spec: String) -> PyResult<Vec<String>> {
+    let s = gfins::sweep::parse_sweep(&spec, "<sweep>").map_err(err)?;
+    Ok(s.axes.into_iter().map(|(name, _)| name).collect())
+}
+
 /// Overlapping Allan deviations of a rate series with their noise types, EDFs and intervals
 /// (`gfins adev`), from a contiguous float64 array, as numpy arrays (NaN where an interval,
 /// EDF or noise type has no value). The GIL is released while it runs.
@@ -899,6 +907,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model_psd, m)?)?;
     m.add_function(wrap_pyfunction!(imu_yaml, m)?)?;
     m.add_function(wrap_pyfunction!(tolerance_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_axes, m)?)?;
     m.add_class::<PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.

@@ -570,3 +570,57 @@ def test_the_package_is_typed_and_the_stub_matches_the_native_module():
     for name in ("summary", "budget_json"):
         want = list(inspect.signature(getattr(gfins._gfins.Predictor, name)).parameters)
         assert [a.arg for a in methods[name].args.args] == want, name
+
+
+def test_budgets_simulations_and_sweeps_as_xarray_and_pandas(monkeypatch):
+    xr = pytest.importorskip("xarray")
+    pd = pytest.importorskip("pandas")
+    b = gfins.predict("lf", tau_s=[1, 10, 100])
+    ds = b.to_xarray()
+    assert isinstance(ds, xr.Dataset)
+    assert ds["linear_acceleration_adev"].dims == ("axis", "tau_s")
+    assert ds["linear_acceleration_asd"].dims == ("axis", "frequency_hz")
+    assert ds["position_error_p95_m"].dims == ("axis", "time_s")
+    np.testing.assert_array_equal(ds["linear_acceleration_adev"].sel(axis="y"),
+                                  b.linear_acceleration_adev.y)
+    np.testing.assert_array_equal(ds["tau_s"], b.tau_s)
+    assert ds["linear_acceleration_asd"].attrs["units"] == "m/s^2/sqrt(Hz)"
+    assert ds["angular_velocity_adev"].attrs["units"] == "rad/s"
+    assert ds["orientation_error_p95_rad"].attrs["units"] == "rad"
+    assert ds.attrs["inputs_sample_rate_hz"] == 1.0 and ds.attrs["inputs_duration_s"] == 1e4
+    # The contributors along their own dimension: their PSDs add up to the total's (the
+    # budget's contract, to 1e-9 as in the Rust tests).
+    power = ds["contribution_linear_acceleration_psd"].sum("contributor")
+    np.testing.assert_allclose(power, ds["linear_acceleration_asd"] ** 2, rtol=1e-9)
+    assert list(ds["contributor"].values) == [c.name for c in b.contributions]
+    s = gfins.simulate("lf", duration_s=1000, runs=8, seed=2)
+    assert isinstance(s, gfins.Simulation)
+    sd = s.to_xarray()
+    np.testing.assert_array_equal(sd["position_error_p95_m"].sel(axis="z"),
+                                  s.position_error_p95_m.z)
+    assert sd.attrs["seed"] == 2 and sd.attrs["runs"] == 8
+    t = gfins.sweep(SWEEP)
+    assert isinstance(t, gfins.SweepTable) and t.axes == ["half_size_m", "noise_scale"]
+    df = t.to_pandas()
+    assert isinstance(df, pd.DataFrame) and len(df) == 36
+    np.testing.assert_array_equal(df["noise_scale"].to_numpy(), t["noise_scale"])
+    grid = t.to_xarray()
+    assert grid["linear_acceleration_adev_x_tau_100s"].dims == ("half_size_m", "noise_scale")
+    row = 7
+    at = grid["angular_velocity_adev_x_tau_1s"].sel(
+        half_size_m=t["half_size_m"][row], noise_scale=t["noise_scale"][row])
+    assert float(at) == t["angular_velocity_adev_x_tau_1s"][row]
+    assert pickle.loads(pickle.dumps(t)).axes == t.axes
+    # A missing optional package is an ImportError that names it.
+    import importlib
+
+    real = importlib.import_module
+
+    def missing(name, *a, **k):
+        if name == "xarray":
+            raise ImportError("No module named 'xarray'")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(importlib, "import_module", missing)
+    with pytest.raises(ImportError, match="pip install xarray"):
+        b.to_xarray()
