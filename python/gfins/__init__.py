@@ -20,10 +20,12 @@ from . import _gfins
 
 __all__ = [
     "Adev",
+    "Array",
     "Budget",
     "Fit",
     "Lpsd",
     "Model",
+    "Motion",
     "Predictor",
     "Psd",
     "Result",
@@ -61,7 +63,12 @@ class Budget(Result):
         ``imu.yaml`` (``"openvins"``); ``fit`` the rule choosing each sensor's white density
         and random walk (``"bound"``: the smallest pair on or above the predicted deviation at
         every τ; ``"least-squares"``), ``inflate`` a factor (1 to 1e6) on every density."""
-        return _gfins.imu_yaml(self._json, str(stack), str(fit), float(inflate))
+        return self._data.imu_yaml(str(stack), str(fit), float(inflate))
+
+    @property
+    def _json(self) -> str:
+        """The budget as ``gfins predict --format json`` writes it."""
+        return self._data.json()
 
     def to_xarray(self):
         """The budget as an xarray Dataset: per-axis spectra over ``(axis, frequency_hz)``,
@@ -80,9 +87,10 @@ class Simulation(Result):
         return _dataset(self, "simulate")
 
 
-def _budget(text: str) -> Budget:
-    b = Budget(**{k: _wrap(x) for k, x in json.loads(text).items()})
-    b._json = text  # the engine's numbers as written, for the exports
+def _budget(out) -> Budget:
+    obj, data = out
+    b = Budget(**{k: _wrap(x) for k, x in obj.items()})
+    b._data = data  # the engine's budget itself, for the exports
     return b
 
 
@@ -250,6 +258,256 @@ class Model:
 
     def __repr__(self) -> str:
         return f"gfins.Model({self.name!r})"
+
+
+class Array:
+    """A sensor array: a bundled name (``"cube"``, ``"tetra12"``, ``"face12"``), an array
+    file, TOML text, or positions and axes.
+
+    ``Array("tetra12")`` or ``Array("path/to/array.toml")`` names one (a file is read once,
+    here); ``Array.from_toml(text, dir=None)`` parses text (sensor model files relative to
+    ``dir``); ``Array.from_arrays(positions_m, axes, ...)`` builds one from two N×3 arrays.
+    It is checked when made (a ``ValueError`` with the file's line, or naming the field); it
+    pickles. Every ``array=`` keyword takes an ``Array``, a bundled name or a path."""
+
+    def __init__(self, source: Union[str, os.PathLike], *, _text: Any = False, _dir=None):
+        source = os.fspath(source)
+        if not _text and source not in _gfins.bundled_arrays and os.path.isfile(source):
+            path = os.path.abspath(source)
+            with open(path, encoding="utf-8-sig") as f:
+                source, _text = f.read(), path
+            _dir = os.path.dirname(path)
+        self._source = source
+        self._text = "<array>" if _text is True else _text
+        self._dir = None if _dir is None else os.path.abspath(os.fspath(_dir))
+        self.name, self.sensors = _gfins.array_info(self._source, self._text or None, self._dir)
+
+    @classmethod
+    def from_toml(cls, text: str, dir: Optional[Union[str, os.PathLike]] = None) -> "Array":
+        """An array from the TOML of an array file; sensor model files relative to ``dir``."""
+        return cls(text, _text=True, _dir=dir)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        positions_m: Any,
+        axes: Any,
+        name: str = "array",
+        half_size_m: Optional[float] = None,
+        estimator: Optional[str] = None,
+        models: Optional[Sequence[Optional[Union[str, os.PathLike]]]] = None,
+    ) -> "Array":
+        """An array from each sensor's position (m, from the centre of mass) and sensitive
+        axis (normalised on load), both N×3 array-likes (N ≥ 6; 12 for
+        ``estimator="tensor"``). ``half_size_m`` is the size the positions are drawn for
+        (then ``half_size_m=`` of a call rescales them); ``models`` each sensor's model (a
+        bundled name or a model file; None: the call's model)."""
+        p = _rows3(positions_m, "positions_m")
+        a = _rows3(axes, "axes")
+        if len(p) != len(a):
+            raise ValueError(
+                f"invalid axes: {len(a)} rows for {len(p)} positions_m rows (one per sensor)"
+            )
+        if models is not None and len(models) != len(p):
+            raise ValueError(f"invalid models: {len(models)} entries for {len(p)} sensors")
+        lines = [f"name = {json.dumps(str(name))}"]
+        if half_size_m is not None:
+            lines.append(f"half_size_m = {float(half_size_m)!r}")
+        if estimator is not None:
+            lines.append(f"estimator = {json.dumps(str(estimator))}")
+        for i in range(len(p)):
+            lines += [
+                "[[sensor]]",
+                f"position_m = {_toml_value([float(x) for x in p[i]])}",
+                f"axis = {_toml_value([float(x) for x in a[i]])}",
+            ]
+            if models is not None and models[i] is not None:
+                m = models[i]
+                m = m._source if isinstance(m, Model) and not m._text else os.fspath(m)
+                lines.append(f"model = {json.dumps(m)}")
+        return cls.from_toml("\n".join(lines) + "\n")
+
+    def _label(self):
+        return self._text or None
+
+    def __getstate__(self):
+        return {"source": self._source, "text": self._text, "dir": self._dir}
+
+    def __setstate__(self, s):
+        self.__init__(s["source"], _text=s["text"], _dir=s["dir"])
+
+    def __repr__(self) -> str:
+        return f"gfins.Array({self.name!r}, {self.sensors} sensors)"
+
+
+class Motion:
+    """A motion of the body: a motion file (TOML sinusoids, or a CSV angular velocity read at
+    the record's rate, as the CLI reads one), TOML text, sinusoids, or a sampled angular
+    velocity.
+
+    ``Motion("models/motion-paper.toml")``; ``Motion.from_toml(text)``;
+    ``Motion.from_sinusoids(angular_acceleration=[{"axis": "x", "amplitude_rad_s2": 1e-3,
+    "frequency_hz": 0.01, "phase_rad": 0.5}], linear_acceleration=[{"axis": "z",
+    "amplitude_m_s2": 0.1, "frequency_hz": 1.0}])``; ``Motion.from_angular_velocity(omega)``
+    with ``omega`` an N×3 array (rad/s) sampled at the record's rate from rest (its first row
+    zero), linear between samples. Every ``motion=`` keyword takes a ``Motion`` or a path. It
+    pickles."""
+
+    def __init__(self, source: Union[str, os.PathLike], *, _text: Any = False, _omega=None):
+        source = os.fspath(source)
+        self._omega = None
+        if _omega is not None:
+            self._omega = _omega
+            _text = False
+        elif not _text and os.path.isfile(source) and not source.lower().endswith(".csv"):
+            path = os.path.abspath(source)
+            with open(path, encoding="utf-8-sig") as f:
+                source, _text = f.read(), path
+        elif not _text:
+            source = os.path.abspath(source)
+        self._source = source
+        self._text = "<motion>" if _text is True else _text
+        if self._text:
+            self.name = _gfins.motion_name(self._source, self._text)
+        else:
+            self.name = source
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Motion":
+        """A motion from the TOML of a motion file."""
+        return cls(text, _text=True)
+
+    @classmethod
+    def from_sinusoids(
+        cls,
+        angular_acceleration: Sequence[Mapping[str, Any]] = (),
+        linear_acceleration: Sequence[Mapping[str, Any]] = (),
+        name: str = "motion",
+    ) -> "Motion":
+        """A motion from sinusoids: each angular term ``{"axis": "x"|"y"|"z",
+        "amplitude_rad_s2", "frequency_hz", "phase_rad" (default 0)}`` (rad/s², Hz, rad), each
+        linear term the same with ``"amplitude_m_s2"`` (m/s²) — a motion file's tables."""
+        lines = [f"name = {json.dumps(str(name))}"]
+        for table, terms in (
+            ("angular_acceleration", angular_acceleration),
+            ("linear_acceleration", linear_acceleration),
+        ):
+            for term in terms:
+                lines.append(f"[[{table}]]")
+                lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in term.items()]
+        return cls.from_toml("\n".join(lines) + "\n")
+
+    @classmethod
+    def from_angular_velocity(cls, omega_rad_s: Any, name: str = "<angular velocity>") -> "Motion":
+        """A sampled true angular velocity: an N×3 array-like (rad/s; N ≥ 2), row k at
+        ``k / sample_rate_hz`` of the record it is used with, from rest (row 0 zero)."""
+        w = _rows3(omega_rad_s, "omega_rad_s")
+        return cls(str(name), _omega=np.ascontiguousarray(w, dtype=np.float64))
+
+    def _fields(self) -> dict:
+        if self._omega is not None:
+            return {"motion": self._source, "motion_text": None, "motion_omega_rad_s": self._omega}
+        return {"motion": self._source, "motion_text": self._text or None,
+                "motion_omega_rad_s": None}
+
+    def __getstate__(self):
+        return {"source": self._source, "text": self._text, "omega": self._omega}
+
+    def __setstate__(self, s):
+        self.__init__(s["source"], _text=s["text"], _omega=s["omega"])
+
+    def __repr__(self) -> str:
+        return f"gfins.Motion({self.name!r})"
+
+
+def _rows3(v: Any, name: str) -> np.ndarray:
+    """An N×3 float64 array, or a TypeError naming ``name``."""
+    try:
+        a = np.asarray(v, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"invalid {name}: must be an N×3 array of numbers ({e})") from None
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise TypeError(f"invalid {name}: must be an N×3 array, got shape {a.shape}")
+    bad = np.argwhere(~np.isfinite(a))
+    if len(bad):
+        raise ValueError(f"invalid {name}: row {bad[0][0]} is not finite: {a[bad[0][0]].tolist()}")
+    return a
+
+
+def _array(array: Any) -> Optional[Array]:
+    if array is None or isinstance(array, Array):
+        return array
+    if isinstance(array, (str, os.PathLike)):
+        return Array(array)
+    raise TypeError(f"invalid array: a gfins.Array, a bundled name or a path, got {array!r}")
+
+
+def _motion(motion: Any) -> Optional[Motion]:
+    if motion is None or isinstance(motion, Motion):
+        return motion
+    if isinstance(motion, (str, os.PathLike)):
+        return Motion(motion)
+    raise TypeError(f"invalid motion: a gfins.Motion or a path, got {motion!r}")
+
+
+def _opt_float(v: Any, name: str) -> Optional[float]:
+    if v is None:
+        return None
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"invalid {name}: must be a number, got {v!r}")
+    return float(v)
+
+
+def _inputs(
+    model: Union[str, os.PathLike, Model],
+    array: Any = None,
+    half_size_m: Optional[float] = None,
+    estimator: Optional[str] = None,
+    noise_scale: float = 1.0,
+    sample_rate_hz: Optional[float] = None,
+    duration_s: Optional[float] = None,
+    tau_s: Optional[Sequence[float]] = None,
+    leakage: str = "finite-record",
+    motion: Any = None,
+    gravity_m_s2: Optional[float] = None,
+    schuler: bool = True,
+    initial_angular_velocity_error_rad_s: float = 0.0,
+    initial_tilt_error_rad: float = 0.0,
+) -> dict:
+    """The one description of a design and its scenario that every call hands to Rust."""
+    m = _model(model)
+    a = _array(array)
+    mo = _motion(motion)
+    d = {
+        "model": m._source,
+        "model_text": m._label(),
+        "model_dir": m._dir,
+        "array": None if a is None else a._source,
+        "array_text": None if a is None else a._label(),
+        "array_dir": None if a is None else a._dir,
+        "half_size_m": _opt_float(half_size_m, "half_size_m"),
+        "estimator": None if estimator is None else str(estimator),
+        "noise_scale": _opt_float(noise_scale, "noise_scale"),
+        "sample_rate_hz": _opt_float(sample_rate_hz, "sample_rate_hz"),
+        "duration_s": _opt_float(duration_s, "duration_s"),
+        "tau_s": _floats(tau_s),
+        "leakage": str(leakage),
+        **(mo._fields() if mo is not None else
+           {"motion": None, "motion_text": None, "motion_omega_rad_s": None}),
+        "gravity_m_s2": _opt_float(gravity_m_s2, "gravity_m_s2"),
+        "schuler": _schuler(schuler, gravity_m_s2),
+        "initial_angular_velocity_error_rad_s": _opt_float(
+            initial_angular_velocity_error_rad_s, "initial_angular_velocity_error_rad_s"
+        ),
+        "initial_tilt_error_rad": _opt_float(initial_tilt_error_rad, "initial_tilt_error_rad"),
+    }
+    return d
+
+
+def _points(frequency_points: Union[int, str]) -> str:
+    if isinstance(frequency_points, str):
+        return frequency_points
+    return str(_int(frequency_points, "frequency_points"))
 
 
 def _model(model: Union[str, os.PathLike, Model]) -> Model:
@@ -427,7 +685,7 @@ def fit(
 
 def predict(
     model: Union[str, os.PathLike, Model],
-    array: Optional[str] = None,
+    array: Union[str, os.PathLike, "Array", None] = None,
     half_size_m: Optional[float] = None,
     sample_rate_hz: Optional[float] = None,
     duration_s: Optional[float] = None,
@@ -435,7 +693,7 @@ def predict(
     leakage: str = "finite-record",
     estimator: Optional[str] = None,
     noise_scale: float = 1.0,
-    motion: Optional[str] = None,
+    motion: Union[str, os.PathLike, "Motion", None] = None,
     gravity_m_s2: Optional[float] = None,
     schuler: bool = True,
     initial_angular_velocity_error_rad_s: float = 0.0,
@@ -450,27 +708,16 @@ def predict(
     65 536 bins, 4096 log-spaced bands above), ``"all"`` or a number of bands; the spectra
     are refused beyond the CLI's 2 GiB of JSON. The result is a ``Budget``: its
     ``to_kalibr()`` writes the estimation stacks' IMU noise files."""
-    m = _model(model)
-    text = _gfins.predict_json(
-        *m._args(),
-        None if array is None else os.fspath(array),
-        None if half_size_m is None else float(half_size_m),
-        estimator,
-        float(noise_scale),
-        None if sample_rate_hz is None else float(sample_rate_hz),
-        None if duration_s is None else float(duration_s),
-        _floats(tau_s),
-        leakage,
-        None if motion is None else os.fspath(motion),
-        None if gravity_m_s2 is None else float(gravity_m_s2),
-        _schuler(schuler, gravity_m_s2),
-        float(initial_angular_velocity_error_rad_s),
-        float(initial_tilt_error_rad),
-        str(_int(frequency_points, "frequency_points"))
-        if not isinstance(frequency_points, str)
-        else frequency_points,
+    return _budget(
+        _gfins.predict(
+            _inputs(
+                model, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s,
+                tau_s, leakage, motion, gravity_m_s2, schuler,
+                initial_angular_velocity_error_rad_s, initial_tilt_error_rad,
+            ),
+            _points(frequency_points),
+        )
     )
-    return _budget(text)
 
 
 class Summary(NamedTuple):
@@ -517,30 +764,23 @@ class Predictor:
     def __init__(
         self,
         model: Union[str, os.PathLike, Model],
-        array: Optional[str] = None,
+        array: Union[str, os.PathLike, "Array", None] = None,
         sample_rate_hz: Optional[float] = None,
         duration_s: Optional[float] = None,
         tau_s: Optional[Sequence[float]] = None,
         leakage: str = "finite-record",
-        motion: Optional[str] = None,
+        motion: Union[str, os.PathLike, "Motion", None] = None,
         gravity_m_s2: Optional[float] = None,
         schuler: bool = True,
         initial_angular_velocity_error_rad_s: float = 0.0,
         initial_tilt_error_rad: float = 0.0,
     ):
-        m = _model(model)
         self._engine = _gfins.Predictor(
-            *m._args(),
-            None if array is None else os.fspath(array),
-            None if sample_rate_hz is None else float(sample_rate_hz),
-            None if duration_s is None else float(duration_s),
-            _floats(tau_s),
-            leakage,
-            None if motion is None else os.fspath(motion),
-            None if gravity_m_s2 is None else float(gravity_m_s2),
-            _schuler(schuler, gravity_m_s2),
-            float(initial_angular_velocity_error_rad_s),
-            float(initial_tilt_error_rad),
+            _inputs(
+                model, array, None, None, 1.0, sample_rate_hz, duration_s, tau_s, leakage,
+                motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s,
+                initial_tilt_error_rad,
+            )
         )
 
     def summary(
@@ -564,20 +804,19 @@ class Predictor:
         frequency_points: Union[int, str] = "auto",
     ) -> Budget:
         """The design's full budget, as ``predict`` returns it."""
-        text = self._engine.budget_json(
-            None if half_size_m is None else float(half_size_m),
-            estimator,
-            float(noise_scale),
-            str(_int(frequency_points, "frequency_points"))
-            if not isinstance(frequency_points, str)
-            else frequency_points,
+        return _budget(
+            self._engine.budget(
+                _opt_float(half_size_m, "half_size_m"),
+                estimator,
+                _opt_float(noise_scale, "noise_scale"),
+                _points(frequency_points),
+            )
         )
-        return _budget(text)
 
 
 def simulate(
     model: Union[str, os.PathLike, Model],
-    array: Optional[str] = None,
+    array: Union[str, os.PathLike, "Array", None] = None,
     half_size_m: Optional[float] = None,
     sample_rate_hz: Optional[float] = None,
     duration_s: Optional[float] = None,
@@ -586,37 +825,28 @@ def simulate(
     seed: int = 1,
     estimator: Optional[str] = None,
     noise_scale: float = 1.0,
-    motion: Optional[str] = None,
+    motion: Union[str, os.PathLike, "Motion", None] = None,
     gravity_m_s2: Optional[float] = None,
     schuler: bool = True,
     initial_angular_velocity_error_rad_s: float = 0.0,
     initial_tilt_error_rad: float = 0.0,
 ) -> Simulation:
     """``gfins simulate``: the time-domain Monte Carlo of the same design (seeded)."""
-    m = _model(model)
-    text = _gfins.simulate_json(
-        *m._args(),
-        None if array is None else os.fspath(array),
-        None if half_size_m is None else float(half_size_m),
-        estimator,
-        float(noise_scale),
-        None if sample_rate_hz is None else float(sample_rate_hz),
-        None if duration_s is None else float(duration_s),
-        _floats(tau_s),
-        _int(runs, "runs"),
-        _int(seed, "seed"),
-        None if motion is None else os.fspath(motion),
-        None if gravity_m_s2 is None else float(gravity_m_s2),
-        _schuler(schuler, gravity_m_s2),
-        float(initial_angular_velocity_error_rad_s),
-        float(initial_tilt_error_rad),
+    out = _gfins.simulate(
+        _inputs(
+            model, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s,
+            "finite-record", motion, gravity_m_s2, schuler,
+            initial_angular_velocity_error_rad_s, initial_tilt_error_rad,
+        ),
+        _count(runs, "runs"),
+        _count(seed, "seed"),
     )
-    return Simulation(**vars(_wrap(json.loads(text))))
+    return Simulation(**{k: _wrap(x) for k, x in out.items()})
 
 
 def tolerance(
     model: Union[str, os.PathLike, Model],
-    array: Optional[str] = None,
+    array: Union[str, os.PathLike, "Array", None] = None,
     half_size_m: Optional[float] = None,
     sample_rate_hz: Optional[float] = None,
     duration_s: Optional[float] = None,
@@ -628,7 +858,7 @@ def tolerance(
     seed: int = 1,
     estimator: Optional[str] = None,
     noise_scale: float = 1.0,
-    motion: Optional[str] = None,
+    motion: Union[str, os.PathLike, "Motion", None] = None,
     gravity_m_s2: Optional[float] = None,
     schuler: bool = True,
     initial_angular_velocity_error_rad_s: float = 0.0,
@@ -640,28 +870,20 @@ def tolerance(
     and in exact geometry, over ``draws`` seeded draws; at rest on Earth (``gravity_m_s2``,
     e.g. 9.80665) or under ``motion`` (a motion file). The keys of ``gfins tolerance --format
     json``; the same numbers for the same seed."""
-    m = _model(model)
-    text = _gfins.tolerance_json(
-        *m._args(),
-        None if array is None else os.fspath(array),
-        None if half_size_m is None else float(half_size_m),
-        estimator,
-        float(noise_scale),
-        None if sample_rate_hz is None else float(sample_rate_hz),
-        None if duration_s is None else float(duration_s),
-        _floats(tau_s),
-        float(misalignment_rad),
-        float(misplacement_m),
-        float(scale_factor_ppm),
-        _count(draws, "draws"),
-        _count(seed, "seed"),
-        None if motion is None else os.fspath(motion),
-        None if gravity_m_s2 is None else float(gravity_m_s2),
-        _schuler(schuler, gravity_m_s2),
-        float(initial_angular_velocity_error_rad_s),
-        float(initial_tilt_error_rad),
+    return _wrap(
+        _gfins.tolerance(
+            _inputs(
+                model, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s,
+                tau_s, "finite-record", motion, gravity_m_s2, schuler,
+                initial_angular_velocity_error_rad_s, initial_tilt_error_rad,
+            ),
+            float(misalignment_rad),
+            float(misplacement_m),
+            float(scale_factor_ppm),
+            _count(draws, "draws"),
+            _count(seed, "seed"),
+        )
     )
-    return _wrap(json.loads(text))
 
 
 def _optional(name: str):

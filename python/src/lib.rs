@@ -1,15 +1,20 @@
-//! Python bindings of gfins: each call takes its inputs as text (model and array TOML, or
-//! names of bundled files) and returns the output as JSON text, which the Python package
-//! (`gfins/__init__.py`) turns into objects of numpy arrays. Long calls release the GIL. A gfins
-//! error is a `ValueError` carrying its one-line message.
+//! Python bindings of gfins. Every design call takes one `Inputs` (a dict built by
+//! `gfins/__init__.py`'s `_inputs`: the model, array and motion — each a bundled name, a path,
+//! TOML text or, for a motion, a sampled angular velocity — the design's size, estimator and
+//! noise scale, and the scenario's record, τ, leakage and navigation), resolved here by one path
+//! into the library's types. Results are built as Python objects straight from the Rust values
+//! (`pyser`: dicts with the CLI's JSON keys, numpy arrays from the Rust buffers; no JSON text).
+//! Long calls release the GIL. A gfins error is a `ValueError` carrying its one-line message.
 
 use std::path::{Path, PathBuf};
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+mod pyser;
+
 use gfins::geometry::EstimatorKind;
-use gfins::input::{load_array_spec, load_model, load_motion, parse_model};
+use gfins::input::{load_array_spec, load_model, load_motion, parse_model, ArraySpec};
 use gfins::propagation::bands::{check_output_size, FrequencyPoints};
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
@@ -19,10 +24,8 @@ fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// A model from a bundled name, a file path, or TOML text (`is_text`; files it names are
-/// relative to `dir`).
 /// A model from a bundled name or a path (`text` None), or from TOML text named `text` in
-/// messages (the file it was read from, or `<model>`).
+/// messages (the file it was read from, or `<model>`); files it names are relative to `dir`.
 fn model_of(
     model: &str,
     text: Option<&str>,
@@ -34,100 +37,201 @@ fn model_of(
     }
 }
 
-/// The design of a call: model, array (with its sensors' models) and record.
-#[allow(clippy::too_many_arguments)]
-fn design(
-    model: &str,
-    model_text_name: Option<&str>,
-    model_dir: Option<&str>,
-    array: Option<&str>,
-    half_size_m: Option<f64>,
-    estimator: Option<&str>,
-    noise_scale: f64,
-    sample_rate_hz: Option<f64>,
-    duration_s: Option<f64>,
-) -> gfins::Result<(SensorArray, SensorModels, Record)> {
-    let model = model_of(model, model_text_name, model_dir)?.scaled(noise_scale)?;
-    let (array, models) = match array {
-        None => {
-            let a = SensorArray::cube(half_size_m.unwrap_or(0.25))?;
-            let n = a.sensors().len();
-            (a, SensorModels::uniform(&model, n))
-        }
-        Some(p) => {
-            let spec = load_array_spec(&PathBuf::from(p))?;
-            let a = spec.at_size(half_size_m)?;
-            let m = spec.sensor_models(&model, noise_scale)?;
-            (a, m)
-        }
-    };
-    let array = match estimator {
-        Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
-        None => array,
-    };
-    let default = model.record();
-    let fs = sample_rate_hz
-        .or(default.map(|r| r.sample_rate_hz()))
-        .ok_or_else(|| {
-            gfins::Error::invalid(
-                "sample_rate_hz",
-                "no sample rate: give sample_rate_hz or a model with a [record]",
-            )
-        })?;
-    let t = duration_s
-        .or(default.map(|r| r.duration_s()))
-        .ok_or_else(|| {
-            gfins::Error::invalid(
-                "duration_s",
-                "no record length: give duration_s or a model with a [record]",
-            )
-        })?;
-    Ok((array, models, Record::new(fs, t)?))
-}
+/// A sampled angular velocity, N×3 (rad/s), read from a float64 numpy array in one copy.
+struct Omega(Vec<[f64; 3]>);
 
-/// Gravity, the Schuler loop (only with gravity) and initial errors, checked.
-fn navigation(
-    gravity_m_s2: Option<f64>,
-    schuler: bool,
-    w0: f64,
-    tilt0: f64,
-) -> gfins::Result<gfins::navigation::Navigation> {
-    let nav = gfins::navigation::Navigation {
-        gravity_m_s2,
-        schuler: gravity_m_s2.is_some() && schuler,
-        initial_angular_velocity_error_rad_s: w0,
-        initial_tilt_error_rad: tilt0,
-    };
-    nav.validate()?;
-    Ok(nav)
-}
-
-/// The file a model came from, for the inputs echo: its path (a name or path given), or the
-/// file its text was read from (None for text of no file).
-fn model_file(model: &str, text_name: Option<&str>) -> Option<String> {
-    match text_name {
-        None => Some(model.to_string()),
-        Some("<model>") => None,
-        Some(file) => Some(file.to_string()),
+impl<'py> FromPyObject<'py> for Omega {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let a: numpy::PyReadonlyArray2<'py, f64> = ob.extract()?;
+        let v = a.as_array();
+        if v.ncols() != 3 {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "omega_rad_s must have 3 columns (x, y, z), got shape {:?}",
+                v.shape()
+            )));
+        }
+        Ok(Omega(
+            v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect(),
+        ))
     }
 }
 
-/// What `predict` and a prepared engine are asked for: the record, the leakage treatment, τ,
-/// a motion file and navigation.
-fn scenario(
-    record: Record,
-    leakage: &str,
+/// What every design call shares: the design (model, array, size, estimator, noise scale)
+/// and the scenario (record, τ, leakage, motion, navigation). A `*_text` field, when set, is
+/// the name of its text in messages, and the field is TOML text; else the field is a bundled
+/// name or a path. Files a text names are relative to its `*_dir`.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct Inputs {
+    model: String,
+    model_text: Option<String>,
+    model_dir: Option<String>,
+    array: Option<String>,
+    array_text: Option<String>,
+    array_dir: Option<String>,
+    half_size_m: Option<f64>,
+    estimator: Option<String>,
+    noise_scale: f64,
+    sample_rate_hz: Option<f64>,
+    duration_s: Option<f64>,
     tau_s: Option<Vec<f64>>,
+    leakage: String,
     motion: Option<String>,
-    navigation: gfins::navigation::Navigation,
-) -> gfins::Result<Settings> {
-    Ok(Settings {
-        record,
-        leakage: leakage_of(leakage)?,
-        tau_s,
-        motion: motion.map(|m| load_motion(Path::new(&m))).transpose()?,
-        navigation,
-    })
+    motion_text: Option<String>,
+    motion_omega_rad_s: Option<Omega>,
+    gravity_m_s2: Option<f64>,
+    schuler: bool,
+    initial_angular_velocity_error_rad_s: f64,
+    initial_tilt_error_rad: f64,
+}
+
+impl Inputs {
+    /// The model, unscaled.
+    fn model(&self) -> gfins::Result<AccelerometerModel> {
+        model_of(
+            &self.model,
+            self.model_text.as_deref(),
+            self.model_dir.as_deref(),
+        )
+    }
+
+    /// The array file (bundled, a path or text); None for the default cube.
+    fn array_spec(&self) -> gfins::Result<Option<ArraySpec>> {
+        let Some(a) = &self.array else {
+            return Ok(None);
+        };
+        Ok(Some(match &self.array_text {
+            None => load_array_spec(&PathBuf::from(a))?,
+            Some(label) => {
+                let mut spec = gfins::input::parse_array_spec(a, label)?;
+                spec.dir = self.array_dir.as_ref().map(PathBuf::from);
+                spec
+            }
+        }))
+    }
+
+    /// The design: the array (sized, with its estimator), each sensor's model (scaled by the
+    /// noise scale) and the record (default: the model's `[record]`).
+    fn design(&self) -> gfins::Result<(SensorArray, SensorModels, Record)> {
+        let model = self.model()?.scaled(self.noise_scale)?;
+        let (array, models) = match self.array_spec()? {
+            None => {
+                let a = SensorArray::cube(self.half_size_m.unwrap_or(0.25))?;
+                let n = a.sensors().len();
+                (a, SensorModels::uniform(&model, n))
+            }
+            Some(spec) => {
+                let a = spec.at_size(self.half_size_m)?;
+                let m = spec.sensor_models(&model, self.noise_scale)?;
+                (a, m)
+            }
+        };
+        let array = match &self.estimator {
+            Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
+            None => array,
+        };
+        let record = self.record(&model)?;
+        Ok((array, models, record))
+    }
+
+    fn record(&self, model: &AccelerometerModel) -> gfins::Result<Record> {
+        let default = model.record();
+        let fs = self
+            .sample_rate_hz
+            .or(default.map(|r| r.sample_rate_hz()))
+            .ok_or_else(|| {
+                gfins::Error::invalid(
+                    "sample_rate_hz",
+                    "no sample rate: give sample_rate_hz or a model with a [record]",
+                )
+            })?;
+        let t = self
+            .duration_s
+            .or(default.map(|r| r.duration_s()))
+            .ok_or_else(|| {
+                gfins::Error::invalid(
+                    "duration_s",
+                    "no record length: give duration_s or a model with a [record]",
+                )
+            })?;
+        Record::new(fs, t)
+    }
+
+    /// The motion: a TOML file or text, a CSV file or a sampled angular velocity (both at the
+    /// record's rate, as the CLI reads a CSV motion), or none (at rest).
+    fn motion(&self, record: &Record) -> gfins::Result<Option<gfins::motion::Motion>> {
+        let fs = record.sample_rate_hz();
+        if let Some(Omega(w)) = &self.motion_omega_rad_s {
+            let name = self.motion.as_deref().unwrap_or("<motion>");
+            return gfins::input::sampled_motion(name, fs, w.clone()).map(Some);
+        }
+        let Some(m) = &self.motion else {
+            return Ok(None);
+        };
+        if let Some(label) = &self.motion_text {
+            return gfins::input::parse_motion(m, label).map(Some);
+        }
+        let p = Path::new(m);
+        Ok(Some(
+            if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+                gfins::input::load_motion_csv(p, fs)?
+            } else {
+                load_motion(p)?
+            },
+        ))
+    }
+
+    /// Gravity, the Schuler loop (only with gravity) and initial errors, checked.
+    fn navigation(&self) -> gfins::Result<gfins::navigation::Navigation> {
+        let nav = gfins::navigation::Navigation {
+            gravity_m_s2: self.gravity_m_s2,
+            schuler: self.gravity_m_s2.is_some() && self.schuler,
+            initial_angular_velocity_error_rad_s: self.initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad: self.initial_tilt_error_rad,
+        };
+        nav.validate()?;
+        Ok(nav)
+    }
+
+    /// What `predict` and a prepared engine are asked for on `record`.
+    fn settings(&self, record: Record) -> gfins::Result<Settings> {
+        Ok(Settings {
+            record,
+            leakage: leakage_of(&self.leakage)?,
+            tau_s: self.tau_s.clone(),
+            motion: self.motion(&record)?,
+            navigation: self.navigation()?,
+        })
+    }
+
+    /// The file a model came from, for the inputs echo: its path (a name or path given), or
+    /// the file its text was read from (None for text of no file).
+    fn model_file(&self) -> Option<String> {
+        file_of(&self.model, self.model_text.as_deref())
+    }
+
+    fn array_file(&self) -> Option<String> {
+        self.array
+            .as_deref()
+            .and_then(|a| file_of(a, self.array_text.as_deref()))
+    }
+
+    fn motion_file(&self) -> Option<String> {
+        if self.motion_omega_rad_s.is_some() {
+            return None;
+        }
+        self.motion
+            .as_deref()
+            .and_then(|m| file_of(m, self.motion_text.as_deref()))
+    }
+}
+
+fn file_of(source: &str, text_name: Option<&str>) -> Option<String> {
+    match text_name {
+        None => Some(source.to_string()),
+        Some(label) if label.starts_with('<') => None,
+        Some(file) => Some(file.to_string()),
+    }
 }
 
 fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
@@ -141,127 +245,169 @@ fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
     }
 }
 
-/// `predict` as JSON (the CLI's `--format json`, every bin).
+/// A budget as the library holds it, kept beside its Python objects for what is computed from
+/// it later (the IMU noise files); it pickles as its JSON.
+#[pyclass(name = "BudgetData", module = "gfins._gfins", frozen)]
+struct PyBudget {
+    budget: gfins::NoiseBudget,
+}
+
+#[pymethods]
+impl PyBudget {
+    /// Kalibr's, VINS-Fusion's or OpenVINS' IMU noise file of the budget (`gfins predict
+    /// --format kalibr|vins|openvins`): `stack` kalibr, vins or openvins, `fit` bound or
+    /// least-squares (`--kalibr-fit`), `inflate` the density factor (`--kalibr-inflate`).
+    #[pyo3(signature = (stack, fit, inflate))]
+    fn imu_yaml(
+        &self,
+        py: Python<'_>,
+        stack: String,
+        fit: String,
+        inflate: f64,
+    ) -> PyResult<String> {
+        use gfins::output::kalibr::{ImuExport, ImuFit, ImuStack};
+        py.allow_threads(|| {
+            let stack = match stack.as_str() {
+                "kalibr" => ImuStack::Kalibr,
+                "vins" => ImuStack::Vins,
+                "openvins" => ImuStack::OpenVins,
+                other => {
+                    return Err(gfins::Error::invalid(
+                        "stack",
+                        format!("unknown stack `{other}`: expected kalibr, vins or openvins"),
+                    ))
+                }
+            };
+            let fit: ImuFit = fit
+                .parse()
+                .map_err(|m: String| gfins::Error::invalid("fit", m))?;
+            let opts = ImuExport { fit, inflate };
+            opts.validate()?;
+            gfins::output::kalibr::imu_yaml(&self.budget, stack, &opts)
+        })
+        .map_err(err)
+    }
+
+    /// The budget as `gfins predict --format json` writes it.
+    fn json(&self, py: Python<'_>) -> PyResult<String> {
+        py.allow_threads(|| {
+            gfins::output::export::render(&self.budget, gfins::output::Format::Json)
+        })
+        .map_err(err)
+    }
+
+    /// A budget from the JSON of `gfins predict --format json`.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let budget: gfins::NoiseBudget = serde_json::from_str(text)
+            .map_err(|e| gfins::Error::invalid("budget", e.to_string()))
+            .map_err(err)?;
+        Ok(PyBudget { budget })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from = slf.get_type().getattr("from_json")?;
+        Ok((from, (slf.get().json(slf.py())?,)))
+    }
+}
+
+/// A budget for Python: its outputs (the JSON's keys and nesting, numpy arrays) and the
+/// budget itself. Checked finite first, as the CLI checks before it writes.
+fn budget_out(py: Python<'_>, b: gfins::NoiseBudget) -> PyResult<(PyObject, PyBudget)> {
+    use gfins::output::export::Report;
+    b.check_finite().map_err(err)?;
+    let obj = pyser::to_python(py, &b)?;
+    Ok((obj, PyBudget { budget: b }))
+}
+
+/// A report for Python (the JSON's keys and nesting, numpy arrays), checked finite first.
+fn report_out<R: gfins::output::export::Report>(py: Python<'_>, r: &R) -> PyResult<PyObject> {
+    r.check_finite().map_err(err)?;
+    pyser::to_python(py, r)
+}
+
+/// `predict`: the budget's outputs (the keys of `--format json`, spectra banded as
+/// `frequency_points`, the CLI's `--frequency-points`) and the budget.
 #[pyfunction]
-#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad, frequency_points))]
-#[allow(clippy::too_many_arguments)]
-fn predict_json(
+#[pyo3(signature = (inputs, frequency_points))]
+fn predict(
     py: Python<'_>,
-    model: String,
-    model_text_name: Option<String>,
-    model_dir: Option<String>,
-    array: Option<String>,
-    half_size_m: Option<f64>,
-    estimator: Option<String>,
-    noise_scale: f64,
-    sample_rate_hz: Option<f64>,
-    duration_s: Option<f64>,
-    tau_s: Option<Vec<f64>>,
-    leakage: String,
-    motion: Option<String>,
-    gravity_m_s2: Option<f64>,
-    schuler: bool,
-    initial_angular_velocity_error_rad_s: f64,
-    initial_tilt_error_rad: f64,
+    inputs: Inputs,
     frequency_points: String,
-) -> PyResult<String> {
-    py.allow_threads(|| -> gfins::Result<String> {
+) -> PyResult<(PyObject, PyBudget)> {
+    let b = py
+        .allow_threads(|| -> gfins::Result<gfins::NoiseBudget> {
+            let points: FrequencyPoints = frequency_points
+                .parse()
+                .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
+            let (array, models, record) = inputs.design()?;
+            // The CLI's limit on the JSON it would write for the same outputs.
+            check_output_size(
+                &record,
+                points,
+                gfins::output::Format::Json,
+                inputs.motion.is_some() || inputs.motion_omega_rad_s.is_some(),
+                gfins::propagation::sources::contributions_bound(&models.models, &record)?,
+            )?;
+            let settings = inputs.settings(record)?;
+            let mut b = models.predict(&array, &settings)?;
+            if let Some(n) = points.bands(b.frequency_hz.len()) {
+                b = b.banded(n);
+            }
+            b.inputs.model_file = inputs.model_file();
+            b.inputs.array_file = inputs.array_file();
+            Ok(b)
+        })
+        .map_err(err)?;
+    budget_out(py, b)
+}
+
+/// Seconds for `n` runs of `predict`'s Rust work (the design read, the engine, the banding;
+/// no Python objects): the yardstick of `gfins.predict`'s own cost (`python/examples/overhead.py`).
+#[pyfunction]
+#[pyo3(signature = (inputs, frequency_points, n))]
+fn _rust_predict_loop_s(
+    py: Python<'_>,
+    inputs: Inputs,
+    frequency_points: String,
+    n: usize,
+) -> PyResult<f64> {
+    py.allow_threads(|| -> gfins::Result<f64> {
         let points: FrequencyPoints = frequency_points
             .parse()
             .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
-        let (array_v, models, record) = design(
-            &model,
-            model_text_name.as_deref(),
-            model_dir.as_deref(),
-            array.as_deref(),
-            half_size_m,
-            estimator.as_deref(),
-            noise_scale,
-            sample_rate_hz,
-            duration_s,
-        )?;
-        // The CLI's limit on the JSON it would write (the result arrives as that JSON).
-        check_output_size(
-            &record,
-            points,
-            gfins::output::Format::Json,
-            motion.is_some(),
-            gfins::propagation::sources::contributions_bound(&models.models, &record)?,
-        )?;
-        let settings = scenario(
-            record,
-            &leakage,
-            tau_s,
-            motion,
-            navigation(
-                gravity_m_s2,
-                schuler,
-                initial_angular_velocity_error_rad_s,
-                initial_tilt_error_rad,
-            )?,
-        )?;
-        let mut b = models.predict(&array_v, &settings)?;
-        if let Some(n) = points.bands(b.frequency_hz.len()) {
-            b = b.banded(n);
+        let t = std::time::Instant::now();
+        for _ in 0..n {
+            let (array, models, record) = inputs.design()?;
+            let settings = inputs.settings(record)?;
+            let mut b = models.predict(&array, &settings)?;
+            if let Some(k) = points.bands(b.frequency_hz.len()) {
+                b = b.banded(k);
+            }
+            std::hint::black_box(b);
         }
-        b.inputs.model_file = model_file(&model, model_text_name.as_deref());
-        b.inputs.array_file = array.clone();
-        gfins::output::export::render(&b, gfins::output::Format::Json)
+        Ok(t.elapsed().as_secs_f64())
     })
     .map_err(err)
 }
 
-/// `simulate` as JSON.
+/// `simulate`: the keys of `gfins simulate --format json`.
 #[pyfunction]
-#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, runs, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
-#[allow(clippy::too_many_arguments)]
-fn simulate_json(
-    py: Python<'_>,
-    model: String,
-    model_text_name: Option<String>,
-    model_dir: Option<String>,
-    array: Option<String>,
-    half_size_m: Option<f64>,
-    estimator: Option<String>,
-    noise_scale: f64,
-    sample_rate_hz: Option<f64>,
-    duration_s: Option<f64>,
-    tau_s: Option<Vec<f64>>,
-    runs: usize,
-    seed: u64,
-    motion: Option<String>,
-    gravity_m_s2: Option<f64>,
-    schuler: bool,
-    initial_angular_velocity_error_rad_s: f64,
-    initial_tilt_error_rad: f64,
-) -> PyResult<String> {
-    py.allow_threads(|| -> gfins::Result<String> {
-        let (array_v, models, record) = design(
-            &model,
-            model_text_name.as_deref(),
-            model_dir.as_deref(),
-            array.as_deref(),
-            half_size_m,
-            estimator.as_deref(),
-            noise_scale,
-            sample_rate_hz,
-            duration_s,
-        )?;
-        let mut s = SimulationSettings::new(record);
-        s.runs = runs;
-        s.seed = seed;
-        s.tau_s = tau_s;
-        s.motion = motion.map(|m| load_motion(Path::new(&m))).transpose()?;
-        s.navigation = navigation(
-            gravity_m_s2,
-            schuler,
-            initial_angular_velocity_error_rad_s,
-            initial_tilt_error_rad,
-        )?;
-        let r = simulate_sensors(&models, &array_v, &s, &|_| {})?;
-        gfins::output::export::render(&r, gfins::output::Format::Json)
-    })
-    .map_err(err)
+#[pyo3(signature = (inputs, runs, seed))]
+fn simulate(py: Python<'_>, inputs: Inputs, runs: usize, seed: u64) -> PyResult<PyObject> {
+    let r = py
+        .allow_threads(|| {
+            let (array, models, record) = inputs.design()?;
+            let mut s = SimulationSettings::new(record);
+            s.runs = runs;
+            s.seed = seed;
+            s.tau_s.clone_from(&inputs.tau_s);
+            s.motion = inputs.motion(&record)?;
+            s.navigation = inputs.navigation()?;
+            simulate_sensors(&models, &array, &s, &|_| {})
+        })
+        .map_err(err)?;
+    report_out(py, &r)
 }
 
 /// A sweep file's table as JSON (an object of columns); `dir` is what its files are
@@ -556,124 +702,55 @@ fn model_psd<'py>(
     Ok(out)
 }
 
-/// The IMU noise file of a budget (`gfins predict --format kalibr|vins|openvins`): `budget`
-/// the JSON `gfins predict --format json` writes (and `gfins.predict` keeps), `stack` kalibr,
-/// vins or openvins, `fit` bound or least-squares (`--kalibr-fit`), `inflate` the density
-/// factor (`--kalibr-inflate`).
-#[pyfunction]
-#[pyo3(signature = (budget, stack, fit, inflate))]
-fn imu_yaml(
-    py: Python<'_>,
-    budget: String,
-    stack: String,
-    fit: String,
-    inflate: f64,
-) -> PyResult<String> {
-    use gfins::output::kalibr::{ImuExport, ImuFit, ImuStack};
-    py.allow_threads(|| {
-        let stack = match stack.as_str() {
-            "kalibr" => ImuStack::Kalibr,
-            "vins" => ImuStack::Vins,
-            "openvins" => ImuStack::OpenVins,
-            other => {
-                return Err(gfins::Error::invalid(
-                    "stack",
-                    format!("unknown stack `{other}`: expected kalibr, vins or openvins"),
-                ))
-            }
-        };
-        let fit: ImuFit = fit
-            .parse()
-            .map_err(|m: String| gfins::Error::invalid("fit", m))?;
-        let opts = ImuExport { fit, inflate };
-        opts.validate()?;
-        let b: gfins::NoiseBudget = serde_json::from_str(&budget)
-            .map_err(|e| gfins::Error::invalid("budget", e.to_string()))?;
-        gfins::output::kalibr::imu_yaml(&b, stack, &opts)
-    })
-    .map_err(err)
-}
-
-/// `tolerance` as JSON (`gfins tolerance --format json`): the systematic errors of the mounting
+/// `tolerance` (`gfins tolerance --format json`'s keys): the systematic errors of the mounting
 /// tolerances (misalignment, misplacement, scale factor; `draws` seeded draws) against the
 /// noise, at rest on Earth or under a motion. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (model, model_text_name, model_dir, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s, misalignment_rad, misplacement_m, scale_factor_ppm, draws, seed, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
-#[allow(clippy::too_many_arguments)]
-fn tolerance_json(
+#[pyo3(signature = (inputs, misalignment_rad, misplacement_m, scale_factor_ppm, draws, seed))]
+fn tolerance(
     py: Python<'_>,
-    model: String,
-    model_text_name: Option<String>,
-    model_dir: Option<String>,
-    array: Option<String>,
-    half_size_m: Option<f64>,
-    estimator: Option<String>,
-    noise_scale: f64,
-    sample_rate_hz: Option<f64>,
-    duration_s: Option<f64>,
-    tau_s: Option<Vec<f64>>,
+    inputs: Inputs,
     misalignment_rad: f64,
     misplacement_m: f64,
     scale_factor_ppm: f64,
     draws: usize,
     seed: u64,
-    motion: Option<String>,
-    gravity_m_s2: Option<f64>,
-    schuler: bool,
-    initial_angular_velocity_error_rad_s: f64,
-    initial_tilt_error_rad: f64,
-) -> PyResult<String> {
-    py.allow_threads(|| -> gfins::Result<String> {
-        let (array_v, models, record) = design(
-            &model,
-            model_text_name.as_deref(),
-            model_dir.as_deref(),
-            array.as_deref(),
-            half_size_m,
-            estimator.as_deref(),
-            noise_scale,
-            sample_rate_hz,
-            duration_s,
-        )?;
-        let mut s = gfins::tolerance::ToleranceSettings::new(
-            record,
-            gfins::tolerance::Tolerances {
-                misalignment_rad,
-                misplacement_m,
-                scale_factor_ppm,
-            },
-        );
-        s.navigation = navigation(
-            gravity_m_s2,
-            schuler,
-            initial_angular_velocity_error_rad_s,
-            initial_tilt_error_rad,
-        )?;
-        s.motion = motion
-            .as_ref()
-            .map(|m| load_motion(Path::new(m)))
-            .transpose()?;
-        s.draws = draws;
-        s.seed = seed;
-        s.tau_s = tau_s;
-        let mut report = gfins::tolerance::tolerance(&models, &array_v, &s)?;
-        report.inputs.model_file = model_file(&model, model_text_name.as_deref());
-        report.inputs.array_file = array.clone();
-        report.inputs.motion_file = motion;
-        gfins::output::export::render(&report, gfins::output::Format::Json)
-    })
-    .map_err(err)
+) -> PyResult<PyObject> {
+    let report = py
+        .allow_threads(|| {
+            let (array, models, record) = inputs.design()?;
+            let mut s = gfins::tolerance::ToleranceSettings::new(
+                record,
+                gfins::tolerance::Tolerances {
+                    misalignment_rad,
+                    misplacement_m,
+                    scale_factor_ppm,
+                },
+            );
+            s.navigation = inputs.navigation()?;
+            s.motion = inputs.motion(&record)?;
+            s.draws = draws;
+            s.seed = seed;
+            s.tau_s.clone_from(&inputs.tau_s);
+            let mut report = gfins::tolerance::tolerance(&models, &array, &s)?;
+            report.inputs.model_file = inputs.model_file();
+            report.inputs.array_file = inputs.array_file();
+            report.inputs.motion_file = inputs.motion_file();
+            Ok::<_, gfins::Error>(report)
+        })
+        .map_err(err)?;
+    report_out(py, &report)
 }
 
 /// The engine prepared once for a model (and the models an array's sensors name), a record,
 /// the leakage treatment, τ, a motion and navigation (`gfins::Predictor`); `summary` and
-/// `budget_json` then answer designs over it (the array's size and estimator, the noise scale)
+/// `budget` then answer designs over it (the array's size and estimator, the noise scale)
 /// without preparing again.
 #[pyclass(name = "Predictor", module = "gfins._gfins", frozen)]
 struct PyPredictor {
     engine: gfins::Predictor,
     /// The array the engine was prepared for (at its written size) and each sensor's model.
-    array: gfins::input::ArraySpec,
+    array: ArraySpec,
     sensor_models: Vec<usize>,
     model_file: Option<String>,
     array_file: Option<String>,
@@ -681,60 +758,27 @@ struct PyPredictor {
 
 #[pymethods]
 impl PyPredictor {
+    /// The design's size, estimator and noise scale in `inputs` are ignored: each call gives
+    /// its own.
     #[new]
-    #[pyo3(signature = (model, model_text_name, model_dir, array, sample_rate_hz, duration_s, tau_s, leakage, motion, gravity_m_s2, schuler, initial_angular_velocity_error_rad_s, initial_tilt_error_rad))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        model: String,
-        model_text_name: Option<String>,
-        model_dir: Option<String>,
-        array: Option<String>,
-        sample_rate_hz: Option<f64>,
-        duration_s: Option<f64>,
-        tau_s: Option<Vec<f64>>,
-        leakage: String,
-        motion: Option<String>,
-        gravity_m_s2: Option<f64>,
-        schuler: bool,
-        initial_angular_velocity_error_rad_s: f64,
-        initial_tilt_error_rad: f64,
-    ) -> PyResult<Self> {
+    #[pyo3(signature = (inputs))]
+    fn new(py: Python<'_>, inputs: Inputs) -> PyResult<Self> {
         py.allow_threads(|| -> gfins::Result<Self> {
-            let (_, models, record) = design(
-                &model,
-                model_text_name.as_deref(),
-                model_dir.as_deref(),
-                array.as_deref(),
-                None,
-                None,
-                1.0,
-                sample_rate_hz,
-                duration_s,
-            )?;
-            let spec = match &array {
-                Some(p) => load_array_spec(&PathBuf::from(p))?,
-                None => gfins::input::load_array_spec(Path::new("cube"))?,
+            let spec = match inputs.array_spec()? {
+                Some(s) => s,
+                None => load_array_spec(Path::new("cube"))?,
             };
-            let settings = scenario(
-                record,
-                &leakage,
-                tau_s,
-                motion,
-                navigation(
-                    gravity_m_s2,
-                    schuler,
-                    initial_angular_velocity_error_rad_s,
-                    initial_tilt_error_rad,
-                )?,
-            )?;
+            let model = inputs.model()?;
+            let models = spec.sensor_models(&model, 1.0)?;
+            let record = inputs.record(&model)?;
+            let settings = inputs.settings(record)?;
             let engine = gfins::Predictor::with_models(&models.models, &settings)?;
             Ok(PyPredictor {
                 engine,
                 array: spec,
                 sensor_models: models.of_sensor,
-                model_file: model_file(&model, model_text_name.as_deref()),
-                array_file: array,
+                model_file: inputs.model_file(),
+                array_file: inputs.array_file(),
             })
         })
         .map_err(err)
@@ -826,44 +870,46 @@ impl PyPredictor {
         .map_err(err)
     }
 
-    /// One design's full budget as the CLI's JSON (`--frequency-points`, as `predict`).
+    /// One design's full budget, as `predict` returns it (`frequency_points` as there).
     #[pyo3(signature = (half_size_m, estimator, noise_scale, frequency_points))]
-    fn budget_json(
+    fn budget(
         &self,
         py: Python<'_>,
         half_size_m: Option<f64>,
         estimator: Option<String>,
         noise_scale: f64,
         frequency_points: String,
-    ) -> PyResult<String> {
-        py.allow_threads(|| -> gfins::Result<String> {
-            let points: FrequencyPoints = frequency_points
-                .parse()
-                .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
-            let settings = self.engine.settings();
-            check_output_size(
-                &settings.record,
-                points,
-                gfins::output::Format::Json,
-                settings.motion.is_some(),
-                gfins::propagation::sources::contributions_bound(
-                    self.engine.models(),
+    ) -> PyResult<(PyObject, PyBudget)> {
+        let b = py
+            .allow_threads(|| -> gfins::Result<gfins::NoiseBudget> {
+                let points: FrequencyPoints = frequency_points
+                    .parse()
+                    .map_err(|m: String| gfins::Error::invalid("frequency_points", m))?;
+                let settings = self.engine.settings();
+                check_output_size(
                     &settings.record,
-                )?,
-            )?;
-            let mut b = self.engine.budget_of(&self.design(
-                half_size_m,
-                estimator.as_deref(),
-                noise_scale,
-            )?)?;
-            if let Some(n) = points.bands(b.frequency_hz.len()) {
-                b = b.banded(n);
-            }
-            b.inputs.model_file.clone_from(&self.model_file);
-            b.inputs.array_file.clone_from(&self.array_file);
-            gfins::output::export::render(&b, gfins::output::Format::Json)
-        })
-        .map_err(err)
+                    points,
+                    gfins::output::Format::Json,
+                    settings.motion.is_some(),
+                    gfins::propagation::sources::contributions_bound(
+                        self.engine.models(),
+                        &settings.record,
+                    )?,
+                )?;
+                let mut b = self.engine.budget_of(&self.design(
+                    half_size_m,
+                    estimator.as_deref(),
+                    noise_scale,
+                )?)?;
+                if let Some(n) = points.bands(b.frequency_hz.len()) {
+                    b = b.banded(n);
+                }
+                b.inputs.model_file.clone_from(&self.model_file);
+                b.inputs.array_file.clone_from(&self.array_file);
+                Ok(b)
+            })
+            .map_err(err)?;
+        budget_out(py, b)
     }
 }
 
@@ -894,10 +940,41 @@ fn model_json(model: String, is_text: Option<String>, dir: Option<String>) -> Py
     serde_json::to_string(&m).map_err(err)
 }
 
+/// An array's name and sensor count, from a bundled name, a path or TOML text (`text` its name
+/// in messages): the array checked as the calls will read it.
+#[pyfunction]
+#[pyo3(signature = (array, text, dir))]
+fn array_info(
+    array: String,
+    text: Option<String>,
+    dir: Option<String>,
+) -> PyResult<(String, usize)> {
+    let spec = match text {
+        None => load_array_spec(Path::new(&array)),
+        Some(label) => gfins::input::parse_array_spec(&array, &label).map(|mut s| {
+            s.dir = dir.map(PathBuf::from);
+            s
+        }),
+    }
+    .map_err(err)?;
+    Ok((spec.array.name().to_string(), spec.array.sensors().len()))
+}
+
+/// A TOML motion's name, from TOML text (`text` its name in messages): checked as the calls
+/// will read it.
+#[pyfunction]
+#[pyo3(signature = (motion, text))]
+fn motion_name(motion: String, text: String) -> PyResult<String> {
+    Ok(gfins::input::parse_motion(&motion, &text)
+        .map_err(err)?
+        .name)
+}
+
 #[pymodule]
 fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(predict_json, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(predict, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(_rust_predict_loop_s, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_json, m)?)?;
     m.add_function(wrap_pyfunction!(adev_arrays, m)?)?;
@@ -905,10 +982,12 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lpsd_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(fit_json, m)?)?;
     m.add_function(wrap_pyfunction!(model_psd, m)?)?;
-    m.add_function(wrap_pyfunction!(imu_yaml, m)?)?;
-    m.add_function(wrap_pyfunction!(tolerance_json, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance, m)?)?;
+    m.add_function(wrap_pyfunction!(array_info, m)?)?;
+    m.add_function(wrap_pyfunction!(motion_name, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_axes, m)?)?;
     m.add_class::<PyPredictor>()?;
+    m.add_class::<PyBudget>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The bundled model names: a name among them always means the bundled file.
     let names: Vec<&str> = gfins::input::bundled_models()
@@ -916,5 +995,10 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .map(|b| b.name)
         .collect();
     m.add("bundled_models", names)?;
+    let names: Vec<&str> = gfins::input::bundled_arrays()
+        .iter()
+        .map(|b| b.name)
+        .collect();
+    m.add("bundled_arrays", names)?;
     Ok(())
 }

@@ -559,17 +559,25 @@ def test_the_package_is_typed_and_the_stub_matches_the_native_module():
     assert (pkg / "py.typed").exists()
     tree = ast.parse((pkg / "_gfins.pyi").read_text())
     stubs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
-    native = {n for n in dir(gfins._gfins) if not n.startswith("_") and n != "bundled_models"}
-    assert native == set(stubs), native ^ set(stubs)
+    native = {
+        n for n in dir(gfins._gfins)
+        if not n.startswith("_") and n not in ("bundled_models", "bundled_arrays")
+    }
+    # `Inputs` is the stub's name for the dict every design call takes, not a native object.
+    assert native | {"Inputs"} == set(stubs), native ^ set(stubs)
     for name, node in stubs.items():
         if isinstance(node, ast.FunctionDef):
             want = list(inspect.signature(getattr(gfins._gfins, name)).parameters)
             assert [a.arg for a in node.args.args] == want, name
-    cls = stubs["Predictor"]
-    methods = {m.name: m for m in cls.body if isinstance(m, ast.FunctionDef)}
-    for name in ("summary", "budget_json"):
-        want = list(inspect.signature(getattr(gfins._gfins.Predictor, name)).parameters)
-        assert [a.arg for a in methods[name].args.args] == want, name
+    for cls_name, names in (("Predictor", ("summary", "budget")),
+                            ("BudgetData", ("imu_yaml", "json"))):
+        methods = {m.name: m for m in stubs[cls_name].body if isinstance(m, ast.FunctionDef)}
+        for name in names:
+            want = list(inspect.signature(getattr(getattr(gfins._gfins, cls_name), name)).parameters)
+            assert [a.arg for a in methods[name].args.args] == want, name
+    # The dict every design call takes has exactly the keys `_inputs` builds.
+    fields = [n.target.id for n in stubs["Inputs"].body if isinstance(n, ast.AnnAssign)]
+    assert fields == list(gfins._inputs("lf")), fields
 
 
 def test_budgets_simulations_and_sweeps_as_xarray_and_pandas(monkeypatch):

@@ -194,3 +194,92 @@ pub fn load_motion_csv(path: &Path, sample_rate_hz: f64) -> Result<Motion> {
         }),
     })
 }
+
+/// A motion from a sampled true angular velocity held in memory (what a CSV motion file holds;
+/// [`load_motion_csv`]): `omega_rad_s[k]` is Ω at `k / sample_rate_hz`, from rest.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `omega_rad_s` for fewer than 2 samples, a sample that is
+/// not finite or beyond [`crate::motion::MAX_AMPLITUDE`] in size (naming its row, from 0), or
+/// a first sample that is not at rest; naming `sample_rate_hz` for a rate that is not finite
+/// and > 0.
+pub fn sampled_motion(
+    name: &str,
+    sample_rate_hz: f64,
+    omega_rad_s: Vec<[f64; 3]>,
+) -> Result<Motion> {
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(Error::invalid(
+            "sample_rate_hz",
+            format!(
+                "must be finite and > 0, got {}",
+                crate::error::num(sample_rate_hz)
+            ),
+        ));
+    }
+    if omega_rad_s.len() < 2 {
+        return Err(Error::invalid(
+            "omega_rad_s",
+            format!(
+                "needs at least 2 samples (rows of x, y, z), got {}",
+                omega_rad_s.len()
+            ),
+        ));
+    }
+    for (k, w) in omega_rad_s.iter().enumerate() {
+        if let Some(v) = w
+            .iter()
+            .find(|v| !(v.is_finite() && v.abs() <= crate::motion::MAX_AMPLITUDE))
+        {
+            return Err(Error::invalid(
+                "omega_rad_s",
+                format!(
+                    "row {k}: every sample must be finite and at most {:e} rad/s in size, got {}",
+                    crate::motion::MAX_AMPLITUDE,
+                    crate::error::num(*v)
+                ),
+            ));
+        }
+    }
+    if omega_rad_s[0].iter().any(|v| v.abs() > 0.0) {
+        return Err(Error::invalid(
+            "omega_rad_s",
+            "row 0: the first sample must be at rest (0, 0, 0): initial conditions are known",
+        ));
+    }
+    Ok(Motion {
+        name: name.to_string(),
+        angular_acceleration: Vec::new(),
+        linear_acceleration: Vec::new(),
+        sampled: Some(SampledAngularVelocity {
+            sample_rate_hz,
+            omega_rad_s,
+        }),
+    })
+}
+
+#[cfg(test)]
+mod sampled_tests {
+    use super::*;
+
+    #[test]
+    fn sampled_motion_checks_its_samples() {
+        let m = sampled_motion(
+            "spin",
+            10.0,
+            vec![[0.0; 3], [0.0, 0.0, 0.5], [0.0, 0.0, 1.0]],
+        )
+        .unwrap();
+        // Linear between samples: Ω(0.15 s) is halfway between rows 1 and 2.
+        assert!((m.angular_velocity(0.15)[2] - 0.75).abs() < 1e-12);
+        let e = |v: Vec<[f64; 3]>| sampled_motion("m", 10.0, v).unwrap_err().to_string();
+        assert!(e(vec![[0.0; 3]]).contains("at least 2 samples"));
+        assert!(e(vec![[0.0; 3], [f64::NAN, 0.0, 0.0]]).contains("row 1"));
+        assert!(e(vec![[0.0; 3], [0.0, 2e100, 0.0]]).contains("row 1"));
+        assert!(e(vec![[1.0, 0.0, 0.0], [0.0; 3]]).contains("at rest"));
+        assert!(sampled_motion("m", 0.0, vec![[0.0; 3]; 2])
+            .unwrap_err()
+            .to_string()
+            .contains("sample_rate_hz"));
+    }
+}
