@@ -1,10 +1,10 @@
 """The Python binding's own cost, each in one run, Python against the same Rust work:
 
-1. 1000 `Predictor.summary` calls from Python against the same 1000 calls in Rust
-   (`_rust_summary_loop_s`), best of 5 each;
+1. 500 `Predictor.summary` calls from Python against the same 500 calls in Rust
+   (`_rust_summary_loop_s`), best of 15 each, interleaved;
 2. `gfins.predict("lf")` and `gfins.predict("hf")` (numpy results built from the Rust buffers)
    against the same predict in Rust (`_rust_predict_loop_s`: the design read, the engine, the
-   banding), best of 5 loops each;
+   banding), best of 9 loops each;
 3. a 10 000-design study as a Python loop over `Predictor.summary` against `gfins.sweep` of
    the same designs, both on one thread (`RAYON_NUM_THREADS=1`, set here before gfins loads).
 
@@ -29,7 +29,7 @@ def best(f, repeats):
     return b
 
 
-def summary_overhead(n=1000, repeats=5):
+def summary_overhead(n=500, repeats=15):
     p = gfins.Predictor("lf", tau_s=[1.0, 10.0, 100.0])
     p.summary(half_size_m=0.3, noise_scale=2.0)  # first use: the record's eigenvalues
     py_best = rust_best = float("inf")
@@ -44,7 +44,7 @@ def summary_overhead(n=1000, repeats=5):
           f"(LF record, {n} calls, best of {repeats})")
 
 
-def predict_ratio(model, n, repeats=5):
+def predict_ratio(model, n, repeats=9):
     inputs = gfins._inputs(model)
     gfins.predict(model)  # warm-up
     def loop():

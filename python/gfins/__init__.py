@@ -700,14 +700,50 @@ def predict(
     initial_tilt_error_rad: float = 0.0,
     frequency_points: Union[int, str] = "auto",
 ) -> Budget:
-    """``gfins predict``: the noise budget of a model on an array (default: the paper's cube
-    of half-size 0.25 m) over a record (default: the model's ``[record]``). ``gravity_m_s2``
-    (e.g. 9.80665) navigates on Earth, with the Schuler loop unless ``schuler=False``; the
-    initial errors are standard deviations drawn per realization (the CLI's flags).
-    ``frequency_points`` is the CLI's ``--frequency-points``: ``"auto"`` (every bin up to
-    65 536 bins, 4096 log-spaced bands above), ``"all"`` or a number of bands; the spectra
-    are refused beyond the CLI's 2 GiB of JSON. The result is a ``Budget``: its
-    ``to_kalibr()`` writes the estimation stacks' IMU noise files."""
+    """``gfins predict``: the noise budget of a design, with its budget by contributor.
+
+    Parameters (SI units throughout; the CLI's flag in brackets)
+    ----------
+    model : a bundled name (``"lf"``, ``"hf"``, ...), a model file, or a ``gfins.Model``
+        (from TOML text or term tables) [MODEL.toml].
+    array : a bundled name (``"cube"``, ``"tetra12"``, ``"face12"``), an array file, or a
+        ``gfins.Array`` (from N×3 positions and axes); default the paper's cube [--array].
+    half_size_m : the array's half-size ℓ, m (default as written; 0.25 m for the cube)
+        [--half-size-m].
+    sample_rate_hz, duration_s : the record, Hz and s (default the model's ``[record]``).
+    tau_s : averaging times, s (default 1-2-5 per decade from 1/fs to T/4) [--tau-s].
+    leakage : ``"finite-record"`` (the angular-velocity error integrated from zero over the
+        record, default) or ``"stationary"`` (a hard cut at 1/T, the paper's Figure 4)
+        [--leakage].
+    estimator : ``"integrating"`` or ``"tensor"`` (N ≥ 12); default the array's.
+    noise_scale : a factor on every accelerometer amplitude spectral density [--noise-scale].
+    motion : a motion file (TOML sinusoids; CSV angular velocity at the record's rate) or a
+        ``gfins.Motion`` (sinusoids, or a sampled angular velocity) [--motion].
+    gravity_m_s2 : navigate on Earth with this gravity, m/s² (e.g. 9.80665); with the Schuler
+        loop unless ``schuler=False`` (a flat Earth) [--gravity-m-s2, --no-schuler].
+    initial_angular_velocity_error_rad_s, initial_tilt_error_rad : initial errors, 1σ per
+        axis, rad/s and rad [--initial-angular-velocity-error-rad-s, --initial-tilt-error-rad].
+    frequency_points : ``"auto"`` (every bin up to 65 536 bins, 4096 log-spaced bands above),
+        ``"all"`` or a number of bands [--frequency-points]; the spectra are refused beyond
+        the CLI's 2 GiB of JSON.
+
+    Returns
+    -------
+    Budget
+        The keys of ``gfins predict --format json`` as attributes: numpy arrays (one-sided
+        PSDs as ASDs in unit/√Hz, Allan deviations, 95 % bounds over ``time_s``), per-axis
+        quantities with ``.x``, ``.y``, ``.z``, ``contributions`` (a list, one per
+        contributor), ``warnings`` (where an analysis stops holding: the linear analysis on
+        Earth ends at ``linear_analysis_valid_until_s``). ``to_kalibr()`` writes the
+        estimation stacks' IMU noise files, ``to_xarray()`` a labelled Dataset.
+
+    Raises
+    ------
+    ValueError
+        The library's one-line message (a bad file names its line; a bad value its field).
+    TypeError
+        An argument of the wrong type (named).
+    """
     return _budget(
         _gfins.predict(
             _inputs(
@@ -831,7 +867,19 @@ def simulate(
     initial_angular_velocity_error_rad_s: float = 0.0,
     initial_tilt_error_rad: float = 0.0,
 ) -> Simulation:
-    """``gfins simulate``: the time-domain Monte Carlo of the same design (seeded)."""
+    """``gfins simulate``: the time-domain Monte Carlo of a design, ``predict``'s checker.
+
+    It simulates the physical system: the true rigid body (at rest or under ``motion``), each
+    sensor's reading with its noise, the navigator as built (the estimator with its
+    centripetal correction, exact attitude increments; on Earth, with ``gravity_m_s2``, a
+    nonlinear strapdown navigator on a spherical Earth, or a flat one with
+    ``schuler=False``). The keywords are ``predict``'s (the same units); ``runs``
+    realizations from ``seed`` (the same numbers for the same seed, any thread count).
+
+    Returns a ``Simulation``: the keys of ``gfins simulate --format json`` (the simulated
+    Allan deviations with their spread over the runs, the 95 % error quantiles over
+    ``time_s``, the divergence accounting, the seed), numpy arrays, ``to_xarray()``.
+    """
     out = _gfins.simulate(
         _inputs(
             model, array, half_size_m, estimator, noise_scale, sample_rate_hz, duration_s, tau_s,

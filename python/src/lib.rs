@@ -312,18 +312,21 @@ impl PyBudget {
 }
 
 /// A budget for Python: its outputs (the JSON's keys and nesting, numpy arrays) and the
-/// budget itself. Checked finite first, as the CLI checks before it writes.
+/// budget itself.
 fn budget_out(py: Python<'_>, b: gfins::NoiseBudget) -> PyResult<(PyObject, PyBudget)> {
-    use gfins::output::export::Report;
-    b.check_finite().map_err(err)?;
-    let obj = pyser::to_python(py, &b)?;
+    let obj = report_out(py, &b)?;
     Ok((obj, PyBudget { budget: b }))
 }
 
-/// A report for Python (the JSON's keys and nesting, numpy arrays), checked finite first.
+/// A report for Python (the JSON's keys and nesting, numpy arrays). A number that is not
+/// finite is the error the CLI's check before writing gives, naming the quantity, axis and
+/// abscissa (checked only then: the check walks every number).
 fn report_out<R: gfins::output::export::Report>(py: Python<'_>, r: &R) -> PyResult<PyObject> {
-    r.check_finite().map_err(err)?;
-    pyser::to_python(py, r)
+    let (obj, non_finite) = pyser::to_python(py, r)?;
+    if non_finite {
+        r.check_finite().map_err(err)?;
+    }
+    Ok(obj)
 }
 
 /// `predict`: the budget's outputs (the keys of `--format json`, spectra banded as

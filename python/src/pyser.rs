@@ -66,15 +66,150 @@ impl From<PyErr> for Error {
     }
 }
 
-/// `value` as Python objects (see the module docs).
+thread_local! {
+    /// Whether the current [`to_python`] met a number that is not finite (written `None`, as
+    /// serde_json writes `null`).
+    static NON_FINITE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `value` as Python objects (see the module docs), and whether a number in it was not finite
+/// (then `None` in its place, as serde_json writes `null`; the caller decides whether that is
+/// an error, as the CLI's check before writing does).
 ///
 /// # Errors
 /// A Python error building them, or a map key that is not a string or number.
-pub fn to_python<T: Serialize + ?Sized>(py: Python<'_>, value: &T) -> PyResult<PyObject> {
-    value
+pub fn to_python<T: Serialize + ?Sized>(py: Python<'_>, value: &T) -> PyResult<(PyObject, bool)> {
+    NON_FINITE.with(|c| c.set(false));
+    let obj = value
         .serialize(Serializer { py })
         .and_then(|n| n.into_py(py).map_err(Error::from))
-        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.0))
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.0))?;
+    Ok((obj, NON_FINITE.with(|c| c.get())))
+}
+
+/// Not a finite number (the answer of [`Number`] for anything else).
+#[derive(Debug)]
+struct NotNumber;
+
+impl std::fmt::Display for NotNumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("not a number")
+    }
+}
+
+impl std::error::Error for NotNumber {}
+
+impl ser::Error for NotNumber {
+    fn custom<T: std::fmt::Display>(_msg: T) -> Self {
+        NotNumber
+    }
+}
+
+/// A serializer that answers a finite number and refuses anything else: the fast path of a
+/// sequence's items while they are all numbers (the rest is serialized again in full).
+struct Number;
+
+macro_rules! number_as {
+    ($($method:ident: $t:ty),*) => {
+        $(fn $method(self, v: $t) -> Result<f64, NotNumber> {
+            Ok(v as f64)
+        })*
+    };
+}
+
+macro_rules! refuse {
+    ($($method:ident($($arg:ident: $t:ty),*)),*) => {
+        $(fn $method(self, $(_: $t),*) -> Result<f64, NotNumber> {
+            Err(NotNumber)
+        })*
+    };
+}
+
+impl ser::Serializer for Number {
+    type Ok = f64;
+    type Error = NotNumber;
+    type SerializeSeq = ser::Impossible<f64, NotNumber>;
+    type SerializeTuple = ser::Impossible<f64, NotNumber>;
+    type SerializeTupleStruct = ser::Impossible<f64, NotNumber>;
+    type SerializeTupleVariant = ser::Impossible<f64, NotNumber>;
+    type SerializeMap = ser::Impossible<f64, NotNumber>;
+    type SerializeStruct = ser::Impossible<f64, NotNumber>;
+    type SerializeStructVariant = ser::Impossible<f64, NotNumber>;
+
+    number_as!(serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64,
+               serialize_u8: u8, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64,
+               serialize_f32: f32);
+    fn serialize_f64(self, v: f64) -> Result<f64, NotNumber> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(NotNumber)
+        }
+    }
+    refuse!(serialize_bool(a: bool), serialize_char(a: char), serialize_str(a: &str),
+            serialize_bytes(a: &[u8]), serialize_none(), serialize_unit(),
+            serialize_unit_struct(a: &'static str),
+            serialize_unit_variant(a: &'static str, b: u32, c: &'static str));
+    fn serialize_some<T: Serialize + ?Sized>(self, _: &T) -> Result<f64, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: &T,
+    ) -> Result<f64, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: &T,
+    ) -> Result<f64, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_tuple_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleStruct, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleVariant, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStruct, NotNumber> {
+        Err(NotNumber)
+    }
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStructVariant, NotNumber> {
+        Err(NotNumber)
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -230,6 +365,7 @@ impl<'py> ser::Serializer for Serializer<'py> {
             Ok(Node::Float(v))
         } else {
             // serde_json writes a non-finite number as null.
+            NON_FINITE.with(|c| c.set(true));
             Ok(Node::Object(self.py.None()))
         }
     }
@@ -334,6 +470,12 @@ macro_rules! seq_impl {
             type Ok = Node;
             type Error = Error;
             fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
+                if self.items.is_none() {
+                    if let Ok(v) = value.serialize(Number) {
+                        self.numbers.push(v);
+                        return Ok(());
+                    }
+                }
                 let node = value.serialize(Serializer { py: self.py })?;
                 self.push(node);
                 Ok(())
