@@ -921,15 +921,6 @@ pub fn vertical_tilt_mean_m(
     let exponents: Vec<f64> = (0..time_s.len().saturating_sub(1))
         .map(|i| log_log_exponent(time_s, &var, i, i + 1))
         .collect();
-    let cursor = std::cell::Cell::new(0usize);
-    let var_at = |u: f64| {
-        let mut j = cursor.get();
-        while j < time_s.len() && time_s[j] < u {
-            j += 1;
-        }
-        cursor.set(j);
-        tilt_variance_in(time_s, &var, u, j, Some(&exponents))
-    };
     let kappa2 = -nav.vertical_lambda2();
     let start = t0 / 64.0;
     let ratio = (t_end / start).powf(1.0 / STEPS as f64);
@@ -940,6 +931,51 @@ pub fn vertical_tilt_mean_m(
         grid.push(t.min(t_end));
         t *= ratio;
     }
+    // The variance along the grid: in each interval of the output times `va·(u/ta)^p`, exact
+    // (`tilt_variance_in`) at the interval's first grid point and then by the factor `ratio^p`
+    // per grid step (the grid is geometric; one multiplication instead of a `powf`, equal to
+    // ~1e-14 over an interval's steps). Clamped points at the end are evaluated exactly.
+    let cursor = std::cell::Cell::new((usize::MAX, 0.0f64, 0.0f64, 0.0f64));
+    let var_at = |u: f64| {
+        let (mut j, prev_u, prev_v, step) = cursor.get();
+        let from = if j == usize::MAX { 0 } else { j };
+        j = from;
+        while j < time_s.len() && time_s[j] < u {
+            j += 1;
+        }
+        // The next point of the geometric grid (built as `t *= ratio`, so equal to the bit).
+        let next = u.to_bits() == (prev_u * ratio).to_bits();
+        let same = j == from && step > 0.0 && next && u < t_end;
+        let (v, step) = if same {
+            (prev_v * step, step)
+        } else {
+            let v = tilt_variance_in(time_s, &var, u, j, Some(&exponents));
+            // The factor per grid step of the law `tilt_variance_in` uses at u (0: none).
+            let step = if u <= 0.0 {
+                0.0
+            } else {
+                let n = time_s.len();
+                let (i0, i1) = match j {
+                    0 => (0, 1.min(n - 1)),
+                    j if j >= n => (n - 2.min(n - 1), n - 1),
+                    j => (j - 1, j),
+                };
+                let (ta, tb, va, vb) = (time_s[i0], time_s[i1], var[i0], var[i1]);
+                if i0 == i1 || va <= 0.0 || vb <= 0.0 || tb <= ta {
+                    if va > 0.0 {
+                        ratio.powi(3)
+                    } else {
+                        0.0
+                    }
+                } else {
+                    ratio.powf(exponents[i0])
+                }
+            };
+            (v, step)
+        };
+        cursor.set((j, u, v, step));
+        v
+    };
     let b = |u: f64| -0.5 * g * var_at(u);
     let mut z = vec![0.0; grid.len()];
     let (mut zc, mut vc, mut bc) = (0.0f64, 0.0f64, b(0.0));
@@ -1031,6 +1067,81 @@ pub fn linear_domain_s(time_s: &[f64], ori95: [&[f64]; 2]) -> [Option<f64>; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tilt term's mean on the fine grid against a closed form and against the grid
+    /// evaluated point by point: a tilt variance `A·u³` (white angular acceleration) on a flat
+    /// Earth gives `z̄(t) = −(g/2)·A·∫₀ᵗ (t − u)u³ du = −(g/2)·A·t⁵/20`; the grid's steps are
+    /// second order (4096 geometric steps: 2.1e-5 here, at the earliest times); the per-step factors `ratio^p` equal the
+    /// point-by-point `tilt_variance_at` to 1e-13 on a tabulation with bends.
+    #[test]
+    fn vertical_tilt_mean_is_the_closed_form_and_the_pointwise_grid() {
+        let nav = Navigation {
+            schuler: false,
+            ..Navigation::on_earth()
+        };
+        let g = nav.gravity();
+        let a = 1e-9;
+        let time_s: Vec<f64> = (1..=200).map(|i| i as f64 * 5.0).collect();
+        let ori = |v: f64| (v.sqrt() * crate::stats::P95_FACTOR) / 2f64.sqrt();
+        let o: Vec<f64> = time_s.iter().map(|&t| ori(a * t.powi(3))).collect();
+        let z = vertical_tilt_mean_m(&nav, &time_s, &o, &o);
+        let mut worst = 0.0f64;
+        for (t, z) in time_s.iter().zip(&z) {
+            let want = -0.5 * g * a * t.powi(5) / 20.0;
+            worst = worst.max((z / want - 1.0).abs());
+        }
+        assert!(worst < 3e-5, "closed form: {worst:e}");
+        // A tabulation with bends (a power law changing slope) and the Schuler loop.
+        let nav = Navigation::on_earth();
+        let var: Vec<f64> = time_s
+            .iter()
+            .map(|&t| 1e-10 * t.powi(3) / (1.0 + (t / 300.0).powi(2)) + 1e-12 * t)
+            .collect();
+        let o: Vec<f64> = var.iter().map(|&v| ori(v)).collect();
+        let z = vertical_tilt_mean_m(&nav, &time_s, &o, &o);
+        // The same grid and steps with the variance evaluated at every point.
+        let total: Vec<f64> = o
+            .iter()
+            .map(|x| 2.0 * x * x / crate::stats::P95_FACTOR.powi(2))
+            .collect();
+        let (t0, t_end) = (time_s[0], time_s[time_s.len() - 1]);
+        let start = t0 / 64.0;
+        let ratio = (t_end / start).powf(1.0 / 4096.0);
+        let mut grid = vec![0.0];
+        let mut t = start;
+        for _ in 0..=4096 {
+            grid.push(t.min(t_end));
+            t *= ratio;
+        }
+        let kappa2 = -nav.vertical_lambda2();
+        let b = |u: f64| -0.5 * g * tilt_variance_at(&time_s, &total, u);
+        let (mut zc, mut vc, mut bc) = (0.0f64, 0.0f64, b(0.0));
+        let mut zs = vec![0.0; grid.len()];
+        for k in 1..grid.len() {
+            let h = grid[k] - grid[k - 1];
+            let b1 = b(grid[k]);
+            let p = 0.25 * h * h * kappa2;
+            let z1 = (zc * (1.0 + p) + h * vc + 0.25 * h * h * (bc + b1)) / (1.0 - p);
+            vc += 0.5 * h * (bc + b1) + 0.5 * h * kappa2 * (zc + z1);
+            zc = z1;
+            bc = b1;
+            zs[k] = zc;
+        }
+        for (i, &t) in time_s.iter().enumerate() {
+            let j = grid.partition_point(|&u| u < t).clamp(1, grid.len() - 1);
+            let (ua, ub) = (grid[j - 1], grid[j]);
+            let want = if ub <= ua {
+                zs[j]
+            } else {
+                zs[j - 1] + (zs[j] - zs[j - 1]) * (t - ua) / (ub - ua)
+            };
+            assert!(
+                (z[i] / want - 1.0).abs() < 1e-13,
+                "t = {t}: {:e} vs {want:e}",
+                z[i]
+            );
+        }
+    }
 
     /// `F_t[h](ω)` by brute force: composite Gauss–Legendre over [0, t] on the response.
     fn brute(t: f64, w: f64, h: &dyn Fn(f64) -> f64) -> C {

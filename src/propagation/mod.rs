@@ -717,6 +717,8 @@ pub(crate) struct Prepared {
     component_data: std::sync::OnceLock<Vec<ComponentData>>,
     /// With navigation and several components, each component's navigation kernels.
     component_nav: Vec<crate::navigation::NavKernels>,
+    /// The vertical's per-unit-c matrices, shared by the designs (see [`vertical::ShapeMemo`]).
+    vertical_memo: vertical::ShapeMemo,
 }
 
 /// One noise component of a prepared spectrum, in absolute units (the contributions of
@@ -1030,6 +1032,7 @@ impl Prepared {
             integral_eigen: std::sync::OnceLock::new(),
             component_data: std::sync::OnceLock::new(),
             component_nav,
+            vertical_memo: vertical::ShapeMemo::default(),
         })
     }
 
@@ -1218,6 +1221,7 @@ impl Prepared {
         vertical::TiltSource {
             c: c.map(|r| r.map(|v| v * k2 * self.scale)),
             d: self.structure.as_deref(),
+            memo: Some(&self.vertical_memo),
         }
     }
 

@@ -84,6 +84,89 @@ pub(crate) struct TiltSource<'a> {
     /// The unit structure function at the record's lags (`None`: white angular acceleration's
     /// shape).
     pub d: Option<&'a [f64]>,
+    /// Where the form's per-unit-c matrices of this source are kept between designs (a
+    /// prepared engine's, for its spectrum); `None` computes them each time.
+    pub memo: Option<&'a ShapeMemo>,
+}
+
+/// The design-independent matrices of one source's quadratic form, per output time: the tilt's
+/// covariance at the nodes per unit c (flat path) and the tilt and velocity responses' `K R Kᵀ`
+/// (Schuler path). They depend on the source's structure function, the record's rate,
+/// navigation and the time only, so the designs a prepared engine answers — a sweep's — share
+/// them; a design's form is then its c times these, as when they are computed afresh (the
+/// same numbers, to the bit). Bounded: cleared when it holds [`ShapeMemo::MAX`] entries.
+#[derive(Debug, Default)]
+pub(crate) struct ShapeMemo {
+    map: std::sync::Mutex<std::collections::HashMap<[u64; 5], std::sync::Arc<DMatrix<f64>>>>,
+    /// The forms' shapes under their normalised inputs ([`Context::normalised`]).
+    forms: std::sync::Mutex<std::collections::HashMap<Vec<u64>, std::sync::Arc<FormShape>>>,
+}
+
+/// A form's shape: eigenvalues and mean per unit of the tilt term's mean (None: not scalable).
+type FormShape = Option<(Vec<f64>, f64)>;
+
+impl ShapeMemo {
+    /// Entries kept (an engine's output times, for both paths, many times over).
+    const MAX: usize = 4096;
+
+    /// The matrix under `key`, built by `make` when absent.
+    fn get(
+        &self,
+        key: [u64; 5],
+        make: impl FnOnce() -> DMatrix<f64>,
+    ) -> std::sync::Arc<DMatrix<f64>> {
+        if let Some(m) = self.map.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return m;
+        }
+        let m = std::sync::Arc::new(make());
+        if let Ok(mut map) = self.map.lock() {
+            if map.len() >= Self::MAX {
+                map.clear();
+            }
+            map.insert(key, m.clone());
+        }
+        m
+    }
+}
+
+impl ShapeMemo {
+    /// The form's shape under `key`, computed by `make` when absent.
+    fn form(&self, key: Vec<u64>, make: impl FnOnce() -> FormShape) -> std::sync::Arc<FormShape> {
+        if let Some(v) = self.forms.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return v;
+        }
+        let v = std::sync::Arc::new(make());
+        if let Ok(mut map) = self.forms.lock() {
+            if map.len() >= Self::MAX {
+                map.clear();
+            }
+            map.insert(key, v.clone());
+        }
+        v
+    }
+}
+
+/// A source's matrix for `key`: from its memo, or built.
+fn shape_of(
+    src: &TiltSource<'_>,
+    key: [u64; 5],
+    make: impl FnOnce() -> DMatrix<f64>,
+) -> std::sync::Arc<DMatrix<f64>> {
+    match src.memo {
+        Some(memo) => memo.get(key, make),
+        None => std::sync::Arc::new(make()),
+    }
+}
+
+/// The memo key of a path's matrix at t: the path, t, the record's rate and navigation.
+fn memo_key(path: u64, t: f64, fs: f64, nav: &Navigation) -> [u64; 5] {
+    [
+        path | u64::from(nav.schuler_on()) << 8,
+        t.to_bits(),
+        fs.to_bits(),
+        nav.gravity().to_bits(),
+        nav.inverse_radius().to_bits(),
+    ]
 }
 
 /// D₁ and D₂ of one source's structure function.
@@ -260,12 +343,14 @@ pub(crate) fn first_crossing(
 
 /// What the eigenvalues at one time need.
 struct Context<'a> {
-    nav: &'a Navigation,
+    nav: Navigation,
     fs: f64,
-    sources: &'a [TiltSource<'a>],
+    sources: Vec<TiltSource<'a>>,
     /// D₁ and D₂ per source, for the flat path (built on its first use: the Schuler path
     /// reads the structure function itself, and a sweep's summary visits a few times only).
-    integrals: std::sync::OnceLock<Vec<Integrals<'a>>>,
+    /// (Shared with the normalised contexts made from this one: they depend on the sources'
+    /// structure functions only.)
+    integrals: std::sync::Arc<std::sync::OnceLock<Vec<Integrals<'a>>>>,
     time_s: &'a [f64],
     /// The engine's tilt variances at the output times (x, y).
     tilt_var: [Vec<f64>; 2],
@@ -280,17 +365,17 @@ impl<'a> Context<'a> {
         ori95: [&[f64]; 2],
     ) -> Self {
         Context {
-            nav,
+            nav: *nav,
             fs,
-            sources,
-            integrals: std::sync::OnceLock::new(),
+            sources: sources.to_vec(),
+            integrals: Default::default(),
             time_s,
             tilt_var: ori95.map(|v| v.iter().map(|b| (b / P95_FACTOR).powi(2)).collect()),
         }
     }
 }
 
-impl Context<'_> {
+impl<'a> Context<'a> {
     /// `(p50, p95, mean)` of the vertical at output time `i`: X's 95 % bound `direct`, the tilt
     /// term's mean `mean_tilt`.
     fn at(&self, i: usize, direct: f64, mean_tilt: f64) -> (f64, f64, f64) {
@@ -319,7 +404,7 @@ impl Context<'_> {
                 alone.then_some(0.0),
             );
         }
-        let (kappa, mean) = self.form(t, tilt);
+        let (kappa, mean) = self.form(i, tilt);
         let total = if gaussian {
             let sd = var_x.sqrt();
             (MEDIAN_ABS_NORMAL * sd, P95_FACTOR * sd, -tilt)
@@ -330,35 +415,124 @@ impl Context<'_> {
         (total, alone.then(|| abs_quantiles(0.0, &kappa).1))
     }
 
-    /// The quadratic form's eigenvalues at t, scaled to the tilt term's mean `tilt`, and the
-    /// form's mean (the centripetal term's included).
-    fn form(&self, t: f64, tilt: f64) -> (Vec<f64>, f64) {
-        let nav = self.nav;
+    /// The quadratic form's eigenvalues at output time `i`, scaled to the tilt term's mean
+    /// `tilt`, and the form's mean (the centripetal term's included). Both are `tilt` times a
+    /// shape that does not depend on the design's scale; with a memo (a prepared engine's) the
+    /// shape is kept under the design's normalised inputs ([`Self::normalised`]), so designs
+    /// that differ only in scale — a sweep's noise scales — share one eigenproblem.
+    fn form(&self, i: usize, tilt: f64) -> (Vec<f64>, f64) {
+        let t = self.time_s[i];
+        let memo = self.sources.first().and_then(|s| s.memo);
+        if let Some((memo, (key, norm))) = memo.zip(self.normalised(i)) {
+            let shape = memo.form(key, || norm.shape(t));
+            if let Some((kappa, ratio)) = shape.as_ref() {
+                return (kappa.iter().map(|v| v * tilt).collect(), tilt * ratio);
+            }
+        }
+        match self.shape(t) {
+            Some((kappa, ratio)) => (kappa.iter().map(|v| v * tilt).collect(), tilt * ratio),
+            None => {
+                // The Schuler path without a tilt on its nodes: as computed, unscaled.
+                let (k, tilt_disc, cent_disc) = self.schuler(t);
+                (k, tilt_disc - cent_disc)
+            }
+        }
+    }
+
+    /// The form's shape at t: its eigenvalues per unit of the tilt term's mean, and its mean per
+    /// unit of the same (1 on a flat Earth; with the centripetal term, less). None on the
+    /// Schuler path when the tilt's mean on the nodes is zero (nothing to scale to).
+    fn shape(&self, t: f64) -> Option<(Vec<f64>, f64)> {
+        let nav = &self.nav;
         let g = nav.gravity();
         let centripetal = nav.schuler_on() && g * t * t * nav.inverse_radius() >= CENTRIPETAL_FROM;
-        let (kappa, mean) = if centripetal {
+        if centripetal {
             // Scaled so that the tilt term's mean is the fine grid's.
             let (k, tilt_disc, cent_disc) = self.schuler(t);
-            let r = if tilt_disc > 0.0 {
-                tilt / tilt_disc
-            } else {
-                1.0
-            };
-            (
-                k.iter().map(|v| v * r).collect::<Vec<f64>>(),
-                r * (tilt_disc - cent_disc),
-            )
+            if tilt_disc > 0.0 {
+                let r = 1.0 / tilt_disc;
+                return Some((
+                    k.iter().map(|v| v * r).collect(),
+                    r * (tilt_disc - cent_disc),
+                ));
+            }
+            return None;
+        }
+        let c = self.flat(t);
+        let sum: f64 = c.iter().sum();
+        Some(if sum > 0.0 {
+            (c.iter().map(|v| v / sum).collect(), 1.0)
         } else {
-            let c = self.flat(t);
-            let sum: f64 = c.iter().sum();
-            let c = if sum > 0.0 {
-                c.iter().map(|v| v * tilt / sum).collect()
-            } else {
-                vec![tilt]
-            };
-            (c, tilt)
+            (vec![1.0], 1.0)
+        })
+    }
+
+    /// The inputs of the form at output time `i` divided by the design's scale
+    /// `s = Σ (c_xx + c_yy)` and rounded to 44 bits (a relative 3e-14), as a memo key and the
+    /// context built from them: the sources' c, the engine's tilt variances up to t and the
+    /// initial errors' variances. The shape computed from these depends on the key only, so a
+    /// memo's answers do not depend on which design asked first. None without a scale.
+    fn normalised(&self, i: usize) -> Option<(Vec<u64>, Context<'a>)> {
+        let s: f64 = self.sources.iter().map(|x| x.c[0][0] + x.c[1][1]).sum();
+        if !(s.is_finite() && s > 0.0) {
+            return None;
+        }
+        let snap = |x: f64| f64::from_bits((x.to_bits() + (1 << 7)) & !((1u64 << 8) - 1));
+        let nav = &self.nav;
+        let last = i.max(1).min(self.time_s.len() - 1);
+        let mut key: Vec<u64> = vec![
+            u64::from(nav.schuler_on()),
+            self.time_s[i].to_bits(),
+            self.fs.to_bits(),
+            nav.gravity().to_bits(),
+            nav.inverse_radius().to_bits(),
+            self.sources.len() as u64,
+            last as u64,
+        ];
+        let sources: Vec<TiltSource<'a>> = self
+            .sources
+            .iter()
+            .map(|x| TiltSource {
+                c: x.c.map(|r| r.map(|v| snap(v / s))),
+                ..*x
+            })
+            .collect();
+        for (x, n) in self.sources.iter().zip(&sources) {
+            key.push(x.d.map_or(0, |d| d.as_ptr() as u64));
+            key.push(x.memo.map_or(0, |m| m as *const ShapeMemo as u64));
+            key.extend(n.c.iter().flatten().map(|v| v.to_bits()));
+        }
+        let tilt_var = [0, 1].map(|a| {
+            self.tilt_var[a][..=last]
+                .iter()
+                .map(|v| snap(v / s))
+                .collect::<Vec<f64>>()
+        });
+        for v in tilt_var.iter().flatten() {
+            key.push(v.to_bits());
+        }
+        let (w0, t0) = (
+            snap(nav.initial_angular_velocity_error_rad_s.powi(2) / s),
+            snap(nav.initial_tilt_error_rad.powi(2) / s),
+        );
+        key.push(w0.to_bits());
+        key.push(t0.to_bits());
+        let nav = Navigation {
+            initial_angular_velocity_error_rad_s: w0.sqrt(),
+            initial_tilt_error_rad: t0.sqrt(),
+            ..*nav
         };
-        (kappa, mean)
+        Some((
+            key,
+            Context {
+                nav,
+                fs: self.fs,
+                sources,
+                integrals: self.integrals.clone(),
+                time_s: &self.time_s[..=last],
+                tilt_var,
+            },
+        ))
     }
 
     /// The engine's tilt variance of `axis` at u.
@@ -394,7 +568,7 @@ impl Context<'_> {
         let n = j * m;
         let dl = t / n as f64;
         let (u, w) = self.nodes(t);
-        let nav = self.nav;
+        let nav = &self.nav;
         let g = nav.gravity();
         let ws = nav.horizontal_lambda2().sqrt();
         let inv_r = nav.inverse_radius();
@@ -413,19 +587,22 @@ impl Context<'_> {
                 k[(j + i, c)] = dl * (g * sin / ws);
             }
         }
-        // K R Kᵀ per source (R of unit c).
-        let shapes: Vec<DMatrix<f64>> = self
+        // K R Kᵀ per source (R of unit c), kept between designs.
+        let key = memo_key(2, t, self.fs, nav);
+        let shapes: Vec<std::sync::Arc<DMatrix<f64>>> = self
             .sources
             .iter()
             .map(|src| {
-                let d_of = |x: f64| match src.d {
-                    Some(d) => super::position_distribution::d_at(d, x * self.fs),
-                    None => x,
-                };
-                let dk: Vec<f64> = s.iter().map(|&x| d_of(x)).collect();
-                let lag: Vec<f64> = (0..n).map(|q| d_of(q as f64 * dl)).collect();
-                let r = DMatrix::from_fn(n, n, |p, q| dk[p] + dk[q] - lag[p.abs_diff(q)]);
-                &k * r * k.transpose()
+                shape_of(src, key, || {
+                    let d_of = |x: f64| match src.d {
+                        Some(d) => super::position_distribution::d_at(d, x * self.fs),
+                        None => x,
+                    };
+                    let dk: Vec<f64> = s.iter().map(|&x| d_of(x)).collect();
+                    let lag: Vec<f64> = (0..n).map(|q| d_of(q as f64 * dl)).collect();
+                    let r = DMatrix::from_fn(n, n, |p, q| dk[p] + dk[q] - lag[p.abs_diff(q)]);
+                    &k * r * k.transpose()
+                })
             })
             .collect();
         // Initial errors: (θ, δv) responses to θ₀ and to δω₀.
@@ -448,7 +625,7 @@ impl Context<'_> {
             let mut out = DMatrix::zeros(2 * j, 2 * j);
             for (src, sh) in self.sources.iter().zip(&shapes) {
                 if src.c[a][b] != 0.0 {
-                    out += sh * src.c[a][b];
+                    out += &**sh * src.c[a][b];
                 }
             }
             if a == b {
@@ -472,7 +649,7 @@ impl Context<'_> {
                 })
                 .collect()
         };
-        let coupled = coupled(self.sources);
+        let coupled = coupled(&self.sources);
         let (xx, yy) = (block(0, 0), block(1, 1));
         let (fx, fy) = (factors(&xx, 0), factors(&yy, 1));
         let scaled = |m: &DMatrix<f64>, fa: &[f64], fb: &[f64]| {
@@ -544,7 +721,7 @@ fn coupled(sources: &[TiltSource<'_>]) -> bool {
 /// The positive coefficients `c_j` of `Q = −Σ c_j Z_j²` at time t without the centripetal
 /// term (D₁ and D₂ exact), before the scaling to the mean.
 fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
-    let (nav, sources) = (ctx.nav, ctx.sources);
+    let (nav, sources) = (&ctx.nav, &ctx.sources[..]);
     let integrals = ctx.integrals.get_or_init(|| {
         sources
             .iter()
@@ -555,15 +732,20 @@ fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
     let h = t / j as f64;
     let (u, w) = ctx.nodes(t);
     let sqrt_w: Vec<f64> = w.iter().map(|v| v.sqrt()).collect();
-    // R_θ of each source at the nodes: D₁, D₂ at the nodes and D₂ at the J lags |u_i − u_k|.
-    let shapes: Vec<DMatrix<f64>> = integrals
+    // R_θ of each source at the nodes: D₁, D₂ at the nodes and D₂ at the J lags |u_i − u_k|
+    // (kept between designs).
+    let key = memo_key(1, t, ctx.fs, nav);
+    let shapes: Vec<std::sync::Arc<DMatrix<f64>>> = sources
         .iter()
-        .map(|int| {
-            let at: Vec<(f64, f64)> = u.iter().map(|&x| int.at(x)).collect();
-            let lag2: Vec<f64> = (0..j).map(|k| int.at(k as f64 * h).1).collect();
-            DMatrix::from_fn(j, j, |a, b| {
-                let ((p1a, p2a), (p1b, p2b)) = (at[a], at[b]);
-                u[b] * p1a + u[a] * p1b - p2a - p2b + lag2[a.abs_diff(b)]
+        .zip(integrals)
+        .map(|(src, int)| {
+            shape_of(src, key, || {
+                let at: Vec<(f64, f64)> = u.iter().map(|&x| int.at(x)).collect();
+                let lag2: Vec<f64> = (0..j).map(|k| int.at(k as f64 * h).1).collect();
+                DMatrix::from_fn(j, j, |a, b| {
+                    let ((p1a, p2a), (p1b, p2b)) = (at[a], at[b]);
+                    u[b] * p1a + u[a] * p1b - p2a - p2b + lag2[a.abs_diff(b)]
+                })
             })
         })
         .collect();
@@ -585,7 +767,7 @@ fn eigenvalues(t: f64, ctx: &Context<'_>) -> Vec<f64> {
         );
         for (s, r) in sources.iter().zip(&shapes) {
             if s.c[a][b] != 0.0 {
-                m += r * s.c[a][b];
+                m += &**r * s.c[a][b];
             }
         }
         m
@@ -891,6 +1073,132 @@ mod tests {
             );
             let var = 2.0 * t * a1 - 2.0 * a2;
             assert!((var / (2.0 * t.powi(3) / 3.0) - 1.0).abs() < 1e-9);
+        }
+    }
+}
+
+#[cfg(test)]
+mod memo_tests {
+    use super::*;
+
+    /// The designs of an engine share its memo. On both paths (flat Earth; the Schuler loop
+    /// with its centripetal term), two sources: (1) the per-unit-c matrices change no bit — a
+    /// vertical whose matrices come from the memo equals the one that built them; (2) the
+    /// forms' shapes are kept under the design's inputs normalised and rounded to 44 bits, so
+    /// a design's vertical is the one computed afresh to 1e-12 (3e-14 of rounding in the
+    /// inputs; measured ≤ 3e-15 on the LF sweep on Earth), does not depend on which design
+    /// asked first, and a design differing only in scale reads the other's shape.
+    #[test]
+    fn the_memo_keeps_the_vertical() {
+        let fs = 10.0;
+        let d: Vec<f64> = (0..=4000)
+            .map(|k| {
+                let s = k as f64 / fs;
+                s + 0.3 * s.sqrt()
+            })
+            .collect();
+        let time_s: Vec<f64> = (1..=40).map(|i| i as f64 * 10.0).collect();
+        for nav in [
+            Navigation {
+                schuler: false,
+                ..Navigation::on_earth()
+            },
+            Navigation::on_earth(),
+        ] {
+            let run = |k: f64, memos: Option<&[ShapeMemo; 2]>| {
+                let c = |a: f64| {
+                    [
+                        [a * k, 0.0, 0.0],
+                        [0.0, 0.7 * a * k, 0.0],
+                        [0.0, 0.0, a * k],
+                    ]
+                };
+                let src = [
+                    TiltSource {
+                        c: c(1e-8),
+                        d: Some(&d[..]),
+                        memo: memos.map(|m| &m[0]),
+                    },
+                    TiltSource {
+                        c: c(3e-9),
+                        d: None,
+                        memo: memos.map(|m| &m[1]),
+                    },
+                ];
+                let ori: Vec<f64> = time_s
+                    .iter()
+                    .map(|t| 1e-4 * k.sqrt() * t.powf(1.5))
+                    .collect();
+                let mean: Vec<f64> = time_s.iter().map(|t| -1e-7 * k * t.powi(5)).collect();
+                let direct: Vec<f64> = time_s.iter().map(|t| 1e-5 * t * t).collect();
+                let ctx = Context::new(&nav, fs, &time_s, &src, [&ori, &ori]);
+                (0..time_s.len())
+                    .map(|i| ctx.at_with_alone(i, direct[i], mean[i], true))
+                    .collect::<Vec<_>>()
+            };
+            type Row = ((f64, f64, f64), Option<f64>);
+            let close = |a: &[Row], b: &[Row]| {
+                for (x, y) in a.iter().zip(b) {
+                    let pairs = [
+                        (x.0 .0, y.0 .0),
+                        (x.0 .1, y.0 .1),
+                        (x.0 .2, y.0 .2),
+                        (x.1.unwrap(), y.1.unwrap()),
+                    ];
+                    for (p, q) in pairs {
+                        assert!((p - q).abs() <= 1e-12 * q.abs(), "{p:e} vs {q:e}");
+                    }
+                }
+            };
+            // Either order of two designs differing in scale (2.5× the variance).
+            let (ab, ba) = (
+                [ShapeMemo::default(), ShapeMemo::default()],
+                [ShapeMemo::default(), ShapeMemo::default()],
+            );
+            let forms = |m: &[ShapeMemo; 2]| m[0].forms.lock().unwrap().len();
+            let a1 = run(1.0, Some(&ab));
+            let n = forms(&ab);
+            let b1 = run(2.5, Some(&ab));
+            // The second design read the first's shapes: no new form in the memo.
+            assert_eq!(forms(&ab), n);
+            assert!(n > 0);
+            let b2 = run(2.5, Some(&ba));
+            let a2 = run(1.0, Some(&ba));
+            assert_eq!(a1, a2, "order");
+            assert_eq!(b1, b2, "order");
+            assert_eq!(run(1.0, Some(&ab)), a1, "from the memo");
+            close(&a1, &run(1.0, None));
+            close(&b1, &run(2.5, None));
+            assert!(!ab[0].map.lock().unwrap().is_empty());
+            assert!(!ab[1].map.lock().unwrap().is_empty());
+        }
+    }
+
+    /// The per-unit-c matrices from the memo are the ones built afresh, to the bit (the
+    /// Schuler path's `K R Kᵀ` and the flat path's tilt covariance, read at three times).
+    #[test]
+    fn the_matrices_from_the_memo_change_no_bit() {
+        let fs = 10.0;
+        let time_s: Vec<f64> = (1..=30).map(|i| i as f64 * 10.0).collect();
+        let nav = Navigation::on_earth();
+        let memo = ShapeMemo::default();
+        fn src(m: Option<&ShapeMemo>) -> [TiltSource<'_>; 1] {
+            [TiltSource {
+                c: [[1e-8, 0.0, 0.0], [0.0, 1e-8, 0.0], [0.0, 0.0, 1e-8]],
+                d: None,
+                memo: m,
+            }]
+        }
+        let ori: Vec<f64> = time_s.iter().map(|t| 1e-4 * t.powf(1.5)).collect();
+        let (s_with, s_without) = (src(Some(&memo)), src(None));
+        for t in [50.0, 150.0, 300.0] {
+            let with = Context::new(&nav, fs, &time_s, &s_with, [&ori, &ori]);
+            let without = Context::new(&nav, fs, &time_s, &s_without, [&ori, &ori]);
+            let first = with.schuler(t);
+            assert_eq!(first, without.schuler(t));
+            assert_eq!(with.schuler(t), first, "from the memo");
+            assert_eq!(with.flat(t), without.flat(t));
+            assert_eq!(with.flat(t), without.flat(t), "from the memo");
         }
     }
 }
