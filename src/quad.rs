@@ -18,8 +18,8 @@
 //! 16-point Gauss–Legendre, exact to ~1e-12 for power laws.
 //!
 //! Kernels of the form `S(f) + Re(C(f)·e^{−i2πft})` with smooth S and C (the navigation
-//! kernels far above 1/t) have a rule without step 3's approximation, [`integrate_split`]:
-//! log panels for `g·S` and the Filon–Legendre weights ([`filon_weights`]) for `g·C`, which
+//! kernels far above 1/t) have a rule without step 3's approximation, `integrate_split`:
+//! log panels for `g·S` and the Filon–Legendre weights (`filon_weights`) for `g·C`, which
 //! integrate the oscillation exactly for the degree-15 interpolant of `g·C` on each panel.
 
 use std::f64::consts::PI;
@@ -686,7 +686,7 @@ pub(crate) fn filon_weights(kappa: f64) -> [Complex<f64>; 16] {
 /// `∫_lo^hi g_m(f)·K_j(f) df` for `M` spectra and kernels of the form
 /// `K_j = S_j(f) + Re(C_j(f)·e^{−i2πft})` with smooth `S_j`, `C_j` (`parts(f)` returns them):
 /// log panels (8 per decade) with 16-point Gauss–Legendre for `g·S`, and the Filon–Legendre
-/// rule ([`filon_weights`]) for `g·C` against the oscillation, exact for the degree-15
+/// rule (`filon_weights`) for `g·C` against the oscillation, exact for the degree-15
 /// interpolant of `g·C` on each panel however many periods the panel spans. Requires
 /// `lo > 0`, `g` smooth on the band (a power law). The oscillating part is integrated, not
 /// neglected as beyond 400 periods in [`integrate_vector`].
@@ -1017,7 +1017,7 @@ mod tests {
         }
     }
 
-    /// [`integrate_split`] against half-period panels of the whole kernel, for a kernel of
+    /// `integrate_split` against half-period panels of the whole kernel, for a kernel of
     /// the split form with smooth parts: `K = S + Re(C·e^{−i2πft})`, `S = 1/(1 + (f/f₀)²)`,
     /// `C = (1 + 2i)·f₀/(f + f₀)`, and red, white and blue power laws over 2–4 decades at
     /// t = 300 s. Relative 1e-11: the reference's 16-point rule on half periods is exact to

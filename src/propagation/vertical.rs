@@ -42,6 +42,15 @@
 //! the eigenvalues of `Λ^½VᵀMVΛ^½` (Σ = VΛVᵀ, M the form's diagonal weights `−(g/2)W_i` and
 //! `W_i/R`), of both signs. The mean (`position_error_mean_m`) is then the two terms'.
 //!
+//! A prepared engine answers many designs over one record (a sweep): the matrices per unit c —
+//! the flat path's tilt covariance of each source at the nodes, the Schuler path's `K R Kᵀ` —
+//! depend on the time, the record and navigation only and are kept per spectrum
+//! ([`ShapeMemo`], exact); and the form's eigenvalues per unit of the tilt term's mean (its
+//! shape) are kept under the design's inputs divided by its scale `Σ (c_xx + c_yy)` and rounded
+//! to 44 bits ([`Context::normalised`]), computed from those rounded inputs, so that designs
+//! differing only in scale share one eigenproblem and no answer depends on the order of the
+//! designs (3e-14 of rounding in the inputs; 1.2e-13 measured in the outputs).
+//!
 //! The quantiles of |z|: the eigenvalues of at least [`KEPT_SHARE`] of the standard deviation
 //! (at most [`KEPT_MAX`]; a pair of equal ones as one χ²₂) enter as the exact masses of their
 //! scaled χ² laws on [`CELLS`] cells, convolved by FFT with the rest and X as one Gaussian of
