@@ -605,6 +605,97 @@ fn describe_null_space(mut rows: Vec<Vec<f64>>, names: &[&str]) -> String {
     combos.join(", ")
 }
 
+/// The estimator as built, stepped through a record: the one time-stepping estimator of the
+/// simulator and of `tolerance`. At each sample it takes the linear outputs `E·A` and returns
+/// `(â, Ω̇̂, Ω̂)`: Ω̂ by the trapezoid from its initial value (a predictor–corrector, Heun, for
+/// arrays whose angular rows are quadratic in Ω̂), `â = (E·A)_lin + Ω̂ᵀM_kΩ̂`. The quadratic
+/// forms are evaluated as six coefficients on the monomials of Ω̂ (the symmetric part of M).
+#[derive(Debug, Clone)]
+pub struct EstimatorStepper {
+    m: [[f64; 6]; 6],
+    angular_quadratic: bool,
+    dt: f64,
+    w_hat: Vec3,
+    wd_prev: Vec3,
+    started: bool,
+}
+
+impl EstimatorStepper {
+    /// A stepper for `est` at the step `dt_s` (s) from the estimated angular velocity `w0`.
+    pub fn new(est: &Estimator, dt_s: f64, w0: Vec3) -> Self {
+        let coefficients = |m: &[[f64; 3]; 3]| {
+            [
+                m[0][0],
+                m[1][1],
+                m[2][2],
+                m[0][1] + m[1][0],
+                m[0][2] + m[2][0],
+                m[1][2] + m[2][1],
+            ]
+        };
+        EstimatorStepper {
+            m: std::array::from_fn(|k| coefficients(&est.quadratic[k])),
+            angular_quadratic: (3..6).any(|k| est.has_quadratic(k)),
+            dt: dt_s,
+            w_hat: w0,
+            wd_prev: [0.0; 3],
+            started: false,
+        }
+    }
+
+    /// The estimated angular velocity after the last step (the initial value before the first).
+    pub fn angular_velocity(&self) -> Vec3 {
+        self.w_hat
+    }
+
+    /// One sample: `lin` the estimator's linear outputs `E·A` at it. Returns the estimated
+    /// linear acceleration, angular acceleration and angular velocity at the sample.
+    #[inline]
+    pub fn step(&mut self, lin: &[f64; 6]) -> (Vec3, Vec3, Vec3) {
+        #[inline]
+        fn monomials(w: Vec3) -> [f64; 6] {
+            [
+                w[0] * w[0],
+                w[1] * w[1],
+                w[2] * w[2],
+                w[0] * w[1],
+                w[0] * w[2],
+                w[1] * w[2],
+            ]
+        }
+        #[inline]
+        fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+            a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+        }
+        let dt = self.dt;
+        if self.started {
+            let mut wd_next = [lin[3], lin[4], lin[5]];
+            if self.angular_quadratic {
+                let pred = monomials(std::array::from_fn(|c| {
+                    self.w_hat[c] + dt * self.wd_prev[c]
+                }));
+                for c in 0..3 {
+                    wd_next[c] += dot6(&self.m[3 + c], &pred);
+                }
+            }
+            for c in 0..3 {
+                self.w_hat[c] += 0.5 * dt * (self.wd_prev[c] + wd_next[c]);
+            }
+        }
+        self.started = true;
+        let mono = monomials(self.w_hat);
+        let mut wd = [lin[3], lin[4], lin[5]];
+        if self.angular_quadratic {
+            for c in 0..3 {
+                wd[c] += dot6(&self.m[3 + c], &mono);
+            }
+        }
+        let a = std::array::from_fn(|c| lin[c] + dot6(&self.m[c], &mono));
+        self.wd_prev = wd;
+        (a, wd, self.w_hat)
+    }
+}
+
 /// The linear estimator `E` and the centripetal quadratic forms of an array.
 ///
 /// Output order everywhere: `[a_x, a_y, a_z, Ω̇_x, Ω̇_y, Ω̇_z]`.
@@ -759,4 +850,37 @@ fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
         }
     }
     c
+}
+
+#[cfg(test)]
+mod stepper_tests {
+    use super::*;
+
+    /// The stepper on constant linear outputs: Ω̂ is the trapezoid's exact line `w0 + α·t`
+    /// (the cube's angular rows have no quadratic term), and each output equals
+    /// [`Estimator::apply`] at that Ω̂ (the full quadratic forms, against the stepper's
+    /// monomials: to rounding, 1e-14 relative).
+    #[test]
+    fn the_stepper_integrates_and_applies_the_estimator() {
+        let cube = SensorArray::cube(0.25).unwrap();
+        let est = cube.estimator().unwrap();
+        let dt = 0.01;
+        let w0 = [0.1, -0.2, 0.05];
+        let lin = [0.3, -0.1, 0.2, 1e-3, 2e-3, -5e-4];
+        let mut st = EstimatorStepper::new(&est, dt, w0);
+        for k in 0..500 {
+            let (a, wd, w) = st.step(&lin);
+            let t = k as f64 * dt;
+            for c in 0..3 {
+                let want = w0[c] + lin[3 + c] * t;
+                assert!((w[c] - want).abs() < 1e-14, "{k}: {w:?}");
+                assert_eq!(wd[c], lin[3 + c]);
+            }
+            // The linear rows carry the centripetal term Ω̂ᵀM_kΩ̂.
+            for c in 0..3 {
+                let q = quad_form(&est.quadratic[c], w);
+                assert!((a[c] - (lin[c] + q)).abs() <= 1e-14 * (lin[c].abs() + q.abs()));
+            }
+        }
+    }
 }

@@ -292,8 +292,9 @@ fn specific_force(t: &Truth, n: usize, r: Vec3) -> Vec3 {
     )
 }
 
-/// Runs the nominal estimator (Ω̂ from Ω(0) by the simulator's trapezoid, Heun with quadratic
-/// angular rows) on `readings`; returns the estimated a, Ω̇ and Ω̂ per sample.
+/// Runs the nominal estimator on `readings` — the simulator's own time-stepping
+/// ([`crate::geometry::EstimatorStepper`]: Ω̂ from Ω(0) by the trapezoid, Heun with quadratic
+/// angular rows); returns the estimated a, Ω̇ and Ω̂ per sample.
 fn estimate(
     est: &Estimator,
     readings: &dyn Fn(usize, &mut [f64]),
@@ -302,44 +303,15 @@ fn estimate(
     w0: Vec3,
 ) -> Vec<[f64; 9]> {
     let sensors = est.weights.len();
-    let quad = |k: usize, w: Vec3| -> f64 {
-        let m = &est.quadratic[k];
-        (0..3)
-            .map(|i| (0..3).map(|j| w[i] * m[i][j] * w[j]).sum::<f64>())
-            .sum()
-    };
-    let angular_quadratic = (3..6).any(|k| est.has_quadratic(k));
+    let mut step = crate::geometry::EstimatorStepper::new(est, dt, w0);
     let mut buf = vec![0.0; sensors];
     let mut out = Vec::with_capacity(n);
-    let mut w_hat = w0;
-    let mut wd_prev = [0.0; 3];
     for idx in 0..n {
         readings(idx, &mut buf);
         let lin: [f64; 6] =
             std::array::from_fn(|k| (0..sensors).map(|i| est.weights[i][k] * buf[i]).sum());
-        if idx > 0 {
-            let mut wd_next = [lin[3], lin[4], lin[5]];
-            if angular_quadratic {
-                let pred: Vec3 = std::array::from_fn(|c| w_hat[c] + dt * wd_prev[c]);
-                for c in 0..3 {
-                    wd_next[c] += quad(3 + c, pred);
-                }
-            }
-            for c in 0..3 {
-                w_hat[c] += 0.5 * dt * (wd_prev[c] + wd_next[c]);
-            }
-        }
-        let mut wd = [lin[3], lin[4], lin[5]];
-        if angular_quadratic {
-            for c in 0..3 {
-                wd[c] += quad(3 + c, w_hat);
-            }
-        }
-        let a: Vec3 = std::array::from_fn(|c| lin[c] + quad(c, w_hat));
-        out.push([
-            a[0], a[1], a[2], wd[0], wd[1], wd[2], w_hat[0], w_hat[1], w_hat[2],
-        ]);
-        wd_prev = wd;
+        let (a, wd, w) = step.step(&lin);
+        out.push([a[0], a[1], a[2], wd[0], wd[1], wd[2], w[0], w[1], w[2]]);
     }
     out
 }

@@ -361,7 +361,6 @@ struct Plan {
     ms: Vec<usize>,
     out_idx: Vec<usize>,
     hist_idx: Vec<usize>,
-    angular_quadratic: bool,
     /// Feedback coefficient μ of the angular rows times Δt: a realization whose error's
     /// blow-up time `1/(μ|δΩ|)` falls below one sample has diverged.
     mu_dt: f64,
@@ -904,7 +903,6 @@ fn make_plan(
             static_outputs,
         }
     });
-    let angular_quadratic = (3..6).any(|k| est.has_quadratic(k));
     let mu_dt = est.feedback_coefficient() * dt;
     Ok(Plan {
         n,
@@ -920,7 +918,6 @@ fn make_plan(
         ms,
         out_idx,
         hist_idx,
-        angular_quadratic,
         mu_dt,
         at_rest: motion.is_rest(),
         trace_runs: s.trace_runs.min(s.runs),
@@ -964,36 +961,6 @@ impl Workspace {
     }
 }
 
-/// A quadratic form `wᵀMw` for symmetric M as six coefficients on the monomials
-/// `[w0², w1², w2², w0w1, w0w2, w1w2]`.
-fn quad_coefficients(m: &[[f64; 3]; 3]) -> [f64; 6] {
-    [
-        m[0][0],
-        m[1][1],
-        m[2][2],
-        m[0][1] + m[1][0],
-        m[0][2] + m[2][0],
-        m[1][2] + m[2][1],
-    ]
-}
-
-#[inline]
-fn monomials(w: [f64; 3]) -> [f64; 6] {
-    [
-        w[0] * w[0],
-        w[1] * w[1],
-        w[2] * w[2],
-        w[0] * w[1],
-        w[0] * w[2],
-        w[1] * w[2],
-    ]
-}
-
-#[inline]
-fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
-}
-
 fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) {
     let n = plan.n;
     let dt = plan.dt;
@@ -1014,7 +981,6 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
         }
     }
     let e = &plan.est.weights;
-    let mq: [[f64; 6]; 6] = std::array::from_fn(|k| quad_coefficients(&plan.est.quadratic[k]));
     // Linear part of the estimator for the whole record, output by output (vectorised):
     // lin_k = Σ_i E_ki (ideal_i + n_i).
     for k in 0..6 {
@@ -1054,7 +1020,7 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
     // The strapdown navigator and the truth at rest (under a motion the plan's).
     let mut strap: Option<(strapdown::State, strapdown::State)> = None;
     let mut w_hat_prev = w_hat;
-    let mut wd_prev = [0.0; 3];
+    let mut stepper = crate::geometry::EstimatorStepper::new(&plan.est, dt, w_hat);
     let mut pos = [[0.0f64; 3]; 2]; // velocity and position errors
     let mut prev_ea = [0.0; 3];
     let mut prev_ew = [0.0; 3];
@@ -1071,35 +1037,14 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
         for k in 0..6 {
             lin[k] = ws.linear[k][idx];
         }
-        if idx > 0 {
-            // Trapezoid for Ω̂; predictor–corrector for arrays whose angular rows are quadratic.
-            let mut wd_next = [lin[3], lin[4], lin[5]];
-            if plan.angular_quadratic {
-                let pred = monomials([
-                    w_hat[0] + dt * wd_prev[0],
-                    w_hat[1] + dt * wd_prev[1],
-                    w_hat[2] + dt * wd_prev[2],
-                ]);
-                for c in 0..3 {
-                    wd_next[c] += dot6(&mq[3 + c], &pred);
-                }
-            }
-            for c in 0..3 {
-                w_hat[c] += 0.5 * dt * (wd_prev[c] + wd_next[c]);
-            }
-        }
-        let mono = monomials(w_hat);
-        let mut wd = [lin[3], lin[4], lin[5]];
-        if plan.angular_quadratic {
-            for c in 0..3 {
-                wd[c] += dot6(&mq[3 + c], &mono);
-            }
-        }
+        // The estimator as built (trapezoid for Ω̂; Heun for quadratic angular rows).
+        let (a_hat, wd, w) = stepper.step(&lin);
+        w_hat = w;
         let truth = &plan.truth[idx];
         let mut ea = [0.0; 3];
         let mut ew = [0.0; 3];
         for c in 0..3 {
-            ea[c] = lin[c] + dot6(&mq[c], &mono) - truth[c];
+            ea[c] = a_hat[c] - truth[c];
             ew[c] = w_hat[c] - truth[6 + c];
             ws.series[c][idx] = ea[c];
             ws.series[3 + c][idx] = wd[c] - truth[3 + c];
@@ -1161,7 +1106,6 @@ fn run_one(plan: &Plan, seed: u64, k: u64, ws: &mut Workspace, slot: &mut Slot) 
         }
         prev_ea = ea;
         prev_ew = ew;
-        wd_prev = wd;
         while next_out < plan.out_idx.len() && plan.out_idx[next_out] == idx {
             out_abs.push([
                 pos[1][0].abs(),
