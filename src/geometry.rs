@@ -874,7 +874,7 @@ mod stepper_tests {
             for c in 0..3 {
                 let want = w0[c] + lin[3 + c] * t;
                 assert!((w[c] - want).abs() < 1e-14, "{k}: {w:?}");
-                assert_eq!(wd[c], lin[3 + c]);
+                assert_eq!(wd[c].to_bits(), lin[3 + c].to_bits());
             }
             // The linear rows carry the centripetal term Ω̂ᵀM_kΩ̂.
             for c in 0..3 {
