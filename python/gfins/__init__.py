@@ -169,7 +169,36 @@ def _toml_value(v: Any) -> str:
     raise ValueError(f"cannot write {v!r} in a gfins file")
 
 
-class Model:
+class _FileOrText:
+    """A gfins input that is a bundled name, a file (read once, when made: the input is its text
+    and its directory, absolute, so later calls, a changed file or a worker in another directory
+    see the same) or TOML text. It pickles as its text and where its files are."""
+
+    _placeholder = "<input>"
+
+    def _set_source(self, source, text, dir, bundled) -> None:
+        source = os.fspath(source)
+        if not text and source not in bundled and os.path.isfile(source):
+            path = os.path.abspath(source)
+            with open(path, encoding="utf-8-sig") as f:
+                source, text = f.read(), path
+            dir = os.path.dirname(path)
+        self._source = source
+        # The name of the text in messages (the file it came from), or False for a name.
+        self._text = self._placeholder if text is True else text
+        self._dir = None if dir is None else os.path.abspath(os.fspath(dir))
+
+    def _label(self):
+        return self._text or None
+
+    def __getstate__(self):
+        return {"source": self._source, "text": self._text, "dir": self._dir}
+
+    def __setstate__(self, s):
+        self.__init__(s["source"], _text=s["text"], _dir=s["dir"])
+
+
+class Model(_FileOrText):
     """An accelerometer model: a bundled name (``"lf"``), a TOML file, TOML text, or terms.
 
     ``Model("lf")`` or ``Model("path/to/model.toml")`` names one; ``Model.from_toml(text)``
@@ -177,19 +206,10 @@ class Model:
     from term tables as in a model file (``{"kind": "power_law", "asd_at_1hz": 1e-6,
     "exponent": 0.0}``). A model pickles (it is its text and where its files are)."""
 
-    def __init__(self, source: Union[str, os.PathLike], *, _text: bool = False, _dir=None):
-        source = os.fspath(source)
-        if not _text and source not in _gfins.bundled_models and os.path.isfile(source):
-            # A file is read once, here: the model is its text and its directory (absolute),
-            # so later calls, a changed file or a worker in another directory see the same.
-            path = os.path.abspath(source)
-            with open(path, encoding="utf-8-sig") as f:
-                source, _text = f.read(), path
-            _dir = os.path.dirname(path)
-        self._source = source
-        # The name of the text in messages (the file it came from), or False for a name.
-        self._text = "<model>" if _text is True else _text
-        self._dir = None if _dir is None else os.path.abspath(os.fspath(_dir))
+    _placeholder = "<model>"
+
+    def __init__(self, source: Union[str, os.PathLike], *, _text: Any = False, _dir=None):
+        self._set_source(source, _text, _dir, _gfins.bundled_models)
         info = json.loads(_gfins.model_json(self._source, self._label(), self._dir))
         self.name: str = info["name"]
         self.provenance: str = info["provenance"]
@@ -244,23 +264,14 @@ class Model:
             components={k: v.reshape(f.shape) for k, v in out["components"].items()},
         )
 
-    def _label(self):
-        return self._text or None
-
     def _args(self):
         return self._source, self._label(), self._dir
-
-    def __getstate__(self):
-        return {"source": self._source, "text": self._text, "dir": self._dir}
-
-    def __setstate__(self, s):
-        self.__init__(s["source"], _text=s["text"], _dir=s["dir"])
 
     def __repr__(self) -> str:
         return f"gfins.Model({self.name!r})"
 
 
-class Array:
+class Array(_FileOrText):
     """A sensor array: a bundled name (``"cube"``, ``"tetra12"``, ``"face12"``), an array
     file, TOML text, or positions and axes.
 
@@ -270,16 +281,10 @@ class Array:
     It is checked when made (a ``ValueError`` with the file's line, or naming the field); it
     pickles. Every ``array=`` keyword takes an ``Array``, a bundled name or a path."""
 
+    _placeholder = "<array>"
+
     def __init__(self, source: Union[str, os.PathLike], *, _text: Any = False, _dir=None):
-        source = os.fspath(source)
-        if not _text and source not in _gfins.bundled_arrays and os.path.isfile(source):
-            path = os.path.abspath(source)
-            with open(path, encoding="utf-8-sig") as f:
-                source, _text = f.read(), path
-            _dir = os.path.dirname(path)
-        self._source = source
-        self._text = "<array>" if _text is True else _text
-        self._dir = None if _dir is None else os.path.abspath(os.fspath(_dir))
+        self._set_source(source, _text, _dir, _gfins.bundled_arrays)
         self.name, self.sensors = _gfins.array_info(self._source, self._text or None, self._dir)
 
     @classmethod
@@ -326,15 +331,6 @@ class Array:
                 m = m._source if isinstance(m, Model) and not m._text else os.fspath(m)
                 lines.append(f"model = {json.dumps(m)}")
         return cls.from_toml("\n".join(lines) + "\n")
-
-    def _label(self):
-        return self._text or None
-
-    def __getstate__(self):
-        return {"source": self._source, "text": self._text, "dir": self._dir}
-
-    def __setstate__(self, s):
-        self.__init__(s["source"], _text=s["text"], _dir=s["dir"])
 
     def __repr__(self) -> str:
         return f"gfins.Array({self.name!r}, {self.sensors} sensors)"

@@ -124,35 +124,34 @@ impl ShapeMemo {
         key: [u64; 5],
         make: impl FnOnce() -> DMatrix<f64>,
     ) -> std::sync::Arc<DMatrix<f64>> {
-        if let Some(m) = self.map.lock().ok().and_then(|m| m.get(&key).cloned()) {
-            return m;
-        }
-        let m = std::sync::Arc::new(make());
-        if let Ok(mut map) = self.map.lock() {
-            if map.len() >= Self::MAX {
-                map.clear();
-            }
-            map.insert(key, m.clone());
-        }
-        m
+        memoised(&self.map, key, make)
+    }
+
+    /// The form's shape under `key`, computed by `make` when absent.
+    fn form(&self, key: Vec<u64>, make: impl FnOnce() -> FormShape) -> std::sync::Arc<FormShape> {
+        memoised(&self.forms, key, make)
     }
 }
 
-impl ShapeMemo {
-    /// The form's shape under `key`, computed by `make` when absent.
-    fn form(&self, key: Vec<u64>, make: impl FnOnce() -> FormShape) -> std::sync::Arc<FormShape> {
-        if let Some(v) = self.forms.lock().ok().and_then(|m| m.get(&key).cloned()) {
-            return v;
-        }
-        let v = std::sync::Arc::new(make());
-        if let Ok(mut map) = self.forms.lock() {
-            if map.len() >= Self::MAX {
-                map.clear();
-            }
-            map.insert(key, v.clone());
-        }
-        v
+/// The value under `key` in `map`, made by `make` when absent (outside the lock: two threads
+/// may both make it, and the answers are equal); the map is cleared when it holds
+/// [`ShapeMemo::MAX`] entries.
+fn memoised<K: std::hash::Hash + Eq, V>(
+    map: &std::sync::Mutex<std::collections::HashMap<K, std::sync::Arc<V>>>,
+    key: K,
+    make: impl FnOnce() -> V,
+) -> std::sync::Arc<V> {
+    if let Some(v) = map.lock().ok().and_then(|m| m.get(&key).cloned()) {
+        return v;
     }
+    let v = std::sync::Arc::new(make());
+    if let Ok(mut m) = map.lock() {
+        if m.len() >= ShapeMemo::MAX {
+            m.clear();
+        }
+        m.insert(key, v.clone());
+    }
+    v
 }
 
 /// A source's matrix for `key`: from its memo, or built.
