@@ -17,6 +17,13 @@ pub const MAX_TEXT_BYTES: u64 = 1 << 30;
 /// The I/O error of reading it; `InvalidInput` for a device, `InvalidData` beyond the limit.
 pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
     use std::io::{Error, ErrorKind, Read};
+    if NO_FILES.with(std::cell::Cell::get) {
+        return Err(Error::new(
+            ErrorKind::PermissionDenied,
+            "not read: files are off here (a request to `gfins serve` reads no file on the \
+             server; send the file's text instead)",
+        ));
+    }
     let file = std::fs::File::open(path)?;
     #[cfg(unix)]
     {
@@ -45,6 +52,26 @@ pub(crate) fn read_text(path: &Path) -> std::io::Result<String> {
         Some(rest) => rest.to_string(),
         None => text,
     })
+}
+
+thread_local! {
+    static NO_FILES: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with file reading off on this thread: every input a format would read from disk
+/// (a model, an array, a motion, a measured spectrum or data file a model or array names) is
+/// refused with `PermissionDenied` instead, so that text from an untrusted source (a request
+/// to `gfins serve`) cannot make gfins read a file. Bundled models and arrays are not files
+/// and are still found by name.
+pub fn without_files<R>(f: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            NO_FILES.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(NO_FILES.with(|c| c.replace(true)));
+    f()
 }
 
 /// The files this process has read as inputs, by device and inode (so a hard link or a

@@ -43,6 +43,9 @@ mod outputs;
 mod plot;
 #[path = "suite/resonator.rs"]
 mod resonator;
+#[cfg(feature = "serve")]
+#[path = "suite/serve.rs"]
+mod serve;
 #[path = "suite/simulate.rs"]
 mod simulate;
 #[path = "suite/sweep.rs"]

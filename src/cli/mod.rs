@@ -8,6 +8,8 @@ mod plot;
 mod predict;
 mod reproduce;
 mod reproduce_command;
+#[cfg(feature = "serve")]
+mod serve;
 mod simulate;
 mod sweep_cmd;
 mod tolerance_cmd;
@@ -84,6 +86,10 @@ enum Command {
     /// sensors (first order and exact geometry) against the noise, and the tolerance at which
     /// they are equal.
     Tolerance(ToleranceArgs),
+    /// The design explorer: a local web page (and its HTTP API) that predicts a design as its
+    /// controls move. Binds to 127.0.0.1 unless --host says otherwise.
+    #[cfg(feature = "serve")]
+    Serve(serve::ServeArgs),
 }
 
 #[derive(Args, Debug)]
@@ -150,6 +156,23 @@ struct ArrayArgs {
     /// W = [Ω̇×] + [Ω×]², N >= 12) [default: the array file's, else integrating].
     #[arg(long, value_name = "KIND")]
     estimator: Option<String>,
+    /// The array file's text when `array` is [`ARRAY_TOML`] (uploaded to `gfins serve`).
+    #[arg(skip)]
+    array_toml: Option<String>,
+}
+
+/// The names under which `gfins serve` passes uploaded files' text (its `model_toml`,
+/// `array_toml` and `motion_toml` fields) in place of paths; messages name the field.
+pub(super) const MODEL_TOML: &str = "model_toml";
+pub(super) const ARRAY_TOML: &str = "array_toml";
+pub(super) const MOTION_TOML: &str = "motion_toml";
+
+/// The model at `path`, or `text` when the path is [`MODEL_TOML`] and text was uploaded.
+fn model_from(path: &Path, text: Option<&str>) -> Result<AccelerometerModel> {
+    Ok(match text {
+        Some(t) if path == Path::new(MODEL_TOML) => parse_model(t, MODEL_TOML, None)?,
+        _ => load_model(path)?,
+    })
 }
 
 impl ArrayArgs {
@@ -158,7 +181,12 @@ impl ArrayArgs {
         let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));
         let (array, spec) = match &self.array {
             Some(p) => {
-                let spec = load_array_spec(p)?;
+                let spec = match &self.array_toml {
+                    Some(t) if p == Path::new(ARRAY_TOML) => {
+                        gfins::input::parse_array_spec(t, ARRAY_TOML)?
+                    }
+                    _ => load_array_spec(p)?,
+                };
                 (
                     spec.at_size(self.half_size_m).map_err(with_flag_names)?,
                     Some(spec),
@@ -233,6 +261,9 @@ struct ScenarioArgs {
     noise_scale: f64,
     #[command(flatten)]
     navigation: NavigationArgs,
+    /// The model file's text when `model` is [`MODEL_TOML`] (uploaded to `gfins serve`).
+    #[arg(skip)]
+    model_toml: Option<String>,
 }
 
 /// Navigation on Earth and initial-condition errors (predict, simulate, check, plot predict).
@@ -285,7 +316,7 @@ impl ScenarioArgs {
     /// The command's model, the array, the record and every sensor's model (the command's
     /// unless the array file names another).
     fn resolve(&self) -> Result<(AccelerometerModel, SensorArray, Record, SensorModels)> {
-        let model = load_model(&self.model)?
+        let model = model_from(&self.model, self.model_toml.as_deref())?
             .scaled(self.noise_scale)
             .map_err(with_flag_names)?;
         let record = self.record.resolve(&model, &self.model)?;
@@ -356,7 +387,7 @@ impl MonteCarloArgs {
             s.segment_len = Some((seg * record.sample_rate_hz()).round() as usize);
         }
         if let Some(p) = &self.motion {
-            s.motion = Some(read_motion(p, record.sample_rate_hz())?);
+            s.motion = Some(read_motion(p, record.sample_rate_hz(), None)?);
         }
         Ok(s)
     }
@@ -563,23 +594,29 @@ pub fn run() -> i32 {
             3
         }
         Err(e) => {
-            // The context chain, each cause once (a gfins I/O error already names its cause).
-            let mut msg = e.to_string();
-            for cause in e.chain().skip(1) {
-                let c = cause.to_string();
-                if !msg.contains(&c) {
-                    msg = format!("{msg}: {c}");
-                }
-            }
-            msg = if sweep {
-                msg.replace("`threads`", "--threads")
-            } else {
-                flag_names_in(&msg)
-            };
-            eprintln!("error: {}", msg.replace('\n', " "));
+            eprintln!("error: {}", error_line(&e, sweep));
             1
         }
     }
+}
+
+/// An error as the one line the command prints after `error: `: the context chain, each
+/// cause once (a gfins I/O error already names its cause), the library's parameter names as
+/// their flags (in a sweep, whose designs use the library's names, only --threads).
+fn error_line(e: &anyhow::Error, sweep: bool) -> String {
+    let mut msg = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !msg.contains(&c) {
+            msg = format!("{msg}: {c}");
+        }
+    }
+    msg = if sweep {
+        msg.replace("`threads`", "--threads")
+    } else {
+        flag_names_in(&msg)
+    };
+    msg.replace('\n', " ")
 }
 
 fn dispatch(cmd: Command) -> Result<()> {
@@ -601,6 +638,8 @@ fn dispatch(cmd: Command) -> Result<()> {
         Command::Arrays(a) => cmd_arrays(&a),
         Command::Sweep(a) => cmd_sweep(a),
         Command::Tolerance(a) => cmd_tolerance(a),
+        #[cfg(feature = "serve")]
+        Command::Serve(a) => serve::cmd_serve(a),
     }
 }
 
@@ -733,8 +772,38 @@ fn emit_with<R: Report>(
     Ok(())
 }
 
-/// A motion file: TOML sinusoids, or a CSV angular velocity sampled at the record's rate.
-fn read_motion(p: &Path, fs: f64) -> Result<gfins::motion::Motion> {
+/// The noise budget of `array` with `models` on its sensors (without the contributions when
+/// `totals`): from an engine prepared for this call, or under `gfins serve` from its cache of
+/// prepared engines (the same numbers, to the bit: see [`serve::Engines`]).
+fn budget_of(
+    models: &SensorModels,
+    array: &SensorArray,
+    settings: &Settings,
+    totals: bool,
+) -> gfins::Result<gfins::NoiseBudget> {
+    #[cfg(feature = "serve")]
+    if let Some(engines) = serve::engines() {
+        let engine = engines.engine(&models.models, settings)?;
+        let design = models.design(array.clone());
+        return if totals {
+            engine.budget_totals_of(&design)
+        } else {
+            engine.budget_of(&design)
+        };
+    }
+    if totals {
+        models.predict_totals(array, settings)
+    } else {
+        models.predict(array, settings)
+    }
+}
+
+/// A motion file: TOML sinusoids, or a CSV angular velocity sampled at the record's rate; or
+/// `text` (TOML) when the path is [`MOTION_TOML`] and text was uploaded.
+fn read_motion(p: &Path, fs: f64, text: Option<&str>) -> Result<gfins::motion::Motion> {
+    if let Some(t) = text.filter(|_| p == Path::new(MOTION_TOML)) {
+        return Ok(gfins::input::parse_motion(t, MOTION_TOML)?);
+    }
     let csv = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     Ok(if csv {
         load_motion_csv(p, fs)?

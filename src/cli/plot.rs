@@ -14,11 +14,17 @@ pub(super) struct ChartArgs {
     /// Title across the top [default: one naming the inputs].
     #[arg(long, value_name = "TEXT")]
     title: Option<String>,
+    /// Drawn in memory (`gfins serve`): `output` only names the format, no file is looked at.
+    #[arg(skip)]
+    pub(super) in_memory: bool,
 }
 
 impl ChartArgs {
     /// The extension chooses the format, and the chart may not replace an input.
     fn check(&self, inputs: &[&Path]) -> Result<()> {
+        if self.in_memory {
+            return Ok(());
+        }
         refuse_inputs("--output", &self.output, inputs)?;
         let ok = self
             .output
@@ -42,9 +48,9 @@ impl ChartArgs {
 pub(super) struct PlotPredictArgs {
     /// Accelerometer models (TOML files or bundled names: lf, hf, lf-thermal).
     #[arg(required = true, num_args = 1..)]
-    models: Vec<PathBuf>,
+    pub(super) models: Vec<PathBuf>,
     #[command(flatten)]
-    array: PlotArrayArgs,
+    pub(super) array: PlotArrayArgs,
     /// Every model uses its own [record] unless these are given.
     #[command(flatten)]
     record: RecordArgs,
@@ -61,7 +67,13 @@ pub(super) struct PlotPredictArgs {
     #[arg(long)]
     budget: bool,
     #[command(flatten)]
-    chart: ChartArgs,
+    pub(super) chart: ChartArgs,
+    /// Uploaded model and motion text (`gfins serve`), for the paths [`MODEL_TOML`] and
+    /// [`MOTION_TOML`].
+    #[arg(skip)]
+    pub(super) model_toml: Option<String>,
+    #[arg(skip)]
+    pub(super) motion_toml: Option<String>,
 }
 
 /// One or more arrays for a chart: designs side by side.
@@ -73,10 +85,13 @@ pub(super) struct PlotArrayArgs {
     /// Sensor arrays, comma-separated (bundled names cube, tetra12, face12, or TOML files):
     /// each model is drawn on each array [default: the paper's cube].
     #[arg(long, value_name = "ARRAY,...", value_delimiter = ',', value_parser = device_name)]
-    array: Vec<PathBuf>,
+    pub(super) array: Vec<PathBuf>,
     /// Estimator for every array (see predict) [default: each array's].
     #[arg(long, value_name = "KIND")]
     estimator: Option<String>,
+    /// An array file's text, for the array named [`ARRAY_TOML`] (uploaded to `gfins serve`).
+    #[arg(skip)]
+    pub(super) array_toml: Option<String>,
 }
 
 impl PlotArrayArgs {
@@ -86,6 +101,7 @@ impl PlotArrayArgs {
             half_size_m: self.half_size_m,
             array,
             estimator: self.estimator.clone(),
+            array_toml: self.array_toml.clone(),
         };
         if self.array.is_empty() {
             vec![one(None)]
@@ -156,12 +172,12 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
         .collect::<Result<_>>()?;
     let mut out = Vec::new();
     for path in &a.models {
-        let model = load_model(path)?;
+        let model = model_from(path, a.model_toml.as_deref())?;
         let record = a.record.resolve(&model, path)?;
         let motion = a
             .motion
             .as_deref()
-            .map(|p| read_motion(p, record.sample_rate_hz()))
+            .map(|p| read_motion(p, record.sample_rate_hz(), a.motion_toml.as_deref()))
             .transpose()?;
         let settings = Settings {
             record,
@@ -176,17 +192,15 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 None => SensorModels::uniform(&model, array.sensors().len()),
             };
             // The contributions only for the chart of them.
-            let budget = if a.budget {
-                models.predict(array, &settings)
-            } else {
-                models.predict_totals(array, &settings)
-            }
-            .with_context(|| path.display().to_string())?;
+            let budget = budget_of(&models, array, &settings, !a.budget)
+                .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.
-            gfins::output::export::check_output(&a.chart.output)?;
-            for w in &budget.warnings {
-                eprintln!("warning: {}: {w}", path.display());
+            if !a.chart.in_memory {
+                gfins::output::export::check_output(&a.chart.output)?;
+                for w in &budget.warnings {
+                    eprintln!("warning: {}: {w}", path.display());
+                }
             }
             // A chart cannot show more points than it has pixels: long records are drawn as
             // band averages (as `predict --frequency-points auto` writes them).
@@ -247,7 +261,12 @@ pub(super) fn save_chart(fig: &gfins::plot::Figure, chart: &ChartArgs) -> Result
 }
 
 pub(super) fn cmd_plot_predict(a: PlotPredictArgs) -> Result<()> {
-    let values = plot_budgets(&a)?;
+    save_chart(&plot_predict_figure(&a)?, &a.chart)
+}
+
+/// The figure `gfins plot predict` draws.
+pub(super) fn plot_predict_figure(a: &PlotPredictArgs) -> Result<gfins::plot::Figure> {
+    let values = plot_budgets(a)?;
     if a.budget {
         let [(label, b)] = values.as_slice() else {
             return Err(anyhow!(
@@ -261,7 +280,7 @@ pub(super) fn cmd_plot_predict(a: PlotPredictArgs) -> Result<()> {
             .title
             .clone()
             .unwrap_or_else(|| format!("GF-INS noise budget by contributor: {label}"));
-        return save_chart(&gfins::figures::contributions_figure(&title, b)?, &a.chart);
+        return Ok(gfins::figures::contributions_figure(&title, b)?);
     }
     let e = entries(&values, &a.models);
     let title = a.chart.title.clone().unwrap_or_else(|| {
@@ -274,7 +293,7 @@ pub(super) fn cmd_plot_predict(a: PlotPredictArgs) -> Result<()> {
                 .join(", ")
         )
     });
-    save_chart(&gfins::figures::budget_figure(&title, &e)?, &a.chart)
+    Ok(gfins::figures::budget_figure(&title, &e)?)
 }
 
 pub(super) fn cmd_plot_compare(a: PlotCompareArgs) -> Result<()> {

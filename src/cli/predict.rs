@@ -1,12 +1,13 @@
 //! `gfins predict`: the analytic noise budget.
 
 use super::*;
+use gfins::output::export::render_with;
 
 #[derive(Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub(super) struct PredictArgs {
     #[command(flatten)]
-    scenario: ScenarioArgs,
+    pub(super) scenario: ScenarioArgs,
     /// Leakage treatment: finite-record (angular-velocity error integrated from zero over
     /// the record) or stationary (hard cut at 1/T, as the paper's Figure 4).
     #[arg(long, value_name = "MODEL", default_value = "finite-record")]
@@ -43,14 +44,29 @@ pub(super) struct PredictArgs {
     #[arg(long, value_name = "S")]
     budget_at_time: Option<f64>,
     #[command(flatten)]
-    out: OutputArgs,
+    pub(super) out: OutputArgs,
+    /// The motion file's text when `motion` is [`MOTION_TOML`] (uploaded to `gfins serve`).
+    #[arg(skip)]
+    pub(super) motion_toml: Option<String>,
 }
 
 pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
-    let imu = imu_export(&a)?;
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.motion.as_deref());
     a.out.check_inputs(&inputs)?;
+    let (text, warnings) = predict_text(&a)?;
+    warn(&warnings, &a.out)?;
+    match &a.out.output {
+        Some(p) => write_atomic(p, text.as_bytes())?,
+        None => write_stdout(&text)?,
+    }
+    Ok(())
+}
+
+/// What `gfins predict` writes for `a`, in its format, and its warnings; no file is written
+/// (`gfins serve` answers with it).
+pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
+    let imu = imu_export(a)?;
     let (_, array, record, models) = a.scenario.resolve()?;
     gfins::propagation::bands::check_output_size(
         &record,
@@ -95,7 +111,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     let motion = a
         .motion
         .as_deref()
-        .map(|p| read_motion(p, record.sample_rate_hz()))
+        .map(|p| read_motion(p, record.sample_rate_hz(), a.motion_toml.as_deref()))
         .transpose()?;
     let settings = Settings {
         record,
@@ -106,12 +122,8 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
     };
     let by_contributor = a.budget_at_tau.is_some() || a.budget_at_time.is_some();
     // The table shows the totals only: the contributions are left out there.
-    let mut budget = if a.out.format == Format::Table && !by_contributor {
-        models.predict_totals(&array, &settings)
-    } else {
-        models.predict(&array, &settings)
-    }
-    .map_err(with_flag_names)?;
+    let totals = a.out.format == Format::Table && !by_contributor;
+    let mut budget = budget_of(&models, &array, &settings, totals).map_err(with_flag_names)?;
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }
@@ -122,7 +134,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         .array
         .as_ref()
         .map(|p| p.display().to_string());
-    warn(&budget.warnings, &a.out)?;
+    let warnings = budget.warnings.clone();
     if by_contributor {
         if a.out.format.imu_stack().is_some() {
             return Err(anyhow!(
@@ -134,9 +146,16 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
         let at = budget
             .budget_at(a.budget_at_tau, a.budget_at_time)
             .map_err(with_flag_names)?;
-        return emit(&at, &a.out);
+        let text = render_with(
+            &at,
+            a.out.format,
+            &gfins::output::kalibr::ImuExport::default(),
+        )
+        .map_err(with_flag_names)?;
+        return Ok((text, warnings));
     }
-    emit_with(&budget, &a.out, &imu)
+    let text = render_with(&budget, a.out.format, &imu).map_err(with_flag_names)?;
+    Ok((text, warnings))
 }
 
 /// The IMU export options, refused with a format that has no IMU noise file.

@@ -58,7 +58,7 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
     let motion = a
         .motion
         .as_deref()
-        .map(|p| read_motion(p, record.sample_rate_hz()))
+        .map(|p| read_motion(p, record.sample_rate_hz(), None))
         .transpose()?;
     let mut s = gfins::tolerance::ToleranceSettings::new(
         record,

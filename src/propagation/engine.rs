@@ -87,7 +87,7 @@ impl Design {
 }
 
 /// The cross terms of a pair of spectra, by polarization (module docs), in absolute units.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Cross {
     /// The two spectra (a < b).
     pair: (usize, usize),
@@ -100,7 +100,7 @@ struct Cross {
 }
 
 /// How a model's components are read on the grid.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 enum Components {
     /// The spectrum of that index is the model itself.
     Spectrum(usize),
@@ -122,7 +122,7 @@ enum Components {
 /// }
 /// # Ok::<(), gfins::Error>(())
 /// ```
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Predictor {
     settings: Settings,
     models: Vec<AccelerometerModel>,

@@ -659,7 +659,7 @@ pub fn predict(
 /// (`scale` the largest grid value of `G_n`), so a noise scale factor k only rescales it:
 /// direct terms by k², the leakage by k⁴, the motion term by k². [`Predictor`] holds one per
 /// spectrum of its models and computes the designs' budgets from them.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) struct Prepared {
     settings: Settings,
     taus: Vec<f64>,
@@ -728,7 +728,7 @@ pub(crate) struct Prepared {
 /// integral, with the sampled estimator's correction), the variance of its double integral
 /// at the output times and, with navigation, its navigation kernels. Every one is linear in
 /// the component's PSD and sums over the components to the spectrum's own.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) struct ComponentData {
     pub(crate) name: String,
     pub(crate) gn: Vec<f64>,

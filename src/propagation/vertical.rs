@@ -114,6 +114,14 @@ pub(crate) struct ShapeMemo {
 /// A form's shape: eigenvalues and mean per unit of the tilt term's mean (None: not scalable).
 type FormShape = Option<(Vec<f64>, f64)>;
 
+/// A clone starts empty: the engine it belongs to then computes every shape afresh, as a
+/// newly prepared one does (the same numbers to the bit as a fresh `gfins predict`).
+impl Clone for ShapeMemo {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
 impl ShapeMemo {
     /// Entries kept (an engine's output times, for both paths, many times over).
     const MAX: usize = 4096;
