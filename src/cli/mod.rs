@@ -783,13 +783,14 @@ fn budget_of(
 ) -> gfins::Result<gfins::NoiseBudget> {
     #[cfg(feature = "serve")]
     if let Some(engines) = serve::engines() {
-        let engine = engines.engine(&models.models, settings)?;
         let design = models.design(array.clone());
-        return if totals {
-            engine.budget_totals_of(&design)
-        } else {
-            engine.budget_of(&design)
-        };
+        return engines.with_engine(&models.models, settings, |engine| {
+            if totals {
+                engine.budget_totals_of(&design)
+            } else {
+                engine.budget_of(&design)
+            }
+        });
     }
     if totals {
         models.predict_totals(array, settings)

@@ -5,6 +5,11 @@ use gfins::figures::Entry;
 use gfins::output::Output;
 use gfins::simulate::SimulationReport;
 
+/// Most points of a spectrum in a chart: more than a panel has pixels across, so that the
+/// banding does not show, and few enough that a chart of the paper's HF record (25 000 bins)
+/// is drawn, sent and shown quickly (the explorer redraws it as a slider moves).
+const CHART_BANDS: usize = 1024;
+
 /// Chart output shared by the plot commands.
 #[derive(Args, Debug)]
 pub(super) struct ChartArgs {
@@ -54,6 +59,9 @@ pub(super) struct PlotPredictArgs {
     /// Every model uses its own [record] unless these are given.
     #[command(flatten)]
     record: RecordArgs,
+    /// Multiply every model's noise amplitude (ASD) by this factor (see predict).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
+    noise_scale: f64,
     /// Leakage treatment (see predict).
     #[arg(long, value_name = "MODEL", default_value = "finite-record")]
     leakage: LeakageModel,
@@ -172,7 +180,9 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
         .collect::<Result<_>>()?;
     let mut out = Vec::new();
     for path in &a.models {
-        let model = model_from(path, a.model_toml.as_deref())?;
+        let model = model_from(path, a.model_toml.as_deref())?
+            .scaled(a.noise_scale)
+            .map_err(with_flag_names)?;
         let record = a.record.resolve(&model, path)?;
         let motion = a
             .motion
@@ -188,7 +198,9 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
         };
         for (args, (array, spec)) in arrays.iter().zip(&resolved) {
             let models = match spec {
-                Some(spec) => spec.sensor_models(&model, 1.0)?,
+                Some(spec) => spec
+                    .sensor_models(&model, a.noise_scale)
+                    .map_err(with_flag_names)?,
                 None => SensorModels::uniform(&model, array.sensors().len()),
             };
             // The contributions only for the chart of them.
@@ -202,11 +214,11 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                     eprintln!("warning: {}: {w}", path.display());
                 }
             }
-            // A chart cannot show more points than it has pixels: long records are drawn as
-            // band averages (as `predict --frequency-points auto` writes them).
-            let bins = budget.frequency_hz.len();
-            let budget = if bins > gfins::propagation::bands::AUTO_BANDS_ABOVE_BINS {
-                budget.banded(gfins::propagation::bands::AUTO_BANDS)
+            // A chart cannot show more points than it has pixels (a panel is < 900 px wide):
+            // spectra of more bins are drawn as CHART_BANDS log-spaced band averages (as
+            // `predict --frequency-points 1024` writes them).
+            let budget = if budget.frequency_hz.len() > CHART_BANDS {
+                budget.banded(CHART_BANDS)
             } else {
                 budget
             };

@@ -68,35 +68,44 @@ pub(super) fn engines() -> Option<&'static Engines> {
 }
 
 impl Engines {
-    /// An engine for `models` on `settings`: from the cache, else prepared and cached.
-    pub(super) fn engine(
+    /// `f` applied to an engine for `models` on `settings`: a clone of the cached one, or one
+    /// prepared now and cached after `f` has used it (with the design-independent quantities
+    /// it computed on first use, which later clones keep).
+    pub(super) fn with_engine<R>(
         &self,
         models: &[AccelerometerModel],
         settings: &Settings,
-    ) -> gfins::Result<gfins::Predictor> {
+        f: impl FnOnce(&gfins::Predictor) -> gfins::Result<R>,
+    ) -> gfins::Result<R> {
         // Debug prints every f64 so that it reads back exactly: equal keys, equal inputs.
         let key = format!("{models:?}|{settings:?}");
-        {
+        let cached = {
             let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            if let Some(i) = e.iter().position(|(k, _, _)| *k == key) {
+            e.iter().position(|(k, _, _)| *k == key).map(|i| {
                 let hit = e.remove(i).expect("found above");
-                let engine = (*hit.2).clone();
+                let engine = Arc::clone(&hit.2);
                 e.push_front(hit);
-                return Ok(engine);
-            }
+                engine
+            })
+        };
+        if let Some(engine) = cached {
+            return f(&(*engine).clone());
         }
         let engine = gfins::Predictor::with_models(models, settings)?;
+        let out = f(&engine)?;
         let weight = (settings.record.bins()? * models.len()) as u64;
         if weight <= ENGINE_CACHE_BINS {
             let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            e.push_front((key, weight, Arc::new(engine.clone())));
+            if !e.iter().any(|(k, _, _)| *k == key) {
+                e.push_front((key, weight, Arc::new(engine)));
+            }
             while e.len() > ENGINE_CACHE_LEN
                 || e.iter().map(|(_, w, _)| w).sum::<u64>() > ENGINE_CACHE_BINS
             {
                 e.pop_back();
             }
         }
-        Ok(engine)
+        Ok(out)
     }
 }
 
@@ -453,29 +462,36 @@ struct Limits {
     timeout: Duration,
 }
 
-/// Runs `f` on a blocking thread with files off, within the limits; its answer or a refusal.
-async fn compute<T: Send + 'static>(
+/// An answer: its body and media type.
+type Answer = (String, &'static str);
+
+/// Runs `f` on a blocking thread with files off, within the limits: its answer and the
+/// milliseconds it computed, or a refusal.
+async fn compute(
     limits: &Limits,
-    f: impl FnOnce() -> Result<T, Refused> + Send + 'static,
-) -> Result<T, Refused> {
-    let work =
-        async {
-            let permit =
-                limits.permits.clone().acquire_owned().await.map_err(|_| {
-                    Refused(StatusCode::SERVICE_UNAVAILABLE, "server stopping".into())
-                })?;
-            tokio::task::spawn_blocking(move || {
-                let _permit = permit;
-                gfins::files::without_files(f)
-            })
+    f: impl FnOnce() -> Result<Answer, Refused> + Send + 'static,
+) -> Result<(Answer, f64), Refused> {
+    let work = async {
+        let permit = limits
+            .permits
+            .clone()
+            .acquire_owned()
             .await
-            .map_err(|e| {
-                Refused(
-                    StatusCode::INTERNAL_SERVER_ERROR,
-                    format!("internal error: the computation failed: {e}"),
-                )
-            })?
-        };
+            .map_err(|_| Refused(StatusCode::SERVICE_UNAVAILABLE, "server stopping".into()))?;
+        tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            let t = std::time::Instant::now();
+            let r = gfins::files::without_files(f);
+            r.map(|a| (a, t.elapsed().as_secs_f64() * 1e3))
+        })
+        .await
+        .map_err(|e| {
+            Refused(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("internal error: the computation failed: {e}"),
+            )
+        })?
+    };
     match tokio::time::timeout(limits.timeout, work).await {
         Ok(r) => r,
         Err(_) => Err(Refused(
@@ -491,11 +507,35 @@ async fn compute<T: Send + 'static>(
 
 type Pairs = Query<Vec<(String, String)>>;
 
-fn answer(r: Result<(String, &'static str), Refused>) -> Response {
+/// The response: the answer with its computing time as a `Server-Timing` header (the
+/// browser's resource timing shows it), or the refusal.
+fn answer(r: Result<(Answer, f64), Refused>) -> Response {
     match r {
-        Ok((body, media)) => ([(header::CONTENT_TYPE, media)], body).into_response(),
+        Ok(((body, media), ms)) => (
+            [
+                (header::CONTENT_TYPE, media.to_string()),
+                (
+                    header::HeaderName::from_static("server-timing"),
+                    format!("compute;dur={ms:.2}"),
+                ),
+            ],
+            body,
+        )
+            .into_response(),
         Err(e) => e.into_response(),
     }
+}
+
+/// Answers a request read from a query or a body with `f`.
+async fn respond(
+    limits: &Limits,
+    request: Result<Request, Refused>,
+    f: fn(&Request) -> Result<Answer, Refused>,
+) -> Response {
+    answer(match request {
+        Ok(r) => compute(limits, move || f(&r)).await,
+        Err(e) => Err(e),
+    })
 }
 
 /// A POST body, or the refusal of one too large.
@@ -512,55 +552,38 @@ fn body_request(
     Request::from_body(&body)
 }
 
-async fn get_predict(State(l): State<Limits>, Query(q): Pairs) -> Response {
-    answer(match Request::from_query(q) {
-        Ok(r) => compute(&l, move || predict(&r)).await,
-        Err(e) => Err(e),
-    })
+type Body = Result<Bytes, axum::extract::rejection::BytesRejection>;
+
+fn chart_answer(r: &Request) -> Result<Answer, Refused> {
+    chart(r).map(|s| (s, "image/svg+xml"))
 }
 
-async fn post_predict(
-    State(l): State<Limits>,
-    body: Result<Bytes, axum::extract::rejection::BytesRejection>,
-) -> Response {
-    answer(match body_request(body) {
-        Ok(r) => compute(&l, move || predict(&r)).await,
-        Err(e) => Err(e),
-    })
+fn files_answer(r: &Request) -> Result<Answer, Refused> {
+    files(r).map(|s| (s, "application/json"))
+}
+
+async fn get_predict(State(l): State<Limits>, Query(q): Pairs) -> Response {
+    respond(&l, Request::from_query(q), predict).await
+}
+
+async fn post_predict(State(l): State<Limits>, body: Body) -> Response {
+    respond(&l, body_request(body), predict).await
 }
 
 async fn get_chart(State(l): State<Limits>, Query(q): Pairs) -> Response {
-    answer(match Request::from_query(q) {
-        Ok(r) => compute(&l, move || chart(&r).map(|s| (s, "image/svg+xml"))).await,
-        Err(e) => Err(e),
-    })
+    respond(&l, Request::from_query(q), chart_answer).await
 }
 
-async fn post_chart(
-    State(l): State<Limits>,
-    body: Result<Bytes, axum::extract::rejection::BytesRejection>,
-) -> Response {
-    answer(match body_request(body) {
-        Ok(r) => compute(&l, move || chart(&r).map(|s| (s, "image/svg+xml"))).await,
-        Err(e) => Err(e),
-    })
+async fn post_chart(State(l): State<Limits>, body: Body) -> Response {
+    respond(&l, body_request(body), chart_answer).await
 }
 
 async fn get_files(State(l): State<Limits>, Query(q): Pairs) -> Response {
-    answer(match Request::from_query(q) {
-        Ok(r) => compute(&l, move || files(&r).map(|s| (s, "application/json"))).await,
-        Err(e) => Err(e),
-    })
+    respond(&l, Request::from_query(q), files_answer).await
 }
 
-async fn post_files(
-    State(l): State<Limits>,
-    body: Result<Bytes, axum::extract::rejection::BytesRejection>,
-) -> Response {
-    answer(match body_request(body) {
-        Ok(r) => compute(&l, move || files(&r).map(|s| (s, "application/json"))).await,
-        Err(e) => Err(e),
-    })
+async fn post_files(State(l): State<Limits>, body: Body) -> Response {
+    respond(&l, body_request(body), files_answer).await
 }
 
 async fn health() -> Response {
@@ -675,6 +698,11 @@ pub(super) fn cmd_serve(a: ServeArgs) -> Result<()> {
             "gfins serve: open http://{host}:{}/ (Ctrl-C stops)\n",
             addr.port()
         ))?;
+        // Answers go out as written: no Nagle delay on small responses.
+        use axum::serve::ListenerExt;
+        let listener = listener.tap_io(|tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
         axum::serve(listener, app)
             .await
             .map_err(|e| anyhow!("server stopped: {e}"))
