@@ -471,27 +471,26 @@ async fn compute(
     limits: &Limits,
     f: impl FnOnce() -> Result<Answer, Refused> + Send + 'static,
 ) -> Result<(Answer, f64), Refused> {
-    let work = async {
-        let permit = limits
-            .permits
-            .clone()
-            .acquire_owned()
+    let work =
+        async {
+            let permit =
+                limits.permits.clone().acquire_owned().await.map_err(|_| {
+                    Refused(StatusCode::SERVICE_UNAVAILABLE, "server stopping".into())
+                })?;
+            tokio::task::spawn_blocking(move || {
+                let _permit = permit;
+                let t = std::time::Instant::now();
+                let r = gfins::files::without_files(f);
+                r.map(|a| (a, t.elapsed().as_secs_f64() * 1e3))
+            })
             .await
-            .map_err(|_| Refused(StatusCode::SERVICE_UNAVAILABLE, "server stopping".into()))?;
-        tokio::task::spawn_blocking(move || {
-            let _permit = permit;
-            let t = std::time::Instant::now();
-            let r = gfins::files::without_files(f);
-            r.map(|a| (a, t.elapsed().as_secs_f64() * 1e3))
-        })
-        .await
-        .map_err(|e| {
-            Refused(
-                StatusCode::INTERNAL_SERVER_ERROR,
-                format!("internal error: the computation failed: {e}"),
-            )
-        })?
-    };
+            .map_err(|e| {
+                Refused(
+                    StatusCode::INTERNAL_SERVER_ERROR,
+                    format!("internal error: the computation failed: {e}"),
+                )
+            })?
+        };
     match tokio::time::timeout(limits.timeout, work).await {
         Ok(r) => r,
         Err(_) => Err(Refused(

@@ -473,7 +473,14 @@ fn api_chart_files_and_command_reproduce_the_cli() {
         ),
         (
             "model=lf&budget=true&half_size_m=0.3&noise_scale=2",
-            vec!["lf", "--budget", "--half-size-m", "0.3", "--noise-scale", "2"],
+            vec![
+                "lf",
+                "--budget",
+                "--half-size-m",
+                "0.3",
+                "--noise-scale",
+                "2",
+            ],
         ),
     ] {
         let (code, media, svg) = s.get(&format!("/api/chart/predict.svg?{q}"));
