@@ -277,6 +277,26 @@ impl Request {
     }
 }
 
+/// A command's error as the request's refusal; a path that was not read gets the names a
+/// request can use instead.
+fn refused(e: &anyhow::Error) -> Refused {
+    let mut msg = error_line(e, false);
+    if msg.contains("not read: files are off") {
+        let names = |v: Vec<&str>| v.join(", ");
+        msg = format!(
+            "{msg}; bundled models: {}; bundled arrays: {}",
+            names(bundled_models().iter().map(|b| b.name).collect()),
+            names(
+                gfins::input::bundled_arrays()
+                    .iter()
+                    .map(|b| b.name)
+                    .collect()
+            )
+        );
+    }
+    bad(msg)
+}
+
 fn parse(argv: &[String]) -> Result<Command, Refused> {
     Cli::try_parse_from(argv).map(|c| c.command).map_err(|e| {
         let line = usage_error_line(&e);
@@ -306,7 +326,7 @@ fn predict(r: &Request) -> Result<(String, &'static str), Refused> {
         Format::Table => "text/plain; charset=utf-8",
         Format::Kalibr | Format::Vins | Format::OpenVins => "application/yaml",
     };
-    let (text, _) = predict_text(&a).map_err(|e| bad(error_line(&e, false)))?;
+    let (text, _) = predict_text(&a).map_err(|e| refused(&e))?;
     Ok((text, media))
 }
 
@@ -320,7 +340,7 @@ fn chart(r: &Request) -> Result<String, Refused> {
     a.model_toml.clone_from(&r.model_toml);
     a.array.array_toml.clone_from(&r.array_toml);
     a.motion_toml.clone_from(&r.motion_toml);
-    let fig = plot_predict_figure(&a).map_err(|e| bad(error_line(&e, false)))?;
+    let fig = plot_predict_figure(&a).map_err(|e| refused(&e))?;
     gfins::plot::render_svg(&fig)
         .map(|(svg, _)| svg)
         .map_err(|e| bad(error_line(&e.into(), false)))

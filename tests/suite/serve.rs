@@ -460,6 +460,63 @@ fn api_refuses_files_and_malformed_requests() {
     assert_eq!(s.get("/api/health").0, 200);
 }
 
+/// A malformed uploaded file is refused with the message the command line gives for the same
+/// text in a file, the field in place of the path.
+#[test]
+fn api_refuses_malformed_uploads_with_the_cli_messages() {
+    let s = Server::start();
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cube = std::fs::read_to_string(root.join("arrays/cube.toml")).unwrap();
+    let lf = std::fs::read_to_string(root.join("models/lf.toml")).unwrap();
+    let cases: Vec<(&str, String)> = vec![
+        ("model_toml", "name = \"x\"\n[[term]]\nkind = 3\n".into()),
+        ("model_toml", "this is not toml".into()),
+        ("model_toml", lf.replace("exponent = 0.0", "exponent = 0.0\ncolour = 1")),
+        ("model_toml", lf.replace("asd_at_1hz = 8.0e-10", "asd_at_1hz = -8.0e-10")),
+        ("array_toml", cube.replace("axis = [1.0, 1.0, 0.0]", "axis = [0.0, 0.0, 0.0]")),
+        ("array_toml", cube.replace("half_size_m = 0.25", "half_size_m = \"big\"")),
+        ("motion_toml", "[[angular_acceleration]]\naxis = \"w\"\n".into()),
+    ];
+    for (field, text) in &cases {
+        let mut body = serde_json::json!({ field.to_string(): text });
+        if *field != "model_toml" {
+            body["model"] = "lf".into();
+        }
+        let (code, _, got) = s.post("/api/predict", &body);
+        assert_eq!(code, 400, "{field}: {}", String::from_utf8_lossy(&got));
+        let file = write(dir.path(), &format!("{field}.toml"), text);
+        let path = file.to_str().unwrap();
+        let mut args = vec!["predict".to_string()];
+        match *field {
+            "model_toml" => args.push(path.into()),
+            "array_toml" => args.extend(["lf".into(), "--array".into(), path.into()]),
+            _ => args.extend(["lf".into(), "--motion".into(), path.into()]),
+        }
+        args.extend(["--format".into(), "json".into()]);
+        let want = cli_error(&args).replace(path, field);
+        assert_eq!(error_of(&got), want, "{field}: {text}");
+    }
+}
+
+/// The server's own options: a bad host, port or timeout is a one-line error, exit 1.
+#[test]
+fn serve_refuses_bad_options() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    for (args, needle) in [
+        (vec!["serve", "--host", "localhost:80"], "invalid --host"),
+        (vec!["serve", "--timeout-s", "0"], "invalid --timeout-s"),
+        (vec!["serve", "--port", port.as_str()], "invalid --port"),
+    ] {
+        let out = gfins().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.starts_with("error: ") && err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
 /// The chart is `gfins plot predict`'s, byte for byte (several models and arrays; the budget by
 /// contributor); the design's files and command reproduce the answer.
 #[test]
