@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 mod pyser;
 
 use gfins::geometry::EstimatorKind;
-use gfins::input::{load_array_spec, load_model, load_motion, parse_model, ArraySpec};
+use gfins::input::{load_array_spec, load_model, parse_model, ArraySpec};
 use gfins::propagation::bands::{check_output_size, FrequencyPoints};
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
@@ -171,14 +171,7 @@ impl Inputs {
         if let Some(label) = &self.motion_text {
             return gfins::input::parse_motion(m, label).map(Some);
         }
-        let p = Path::new(m);
-        Ok(Some(
-            if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
-                gfins::input::load_motion_csv(p, fs)?
-            } else {
-                load_motion(p)?
-            },
-        ))
+        gfins::input::load_motion_at(Path::new(m), fs).map(Some)
     }
 
     /// Gravity, the Schuler loop (only with gravity) and initial errors, checked.

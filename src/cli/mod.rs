@@ -33,7 +33,6 @@ use clap::{Args, Parser, Subcommand};
 use gfins::geometry::EstimatorKind;
 use gfins::input::data_file::read_series;
 use gfins::input::{bundled_models, load_array_spec, load_model, parse_model};
-use gfins::input::{load_motion, load_motion_csv};
 use gfins::output::export::{render, Report};
 use gfins::output::{write_atomic, Format};
 use gfins::propagation::sources::SensorModels;
@@ -805,10 +804,5 @@ fn read_motion(p: &Path, fs: f64, text: Option<&str>) -> Result<gfins::motion::M
     if let Some(t) = text.filter(|_| p == Path::new(MOTION_TOML)) {
         return Ok(gfins::input::parse_motion(t, MOTION_TOML)?);
     }
-    let csv = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    Ok(if csv {
-        load_motion_csv(p, fs)?
-    } else {
-        load_motion(p)?
-    })
+    Ok(gfins::input::load_motion_at(p, fs)?)
 }

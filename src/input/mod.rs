@@ -14,7 +14,7 @@ pub use array_file::{
 };
 pub use device_file::{bundled_devices, load_device, parse_device, Device};
 pub use model_file::{bundled_models, load_model, parse_model, BundledModel};
-pub use motion_file::{load_motion, load_motion_csv, parse_motion, sampled_motion};
+pub use motion_file::{load_motion, load_motion_at, load_motion_csv, parse_motion, sampled_motion};
 
 use std::path::Path;
 

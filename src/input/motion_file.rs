@@ -162,6 +162,23 @@ pub fn parse_motion(text: &str, file: &str) -> Result<Motion> {
     })
 }
 
+/// A motion file as the command line and the Python package read one: a CSV angular velocity
+/// sampled at `sample_rate_hz` ([`load_motion_csv`]) when its extension is `.csv` (any case),
+/// else TOML sinusoids ([`load_motion`]).
+///
+/// # Errors
+/// Those of the reader it chooses.
+pub fn load_motion_at(path: &Path, sample_rate_hz: f64) -> Result<Motion> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        load_motion_csv(path, sample_rate_hz)
+    } else {
+        load_motion(path)
+    }
+}
+
 /// Loads a sampled angular velocity (CSV; see [`load_motion`]) taken at `sample_rate_hz`.
 ///
 /// # Errors

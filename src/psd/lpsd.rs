@@ -167,6 +167,9 @@ fn round_half_up(v: f64) -> f64 {
 }
 
 /// The frequency plan `(f, r, m, L, K)` of the reference implementation.
+/// Shortest segment: the shortest whose windows are not all zero.
+const MIN_SEGMENT: usize = 3;
+
 fn plan(n: usize, fs: f64, overlap: f64, s: &LpsdSettings) -> Vec<(f64, f64, f64, usize, usize)> {
     let nd = n as f64;
     let xov = 1.0 - overlap;
@@ -188,7 +191,9 @@ fn plan(n: usize, fs: f64, overlap: f64, s: &LpsdSettings) -> Vec<(f64, f64, f64
             fbin = s.min_bins;
             fres = fi / fbin;
         }
-        let mut dftlen = (round_half_up(fs / fres) as usize).clamp(1, n);
+        // At least 3 samples a segment: a symmetric Hann window of 2 is [0, 0], whose PSD is
+        // 0/0 (the fuzz test found it at the top frequency with `min_bins` ≈ 1).
+        let mut dftlen = (round_half_up(fs / fres) as usize).clamp(MIN_SEGMENT, n);
         let nseg = round_half_up((nd - dftlen as f64) / (xov * dftlen as f64) + 1.0) as usize;
         if nseg == 1 {
             dftlen = n;

@@ -3,13 +3,24 @@
 //! one-line error or succeeds with finite numbers only, within a time bound.
 //!
 //! Cases: `PROPTEST_CASES` (default 256 per parser, 12 for the CLI; the CLI test runs
-//! `max(cases / 20, 12)`). Run once at length with `PROPTEST_CASES=4096`.
+//! `max(cases / 20, 12)`). Run once at length with `PROPTEST_CASES=4096`. The cases are drawn
+//! from a fixed seed, so that a run is reproducible (a CI run found the LPSD's 2-sample
+//! segments with a random one); `PROPTEST_RNG_SEED=N` explores others.
 
 use proptest::prelude::*;
 
 use gfins::input::{parse_array, parse_device, parse_model, parse_motion};
 use gfins::output::parse_output;
 use gfins::psd::Psd;
+
+/// The seed the cases are drawn from: `PROPTEST_RNG_SEED`, else a fixed one.
+fn seed() -> proptest::test_runner::RngSeed {
+    let s = std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_261_221);
+    proptest::test_runner::RngSeed::Fixed(s)
+}
 
 const ARRAY: &str = "name = \"a\"\n[[sensor]]\nposition_m = [0, 0, -0.25]\naxis = [1, 1, 0]\n\
 [[sensor]]\nposition_m = [0, -0.25, 0]\naxis = [1, 0, 1]\n[[sensor]]\nposition_m = [-0.25, 0, 0]\n\
@@ -87,7 +98,7 @@ fn edits() -> impl Strategy<Value = Vec<(f64, u8, usize)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn model_parser_never_panics_and_keeps_its_invariants(e in edits(), which in 0..3usize) {
@@ -160,7 +171,7 @@ fn wild() -> impl Strategy<Value = f64> {
 const RUN_DESIGNS: usize = 8;
 
 proptest! {
-    #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     /// Issue 27: the sweep parser never panics; what it accepts has axes of finite values
     /// (or text), at most MAX_DESIGNS designs and written order; a small accepted sweep runs
@@ -256,7 +267,7 @@ proptest! {
 
 proptest! {
     // Each case runs a (small) tolerance analysis: fewer cases.
-    #![proptest_config(ProptestConfig { failure_persistence: None, cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { failure_persistence: None, rng_seed: seed(), cases: 48, ..ProptestConfig::default() })]
 
     /// The tolerance settings never make the analysis panic; what it accepts it answers in
     /// finite numbers only.
@@ -340,6 +351,7 @@ fn cli_on_mutated_models_fails_cleanly_or_writes_finite_numbers() {
     let mut runner = TestRunner::new(Config {
         cases,
         failure_persistence: None,
+        rng_seed: seed(),
         ..Config::default()
     });
     let dir = tempfile::tempdir().unwrap();

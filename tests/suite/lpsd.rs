@@ -184,3 +184,26 @@ fn cli_output_loads_as_a_measured_term() {
         );
     }
 }
+
+/// The top frequency of a short record with `min_bins` near 1 asked for a 2-sample segment,
+/// whose symmetric Hann window is [0, 0]: its PSD was 0/0 (found by the fuzz test). Segments
+/// now have at least 3 samples, and every estimate is finite and > 0 on white noise.
+#[test]
+fn short_segments_give_finite_estimates() {
+    let mut rng = Rng::new(0);
+    let y: Vec<f64> = (0..64).map(|_| rng.normal()).collect();
+    for window in [LpsdWindow::Hann, LpsdWindow::Kaiser { psll_db: 100.0 }] {
+        let s = LpsdSettings {
+            frequencies: 2,
+            averages: 1,
+            min_bins: 1.0433364924400739,
+            overlap: None,
+            window,
+        };
+        let l = lpsd(&y, 2.0, &s).unwrap();
+        assert!(l.segment_len.iter().all(|&n| n >= 3), "{:?}", l.segment_len);
+        for (f, g) in l.frequency_hz.iter().zip(&l.psd) {
+            assert!(g.is_finite() && *g > 0.0, "{window:?}: {f} Hz: {g}");
+        }
+    }
+}

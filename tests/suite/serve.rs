@@ -472,11 +472,26 @@ fn api_refuses_malformed_uploads_with_the_cli_messages() {
     let cases: Vec<(&str, String)> = vec![
         ("model_toml", "name = \"x\"\n[[term]]\nkind = 3\n".into()),
         ("model_toml", "this is not toml".into()),
-        ("model_toml", lf.replace("exponent = 0.0", "exponent = 0.0\ncolour = 1")),
-        ("model_toml", lf.replace("asd_at_1hz = 8.0e-10", "asd_at_1hz = -8.0e-10")),
-        ("array_toml", cube.replace("axis = [1.0, 1.0, 0.0]", "axis = [0.0, 0.0, 0.0]")),
-        ("array_toml", cube.replace("half_size_m = 0.25", "half_size_m = \"big\"")),
-        ("motion_toml", "[[angular_acceleration]]\naxis = \"w\"\n".into()),
+        (
+            "model_toml",
+            lf.replace("exponent = 0.0", "exponent = 0.0\ncolour = 1"),
+        ),
+        (
+            "model_toml",
+            lf.replace("asd_at_1hz = 8.0e-10", "asd_at_1hz = -8.0e-10"),
+        ),
+        (
+            "array_toml",
+            cube.replace("axis = [1.0, 1.0, 0.0]", "axis = [0.0, 0.0, 0.0]"),
+        ),
+        (
+            "array_toml",
+            cube.replace("half_size_m = 0.25", "half_size_m = \"big\""),
+        ),
+        (
+            "motion_toml",
+            "[[angular_acceleration]]\naxis = \"w\"\n".into(),
+        ),
     ];
     for (field, text) in &cases {
         let mut body = serde_json::json!({ field.to_string(): text });
@@ -512,7 +527,10 @@ fn serve_refuses_bad_options() {
         let out = gfins().args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
-        assert!(err.starts_with("error: ") && err.contains(needle), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(needle),
+            "{args:?}: {err}"
+        );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
