@@ -6,7 +6,7 @@
 //!   without dashes, `_` for `-`) → what `gfins predict ... --format json` writes;
 //!   `POST /api/predict` with the same options as a JSON object, plus `model_toml`,
 //!   `array_toml`, `motion_toml` for uploaded files;
-//! - `GET|POST /api/chart/predict.svg` → the chart `gfins plot predict` draws;
+//! - `GET|POST /api/chart/predict.svg` (or `.png`) → the chart `gfins plot predict` draws;
 //! - `GET|POST /api/files` → the design as model, array and sweep TOML and the command;
 //! - any refused request → 400 with `{"error": "<the CLI's one-line message>"}`.
 //!
@@ -305,7 +305,7 @@ fn parse(argv: &[String]) -> Result<Command, Refused> {
 }
 
 /// What a predict request writes: the text and its media type.
-fn predict(r: &Request) -> Result<(String, &'static str), Refused> {
+fn predict(r: &Request) -> Result<Answer, Refused> {
     let format = r
         .pairs
         .iter()
@@ -327,12 +327,13 @@ fn predict(r: &Request) -> Result<(String, &'static str), Refused> {
         Format::Kalibr | Format::Vins | Format::OpenVins => "application/yaml",
     };
     let (text, _) = predict_text(&a).map_err(|e| refused(&e))?;
-    Ok((text, media))
+    Ok((text.into_bytes(), media))
 }
 
-/// The chart `gfins plot predict` draws for a request, as SVG.
-fn chart(r: &Request) -> Result<String, Refused> {
-    let argv = r.argv(&["plot", "predict"], &[("output", "chart.svg")])?;
+/// The chart `gfins plot predict` draws for a request, as SVG or PNG.
+fn chart(r: &Request, png: bool) -> Result<Vec<u8>, Refused> {
+    let output = if png { "chart.png" } else { "chart.svg" };
+    let argv = r.argv(&["plot", "predict"], &[("output", output)])?;
     let Command::Plot(PlotCommand::Predict(mut a)) = parse(&argv)? else {
         unreachable!("parsed as plot predict")
     };
@@ -341,9 +342,12 @@ fn chart(r: &Request) -> Result<String, Refused> {
     a.array.array_toml.clone_from(&r.array_toml);
     a.motion_toml.clone_from(&r.motion_toml);
     let fig = plot_predict_figure(&a).map_err(|e| refused(&e))?;
-    gfins::plot::render_svg(&fig)
-        .map(|(svg, _)| svg)
-        .map_err(|e| bad(error_line(&e.into(), false)))
+    let drawn = if png {
+        gfins::plot::render_png(&fig).map(|(b, _)| b)
+    } else {
+        gfins::plot::render_svg(&fig).map(|(svg, _)| svg.into_bytes())
+    };
+    drawn.map_err(|e| bad(error_line(&e.into(), false)))
 }
 
 /// The design as files: its model and array TOML, a sweep file of this one design, and the
@@ -483,7 +487,7 @@ struct Limits {
 }
 
 /// An answer: its body and media type.
-type Answer = (String, &'static str);
+type Answer = (Vec<u8>, &'static str);
 
 /// Runs `f` on a blocking thread with files off, within the limits: its answer and the
 /// milliseconds it computed, or a refusal.
@@ -574,11 +578,15 @@ fn body_request(
 type Body = Result<Bytes, axum::extract::rejection::BytesRejection>;
 
 fn chart_answer(r: &Request) -> Result<Answer, Refused> {
-    chart(r).map(|s| (s, "image/svg+xml"))
+    chart(r, false).map(|s| (s, "image/svg+xml"))
+}
+
+fn png_answer(r: &Request) -> Result<Answer, Refused> {
+    chart(r, true).map(|s| (s, "image/png"))
 }
 
 fn files_answer(r: &Request) -> Result<Answer, Refused> {
-    files(r).map(|s| (s, "application/json"))
+    files(r).map(|s| (s.into_bytes(), "application/json"))
 }
 
 async fn get_predict(State(l): State<Limits>, Query(q): Pairs) -> Response {
@@ -595,6 +603,14 @@ async fn get_chart(State(l): State<Limits>, Query(q): Pairs) -> Response {
 
 async fn post_chart(State(l): State<Limits>, body: Body) -> Response {
     respond(&l, body_request(body), chart_answer).await
+}
+
+async fn get_png(State(l): State<Limits>, Query(q): Pairs) -> Response {
+    respond(&l, Request::from_query(q), png_answer).await
+}
+
+async fn post_png(State(l): State<Limits>, body: Body) -> Response {
+    respond(&l, body_request(body), png_answer).await
 }
 
 async fn get_files(State(l): State<Limits>, Query(q): Pairs) -> Response {
@@ -652,7 +668,7 @@ async fn not_found() -> Response {
     Refused(
         StatusCode::NOT_FOUND,
         "no such page: the explorer is at /, the API under /api/ (health, predict, \
-         chart/predict.svg, files, catalogue)"
+         chart/predict.svg or .png, files, catalogue)"
             .into(),
     )
     .into_response()
@@ -685,6 +701,7 @@ pub(super) fn cmd_serve(a: ServeArgs) -> Result<()> {
         .route("/api/catalogue", get(catalogue))
         .route("/api/predict", get(get_predict).post(post_predict))
         .route("/api/chart/predict.svg", get(get_chart).post(post_chart))
+        .route("/api/chart/predict.png", get(get_png).post(post_png))
         .route("/api/files", get(get_files).post(post_files))
         .fallback(not_found)
         .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY_BYTES))

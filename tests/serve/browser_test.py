@@ -2,8 +2,10 @@
 through Selenium; nothing is downloaded at run time).
 
 Checks: the page loads and draws; moving the half-size slider with the keyboard and choosing
-another array change the chart and the numbers, which equal `gfins predict`'s; a bad duration
-shows the command line's one-line message; two designs go side by side. Measures the redraw
+another array change the chart and the numbers, which equal `gfins plot predict`'s SVG and
+`gfins predict`'s JSON; two designs go side by side; the contributors' chart is `plot predict
+--budget`'s; a model file picked from disk gives that file's numbers; a bad duration shows the
+command line's one-line message. Measures the redraw
 time (control change to chart and numbers drawn) over slider moves for the paper's LF and HF
 records. Saves screenshots and a JSON summary in ARTEFACTS (default target/serve-artefacts).
 
@@ -188,6 +190,31 @@ def main():
             lambda d: len(d.find_elements(By.CSS_SELECTOR, "#designs figure")) == 2)
         rows = d.find_elements(By.CSS_SELECTOR, "#compare_table tr")
         assert len(rows) >= 3, len(rows)
+
+        # The budget by contributor: `plot predict --budget`'s chart.
+        n = redraws(d)
+        d.find_element(By.ID, "tab_contrib").click()
+        wait_redraw(d, n)
+        assert chart(d)["options"].get("budget") == "true"
+        check_chart(d, ARTEFACTS)
+        n = redraws(d)
+        d.find_element(By.ID, "tab_budget").click()
+        wait_redraw(d, n)
+
+        # A model file picked from disk: sent as text (POST), the numbers those of the file.
+        root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        hf = os.path.join(root, "models", "hf.toml")
+        n = redraws(d)
+        d.find_element(By.ID, "model_file").send_keys(hf)
+        wait_redraw(d, n)
+        assert not err.is_displayed(), err.text
+        check_numbers(d, [hf, "--half-size-m", half])
+        assert d.find_element(By.ID, "command").text.startswith("gfins predict model.toml")
+        n = redraws(d)
+        d.execute_script("const f = document.getElementById('model_file'); f.value = '';"
+                         "f.dispatchEvent(new Event('change'))")
+        wait_redraw(d, n)
+        check_numbers(d, ["lf", "--half-size-m", half])
 
         # A refused input: the command line's message on the page.
         box = d.find_element(By.ID, "duration_s")

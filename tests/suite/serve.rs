@@ -558,15 +558,20 @@ fn api_chart_files_and_command_reproduce_the_cli() {
             ],
         ),
     ] {
-        let (code, media, svg) = s.get(&format!("/api/chart/predict.svg?{q}"));
-        assert_eq!(code, 200, "{}", String::from_utf8_lossy(&svg));
-        assert_eq!(media, "image/svg+xml");
-        let out = dir.path().join("c.svg");
-        let mut a = vec!["plot", "predict"];
-        a.extend(args);
-        a.extend(["--output", out.to_str().unwrap()]);
-        succeeds(&a);
-        assert!(std::fs::read(&out).unwrap() == svg, "{q}: chart differs");
+        for (ext, want_media) in [("svg", "image/svg+xml"), ("png", "image/png")] {
+            let (code, media, drawn) = s.get(&format!("/api/chart/predict.{ext}?{q}"));
+            assert_eq!(code, 200, "{}", String::from_utf8_lossy(&drawn));
+            assert_eq!(media, want_media);
+            let out = dir.path().join(format!("c.{ext}"));
+            let mut a = vec!["plot", "predict"];
+            a.extend(args.iter().copied());
+            a.extend(["--output", out.to_str().unwrap()]);
+            succeeds(&a);
+            assert!(
+                std::fs::read(&out).unwrap() == drawn,
+                "{q}: the {ext} chart differs"
+            );
+        }
     }
     let q = "model=hf&array=tetra12&half_size_m=0.3&noise_scale=2&gravity=true&no_schuler=true\
              &initial_tilt_error_rad=1e-6&tau_s=1%2C10&frequency_points=256";
