@@ -422,7 +422,27 @@ pub fn fit_ieee952(
         Error::InvalidParameter { message, .. } => Error::invalid("adev", message),
         other => other,
     })?;
-    fit_ieee952_unit(tau_s, &unit, edf, terms).map(|f| f.rescaled(k))
+    fit_ieee952_unit(tau_s, &unit, edf, terms, true).map(|f| f.rescaled(k))
+}
+
+/// [`fit_ieee952`] with the weights of the data themselves, `edf/(2σ⁴)` from the deviations
+/// given, not re-weighted by the fitted model: the least squares of the relative misfit of the
+/// variance, `Σ edf·(model/σ² − 1)²/2`, which the Kalibr export's `least-squares` rule fits
+/// (one fitter of the noise terms, two weightings).
+///
+/// # Errors
+/// As [`fit_ieee952`].
+pub fn fit_ieee952_data_weights(
+    tau_s: &[f64],
+    adev: &[f64],
+    edf: Option<&[f64]>,
+    terms: &[FitTerm],
+) -> Result<Ieee952Fit> {
+    let (unit, k) = crate::stats::rescaled(adev).map_err(|e| match e {
+        Error::InvalidParameter { message, .. } => Error::invalid("adev", message),
+        other => other,
+    })?;
+    fit_ieee952_unit(tau_s, &unit, edf, terms, false).map(|f| f.rescaled(k))
 }
 
 /// [`fit_ieee952`] of deviations of ordinary size.
@@ -431,6 +451,7 @@ fn fit_ieee952_unit(
     adev: &[f64],
     edf: Option<&[f64]>,
     terms: &[FitTerm],
+    reweight: bool,
 ) -> Result<Ieee952Fit> {
     if terms.is_empty() {
         return Err(Error::invalid("terms", "no term to fit"));
@@ -509,7 +530,7 @@ fn fit_ieee952_unit(
     };
     let mut w = weights(&y);
     let mut fit = solve(&w).ok_or_else(|| Error::invalid("adev", "the fit is singular"))?;
-    for _ in 0..8 {
+    for _ in 0..if reweight { 8 } else { 0 } {
         let model = model_of(&fit.0, &fit.1);
         w = weights(&model);
         fit = solve(&w).ok_or_else(|| Error::invalid("adev", "the fit is singular"))?;

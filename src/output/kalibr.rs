@@ -181,45 +181,36 @@ fn rows(tau_s: &[f64], adev: &[f64]) -> Result<Vec<[f64; 2]>> {
 }
 
 /// `(N, K, worst relative misfit of the deviation)` of `σ²(τ) = N²/τ + K²τ/3` fitted to
-/// `adev` at `tau_s` (least squares on `model/σ² − 1`, coefficients ≥ 0; a coefficient may
-/// come out 0).
+/// `adev` at `tau_s` (the IEEE 952 fit of the two terms, relative misfits of the variance of
+/// equal weight, coefficients ≥ 0; a coefficient may come out 0).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for fewer than two points or a non-positive deviation.
 pub fn fit_white_and_random_walk(tau_s: &[f64], adev: &[f64]) -> Result<(f64, f64, f64)> {
     let rows = rows(tau_s, adev)?;
-    let x = least_squares(&rows);
+    let x = least_squares(tau_s, adev)?;
     let (lo, hi) = ratio_range(&rows, x);
     Ok((x[0].sqrt(), x[1].sqrt(), (hi - 1.0).max(1.0 - lo)))
 }
 
-/// Non-negative least squares of `rows · x ≈ 1` in two unknowns (the 2×2 normal equations;
-/// on a boundary, the better of the two one-coefficient fits).
-fn least_squares(rows: &[[f64; 2]]) -> [f64; 2] {
-    let (mut aa, mut ab, mut bb, mut ya, mut yb) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for r in rows {
-        aa += r[0] * r[0];
-        ab += r[0] * r[1];
-        bb += r[1] * r[1];
-        ya += r[0];
-        yb += r[1];
-    }
-    let det = aa * bb - ab * ab;
-    let both = [(ya * bb - yb * ab) / det, (yb * aa - ya * ab) / det];
-    if both.iter().all(|v| v.is_finite() && *v >= 0.0) {
-        return both;
-    }
-    let (a, b) = ([ya / aa, 0.0], [0.0, yb / bb]);
-    let sse = |x: [f64; 2]| -> f64 {
-        rows.iter()
-            .map(|r| (r[0] * x[0] + r[1] * x[1] - 1.0).powi(2))
-            .sum()
-    };
-    if sse(a) <= sse(b) {
-        a
-    } else {
-        b
-    }
+/// `(N², K²)` closest to the predicted variance: least squares on `model/σ² − 1` with
+/// coefficients ≥ 0, every τ of equal weight; the IEEE 952 fitter of the white and
+/// random-walk terms with the data's weights
+/// ([`crate::allan::fit::fit_ieee952_data_weights`]), so that gfins has one fitter of these
+/// terms.
+fn least_squares(tau_s: &[f64], adev: &[f64]) -> Result<[f64; 2]> {
+    use crate::allan::fit::{fit_ieee952_data_weights, FitTerm};
+    let equal = vec![1.0; tau_s.len()];
+    let f = fit_ieee952_data_weights(
+        tau_s,
+        adev,
+        Some(&equal),
+        &[FitTerm::White, FitTerm::RandomWalk],
+    )?;
+    Ok([
+        f.coefficients[0].value.powi(2),
+        f.coefficients[1].value.powi(2),
+    ])
 }
 
 /// The smallest `(N², K²)` whose variance is at least the predicted one at every row: the
@@ -286,7 +277,7 @@ pub fn fit_noise(tau_s: &[f64], adev: &[f64], fit: ImuFit) -> Result<NoiseFit> {
     let rows = rows(tau_s, adev)?;
     let mut x = match fit {
         ImuFit::Bound => bound(&rows),
-        ImuFit::LeastSquares => least_squares(&rows),
+        ImuFit::LeastSquares => least_squares(tau_s, adev)?,
     };
     let mut floored = (false, false);
     for c in 0..2 {

@@ -311,6 +311,38 @@ fn kalibr_fit_recovers_closed_form_coefficients() {
     assert!(gfins::output::kalibr::fit_white_and_random_walk(&taus[..1], &[1.0]).is_err());
 }
 
+/// On a deviation two terms cannot follow (flicker-like, ∝ τ^0.2 then flat), the least-squares
+/// pair (the IEEE 952 fitter with the data's weights) is the minimum of its objective
+/// `Σ (model/σ² − 1)²` over N², K² ≥ 0: every step of ±1 % in either makes it larger; two
+/// points, which leave the fit no degree of freedom, are fitted exactly.
+#[test]
+fn kalibr_least_squares_is_the_minimum_of_the_relative_misfit() {
+    let taus: Vec<f64> = (0..20).map(|i| 10f64.powf(i as f64 / 4.0)).collect();
+    let adev: Vec<f64> = taus
+        .iter()
+        .map(|t| 1e-6 * t.powf(0.2).min(10.0) + 2e-7 / t.sqrt())
+        .collect();
+    let (n, k, _) = gfins::output::kalibr::fit_white_and_random_walk(&taus, &adev).unwrap();
+    assert!(n > 0.0 && k > 0.0, "{n} {k}");
+    let cost = |n2: f64, k2: f64| -> f64 {
+        taus.iter()
+            .zip(&adev)
+            .map(|(t, s)| ((n2 / t + k2 * t / 3.0) / (s * s) - 1.0).powi(2))
+            .sum()
+    };
+    let best = cost(n * n, k * k);
+    for (dn, dk) in [(1.01, 1.0), (0.99, 1.0), (1.0, 1.01), (1.0, 0.99)] {
+        assert!(cost(n * n * dn, k * k * dk) > best, "({dn}, {dk})");
+    }
+    let two = [1.0f64, 100.0];
+    let exact: Vec<f64> = two
+        .iter()
+        .map(|t| (4e-6 / t + 9e-10 * t / 3.0).sqrt())
+        .collect();
+    let (n, k, miss) = gfins::output::kalibr::fit_white_and_random_walk(&two, &exact).unwrap();
+    assert!((n / 2e-3 - 1.0).abs() < 1e-9 && (k / 3e-5 - 1.0).abs() < 1e-9 && miss < 1e-9);
+}
+
 #[test]
 fn kalibr_export_of_a_white_tensor_array() {
     // White accelerometer noise G (ASD 1e-6) on tetra12 (tensor estimator, no leakage):
