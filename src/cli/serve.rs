@@ -674,6 +674,16 @@ async fn not_found() -> Response {
     .into_response()
 }
 
+async fn wrong_method() -> Response {
+    Refused(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method not allowed: /api/health and /api/catalogue take GET; predict, the charts and \
+         files take GET (options in the query) or POST (a JSON body)"
+            .into(),
+    )
+    .into_response()
+}
+
 pub(super) fn cmd_serve(a: ServeArgs) -> Result<()> {
     if a.timeout_s == 0 || a.timeout_s > 3600 {
         return Err(anyhow!(
@@ -704,6 +714,7 @@ pub(super) fn cmd_serve(a: ServeArgs) -> Result<()> {
         .route("/api/chart/predict.png", get(get_png).post(post_png))
         .route("/api/files", get(get_files).post(post_files))
         .fallback(not_found)
+        .method_not_allowed_fallback(wrong_method)
         .layer(axum::extract::DefaultBodyLimit::max(MAX_BODY_BYTES))
         .with_state(limits);
     let rt = tokio::runtime::Builder::new_multi_thread()

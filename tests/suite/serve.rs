@@ -162,6 +162,9 @@ fn health_catalogue_and_page() {
     let (code, _, body) = s.get("/nowhere");
     assert_eq!(code, 404);
     assert!(error_of(&body).contains("/api/"));
+    let (code, media, body) = s.request("POST", "/api/health", b"{}");
+    assert_eq!((code, media.as_str()), (405, "application/json"));
+    assert!(error_of(&body).starts_with("method not allowed"));
 }
 
 /// `/api/predict` writes what `gfins predict --format json` writes, byte for byte: the bundled
