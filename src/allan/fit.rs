@@ -416,13 +416,7 @@ pub fn fit_ieee952(
     edf: Option<&[f64]>,
     terms: &[FitTerm],
 ) -> Result<Ieee952Fit> {
-    // The coefficients scale as the deviation: deviations beyond 1e±100 (whose variances
-    // would leave f64's range) are fitted at unit size and the result rescaled, exactly.
-    let (unit, k) = crate::stats::rescaled(adev).map_err(|e| match e {
-        Error::InvalidParameter { message, .. } => Error::invalid("adev", message),
-        other => other,
-    })?;
-    fit_ieee952_unit(tau_s, &unit, edf, terms, true).map(|f| f.rescaled(k))
+    fit_rescaled(tau_s, adev, edf, terms, true)
 }
 
 /// [`fit_ieee952`] with the weights of the data themselves, `edf/(2σ⁴)` from the deviations
@@ -438,11 +432,24 @@ pub fn fit_ieee952_data_weights(
     edf: Option<&[f64]>,
     terms: &[FitTerm],
 ) -> Result<Ieee952Fit> {
+    fit_rescaled(tau_s, adev, edf, terms, false)
+}
+
+/// The fit at unit size: the coefficients scale as the deviation, so deviations beyond 1e±100
+/// (whose variances would leave f64's range) are fitted at unit size and the result rescaled,
+/// exactly. `reweight`: the weights from the fitted model ([`fit_ieee952`]) or the data's.
+fn fit_rescaled(
+    tau_s: &[f64],
+    adev: &[f64],
+    edf: Option<&[f64]>,
+    terms: &[FitTerm],
+    reweight: bool,
+) -> Result<Ieee952Fit> {
     let (unit, k) = crate::stats::rescaled(adev).map_err(|e| match e {
         Error::InvalidParameter { message, .. } => Error::invalid("adev", message),
         other => other,
     })?;
-    fit_ieee952_unit(tau_s, &unit, edf, terms, false).map(|f| f.rescaled(k))
+    fit_ieee952_unit(tau_s, &unit, edf, terms, reweight).map(|f| f.rescaled(k))
 }
 
 /// [`fit_ieee952`] of deviations of ordinary size.
