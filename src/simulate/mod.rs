@@ -824,7 +824,8 @@ fn make_plan(
     }
     // Ideal readings and trapezoid-integrated truth.
     let sensors = array.sensors().len();
-    let mut ideal = vec![0.0; n * sensors];
+    // Read only under a motion (at rest the readings are the noise alone).
+    let mut ideal = vec![0.0; if motion.is_rest() { 0 } else { n * sensors }];
     let mut truth = vec![[0.0; 9]; n];
     let mut w_trap = [0.0; 3];
     let mut prev_wd = motion.angular_acceleration(0.0);

@@ -61,6 +61,7 @@ impl std::fmt::Debug for NoiseGenerator {
 pub struct NoiseScratch {
     spectrum: Vec<Complex<f32>>,
     time: Vec<f32>,
+    fft: Vec<Complex<f32>>,
 }
 
 impl NoiseGenerator {
@@ -141,8 +142,15 @@ impl NoiseGenerator {
                     }
                     scratch.spectrum[0] = Complex::new(sigma[0] * rng.normal() as f32, 0.0);
                     scratch.spectrum[half] = Complex::new(sigma[half] * rng.normal() as f32, 0.0);
-                    plan.process(&mut scratch.spectrum, &mut scratch.time)
-                        .expect("buffer sizes from the plan");
+                    if scratch.fft.len() != plan.get_scratch_len() {
+                        scratch.fft = plan.make_scratch_vec();
+                    }
+                    plan.process_with_scratch(
+                        &mut scratch.spectrum,
+                        &mut scratch.time,
+                        &mut scratch.fft,
+                    )
+                    .expect("buffer sizes from the plan");
                     for (o, t) in out.iter_mut().zip(&scratch.time) {
                         *o = *t as f64 * peak;
                     }
