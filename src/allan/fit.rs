@@ -364,6 +364,11 @@ type Solution = (Vec<usize>, Vec<f64>, Vec<Vec<f64>>, f64);
 
 /// Weighted least squares of `y ≈ A c` on the columns `set`: the solution, its covariance
 /// `(AᵀWA)⁻¹` and χ². None when singular.
+///
+/// Solved by a Householder QR of `B = W^½ A D⁻¹` (nalgebra), `D` the columns' norms (the bases
+/// span decades), not by inverting the normal equations `AᵀWA`, whose condition number is
+/// `B`'s squared: `c = D⁻¹R⁻¹Qᵀ W^½ y` and `(AᵀWA)⁻¹ = D⁻¹R⁻¹R⁻ᵀD⁻¹`. Columns that `R`'s
+/// diagonal shows dependent (at `rows·ε` of its largest) make it singular.
 fn wls(
     a: &[Vec<f64>],
     y: &[f64],
@@ -371,30 +376,44 @@ fn wls(
     set: &[usize],
 ) -> Option<(Vec<f64>, Vec<Vec<f64>>, f64)> {
     let k = set.len();
-    let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
-    let mut aty = nalgebra::DVector::<f64>::zeros(k);
-    for i in 0..y.len() {
-        for (p, &cp) in set.iter().enumerate() {
-            aty[p] += w[i] * a[i][cp] * y[i];
-            for (q, &cq) in set.iter().enumerate() {
-                ata[(p, q)] += w[i] * a[i][cp] * a[i][cq];
-            }
-        }
+    let rows = y.len();
+    if rows < k {
+        return None;
     }
-    // Column scaling keeps the normal equations well conditioned (the bases span decades).
-    let d: Vec<f64> = (0..k).map(|p| ata[(p, p)].sqrt()).collect();
+    let d: Vec<f64> = set
+        .iter()
+        .map(|&j| {
+            (0..rows)
+                .map(|i| w[i] * a[i][j] * a[i][j])
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
     if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         return None;
     }
-    let scaled = nalgebra::DMatrix::from_fn(k, k, |p, q| ata[(p, q)] / (d[p] * d[q]));
-    let inv = scaled.try_inverse()?;
+    let b = nalgebra::DMatrix::from_fn(rows, k, |i, p| w[i].sqrt() * a[i][set[p]] / d[p]);
+    let rhs = nalgebra::DVector::from_fn(rows, |i, _| w[i].sqrt() * y[i]);
+    let qr = b.qr();
+    let r = qr.r();
+    // Numerical rank (LAPACK's rule): a diagonal of R at rounding level of the largest is a
+    // dependent column.
+    let largest = (0..k).map(|p| r[(p, p)].abs()).fold(0.0, f64::max);
+    if (0..k).any(|p| r[(p, p)].abs() <= rows as f64 * f64::EPSILON * largest) {
+        return None;
+    }
+    let qty = qr.q().transpose() * rhs;
+    let scaled = r.solve_upper_triangular(&qty)?;
+    let r_inv = r.solve_upper_triangular(&nalgebra::DMatrix::identity(k, k))?;
+    let cov_scaled = &r_inv * r_inv.transpose();
     let cov: Vec<Vec<f64>> = (0..k)
-        .map(|p| (0..k).map(|q| inv[(p, q)] / (d[p] * d[q])).collect())
+        .map(|p| (0..k).map(|q| cov_scaled[(p, q)] / (d[p] * d[q])).collect())
         .collect();
-    let c: Vec<f64> = (0..k)
-        .map(|p| (0..k).map(|q| cov[p][q] * aty[q]).sum())
-        .collect();
-    let chi2 = (0..y.len())
+    let c: Vec<f64> = (0..k).map(|p| scaled[p] / d[p]).collect();
+    if c.iter().chain(cov.iter().flatten()).any(|v| !v.is_finite()) {
+        return None;
+    }
+    let chi2 = (0..rows)
         .map(|i| {
             let m: f64 = set.iter().zip(&c).map(|(&j, cj)| a[i][j] * cj).sum();
             w[i] * (y[i] - m).powi(2)
@@ -853,4 +872,52 @@ fn fit_series_unit(
     fit.bootstrap_replicas = replicas;
     fit.bootstrap_seed = Some(seed);
     Ok(fit)
+}
+
+#[cfg(test)]
+mod least_squares {
+    use super::wls;
+
+    /// Exact data on five of IEEE 952's bases (τ⁻² … τ²) over a narrow span, τ = 1…3 s, where
+    /// they are nearly dependent: the scaled design's condition number is 2.4e3, so the normal
+    /// equations' is 5.8e6 (numpy on the same data: 7e-9 relative error by the normal
+    /// equations' inverse, 7e-14 by QR). The QR solve recovers the coefficients to 1e-11.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // (AᵀWA)·cov indexed as the matrices are written
+    fn recovers_exact_coefficients_on_nearly_dependent_bases() {
+        let tau: Vec<f64> = (0..25).map(|i| 1.0 + 2.0 * i as f64 / 24.0).collect();
+        let truth = [2e-12, 3e-12, 5e-12, 7e-12, 1e-12];
+        let a: Vec<Vec<f64>> = tau
+            .iter()
+            .map(|t| vec![t.powi(-2), 1.0 / t, 1.0, *t, t * t])
+            .collect();
+        let y: Vec<f64> = a
+            .iter()
+            .map(|r| r.iter().zip(&truth).map(|(x, c)| x * c).sum())
+            .collect();
+        // Relative weights, as the fit uses: each point's misfit relative to its value.
+        let w: Vec<f64> = y.iter().map(|v| 1.0 / (v * v)).collect();
+        let (c, cov, chi2) = wls(&a, &y, &w, &[0, 1, 2, 3, 4]).expect("full rank");
+        for (got, want) in c.iter().zip(&truth) {
+            assert!(
+                ((got - want) / want).abs() < 1e-11,
+                "{got:e} against {want:e}"
+            );
+        }
+        assert!(chi2 < 1e-18, "chi2 {chi2:e}");
+        // The covariance is the inverse of AᵀWA: (AᵀWA)·cov = I to 1e-7 (cond 5.8e6 · ε).
+        for p in 0..5 {
+            for q in 0..5 {
+                let v: f64 = (0..5)
+                    .map(|k| {
+                        (0..a.len()).map(|i| w[i] * a[i][p] * a[i][k]).sum::<f64>() * cov[k][q]
+                    })
+                    .sum();
+                let want = if p == q { 1.0 } else { 0.0 };
+                assert!((v - want).abs() < 1e-7, "({p},{q}): {v:e}");
+            }
+        }
+        // A repeated column is singular.
+        assert!(wls(&a, &y, &w, &[1, 1]).is_none());
+    }
 }

@@ -402,12 +402,16 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     };
     let existing = check_output(path)?;
     let dir = output_dir(path);
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".gfins-")
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .map_err(io)?;
-    let _registered = InFlight::new(tmp.path());
+    let (tmp, _registered) = InFlight::create(
+        || {
+            tempfile::Builder::new()
+                .prefix(".gfins-")
+                .suffix(".tmp")
+                .tempfile_in(&dir)
+        },
+        |t| t.path(),
+    );
+    let mut tmp = tmp.map_err(io)?;
     tmp.write_all(contents).map_err(io)?;
     if let Some(m) = &existing {
         tmp.as_file().set_permissions(m.permissions()).map_err(io)?;
@@ -444,6 +448,25 @@ impl InFlight {
             .push(p.clone());
         InFlight(p)
     }
+
+    /// Creates a temporary file or directory with `make` and registers it (`path` names it)
+    /// under the registry's lock, so that an interruption finds it either not yet created or
+    /// registered: never a file on disk that the handler does not know. On an error nothing
+    /// is registered (the guard is `None`).
+    pub fn create<T, E>(
+        make: impl FnOnce() -> std::result::Result<T, E>,
+        path: impl FnOnce(&T) -> &Path,
+    ) -> (std::result::Result<T, E>, Option<Self>) {
+        let mut v = in_flight().lock().unwrap_or_else(|e| e.into_inner());
+        match make() {
+            Ok(t) => {
+                let p = path(&t).to_path_buf();
+                v.push(p.clone());
+                (Ok(t), Some(InFlight(p)))
+            }
+            Err(e) => (Err(e), None),
+        }
+    }
 }
 
 impl Drop for InFlight {
@@ -456,20 +479,27 @@ impl Drop for InFlight {
 }
 
 /// Removes every registered temporary file and directory (for a signal handler; the process
-/// exits after it).
+/// must exit after it). The registry stays locked from here on, so no thread creates another
+/// temporary output ([`InFlight::create`] waits); a directory that other threads are still
+/// writing into is removed again until it is gone (at most 50 tries, 2 ms apart).
 pub fn remove_in_flight() {
     let v = in_flight().lock().unwrap_or_else(|e| e.into_inner());
     for p in v.iter() {
-        match std::fs::symlink_metadata(p) {
-            Ok(m) if m.is_dir() => {
-                let _ = std::fs::remove_dir_all(p);
+        for _ in 0..50 {
+            match std::fs::symlink_metadata(p) {
+                Ok(m) if m.is_dir() => {
+                    let _ = std::fs::remove_dir_all(p);
+                }
+                Ok(_) => {
+                    let _ = std::fs::remove_file(p);
+                }
+                Err(_) => break,
             }
-            Ok(_) => {
-                let _ = std::fs::remove_file(p);
-            }
-            Err(_) => {}
+            std::thread::sleep(std::time::Duration::from_millis(2));
         }
     }
+    // Held until the process exits.
+    std::mem::forget(v);
 }
 
 /// Gives a directory the usual mode of a created directory (0777 less the umask), e.g. a

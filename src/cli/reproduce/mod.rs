@@ -181,7 +181,7 @@ fn last_sample_s(m: &AccelerometerModel) -> f64 {
 struct Staging {
     out_dir: PathBuf,
     tmp: tempfile::TempDir,
-    _registered: gfins::output::export::InFlight,
+    _registered: Option<gfins::output::export::InFlight>,
 }
 
 impl Staging {
@@ -207,11 +207,15 @@ impl Staging {
             _ => PathBuf::from("."),
         };
         std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".gfins-reproduce-")
-            .tempdir_in(&parent)
-            .map_err(io(&parent))?;
-        let registered = gfins::output::export::InFlight::new(tmp.path());
+        let (tmp, registered) = gfins::output::export::InFlight::create(
+            || {
+                tempfile::Builder::new()
+                    .prefix(".gfins-reproduce-")
+                    .tempdir_in(&parent)
+            },
+            |t| t.path(),
+        );
+        let tmp = tmp.map_err(io(&parent))?;
         Ok(Staging {
             out_dir: out_dir.to_path_buf(),
             tmp,
