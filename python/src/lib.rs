@@ -15,7 +15,8 @@ mod pyser;
 
 use gfins::geometry::EstimatorKind;
 use gfins::input::{load_array_spec, load_model, parse_model, ArraySpec};
-use gfins::propagation::bands::{check_output_size, FrequencyPoints};
+use gfins::output::export::check_output_size;
+use gfins::propagation::bands::FrequencyPoints;
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
 use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};

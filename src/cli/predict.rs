@@ -68,7 +68,7 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
 pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
     let imu = imu_export(a)?;
     let (_, array, record, models) = a.scenario.resolve()?;
-    gfins::propagation::bands::check_output_size(
+    gfins::output::export::check_output_size(
         &record,
         a.frequency_points,
         a.out.format,

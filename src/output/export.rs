@@ -547,3 +547,55 @@ fn umask() -> u32 {
 fn set_default_mode(_: &std::fs::File) -> std::io::Result<()> {
     Ok(())
 }
+
+/// Largest JSON or CSV output of a prediction, bytes (2 GiB).
+pub const MAX_OUTPUT_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
+
+/// Refuses, before predicting, a JSON or CSV output whose spectra would exceed
+/// [`MAX_OUTPUT_BYTES`]: up to 21 series per frequency point (the accelerometer, five spectra
+/// per axis, the motion term and band edges) and, in JSON, nine per contribution
+/// (`contributions`, at most
+/// [`crate::propagation::sources::contributions_bound`]), ~30 bytes a value in
+/// JSON, ~64 a CSV row.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] naming `frequency_points`; those of
+/// [`crate::record::Record::bins`].
+pub fn check_output_size(
+    record: &crate::record::Record,
+    points: crate::propagation::bands::FrequencyPoints,
+    format: Format,
+    motion: bool,
+    contributions: usize,
+) -> crate::Result<()> {
+    let bytes_per_value = match format {
+        Format::Json => 30.0,
+        Format::Csv => 64.0,
+        Format::Table | Format::Kalibr | Format::Vins | Format::OpenVins => return Ok(()),
+    };
+    let bins = record.bins()?;
+    let n = points.bands(bins).map_or(bins, |b| b.min(bins)) as f64;
+    // The budget's own spectra and, in JSON, each contribution's three per-axis PSDs.
+    let series = 16.0
+        + if motion { 3.0 } else { 0.0 }
+        + 2.0
+        + if format == Format::Json {
+            9.0 * contributions as f64
+        } else {
+            0.0
+        };
+    let bytes = n * series * bytes_per_value;
+    if bytes > MAX_OUTPUT_BYTES {
+        return Err(crate::Error::invalid(
+            "frequency_points",
+            format!(
+                "{series} spectra of {n} points would write ~{:.1} GB of {}, more than the limit \
+                 of {:.0} GiB; give a number of bands (e.g. 4096) or auto",
+                bytes / 1e9,
+                if format == Format::Csv { "CSV" } else { "JSON" },
+                MAX_OUTPUT_BYTES / (1u64 << 30) as f64
+            ),
+        ));
+    }
+    Ok(())
+}
