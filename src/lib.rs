@@ -49,6 +49,7 @@ pub mod stats;
 pub mod sweep;
 pub mod synthesis;
 pub mod tolerance;
+pub mod toml_text;
 
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};

@@ -10,6 +10,7 @@ can be mapped over a cluster (see ``python/examples/dask_sweep.py``).
 from __future__ import annotations
 
 import json
+import math
 import os
 from types import SimpleNamespace
 from typing import Any, Iterable, List, Mapping, NamedTuple, Optional, Sequence, Union
@@ -155,18 +156,35 @@ def _schuler(schuler: Any, gravity_m_s2: Any) -> bool:
     return on
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(float(v)) if isinstance(v, float) else str(v)
+def _toml_plain(v: Any, name: str) -> Any:
+    """A value as the JSON that the one TOML writer (``gfins::toml_text``) takes: keys checked
+    to be strings, numpy scalars and arrays as Python's, NaN and infinity refused by name."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        if not math.isfinite(x):
+            raise ValueError(f"invalid {name}: must be finite, got {x}")
+        return x
     if isinstance(v, str):
-        return json.dumps(v)
+        return v
     if isinstance(v, Mapping):
-        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
-    if isinstance(v, Iterable):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+        out = {}
+        for k, x in v.items():
+            _toml_key(k)
+            out[k] = _toml_plain(x, f"{name}.{k}" if name else k)
+        return out
+    if isinstance(v, (np.ndarray, Iterable)):
+        return [_toml_plain(x, f"{name}[{i}]") for i, x in enumerate(v)]
     raise ValueError(f"cannot write {v!r} in a gfins file")
+
+
+def _toml_document(tables: Mapping[str, Any]) -> str:
+    """A gfins input file's TOML text from its tables (plain keys, ``[tables]``, lists of
+    tables as ``[[tables]]``), by the library's writer."""
+    return _gfins.toml_document(json.dumps(_toml_plain(tables, "")))
 
 
 class _FileOrText:
@@ -229,14 +247,13 @@ class Model(_FileOrText):
         record: Optional[tuple] = None,
     ) -> "Model":
         """A model from term tables (the keys of a model file's ``[[term]]``)."""
-        lines = [f"name = {json.dumps(name)}", f"provenance = {json.dumps(provenance)}"]
+        doc: dict = {"name": name, "provenance": provenance}
         if record is not None:
             fs, t = record
-            lines += ["[record]", f"sample_rate_hz = {float(fs)!r}", f"duration_s = {float(t)!r}"]
-        for term in terms:
-            lines.append("[[term]]")
-            lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in term.items()]
-        return cls.from_toml("\n".join(lines) + "\n")
+            doc["record"] = {"sample_rate_hz": float(fs), "duration_s": float(t)}
+        if terms:
+            doc["term"] = [dict(term) for term in terms]
+        return cls.from_toml(_toml_document(doc))
 
     def psd(
         self,
@@ -315,22 +332,21 @@ class Array(_FileOrText):
             )
         if models is not None and len(models) != len(p):
             raise ValueError(f"invalid models: {len(models)} entries for {len(p)} sensors")
-        lines = [f"name = {json.dumps(str(name))}"]
+        doc: dict = {"name": str(name)}
         if half_size_m is not None:
-            lines.append(f"half_size_m = {float(half_size_m)!r}")
+            doc["half_size_m"] = float(half_size_m)
         if estimator is not None:
-            lines.append(f"estimator = {json.dumps(str(estimator))}")
+            doc["estimator"] = str(estimator)
+        sensors = []
         for i in range(len(p)):
-            lines += [
-                "[[sensor]]",
-                f"position_m = {_toml_value([float(x) for x in p[i]])}",
-                f"axis = {_toml_value([float(x) for x in a[i]])}",
-            ]
+            row = {"position_m": [float(x) for x in p[i]], "axis": [float(x) for x in a[i]]}
             if models is not None and models[i] is not None:
                 m = models[i]
-                m = m._source if isinstance(m, Model) and not m._text else os.fspath(m)
-                lines.append(f"model = {json.dumps(m)}")
-        return cls.from_toml("\n".join(lines) + "\n")
+                row["model"] = m._source if isinstance(m, Model) and not m._text else os.fspath(m)
+            sensors.append(row)
+        if sensors:
+            doc["sensor"] = sensors
+        return cls.from_toml(_toml_document(doc))
 
     def __repr__(self) -> str:
         return f"gfins.Array({self.name!r}, {self.sensors} sensors)"
@@ -383,15 +399,14 @@ class Motion:
         """A motion from sinusoids: each angular term ``{"axis": "x"|"y"|"z",
         "amplitude_rad_s2", "frequency_hz", "phase_rad" (default 0)}`` (rad/s², Hz, rad), each
         linear term the same with ``"amplitude_m_s2"`` (m/s²) — a motion file's tables."""
-        lines = [f"name = {json.dumps(str(name))}"]
+        doc: dict = {"name": str(name)}
         for table, terms in (
             ("angular_acceleration", angular_acceleration),
             ("linear_acceleration", linear_acceleration),
         ):
-            for term in terms:
-                lines.append(f"[[{table}]]")
-                lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in term.items()]
-        return cls.from_toml("\n".join(lines) + "\n")
+            if terms:
+                doc[table] = [dict(term) for term in terms]
+        return cls.from_toml(_toml_document(doc))
 
     @classmethod
     def from_angular_velocity(cls, omega_rad_s: Any, name: str = "<angular velocity>") -> "Motion":
@@ -1087,14 +1102,7 @@ class SweepTable(dict):
 def sweep_toml(spec: Mapping[str, Any]) -> str:
     """A sweep file's text from a dict: top-level keys, and the tables ``record``, ``axes``
     and ``outputs``."""
-    top, tables = [], []
-    for k, v in spec.items():
-        if isinstance(v, Mapping) and k in ("record", "axes", "outputs"):
-            tables.append(f"[{k}]")
-            tables += [f"{_toml_key(a)} = {_toml_value(b)}" for a, b in v.items()]
-        else:
-            top.append(f"{_toml_key(k)} = {_toml_value(v)}")
-    return "\n".join(top + tables) + "\n"
+    return _toml_document(spec)
 
 
 def sweep(spec: Union[str, os.PathLike, Mapping[str, Any]], dir=None) -> SweepTable:

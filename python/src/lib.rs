@@ -421,6 +421,14 @@ fn sweep_json(py: Python<'_>, spec: String, dir: Option<String>) -> PyResult<Str
 }
 
 /// The names of a sweep file's axes, in the order written (the leading columns of its table).
+/// The TOML text of a gfins input file from its tables as JSON (`gfins::toml_text`, the one
+/// writer of the library and the package).
+#[pyfunction]
+#[pyo3(signature = (json))]
+fn toml_document(json: String) -> PyResult<String> {
+    gfins::toml_text::document_from_json(&json).map_err(err)
+}
+
 #[pyfunction]
 #[pyo3(signature = (spec))]
 fn sweep_axes(spec: String) -> PyResult<Vec<String>> {
@@ -983,6 +991,7 @@ fn _gfins(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(array_info, m)?)?;
     m.add_function(wrap_pyfunction!(motion_name, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_axes, m)?)?;
+    m.add_function(wrap_pyfunction!(toml_document, m)?)?;
     m.add_class::<PyPredictor>()?;
     m.add_class::<PyBudget>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

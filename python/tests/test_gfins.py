@@ -632,3 +632,18 @@ def test_budgets_simulations_and_sweeps_as_xarray_and_pandas(monkeypatch):
     monkeypatch.setattr(importlib, "import_module", missing)
     with pytest.raises(ImportError, match="pip install xarray"):
         b.to_xarray()
+
+
+def test_files_are_written_by_the_librarys_toml_writer():
+    # The package had its own TOML writer, which wrote a name beyond the Basic Multilingual
+    # Plane as JSON's surrogate escapes ("\ud83d\ude00"), text that TOML refuses. Files are
+    # now written by gfins::toml_text, the writer `gfins fit` uses.
+    m = gfins.Model.from_terms(
+        "probe \U0001F600",
+        [{"kind": "power_law", "asd_at_1hz": 1e-6, "exponent": 0.0, "component": "floor \u00e9"}],
+    )
+    assert m.name == "probe \U0001F600"
+    with pytest.raises(ValueError, match=r"invalid term\[0\]\.asd_at_1hz: must be finite"):
+        gfins.Model.from_terms("w", [{"kind": "power_law", "asd_at_1hz": float("nan")}])
+    text = gfins.sweep_toml({"model": "lf", "axes": {"noise_scale": np.array([1.0, 2.0])}})
+    assert text == 'model = "lf"\n\n[axes]\nnoise_scale = [1.0, 2.0]\n'

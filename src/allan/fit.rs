@@ -270,7 +270,6 @@ impl Ieee952Fit {
         record: Option<crate::Record>,
     ) -> Result<String> {
         let model = self.model(name, fs_hz)?;
-        let q = |s: &str| toml::Value::String(s.to_string()).to_string();
         let mut t = String::new();
         t += "# Written by `gfins fit`. Every PSD here is ONE-SIDED, G(f) in (m/s^2)^2/Hz with
 ";
@@ -300,47 +299,35 @@ impl Ieee952Fit {
             t += "# The rate ramp R is a deterministic drift, not a stationary noise: left out.
 ";
         }
-        t += &format!(
-            "name = {}
-provenance = {}
-",
-            q(name),
-            q(provenance)
-        );
+        // The tables through the one TOML writer (`toml_text`).
+        let mut doc = toml::Table::new();
+        doc.insert("name".into(), name.into());
+        doc.insert("provenance".into(), provenance.into());
         if let Some(r) = record {
-            t += &format!(
-                "
-[record]
-sample_rate_hz = {:?}
-duration_s = {:?}
-",
-                r.sample_rate_hz(),
-                r.duration_s()
-            );
+            let mut rec = toml::Table::new();
+            rec.insert("sample_rate_hz".into(), r.sample_rate_hz().into());
+            rec.insert("duration_s".into(), r.duration_s().into());
+            doc.insert("record".into(), rec.into());
         }
+        let mut terms = Vec::new();
         for term in model.terms() {
             let crate::psd::Shape::PowerLaw(p) = term.shape() else {
                 continue;
             };
-            t += &format!(
-                "
-[[term]]
-kind = \"power_law\"
-component = {}
-psd_at_1hz = {:?}
-exponent = {:?}
-",
-                q(&term.component()),
-                p.psd_at_1hz(),
-                p.exponent()
-            );
+            let mut row = toml::Table::new();
+            row.insert("kind".into(), "power_law".into());
+            row.insert("component".into(), term.component().into());
+            row.insert("psd_at_1hz".into(), p.psd_at_1hz().into());
+            row.insert("exponent".into(), p.exponent().into());
             if let Some(f) = term.f_max_hz() {
-                t += &format!(
-                    "f_max_hz = {f:?}
-"
-                );
+                row.insert("f_max_hz".into(), f.into());
             }
+            terms.push(toml::Value::Table(row));
         }
+        if !terms.is_empty() {
+            doc.insert("term".into(), terms.into());
+        }
+        t += &crate::toml_text::document(&doc)?;
         Ok(t)
     }
 
