@@ -178,6 +178,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cube = gfins::SensorArray::cube(0.25)?;
     let mut total = 0.0;
     let mut peer_total = 0.0;
+    let mut lean_total = 0.0;
     // The single power laws the numpy peer implements (models/hf-power-law.toml, lf-power-law.toml).
     for (name, exponent, peer_runs) in
         [("hf-power-law", -2.4, 20usize), ("lf-power-law", -2.0, 100)]
@@ -210,10 +211,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 per_run * 1000.0 / ours
             );
         }
+        // The lean, vectorised numpy of the same steps (batched, float32 shaping FFTs on both
+        // cores).
+        if let Some(p) = peer(
+            &python,
+            "benches/numpy_simulate_lean.py",
+            &[
+                record.sample_rate_hz().to_string(),
+                record.duration_s().to_string(),
+                exponent.to_string(),
+                (5 * peer_runs).to_string(),
+            ],
+        ) {
+            let per_run = p["seconds_per_run"].as_f64().unwrap_or(f64::NAN);
+            lean_total += per_run * 1000.0;
+            println!(
+                "  lean vectorised numpy (batched, float32 FFTs, {} workers) {:.2} s per 1000 \
+                 runs ({} timed) -> gfins is {:.1}x faster",
+                p["workers"],
+                per_run * 1000.0,
+                5 * peer_runs,
+                per_run * 1000.0 / ours
+            );
+        }
     }
     println!(
-        "simulate HF + LF, 1000 runs each: gfins {total:.2} s, numpy {peer_total:.1} s -> {:.1}x",
-        peer_total / total
+        "simulate HF + LF, 1000 runs each: gfins {total:.2} s, numpy {peer_total:.1} s -> {:.1}x, \
+         lean numpy {lean_total:.1} s -> {:.1}x",
+        peer_total / total,
+        lean_total / total
     );
     let _ = std::fs::remove_dir_all(&tmp);
     Ok(())
