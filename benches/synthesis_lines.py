@@ -10,6 +10,9 @@ bin integrals the generator uses, for L = 2N, 4N and 64N (the last standing for 
 spectrum), and prints the ratios. (The gain from a sensor to an output is a constant factor and
 cancels.)
 
+It also tries a circulant embedding of the exact autocovariance at L = 2N, which would be
+exact at half the FFT work, and prints how much of its eigenvalues is negative.
+
 usage: python synthesis_lines.py
 """
 import numpy as np
@@ -70,6 +73,18 @@ def main():
     print(f"{'statistic':42s}  2N/64N   4N/64N")
     for i, (name, _, _) in enumerate(cases):
         print(f"{name:42s}  {res[2][i] / res[64][i]:.4f}   {res[4][i] / res[64][i]:.4f}")
+    # Circulant embedding (Davies & Harte) of the autocovariance at L = 2N: the autocovariance
+    # from 16N lines (an inverse real FFT of the bin integrals), mirrored, its eigenvalues by a
+    # real FFT. Exact where they are all >= 0.
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        f, s = lines(16 * N)
+    spec = s.copy()
+    spec[1:-1] *= 0.5
+    r = np.fft.irfft(spec, n=16 * N) * (16 * N)
+    c = np.concatenate([r[: N + 1], r[1:N][::-1]])
+    lam = np.fft.rfft(c).real
+    neg = -lam[lam < 0].sum() / np.abs(lam).sum()
+    print(f"circulant embedding at 2N: negative eigenvalues {100 * neg:.1f} % of their absolute sum")
 
 
 if __name__ == "__main__":
