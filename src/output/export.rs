@@ -434,21 +434,12 @@ fn in_flight() -> &'static std::sync::Mutex<Vec<std::path::PathBuf>> {
     PATHS.get_or_init(Default::default)
 }
 
-/// Registers a temporary path for the lifetime of the guard.
+/// A registered temporary path, for the lifetime of the guard ([`InFlight::create`]; the
+/// registering after the creation that `new` did left a moment with an unregistered file).
 #[derive(Debug)]
 pub struct InFlight(std::path::PathBuf);
 
 impl InFlight {
-    /// Registers `path` (a temporary file or directory) until the guard is dropped.
-    pub fn new(path: &Path) -> Self {
-        let p = path.to_path_buf();
-        in_flight()
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(p.clone());
-        InFlight(p)
-    }
-
     /// Creates a temporary file or directory with `make` and registers it (`path` names it)
     /// under the registry's lock, so that an interruption finds it either not yet created or
     /// registered: never a file on disk that the handler does not know. On an error nothing
