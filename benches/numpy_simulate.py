@@ -20,11 +20,9 @@ import scipy.signal as ss
 import colorednoise
 
 
-def main():
-    fs = float(sys.argv[1])
-    T = float(sys.argv[2])
-    beta = -float(sys.argv[3])  # colorednoise: PSD ~ f^-beta
-    runs = int(sys.argv[4])
+def setup(fs, T):
+    """What both numpy peers share: samples, step, the cube (half-size 0.25 m) and its
+    estimator, the Allan lags of gfins' default tau list, the ~120 log-spaced output indices."""
     n = int(round(fs * T))
     dt = 1.0 / fs
     l = 0.25
@@ -42,6 +40,15 @@ def main():
     ms = sorted(set(int(round(t * fs)) for t in taus))
     out_idx = np.unique(np.round((n - 1) ** (np.arange(121) / 120)).astype(int))
     out_idx = out_idx[out_idx >= 1]
+    return n, dt, l, E, ms, out_idx
+
+
+def main():
+    fs = float(sys.argv[1])
+    T = float(sys.argv[2])
+    beta = -float(sys.argv[3])  # colorednoise: PSD ~ f^-beta
+    runs = int(sys.argv[4])
+    n, dt, l, E, ms, out_idx = setup(fs, T)
 
     def trap(x):
         c = np.zeros_like(x)

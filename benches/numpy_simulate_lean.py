@@ -24,6 +24,8 @@ import time
 import numpy as np
 import scipy.fft as sf
 
+from numpy_simulate import setup  # the same cube, tau lags and output times
+
 BATCH = 10
 
 
@@ -33,23 +35,7 @@ def main():
     exponent = float(sys.argv[3])  # PSD ~ f^exponent
     runs = int(sys.argv[4])
     workers = os.cpu_count() or 1
-    n = int(round(fs * T))
-    dt = 1.0 / fs
-    ell = 0.25
-    r = np.array([[0, 0, -1], [0, -1, 0], [-1, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]) * ell
-    u = np.array([[1, 1, 0], [1, 0, 1], [0, 1, 1], [0, -1, 1], [-1, 0, 1], [-1, 1, 0]]) / np.sqrt(2)
-    E = np.linalg.pinv(np.hstack([u, np.cross(r, u)])).astype(np.float64)
-    taus = []
-    d = 10 ** np.floor(np.log10(dt))
-    while d <= T / 4 * 10:
-        for m in (1, 2, 5):
-            t = d * m
-            if dt * (1 - 1e-9) <= t <= T / 4 * (1 + 1e-9):
-                taus.append(t)
-        d *= 10
-    ms = sorted(set(int(round(t * fs)) for t in taus))
-    out_idx = np.unique(np.round((n - 1) ** (np.arange(121) / 120)).astype(int))
-    out_idx = out_idx[out_idx >= 1]
+    n, dt, ell, E, ms, out_idx = setup(fs, T)
     L = 4 * n
     f = np.arange(L // 2 + 1) * fs / L
     # A power law from 1/T up (the level is immaterial to the timing).
