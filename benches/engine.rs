@@ -7,7 +7,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 use gfins::allan::{adev_from_grid, overlapping_adev};
 use gfins::input::load_model;
-use gfins::{predict, SensorArray, Settings};
+use gfins::{predict, Scenario, SensorArray};
 
 /// `n` log-spaced values from `lo` to `hi`.
 fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -21,7 +21,7 @@ fn bench_predict(c: &mut Criterion) {
     let cube = SensorArray::cube(0.25).unwrap();
     for name in ["lf", "hf"] {
         let model = load_model(name.as_ref()).unwrap();
-        let settings = Settings::new(model.record().unwrap());
+        let settings = Scenario::new(model.record().unwrap());
         g.bench_function(BenchmarkId::new("paper_record", name), |b| {
             b.iter(|| predict(&model, &cube, &settings).unwrap())
         });
@@ -103,7 +103,7 @@ fn bench_charts(c: &mut Criterion) {
         .iter()
         .map(|n| {
             let m = load_model(n.as_ref()).unwrap();
-            predict(&m, &cube, &Settings::new(m.record().unwrap())).unwrap()
+            predict(&m, &cube, &Scenario::new(m.record().unwrap())).unwrap()
         })
         .collect();
     let entries: Vec<gfins::figures::Entry<'_, gfins::NoiseBudget>> = values

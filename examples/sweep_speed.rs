@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use gfins::input::load_model;
 use gfins::sweep::{parse_sweep, run_sweep};
-use gfins::{predict, Record, SensorArray, Settings};
+use gfins::{predict, Record, Scenario, SensorArray};
 
 const SWEEP: &str = "model = \"lf\"\n[record]\nsample_rate_hz = 1.0\nduration_s = 10000.0\n\
     [axes]\nhalf_size_m = { from = 0.05, to = 1.0, points = 100, spacing = \"log\" }\n\
@@ -30,7 +30,7 @@ fn main() -> gfins::Result<()> {
         rows = table.rows.len();
     }
     let lf = load_model("lf".as_ref())?;
-    let mut settings = Settings::new(Record::new(1.0, 10_000.0)?);
+    let mut settings = Scenario::new(Record::new(1.0, 10_000.0)?);
     settings.tau_s = Some(vec![1.0, 10.0, 100.0]);
     let t = Instant::now();
     let mut calls = 0;

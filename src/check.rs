@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::geometry::SensorArray;
 use crate::propagation::sources::SensorModels;
-use crate::propagation::{Axis, NoiseBudget, Settings};
+use crate::propagation::{Axis, NoiseBudget, Scenario};
 use crate::psd::AccelerometerModel;
 use crate::simulate::{simulate_sensors, SimulationReport, SimulationSettings};
 
@@ -337,7 +337,7 @@ pub fn check_sensors(
     let record = settings.record;
     let budget = models.predict(
         array,
-        &Settings {
+        &Scenario {
             record,
             leakage,
             tau_s: Some(sim.tau_s.clone()),

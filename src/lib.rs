@@ -45,6 +45,7 @@ pub mod quad;
 pub mod record;
 pub use output::report;
 pub mod simulate;
+pub mod spec;
 pub mod stats;
 pub mod sweep;
 pub mod synthesis;
@@ -54,7 +55,9 @@ pub mod toml_text;
 pub use allan::AllanDeviation;
 pub use error::{Error, Result};
 pub use geometry::{Estimator, Sensor, SensorArray};
-pub use propagation::{predict, Axes, Design, LeakageModel, NoiseBudget, Predictor, Settings};
+#[doc(hidden)]
+pub use propagation::Settings;
+pub use propagation::{predict, Axes, Design, LeakageModel, NoiseBudget, Predictor, Scenario};
 pub use psd::{AccelerometerModel, Psd};
 pub use record::Record;
 

@@ -43,7 +43,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, SensorArray};
 use crate::input::{load_array_spec, load_model, load_motion, ArraySpec};
 use crate::motion::Motion;
-use crate::propagation::{Design, LeakageModel, Predictor, Settings};
+use crate::propagation::{Design, LeakageModel, Predictor, Scenario};
 use crate::psd::AccelerometerModel;
 use crate::record::Record;
 
@@ -609,7 +609,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
     // Each design's engine key and settings; for an array whose sensors name models, the
     // engine's models (the design's model first) and each sensor's.
     let mut keys: Vec<EngineKey> = Vec::new();
-    let mut settings: Vec<Settings> = Vec::new();
+    let mut settings: Vec<Scenario> = Vec::new();
     let mut engine_models: Vec<Vec<AccelerometerModel>> = Vec::new();
     let mut sensor_models: HashMap<(String, String), crate::propagation::sources::SensorModels> =
         HashMap::new();
@@ -718,7 +718,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                     None => vec![model.clone()],
                 });
                 keys.push(key);
-                settings.push(Settings {
+                settings.push(Scenario {
                     record,
                     leakage,
                     tau_s: Some(spec.tau_s.clone()),

@@ -39,7 +39,7 @@ use crate::geometry::{cross, dot, Estimator, SensorArray, Vec3};
 use crate::motion::Motion;
 use crate::navigation::{Integrator, Navigation};
 use crate::propagation::sources::SensorModels;
-use crate::propagation::{Axes, LeakageModel, Settings};
+use crate::propagation::{Axes, LeakageModel, Scenario};
 use crate::record::Record;
 use crate::synthesis::rng::Stream;
 
@@ -127,6 +127,16 @@ impl ToleranceSettings {
             draws: 1000,
             seed: 1,
             tau_s: None,
+        }
+    }
+
+    /// 1000 draws, seed 1, in `scenario`: its record, τ, motion and navigation.
+    pub fn in_scenario(scenario: crate::propagation::Scenario, tolerances: Tolerances) -> Self {
+        ToleranceSettings {
+            tau_s: scenario.tau_s,
+            motion: scenario.motion,
+            navigation: scenario.navigation,
+            ..Self::new(scenario.record, tolerances)
         }
     }
 }
@@ -631,7 +641,7 @@ pub fn tolerance(
     // The noise alone, on the same inputs.
     let budget = models.predict(
         array,
-        &Settings {
+        &Scenario {
             record,
             leakage: LeakageModel::FiniteRecord,
             tau_s: s.tau_s.clone(),

@@ -19,7 +19,7 @@ use gfins::output::export::check_output_size;
 use gfins::propagation::bands::FrequencyPoints;
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
-use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
+use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Scenario};
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -188,8 +188,8 @@ impl Inputs {
     }
 
     /// What `predict` and a prepared engine are asked for on `record`.
-    fn settings(&self, record: Record) -> gfins::Result<Settings> {
-        Ok(Settings {
+    fn settings(&self, record: Record) -> gfins::Result<Scenario> {
+        Ok(Scenario {
             record,
             leakage: leakage_of(&self.leakage)?,
             tau_s: self.tau_s.clone(),

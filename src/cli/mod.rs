@@ -32,13 +32,14 @@ use clap::{Args, Parser, Subcommand};
 
 use gfins::geometry::EstimatorKind;
 use gfins::input::data_file::read_series;
-use gfins::input::{bundled_models, load_array_spec, load_model, parse_model};
+use gfins::input::{bundled_models, parse_model};
 use gfins::output::export::{render, Report};
 use gfins::output::{write_atomic, Format};
 use gfins::propagation::sources::SensorModels;
 use gfins::report::{AdevInputs, AdevReport, PsdReport};
 use gfins::simulate::SimulationSettings;
-use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
+use gfins::spec::{self, DesignSpec, MotionInput, ResolvedDesign, ScenarioSpec};
+use gfins::{AccelerometerModel, LeakageModel, Record, Scenario, SensorArray};
 
 /// Noise of gyro-free inertial navigation systems (accelerometer arrays), predicted in the
 /// frequency domain. One-sided PSDs, SI units.
@@ -166,45 +167,31 @@ pub(super) const MODEL_TOML: &str = "model_toml";
 pub(super) const ARRAY_TOML: &str = "array_toml";
 pub(super) const MOTION_TOML: &str = "motion_toml";
 
-/// The model at `path`, or `text` when the path is [`MODEL_TOML`] and text was uploaded.
-fn model_from(path: &Path, text: Option<&str>) -> Result<AccelerometerModel> {
-    Ok(match text {
-        Some(t) if path == Path::new(MODEL_TOML) => parse_model(t, MODEL_TOML, None)?,
-        _ => load_model(path)?,
-    })
+/// `path` as an input: the uploaded text when the path is `placeholder` ([`MODEL_TOML`],
+/// [`ARRAY_TOML`], [`MOTION_TOML`]) and text was uploaded, messages then naming the field.
+fn input_of<T>(path: &Path, placeholder: &str, text: Option<&str>) -> spec::Input<T> {
+    match text {
+        Some(t) if path == Path::new(placeholder) => spec::Input::Text {
+            text: t.to_string(),
+            label: placeholder.to_string(),
+            dir: None,
+        },
+        _ => spec::Input::Path(path.to_path_buf()),
+    }
+}
+
+/// The estimator named by `--estimator`.
+fn estimator_of(e: Option<&str>) -> Result<Option<EstimatorKind>> {
+    e.map(|e| e.parse::<EstimatorKind>().map_err(with_flag_names))
+        .transpose()
 }
 
 impl ArrayArgs {
-    /// The array, and its file's description when it came from one.
-    fn resolve_spec(&self) -> Result<(SensorArray, Option<gfins::input::ArraySpec>)> {
-        let flag = |e: gfins::Error, from: &str, to: &str| anyhow!(e.to_string().replace(from, to));
-        let (array, spec) = match &self.array {
-            Some(p) => {
-                let spec = match &self.array_toml {
-                    Some(t) if p == Path::new(ARRAY_TOML) => {
-                        gfins::input::parse_array_spec(t, ARRAY_TOML)?
-                    }
-                    _ => load_array_spec(p)?,
-                };
-                (
-                    spec.at_size(self.half_size_m).map_err(with_flag_names)?,
-                    Some(spec),
-                )
-            }
-            None => (
-                SensorArray::cube(self.half_size_m.unwrap_or(0.25))
-                    .map_err(|e| flag(e, "invalid half_size_m", "invalid --half-size-m"))?,
-                None,
-            ),
-        };
-        let array = match &self.estimator {
-            Some(e) => array.with_estimator(
-                e.parse::<EstimatorKind>()
-                    .map_err(|e| flag(e, "invalid estimator", "invalid --estimator"))?,
-            ),
-            None => array,
-        };
-        Ok((array, spec))
+    /// The array as given (None: the cube).
+    fn input(&self) -> Option<spec::Input<gfins::input::ArraySpec>> {
+        self.array
+            .as_deref()
+            .map(|p| input_of(p, ARRAY_TOML, self.array_toml.as_deref()))
     }
 }
 
@@ -217,32 +204,6 @@ struct RecordArgs {
     /// Record length T in s [default: the model's [record]].
     #[arg(long, value_name = "S")]
     duration_s: Option<f64>,
-}
-
-impl RecordArgs {
-    /// The record for `model` (read from `path`).
-    fn resolve(&self, model: &AccelerometerModel, path: &Path) -> Result<Record> {
-        let default = model.record();
-        let fs = self
-            .sample_rate_hz
-            .or(default.map(|r| r.sample_rate_hz()))
-            .ok_or_else(|| {
-                anyhow!(
-                    "{}: no sample rate: give --sample-rate-hz or a [record] table in the model",
-                    path.display()
-                )
-            })?;
-        let t = self
-            .duration_s
-            .or(default.map(|r| r.duration_s()))
-            .ok_or_else(|| {
-                anyhow!(
-                    "{}: no record length: give --duration-s or a [record] table in the model",
-                    path.display()
-                )
-            })?;
-        Record::new(fs, t).map_err(with_flag_names)
-    }
 }
 
 /// The accelerometer model, array and record shared by predict, simulate and check.
@@ -289,44 +250,99 @@ pub(super) struct NavigationArgs {
 }
 
 impl NavigationArgs {
-    fn navigation(&self) -> Result<gfins::navigation::Navigation> {
-        let gravity = match (self.gravity, self.gravity_m_s2) {
+    /// `spec` with gravity, the Schuler loop and the initial errors of these flags (refusing
+    /// --no-schuler without gravity, which the library would ignore).
+    fn apply(&self, spec: &mut ScenarioSpec) -> Result<()> {
+        spec.gravity_m_s2 = match (self.gravity, self.gravity_m_s2) {
             (_, Some(g)) => Some(g),
             (true, None) => Some(gfins::navigation::STANDARD_GRAVITY_M_S2),
             (false, None) => None,
         };
-        if self.no_schuler && gravity.is_none() {
+        if self.no_schuler && spec.gravity_m_s2.is_none() {
             return Err(anyhow!(
                 "invalid --no-schuler: the Schuler loop exists only with gravity; add --gravity"
             ));
         }
-        let nav = gfins::navigation::Navigation {
-            gravity_m_s2: gravity,
-            schuler: gravity.is_some() && !self.no_schuler,
-            initial_angular_velocity_error_rad_s: self.initial_angular_velocity_error_rad_s,
-            initial_tilt_error_rad: self.initial_tilt_error_rad,
+        spec.schuler = !self.no_schuler;
+        spec.initial_angular_velocity_error_rad_s = self.initial_angular_velocity_error_rad_s;
+        spec.initial_tilt_error_rad = self.initial_tilt_error_rad;
+        Ok(())
+    }
+}
+
+impl RecordArgs {
+    /// A scenario on this record (each field defaulting to the model's) with these
+    /// navigation flags; the rest as [`ScenarioSpec::default`].
+    fn scenario_spec(&self, navigation: &NavigationArgs) -> Result<ScenarioSpec> {
+        let mut spec = ScenarioSpec {
+            sample_rate_hz: self.sample_rate_hz,
+            duration_s: self.duration_s,
+            ..Default::default()
         };
-        nav.validate().map_err(with_flag_names)?;
-        Ok(nav)
+        navigation.apply(&mut spec)?;
+        Ok(spec)
     }
 }
 
 impl ScenarioArgs {
-    /// The command's model, the array, the record and every sensor's model (the command's
-    /// unless the array file names another).
-    fn resolve(&self) -> Result<(AccelerometerModel, SensorArray, Record, SensorModels)> {
-        let model = model_from(&self.model, self.model_toml.as_deref())?
-            .scaled(self.noise_scale)
-            .map_err(with_flag_names)?;
-        let record = self.record.resolve(&model, &self.model)?;
-        let (array, spec) = self.array.resolve_spec()?;
-        let models = match spec {
-            Some(spec) => spec
-                .sensor_models(&model, self.noise_scale)
-                .map_err(with_flag_names)?,
-            None => SensorModels::uniform(&model, array.sensors().len()),
-        };
-        Ok((model, array, record, models))
+    /// The design these arguments describe.
+    fn design_spec(&self) -> Result<DesignSpec> {
+        Ok(DesignSpec {
+            model: input_of(&self.model, MODEL_TOML, self.model_toml.as_deref()),
+            array: self.array.input(),
+            half_size_m: self.array.half_size_m,
+            estimator: estimator_of(self.array.estimator.as_deref())?,
+            noise_scale: self.noise_scale,
+        })
+    }
+
+    /// The design, read and checked.
+    fn resolve(&self) -> Result<ResolvedDesign> {
+        self.design_spec()?.resolve().map_err(with_flag_names)
+    }
+
+    /// The scenario's record and navigation as these arguments give them, with `motion`
+    /// (uploaded as `motion_toml` under `gfins serve`).
+    fn scenario_spec(
+        &self,
+        motion: Option<&Path>,
+        motion_toml: Option<&str>,
+    ) -> Result<ScenarioSpec> {
+        let mut spec = self.record.scenario_spec(&self.navigation)?;
+        spec.motion = motion.map(|p| MotionInput::Input(input_of(p, MOTION_TOML, motion_toml)));
+        Ok(spec)
+    }
+
+    /// The model and array files, as outputs echo them.
+    fn files_echo(&self) -> (Option<String>, Option<String>) {
+        (
+            Some(self.model.display().to_string()),
+            self.array.array.as_ref().map(|p| p.display().to_string()),
+        )
+    }
+
+    /// The record of `spec` for the design's `model`, a missing one naming the model file.
+    fn record(&self, spec: &ScenarioSpec, model: &AccelerometerModel) -> Result<Record> {
+        spec.record(model)
+            .map_err(|e| anyhow!("{}: {}", self.model.display(), with_flag_names(e)))
+    }
+
+    /// The scenario of `spec` for the design's `model`.
+    fn scenario(&self, spec: &ScenarioSpec, model: &AccelerometerModel) -> Result<Scenario> {
+        spec.scenario_on(self.record(spec, model)?)
+            .map_err(with_flag_names)
+    }
+
+    /// The array, each sensor's model and the simulation these arguments and `mc` describe.
+    fn simulation(
+        &self,
+        mc: &MonteCarloArgs,
+    ) -> Result<(SensorArray, SensorModels, SimulationSettings)> {
+        let design = self.resolve()?;
+        let spec = self.scenario_spec(mc.motion.as_deref(), None)?;
+        let scenario = self.scenario(&spec, &design.model)?;
+        let settings = mc.settings(scenario)?;
+        Ok((design.array, design.sensor_models, settings))
     }
 }
 
@@ -369,8 +385,10 @@ struct MonteCarloArgs {
 }
 
 impl MonteCarloArgs {
-    fn settings(&self, record: Record) -> Result<SimulationSettings> {
-        let mut s = SimulationSettings::new(record);
+    /// The simulation in `scenario` with these options.
+    fn settings(&self, scenario: Scenario) -> Result<SimulationSettings> {
+        let record = scenario.record;
+        let mut s = SimulationSettings::in_scenario(scenario);
         s.runs = self.runs;
         s.seed = self.seed;
         s.tau_s = self.tau_s.clone();
@@ -385,8 +403,10 @@ impl MonteCarloArgs {
             }
             s.segment_len = Some((seg * record.sample_rate_hz()).round() as usize);
         }
-        if let Some(p) = &self.motion {
-            s.motion = Some(read_motion(p, record.sample_rate_hz(), None)?);
+        if s.linearized && s.navigation.gravity_m_s2.is_none() {
+            return Err(anyhow!(
+                "invalid --linearized: it chooses the navigator on Earth; add --gravity"
+            ));
         }
         Ok(s)
     }
@@ -470,6 +490,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("initial_tilt_error_rad", "--initial-tilt-error-rad"),
     ("budget_at_tau_s", "--budget-at-tau"),
     ("budget_at_time_s", "--budget-at-time"),
+    ("estimator", "--estimator"),
 ];
 
 /// The flag of a library parameter, if it is one.
@@ -777,7 +798,7 @@ fn emit_with<R: Report>(
 fn budget_of(
     models: &SensorModels,
     array: &SensorArray,
-    settings: &Settings,
+    settings: &Scenario,
     totals: bool,
 ) -> gfins::Result<gfins::NoiseBudget> {
     #[cfg(feature = "serve")]
@@ -796,13 +817,4 @@ fn budget_of(
     } else {
         models.predict(array, settings)
     }
-}
-
-/// A motion file: TOML sinusoids, or a CSV angular velocity sampled at the record's rate; or
-/// `text` (TOML) when the path is [`MOTION_TOML`] and text was uploaded.
-fn read_motion(p: &Path, fs: f64, text: Option<&str>) -> Result<gfins::motion::Motion> {
-    if let Some(t) = text.filter(|_| p == Path::new(MOTION_TOML)) {
-        return Ok(gfins::input::parse_motion(t, MOTION_TOML)?);
-    }
-    Ok(gfins::input::load_motion_at(p, fs)?)
 }

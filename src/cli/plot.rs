@@ -174,35 +174,47 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
     inputs.extend(a.motion.as_deref());
     a.chart.check(&inputs)?;
     let arrays = a.array.each();
+    let estimator = estimator_of(a.array.estimator.as_deref())?;
+    // Each design: one of the models on one of the arrays, through the library's one path.
+    let design_of = |path: &Path, args: &ArrayArgs| DesignSpec {
+        model: input_of(path, MODEL_TOML, a.model_toml.as_deref()),
+        array: args.input(),
+        half_size_m: args.half_size_m,
+        estimator,
+        noise_scale: a.noise_scale,
+    };
     let resolved: Vec<_> = arrays
         .iter()
-        .map(|x| x.resolve_spec())
+        .map(|x| {
+            x.input()
+                .map(|i| i.read())
+                .transpose()
+                .map_err(with_flag_names)
+        })
         .collect::<Result<_>>()?;
+    let mut spec = a.record.scenario_spec(&a.navigation)?;
+    spec.leakage = a.leakage;
+    spec.motion = a
+        .motion
+        .as_deref()
+        .map(|p| MotionInput::Input(input_of(p, MOTION_TOML, a.motion_toml.as_deref())));
     let mut out = Vec::new();
     for path in &a.models {
-        let model = model_from(path, a.model_toml.as_deref())?
-            .scaled(a.noise_scale)
-            .map_err(with_flag_names)?;
-        let record = a.record.resolve(&model, path)?;
-        let motion = a
-            .motion
-            .as_deref()
-            .map(|p| read_motion(p, record.sample_rate_hz(), a.motion_toml.as_deref()))
-            .transpose()?;
-        let settings = Settings {
-            record,
-            leakage: a.leakage,
-            tau_s: None,
-            motion,
-            navigation: a.navigation.navigation()?,
-        };
-        for (args, (array, spec)) in arrays.iter().zip(&resolved) {
-            let models = match spec {
-                Some(spec) => spec
-                    .sensor_models(&model, a.noise_scale)
-                    .map_err(with_flag_names)?,
-                None => SensorModels::uniform(&model, array.sensors().len()),
-            };
+        let given = design_of(path, &arrays[0]);
+        let model = given.model()?;
+        let record = spec
+            .record(&model)
+            .map_err(|e| anyhow!("{}: {}", path.display(), with_flag_names(e)))?;
+        let settings = spec.scenario_on(record).map_err(with_flag_names)?;
+        for (args, array_spec) in arrays.iter().zip(&resolved) {
+            let ResolvedDesign {
+                array,
+                sensor_models: models,
+                ..
+            } = design_of(path, args)
+                .resolve_with(&model, array_spec.as_ref())
+                .map_err(with_flag_names)?;
+            let array = &array;
             // The contributions only for the chart of them.
             let budget = budget_of(&models, array, &settings, !a.budget)
                 .with_context(|| path.display().to_string())?;

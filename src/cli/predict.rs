@@ -67,7 +67,16 @@ pub(super) fn cmd_predict(a: PredictArgs) -> Result<()> {
 /// (`gfins serve` answers with it).
 pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
     let imu = imu_export(a)?;
-    let (_, array, record, models) = a.scenario.resolve()?;
+    let ResolvedDesign {
+        model,
+        array,
+        sensor_models: models,
+    } = a.scenario.resolve()?;
+    let mut spec = a
+        .scenario
+        .scenario_spec(a.motion.as_deref(), a.motion_toml.as_deref())?;
+    spec.leakage = a.leakage;
+    let record = a.scenario.record(&spec, &model)?;
     gfins::output::export::check_output_size(
         &record,
         a.frequency_points,
@@ -108,18 +117,8 @@ pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
             Some(list)
         }
     };
-    let motion = a
-        .motion
-        .as_deref()
-        .map(|p| read_motion(p, record.sample_rate_hz(), a.motion_toml.as_deref()))
-        .transpose()?;
-    let settings = Settings {
-        record,
-        leakage: a.leakage,
-        tau_s,
-        motion,
-        navigation: a.scenario.navigation.navigation()?,
-    };
+    spec.tau_s = tau_s;
+    let settings = spec.scenario_on(record).map_err(with_flag_names)?;
     let by_contributor = a.budget_at_tau.is_some() || a.budget_at_time.is_some();
     // The table shows the totals only: the contributions are left out there.
     let totals = a.out.format == Format::Table && !by_contributor;
@@ -127,13 +126,7 @@ pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
     if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
         budget = budget.banded(n);
     }
-    budget.inputs.model_file = Some(a.scenario.model.display().to_string());
-    budget.inputs.array_file = a
-        .scenario
-        .array
-        .array
-        .as_ref()
-        .map(|p| p.display().to_string());
+    (budget.inputs.model_file, budget.inputs.array_file) = a.scenario.files_echo();
     let warnings = budget.warnings.clone();
     if by_contributor {
         if a.out.format.imu_stack().is_some() {

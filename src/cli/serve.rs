@@ -74,7 +74,7 @@ impl Engines {
     pub(super) fn with_engine<R>(
         &self,
         models: &[AccelerometerModel],
-        settings: &Settings,
+        settings: &Scenario,
         f: impl FnOnce(&gfins::Predictor) -> gfins::Result<R>,
     ) -> gfins::Result<R> {
         // Debug prints every f64 so that it reads back exactly: equal keys, equal inputs.

@@ -37,14 +37,7 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
-    let (_, array, record, models) = a.scenario.resolve()?;
-    let mut settings = a.mc.settings(record)?;
-    settings.navigation = a.scenario.navigation.navigation()?;
-    if settings.linearized && settings.navigation.gravity_m_s2.is_none() {
-        return Err(anyhow!(
-            "invalid --linearized: it chooses the navigator on Earth; add --gravity"
-        ));
-    }
+    let (array, models, settings) = a.scenario.simulation(&a.mc)?;
     let pb = progress_bar(settings.runs);
     let mut report =
         a.mc.pool()?
@@ -55,13 +48,7 @@ pub(super) fn cmd_simulate(a: SimulateArgs) -> Result<()> {
             })
             .map_err(with_flag_names)?;
     pb.finish_and_clear();
-    report.inputs.model_file = Some(a.scenario.model.display().to_string());
-    report.inputs.array_file = a
-        .scenario
-        .array
-        .array
-        .as_ref()
-        .map(|p| p.display().to_string());
+    (report.inputs.model_file, report.inputs.array_file) = a.scenario.files_echo();
     report.inputs.motion_file = a.mc.motion.as_ref().map(|p| p.display().to_string());
     warn(&report.warnings, &a.out)?;
     emit(&report, &a.out)
@@ -71,14 +58,7 @@ pub(super) fn cmd_check(a: CheckArgs) -> Result<()> {
     let mut inputs = a.scenario.inputs();
     inputs.extend(a.mc.motion.as_deref());
     a.out.check_inputs(&inputs)?;
-    let (_, array, record, models) = a.scenario.resolve()?;
-    let mut settings = a.mc.settings(record)?;
-    settings.navigation = a.scenario.navigation.navigation()?;
-    if settings.linearized && settings.navigation.gravity_m_s2.is_none() {
-        return Err(anyhow!(
-            "invalid --linearized: it chooses the navigator on Earth; add --gravity"
-        ));
-    }
+    let (array, models, settings) = a.scenario.simulation(&a.mc)?;
     for (flag, v) in [
         ("--tolerance", a.tolerance),
         ("--adev-tolerance", a.adev_tolerance),

@@ -54,25 +54,21 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
             ));
         }
     }
-    let (_, array, record, models) = a.scenario.resolve()?;
-    let motion = a
-        .motion
-        .as_deref()
-        .map(|p| read_motion(p, record.sample_rate_hz(), None))
-        .transpose()?;
-    let mut s = gfins::tolerance::ToleranceSettings::new(
-        record,
+    let design = a.scenario.resolve()?;
+    let mut spec = a.scenario.scenario_spec(a.motion.as_deref(), None)?;
+    spec.tau_s = a.tau_s.clone();
+    let scenario = a.scenario.scenario(&spec, &design.model)?;
+    let mut s = gfins::tolerance::ToleranceSettings::in_scenario(
+        scenario,
         gfins::tolerance::Tolerances {
             misalignment_rad: a.misalignment_rad,
             misplacement_m: a.misplacement_m,
             scale_factor_ppm: a.scale_factor_ppm,
         },
     );
-    s.navigation = a.scenario.navigation.navigation()?;
-    s.motion = motion;
     s.draws = a.draws;
     s.seed = a.seed;
-    s.tau_s = a.tau_s.clone();
+    let (array, models) = (design.array, design.sensor_models);
     let mut report = gfins::tolerance::tolerance(&models, &array, &s).map_err(|e| match e {
         gfins::Error::InvalidParameter { field, message } => {
             let flag = match field.as_str() {
@@ -93,13 +89,7 @@ pub(super) fn cmd_tolerance(a: ToleranceArgs) -> Result<()> {
         }
         other => with_flag_names(other),
     })?;
-    report.inputs.model_file = Some(a.scenario.model.display().to_string());
-    report.inputs.array_file = a
-        .scenario
-        .array
-        .array
-        .as_ref()
-        .map(|p| p.display().to_string());
+    (report.inputs.model_file, report.inputs.array_file) = a.scenario.files_echo();
     report.inputs.motion_file = a.motion.as_ref().map(|p| p.display().to_string());
     // Render first: nothing is written when a number is not finite; and both outputs are
     // checked before either is written.

@@ -41,7 +41,7 @@ use super::{
     grid_avar, integrated_psd, leakage_onset, linear_domain_warning, motion_adev_warning, nav_axes,
     omega0_cross_gain, overflow, p95_bound, position_distribution, vertical,
     AccelerometerComponent, AdevIntervals, AllanStage, Axes, DesignSummary, Inputs, IntegralBounds,
-    NoiseBudget, OnsetSource, Prepared, Settings, Spectra, Stage4,
+    NoiseBudget, OnsetSource, Prepared, Scenario, Spectra, Stage4,
 };
 use crate::error::{Error, Result};
 use crate::geometry::{Estimator, SensorArray};
@@ -108,14 +108,14 @@ enum Components {
     Own(Vec<(String, Vec<f64>)>),
 }
 
-/// The engine prepared for a set of accelerometer models and one [`Settings`] (module docs);
+/// The engine prepared for a set of accelerometer models and one [`Scenario`] (module docs);
 /// [`Self::budget`] and [`Self::summary`] then answer any [`Design`] over those models without
 /// preparing again.
 ///
 /// ```
-/// use gfins::{AccelerometerModel, Predictor, Record, SensorArray, Settings};
+/// use gfins::{AccelerometerModel, Predictor, Record, SensorArray, Scenario};
 /// let model = AccelerometerModel::white(1e-6)?;
-/// let predictor = Predictor::new(&model, &Settings::new(Record::new(1.0, 1000.0)?))?;
+/// let predictor = Predictor::new(&model, &Scenario::new(Record::new(1.0, 1000.0)?))?;
 /// for half_size_m in [0.1, 0.25, 0.5] {
 ///     let budget = predictor.budget(&SensorArray::cube(half_size_m)?)?;
 ///     assert!(budget.linear_acceleration_adev.x[0] > 0.0);
@@ -124,7 +124,7 @@ enum Components {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Predictor {
-    settings: Settings,
+    settings: Scenario,
     models: Vec<AccelerometerModel>,
     /// Each model's band-limited form (its terms' frequency limits).
     bands: Vec<BandLimitedModel>,
@@ -198,7 +198,7 @@ impl Predictor {
     ///
     /// # Errors
     /// As [`Self::with_models`].
-    pub fn new(model: &AccelerometerModel, settings: &Settings) -> Result<Self> {
+    pub fn new(model: &AccelerometerModel, settings: &Scenario) -> Result<Self> {
         Self::with_models(std::slice::from_ref(model), settings)
     }
 
@@ -211,7 +211,7 @@ impl Predictor {
     /// allocating); [`Error::InvalidParameter`] for no model, a τ outside `[1/fs, T/2]`, an
     /// empty τ list, a motion that does not fit the record or a model whose spectra overflow;
     /// [`Error::Parse`] when a measured spectrum does not cover the record's band.
-    pub fn with_models(models: &[AccelerometerModel], settings: &Settings) -> Result<Self> {
+    pub fn with_models(models: &[AccelerometerModel], settings: &Scenario) -> Result<Self> {
         if models.is_empty() {
             return Err(Error::invalid("model", "no accelerometer model"));
         }
@@ -314,7 +314,7 @@ impl Predictor {
     }
 
     /// The settings the engine was prepared for.
-    pub fn settings(&self) -> &Settings {
+    pub fn settings(&self) -> &Scenario {
         &self.settings
     }
 
@@ -1369,7 +1369,7 @@ mod stage_tests {
 
     fn prepared() -> (Predictor, SensorArray) {
         let model = AccelerometerModel::white(G.sqrt()).unwrap();
-        let mut s = Settings::new(Record::new(10.0, 200.0).unwrap());
+        let mut s = Scenario::new(Record::new(10.0, 200.0).unwrap());
         s.tau_s = Some(vec![1.0, 10.0, 50.0]);
         (
             Predictor::new(&model, &s).unwrap(),

@@ -148,9 +148,12 @@ impl<T> Axes<T> {
     }
 }
 
-/// What to predict for.
+/// The scenario a design is predicted (or simulated) in: the record, the leakage treatment,
+/// the averaging times, the true motion, and navigation on Earth (gravity, the Schuler loop,
+/// initial errors). [`crate::spec::ScenarioSpec`] builds one from files and options, as every
+/// command and the Python package do.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Settings {
+pub struct Scenario {
     /// Sample rate and record length.
     pub record: Record,
     /// Finite-record or stationary leakage.
@@ -166,10 +169,14 @@ pub struct Settings {
     pub navigation: crate::navigation::Navigation,
 }
 
-impl Settings {
+/// The former name of [`Scenario`].
+#[doc(hidden)]
+pub type Settings = Scenario;
+
+impl Scenario {
     /// Finite-record leakage, default τ.
     pub fn new(record: Record) -> Self {
-        Settings {
+        Scenario {
             record,
             leakage: LeakageModel::default(),
             tau_s: None,
@@ -647,7 +654,7 @@ fn dominant_of(
 pub fn predict(
     model: &AccelerometerModel,
     array: &SensorArray,
-    settings: &Settings,
+    settings: &Scenario,
 ) -> Result<NoiseBudget> {
     Predictor::new(model, settings)?.budget(array)
 }
@@ -661,7 +668,7 @@ pub fn predict(
 /// spectrum of its models and computes the designs' budgets from them.
 #[derive(Debug, Clone)]
 pub(crate) struct Prepared {
-    settings: Settings,
+    settings: Scenario,
     taus: Vec<f64>,
     band: BandLimitedModel,
     /// Largest grid value of `G_n`.
@@ -747,7 +754,7 @@ impl Prepared {
     /// allocating); [`Error::InvalidParameter`] for a τ outside `[1/fs, T/2]`, an empty τ
     /// list, a motion that does not fit the record or a model whose spectra overflow;
     /// [`Error::Parse`] when a measured spectrum does not cover the record's band.
-    pub fn new(model: &AccelerometerModel, settings: &Settings) -> Result<Self> {
+    pub fn new(model: &AccelerometerModel, settings: &Scenario) -> Result<Self> {
         let record = settings.record;
         let k_bins = record.bins()?;
         let taus = match &settings.tau_s {
@@ -1413,7 +1420,7 @@ pub(crate) fn bounds_without_motion_warning<'a>(
 /// stationary leakage (no start), they are taken from the motion's spectrum as if it were
 /// stationary. Measured under the paper's motion on LF (`gfins check`, 300 runs): sampled,
 /// simulated / predicted 0.86–0.98; stationary, 0.93–2.9.
-pub(crate) fn motion_adev_warning(settings: &Settings) -> Option<String> {
+pub(crate) fn motion_adev_warning(settings: &Scenario) -> Option<String> {
     let m = settings.motion.as_ref().filter(|m| m.rotates())?;
     if m.sampled.is_some() {
         Some(

@@ -892,7 +892,7 @@ fn check_budget(
 
 #[cfg(test)]
 mod against_the_simulator {
-    use crate::{AccelerometerModel, Record, SensorArray, Settings};
+    use crate::{AccelerometerModel, Record, Scenario, SensorArray};
 
     /// The white leakage case of issue 24 (ASD 1e-2 m/s²/√Hz, 1 Hz, 1024 s, the cube at
     /// rest) against 2000 simulated runs (seed 7), from 7 s to 1023 s, position and velocity,
@@ -907,7 +907,7 @@ mod against_the_simulator {
     fn white_leakage_case() {
         let model = AccelerometerModel::white(1e-2).unwrap();
         let record = Record::new(1.0, 1024.0).unwrap();
-        let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+        let pred = super::super::Predictor::new(&model, &Scenario::new(record)).unwrap();
         let array = SensorArray::cube(0.25).unwrap();
         let mut sim_settings = crate::simulate::SimulationSettings::new(record);
         sim_settings.runs = std::env::var("GFINS_RUNS").map_or(2000, |v| v.parse().unwrap());
@@ -965,7 +965,7 @@ fn non_gaussian_time_matches(
 
 #[cfg(test)]
 mod summary {
-    use crate::{AccelerometerModel, Record, SensorArray, Settings};
+    use crate::{AccelerometerModel, Record, Scenario, SensorArray};
 
     /// A trade study's summary computes the 95 % position bound only around its 1 m crossing
     /// (`first_crossing`); it gives the budget's crossing time, which uses the whole curve, to
@@ -974,7 +974,7 @@ mod summary {
     fn reaching_1m_equals_the_budget() {
         let model = AccelerometerModel::white(1e-2).unwrap();
         let record = Record::new(1.0, 1024.0).unwrap();
-        let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+        let pred = super::super::Predictor::new(&model, &Scenario::new(record)).unwrap();
         let mut reached = 0;
         for half in [0.1, 0.25, 1.0] {
             let array = SensorArray::cube(half).unwrap();
@@ -1002,7 +1002,7 @@ mod summary {
 
 #[cfg(test)]
 mod paper_records {
-    use crate::{Record, SensorArray, Settings};
+    use crate::{Record, Scenario, SensorArray};
 
     /// The paper's HF and LF records against 1000 simulated runs (seed 1), position and
     /// velocity, every output time within 10 % (the simulated percentiles averaged over the
@@ -1014,7 +1014,7 @@ mod paper_records {
         for name in ["hf", "lf"] {
             let model = crate::input::model_file::load_model(std::path::Path::new(name)).unwrap();
             let record: Record = model.record().unwrap();
-            let pred = super::super::Predictor::new(&model, &Settings::new(record)).unwrap();
+            let pred = super::super::Predictor::new(&model, &Scenario::new(record)).unwrap();
             let array = SensorArray::cube(0.25).unwrap();
             let t0 = std::time::Instant::now();
             let _ = pred.prepared(0).integral_eigen().unwrap();

@@ -66,7 +66,7 @@ impl SensorModels {
     pub fn predict(
         &self,
         array: &SensorArray,
-        settings: &super::Settings,
+        settings: &super::Scenario,
     ) -> Result<super::NoiseBudget> {
         super::Predictor::with_models(&self.models, settings)?
             .budget_of(&self.design(array.clone()))
@@ -79,7 +79,7 @@ impl SensorModels {
     pub fn predict_totals(
         &self,
         array: &SensorArray,
-        settings: &super::Settings,
+        settings: &super::Scenario,
     ) -> Result<super::NoiseBudget> {
         super::Predictor::with_models(&self.models, settings)?
             .budget_totals_of(&self.design(array.clone()))

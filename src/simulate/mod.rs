@@ -122,6 +122,17 @@ impl SimulationSettings {
             linearized: false,
         }
     }
+
+    /// Defaults (1000 runs, seed 1) in `scenario`: its record, τ, motion and navigation (a
+    /// simulation has no leakage treatment to choose).
+    pub fn in_scenario(scenario: crate::propagation::Scenario) -> Self {
+        SimulationSettings {
+            tau_s: scenario.tau_s,
+            motion: scenario.motion,
+            navigation: scenario.navigation,
+            ..Self::new(scenario.record)
+        }
+    }
 }
 
 /// The estimated outputs of one realization over time (signal + error), decimated.

@@ -456,7 +456,7 @@ fn predicted_single_record_intervals_match_the_simulated_spread() {
     let a = gfins::input::load_array("tetra12".as_ref()).unwrap();
     let record = gfins::Record::new(1.0, 1024.0).unwrap();
     let taus = vec![1.0, 4.0, 16.0, 64.0];
-    let mut st = gfins::Settings::new(record);
+    let mut st = gfins::Scenario::new(record);
     st.tau_s = Some(taus.clone());
     let b = gfins::predict(&m, &a, &st).unwrap();
     let iv = b.adev_intervals.as_ref().unwrap();

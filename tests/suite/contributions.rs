@@ -5,7 +5,7 @@ use gfins::geometry::SensorArray;
 use gfins::input::{load_model, parse_model};
 use gfins::propagation::sources::SensorModels;
 use gfins::propagation::{Contribution, ContributionKind};
-use gfins::{predict, Axes, NoiseBudget, Record, Settings};
+use gfins::{predict, Axes, NoiseBudget, Record, Scenario};
 
 use crate::util::assert_rel;
 
@@ -75,7 +75,7 @@ fn contributions_add_up_to_the_total() {
         load_model("hf".as_ref()).unwrap(),
     );
     let cube = SensorArray::cube(0.25).unwrap();
-    let b = predict(&lf, &cube, &Settings::new(lf.record().unwrap())).unwrap();
+    let b = predict(&lf, &cube, &Scenario::new(lf.record().unwrap())).unwrap();
     assert_adds_up("lf", &b, 1e-9);
     assert_eq!(
         kinds(&b),
@@ -108,7 +108,7 @@ fn contributions_add_up_to_the_total() {
     assert!(lp.x[i60] < 0.1 * b.position_error_p95_m.x[i60]);
     // Banded spectra: the bands' plain means keep the sums.
     assert_adds_up("lf, 64 bands", &b.clone().banded(64), 1e-9);
-    let b = predict(&hf, &cube, &Settings::new(hf.record().unwrap())).unwrap();
+    let b = predict(&hf, &cube, &Scenario::new(hf.record().unwrap())).unwrap();
     assert_adds_up("hf", &b, 1e-9);
     // A hybrid array: LF on three sensors, HF on three; the leakage's cross term is a
     // contributor of its own.
@@ -116,7 +116,7 @@ fn contributions_add_up_to_the_total() {
         models: vec![lf.clone(), hf.clone()],
         of_sensor: vec![1, 0, 0, 1, 0, 1],
     };
-    let settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     let b = hybrid.predict(&cube, &settings).unwrap();
     assert_adds_up("hybrid", &b, 1e-9);
     assert_eq!(
@@ -136,7 +136,7 @@ fn contributions_add_up_to_the_total() {
     );
     // Motion, gravity and initial errors.
     let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
-    let mut s = Settings::new(lf.record().unwrap());
+    let mut s = Scenario::new(lf.record().unwrap());
     s.motion = Some(motion);
     s.navigation = gfins::navigation::Navigation {
         initial_angular_velocity_error_rad_s: 1e-6,
@@ -185,7 +185,7 @@ fn contributions_add_up_to_the_total() {
         None,
     )
     .unwrap();
-    let b = predict(&ds, &cube, &Settings::new(ds.record().unwrap())).unwrap();
+    let b = predict(&ds, &cube, &Scenario::new(ds.record().unwrap())).unwrap();
     assert_adds_up("IEEE 952", &b, 1e-9);
     let direct: Vec<&str> = b
         .contributions
@@ -200,7 +200,7 @@ fn contributions_add_up_to_the_total() {
         "exponent = -2.03\ncommon_mode_fraction = 0.5",
     );
     let cm = parse_model(&text, "lf-cm.toml", None).unwrap();
-    let b = predict(&cm, &cube, &Settings::new(cm.record().unwrap())).unwrap();
+    let b = predict(&cm, &cube, &Scenario::new(cm.record().unwrap())).unwrap();
     assert_adds_up("common mode", &b, 1e-9);
     assert!(b
         .contributions
@@ -230,7 +230,7 @@ fn a_component_alone_is_the_budget_of_that_component() {
         gfins::navigation::Navigation::default(),
         gfins::navigation::Navigation::on_earth(),
     ] {
-        let mut s = Settings::new(Record::new(1.0, 2000.0).unwrap());
+        let mut s = Scenario::new(Record::new(1.0, 2000.0).unwrap());
         s.navigation = nav;
         let b = predict(&lf, &cube, &s).unwrap();
         for (text, name) in term_texts.iter().zip(["read-out floor", "excess"]) {
@@ -301,7 +301,7 @@ fn the_budget_at_a_tau_shares_the_allan_variance() {
     let b = predict(
         &lf,
         &SensorArray::cube(0.25).unwrap(),
-        &Settings::new(lf.record().unwrap()),
+        &Scenario::new(lf.record().unwrap()),
     )
     .unwrap();
     let at = b.budget_at(Some(100.0), Some(60.0)).unwrap();

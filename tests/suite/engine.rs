@@ -6,12 +6,12 @@ use std::f64::consts::{LN_2, PI};
 use gfins::allan::adev_from_psd;
 use gfins::geometry::SensorArray;
 use gfins::input::load_model;
-use gfins::{predict, AccelerometerModel, Error, LeakageModel, NoiseBudget, Record, Settings};
+use gfins::{predict, AccelerometerModel, Error, LeakageModel, NoiseBudget, Record, Scenario};
 
 use crate::util::{assert_rel, rel};
 
 fn run(model: &AccelerometerModel, l: f64, fs: f64, t: f64, leak: LeakageModel) -> NoiseBudget {
-    let mut s = Settings::new(Record::new(fs, t).unwrap());
+    let mut s = Scenario::new(Record::new(fs, t).unwrap());
     s.leakage = leak;
     predict(model, &SensorArray::cube(l).unwrap(), &s).unwrap()
 }
@@ -66,7 +66,7 @@ fn thermal_limit_flat_allan_deviation() {
     for v in d {
         assert_rel("single-sensor thermal ADEV", v, single, 1e-3);
     }
-    let mut s = Settings::new(Record::new(100.0, 1e4).unwrap());
+    let mut s = Scenario::new(Record::new(100.0, 1e4).unwrap());
     s.tau_s = Some(vec![1.0, 10.0, 100.0]);
     let b = predict(&m, &SensorArray::cube(0.25).unwrap(), &s).unwrap();
     for a in 0..3 {
@@ -163,7 +163,7 @@ fn duplicated_array_halves_direct_noise_and_quarters_leakage() {
     s.extend(cube.sensors().iter().copied());
     let twelve = SensorArray::new("twelve", s).unwrap();
     let m = AccelerometerModel::white(1e-3).unwrap();
-    let settings = Settings::new(Record::new(1.0, 1000.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 1000.0).unwrap());
     let a = predict(&m, &cube, &settings).unwrap();
     let b = predict(&m, &twelve, &settings).unwrap();
     for i in [0usize, 50, 499] {
@@ -183,7 +183,7 @@ fn bundled_models_meet_the_papers_reported_values() {
     // ("~"): ±30 % bounds.
     for (name, lin, ang) in [("hf", 1e-5, 5e-4), ("lf", 1e-7, 1e-5)] {
         let m = load_model(name.as_ref()).unwrap();
-        let mut s = Settings::new(m.record().unwrap());
+        let mut s = Scenario::new(m.record().unwrap());
         s.tau_s = Some(vec![1.0]);
         let b = predict(&m, &SensorArray::cube(0.25).unwrap(), &s).unwrap();
         let (l1, w1) = (
@@ -204,7 +204,7 @@ fn red_models_depend_on_record_length_not_grid() {
     // (σ² ≈ 4hτ²T for G_n = h/f²), and nowhere on anything else. The single power law h/f²
     // (the LF model before its recalibration) has the closed form.
     let lf = load_model("lf-power-law".as_ref()).unwrap();
-    let mut s = Settings::new(Record::new(1.0, 10_000.0).unwrap());
+    let mut s = Scenario::new(Record::new(1.0, 10_000.0).unwrap());
     s.tau_s = Some(vec![1.0]);
     let a = predict(&lf, &SensorArray::cube(0.25).unwrap(), &s).unwrap();
     s.record = Record::new(1.0, 40_000.0).unwrap();
@@ -221,7 +221,7 @@ fn red_models_depend_on_record_length_not_grid() {
 fn bad_settings_are_errors() {
     let m = AccelerometerModel::white(1e-3).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut s = Settings::new(Record::new(1.0, 100.0).unwrap());
+    let mut s = Scenario::new(Record::new(1.0, 100.0).unwrap());
     s.tau_s = Some(vec![60.0]);
     let e = predict(&m, &cube, &s).unwrap_err();
     assert!(e.to_string().contains("tau_s"), "{e}");
@@ -229,7 +229,7 @@ fn bad_settings_are_errors() {
     assert!(predict(&m, &cube, &s).is_err());
     s.tau_s = Some(vec![]);
     assert!(predict(&m, &cube, &s).is_err());
-    let big = Settings::new(Record::new(1e4, 1e4).unwrap());
+    let big = Scenario::new(Record::new(1e4, 1e4).unwrap());
     let e = predict(&m, &cube, &big).unwrap_err();
     assert!(matches!(e, Error::TooLarge { .. }), "{e}");
     assert!(Record::new(0.0, 10.0).is_err());
@@ -246,7 +246,7 @@ fn overflowing_models_are_errors_not_silent_zeros() {
     let e = predict(
         &m,
         &SensorArray::cube(0.25).unwrap(),
-        &Settings::new(Record::new(10.0, 100.0).unwrap()),
+        &Scenario::new(Record::new(10.0, 100.0).unwrap()),
     )
     .unwrap_err();
     assert!(e.to_string().contains("overflow"), "{e}");
@@ -392,7 +392,7 @@ fn budget_difference(a: &NoiseBudget, b: &NoiseBudget) -> Vec<(&'static str, f64
 fn prepared_engine_equals_predict_for_new_arrays_and_noise_scales() {
     use gfins::Predictor;
     let lf = load_model("lf".as_ref()).unwrap();
-    let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let mut settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     settings.motion = Some(gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let predictor = Predictor::new(&lf, &settings).unwrap();
     let skewed = crate::util::skew9();
@@ -440,7 +440,7 @@ fn leakage_onset_of_the_white_cube_is_the_closed_form() {
         let t = b.leakage_onset_s.get(a).expect("onset within the record");
         assert!((t - want).abs() < 0.01, "axis {a}: {t} vs {want}");
     }
-    let mut s = Settings::new(Record::new(1.0, 1024.0).unwrap());
+    let mut s = Scenario::new(Record::new(1.0, 1024.0).unwrap());
     s.leakage = LeakageModel::FiniteRecord;
     let p = gfins::Predictor::new(&m, &s).unwrap();
     let b2 = p
@@ -488,7 +488,7 @@ fn leakage_onset_of_a_split_design_equals_the_uniform_one() {
     use gfins::propagation::sources::SensorModels;
     let m = AccelerometerModel::white(1e-2).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
-    let s = Settings::new(Record::new(1.0, 1024.0).unwrap());
+    let s = Scenario::new(Record::new(1.0, 1024.0).unwrap());
     let uniform = predict(&m, &cube, &s).unwrap();
     let split = SensorModels {
         models: vec![m.clone(), m.clone()],
@@ -527,7 +527,7 @@ fn motion_adev_warnings_name_where_the_expectation_is_not_exact() {
     std::fs::write(&path, csv).unwrap();
     let sampled = gfins::input::load_motion_csv(&path, record.sample_rate_hz()).unwrap();
     let run = |motion: &gfins::motion::Motion, leakage: LeakageModel| {
-        let mut s = Settings::new(record);
+        let mut s = Scenario::new(record);
         s.motion = Some(motion.clone());
         s.leakage = leakage;
         predict(&lf, &cube, &s).unwrap()

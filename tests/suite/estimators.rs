@@ -6,7 +6,7 @@ use gfins::geometry::{EstimatorKind, Sensor, SensorArray, FEEDBACK_INDEX_LIMIT};
 use gfins::input::{load_array, load_array_spec, load_model, load_motion, parse_model};
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate, SimulationSettings};
-use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Settings};
+use gfins::{predict, AccelerometerModel, Error, LeakageModel, Record, Scenario};
 
 use crate::util::{assert_rel, skew9, Rng};
 
@@ -94,7 +94,7 @@ fn tensor_noise_gains_are_the_diagonal_of_e_et() {
     // (W_zy − W_yz)/2, ... to 1e-10.
     let mut rng = Rng::new(12);
     let model = AccelerometerModel::white(1e-6).unwrap();
-    let settings = Settings::new(Record::new(1.0, 512.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 512.0).unwrap());
     for array in [
         load_array("tetra12".as_ref()).unwrap(),
         load_array("face12".as_ref()).unwrap(),
@@ -270,7 +270,7 @@ fn tensor_estimator_has_no_motion_lines_where_the_integrating_cube_has() {
     // The paper's motion: the integrating cube's linear acceleration carries the motion
     // up-conversion; the tensor estimator's motion and leakage terms are present and zero.
     let lf = load_model("lf".as_ref()).unwrap();
-    let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let mut settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     settings.motion = Some(load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let cube = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
     let peak = |b: &gfins::NoiseBudget| {
@@ -380,7 +380,7 @@ fn skewed_array_below_and_above_the_feedback_threshold() {
     s.runs = 200;
     s.seed = 41;
     let low = base.clone().scaled(0.01).unwrap();
-    let b = predict(&low, &array, &Settings::new(record)).unwrap();
+    let b = predict(&low, &array, &Scenario::new(record)).unwrap();
     assert!(
         b.feedback_index > 0.1 && b.feedback_index < FEEDBACK_INDEX_LIMIT,
         "{}",
@@ -389,7 +389,7 @@ fn skewed_array_below_and_above_the_feedback_threshold() {
     agreement(&low, &array, &s);
 
     let high = base.scaled(0.15).unwrap();
-    let b = predict(&high, &array, &Settings::new(record)).unwrap();
+    let b = predict(&high, &array, &Scenario::new(record)).unwrap();
     assert!(b.feedback_index > 2.0, "{}", b.feedback_index);
     assert_eq!(b.warnings.len(), 1);
     assert!(
@@ -455,7 +455,7 @@ fn two_copies_of_one_model_are_that_model() {
     // 6.5e-4 at most).
     let lf = load_model("lf".as_ref()).unwrap();
     let copy = lf.clone().with_name("lf, again");
-    let mut settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let mut settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     settings.motion = Some(load_motion("models/motion-paper.toml".as_ref()).unwrap());
     let array = skew9();
     let single = predict(&lf, &array, &settings).unwrap();
@@ -557,7 +557,7 @@ fn two_copies_of_one_model_are_that_model_on_earth() {
     // (1e-9), the domain and the mean included.
     let hf = load_model("hf".as_ref()).unwrap();
     let copy = hf.clone().with_name("hf, again");
-    let mut settings = Settings::new(Record::new(100.0, 60.0).unwrap());
+    let mut settings = Scenario::new(Record::new(100.0, 60.0).unwrap());
     settings.navigation.gravity_m_s2 = Some(9.80665);
     settings.navigation.initial_tilt_error_rad = 1e-4;
     let cube = SensorArray::cube(0.25).unwrap();
@@ -618,7 +618,7 @@ fn a_mixed_design_is_the_sum_of_its_sources() {
         load_model("lf".as_ref()).unwrap(),
         load_model("hf".as_ref()).unwrap(),
     );
-    let settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     let cube = SensorArray::cube(0.3).unwrap();
     let models = SensorModels {
         models: vec![lf.clone(), hf.clone()],
@@ -720,7 +720,7 @@ fn common_mode_noise_cancels_where_the_estimator_rows_sum_to_zero() {
     // With fraction φ: (1 − φ)·(independent gain) + φ·(common gain).
     let l = 0.25;
     let cube = SensorArray::cube(l).unwrap();
-    let settings = Settings::new(Record::new(1.0, 512.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 512.0).unwrap());
     for phi in [1.0, 0.3] {
         let model = parse_model(
             &format!(
@@ -873,7 +873,7 @@ fn analytic_vs_simulated_common_mode_with_the_leakage_in_the_bounds() {
     s.seed = 53;
     let models = SensorModels::uniform(&model, 6);
     let cube = SensorArray::cube(0.25).unwrap();
-    let b = models.predict(&cube, &Settings::new(s.record)).unwrap();
+    let b = models.predict(&cube, &Scenario::new(s.record)).unwrap();
     assert!(b.position_error_includes_leakage);
     let last = b.time_s.len() - 1;
     assert!(b.position_error_direct_p95_m.x[last] * 50.0 < b.position_error_p95_m.x[last]);

@@ -4,7 +4,7 @@
 //! loaded with their consumers' parsers (PyYAML, OpenCV) in python/tests/test_exports.py.
 
 use gfins::output::kalibr::{fit_noise, yaml_float, ImuFit, FLOOR_VARIANCE_FRACTION};
-use gfins::{predict, AccelerometerModel, Record, SensorArray, Settings};
+use gfins::{predict, AccelerometerModel, Record, Scenario, SensorArray};
 
 /// YAML 1.1's float: `[-+]?([0-9][0-9_]*)?\.[0-9.]*([eE][-+][0-9]+)?` (PyYAML's resolver).
 fn is_yaml11_float(s: &str) -> bool {
@@ -141,7 +141,7 @@ fn white_noise_cube_exports_the_ieee952_closed_forms() {
     let b = predict(
         &m,
         &SensorArray::cube(0.25).unwrap(),
-        &Settings::new(Record::new(10.0, 4000.0).unwrap()),
+        &Scenario::new(Record::new(10.0, 4000.0).unwrap()),
     )
     .unwrap();
     for fit in [ImuFit::Bound, ImuFit::LeastSquares] {
@@ -185,7 +185,7 @@ fn bound_lies_on_or_above_the_bundled_models_deviations() {
         let b = predict(
             &m,
             &SensorArray::cube(0.25).unwrap(),
-            &Settings::new(m.record().unwrap()),
+            &Scenario::new(m.record().unwrap()),
         )
         .unwrap();
         let (acc, gyr, (lo, hi)) = gfins::output::kalibr::fit_budget(&b, ImuFit::Bound).unwrap();

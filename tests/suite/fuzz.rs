@@ -319,7 +319,7 @@ fn saved_budget() -> &'static str {
         let b = gfins::predict(
             &m,
             &gfins::SensorArray::cube(0.25).unwrap(),
-            &gfins::Settings::new(gfins::Record::new(1.0, 64.0).unwrap()),
+            &gfins::Scenario::new(gfins::Record::new(1.0, 64.0).unwrap()),
         )
         .unwrap();
         serde_json::to_string(&b).unwrap()

@@ -7,7 +7,7 @@ use gfins::input::load_model;
 use gfins::navigation::{Navigation, EARTH_RADIUS_M, STANDARD_GRAVITY_M_S2};
 use gfins::propagation::P95_FACTOR;
 use gfins::simulate::{simulate, SimulationSettings};
-use gfins::{predict, AccelerometerModel, LeakageModel, Record, Settings};
+use gfins::{predict, AccelerometerModel, LeakageModel, Record, Scenario};
 
 use crate::util::{assert_rel, rel, skew9};
 
@@ -15,8 +15,8 @@ fn quiet(_: usize) {}
 
 const G: f64 = STANDARD_GRAVITY_M_S2;
 
-fn settings(record: Record, nav: Navigation) -> Settings {
-    let mut s = Settings::new(record);
+fn settings(record: Record, nav: Navigation) -> Scenario {
+    let mut s = Scenario::new(record);
     s.navigation = nav;
     s
 }
@@ -40,7 +40,7 @@ fn white_noise_position_follows_the_t3_and_t7_laws() {
     let cube = SensorArray::cube(0.25).unwrap();
     let record = Record::new(100.0, 200.0).unwrap();
     let earth = predict(&m, &cube, &settings(record, flat_gravity())).unwrap();
-    let plain = predict(&m, &cube, &Settings::new(record)).unwrap();
+    let plain = predict(&m, &cube, &Scenario::new(record)).unwrap();
     let schuler = predict(&m, &cube, &settings(record, Navigation::on_earth())).unwrap();
     let mut checked = 0;
     for (i, &t) in earth.time_s.iter().enumerate() {
@@ -418,7 +418,7 @@ fn second_order_tilt_mean_and_domain_match_closed_forms() {
         );
     }
     // Without gravity: neither.
-    let plain = predict(&m, &cube, &Settings::new(record)).unwrap();
+    let plain = predict(&m, &cube, &Scenario::new(record)).unwrap();
     assert!(plain.linear_analysis_valid_until_s.is_none() && plain.position_error_mean_m.is_none());
 }
 
@@ -714,7 +714,7 @@ fn cli_kalibr_is_for_predict_only() {
 fn stationary_leakage_refuses_an_initial_angular_velocity_error() {
     let m = load_model("lf".as_ref()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut s = gfins::Settings::new(Record::new(1.0, 400.0).unwrap());
+    let mut s = gfins::Scenario::new(Record::new(1.0, 400.0).unwrap());
     s.navigation.initial_angular_velocity_error_rad_s = 1e-3;
     s.leakage = LeakageModel::Stationary;
     let e = gfins::predict(&m, &cube, &s).unwrap_err();

@@ -8,7 +8,7 @@ use gfins::motion::Motion;
 use gfins::output::{parse_output, Output};
 use gfins::psd::{Extrapolation, MeasuredSpectrum, Shape, Term};
 use gfins::simulate::{simulate, SimulationSettings};
-use gfins::{predict, AccelerometerModel, LeakageModel, Record, SensorArray, Settings};
+use gfins::{predict, AccelerometerModel, LeakageModel, Record, Scenario, SensorArray};
 
 fn quiet(_: usize) {}
 
@@ -44,7 +44,7 @@ fn mixed_model() -> AccelerometerModel {
 fn predict_outputs_read_back_equal() {
     let lf = load_model("lf".as_ref()).unwrap();
     let motion: Motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
-    let mut settings = Settings::new(lf.record().unwrap());
+    let mut settings = Scenario::new(lf.record().unwrap());
     settings.motion = Some(motion);
     let b = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
     assert!(b.linear_acceleration_motion_asd.is_some());
@@ -57,7 +57,7 @@ fn predict_outputs_read_back_equal() {
     let b = predict(
         &m,
         &SensorArray::cube(0.1).unwrap(),
-        &Settings::new(m.record().unwrap()),
+        &Scenario::new(m.record().unwrap()),
     )
     .unwrap()
     .banded(50);
@@ -108,7 +108,7 @@ fn read_back_rejects_invalid_inputs_by_field() {
     let b = predict(
         &m,
         &SensorArray::cube(0.25).unwrap(),
-        &Settings::new(Record::new(1.0, 64.0).unwrap()),
+        &Scenario::new(Record::new(1.0, 64.0).unwrap()),
     )
     .unwrap();
     let v = serde_json::to_value(&b).unwrap();
@@ -231,7 +231,7 @@ fn fields_match_json<R: gfins::output::export::Report>(r: &R, extra: &[&str]) {
 fn csv_fields_cover_every_json_series() {
     let lf = load_model("lf".as_ref()).unwrap();
     let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
-    let mut settings = Settings::new(lf.record().unwrap());
+    let mut settings = Scenario::new(lf.record().unwrap());
     settings.motion = Some(motion);
     let b = predict(&lf, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
     fields_match_json(&b, &[]);
@@ -354,7 +354,7 @@ fn kalibr_export_of_a_white_tensor_array() {
     let g: f64 = 1e-12;
     let m = AccelerometerModel::white(g.sqrt()).unwrap();
     let a = gfins::input::load_array("tetra12".as_ref()).unwrap();
-    let b = predict(&m, &a, &Settings::new(Record::new(10.0, 4000.0).unwrap())).unwrap();
+    let b = predict(&m, &a, &Scenario::new(Record::new(10.0, 4000.0).unwrap())).unwrap();
     let p = b.inputs.gain_matrix;
     let text = gfins::output::export::render(&b, gfins::output::Format::Kalibr).unwrap();
     let value = |key: &str| -> f64 {

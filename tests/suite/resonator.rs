@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use gfins::input::model_file::{load_model, parse_model};
 use gfins::psd::resonator::{BOLTZMANN_J_K, READOUT, READOUT_EXCESS, THERMAL};
 use gfins::psd::{Damping, Readout, Resonator};
-use gfins::{predict, Psd, Record, SensorArray, Settings};
+use gfins::{predict, Psd, Record, Scenario, SensorArray};
 use realfft::num_complex::Complex64;
 
 use crate::util::assert_rel;
@@ -259,7 +259,7 @@ fn model_file_contract() {
 #[test]
 fn budget_reports_components() {
     let m = load_model("lf-resonator".as_ref()).unwrap();
-    let settings = Settings::new(Record::new(1.0, 2000.0).unwrap());
+    let settings = Scenario::new(Record::new(1.0, 2000.0).unwrap());
     let b = predict(&m, &SensorArray::cube(0.25).unwrap(), &settings).unwrap();
     let names: Vec<&str> = b
         .accelerometer_components
@@ -334,7 +334,7 @@ fn bundled_physical_models() {
 fn readout_term_integrates_like_the_white_noise_it_approximates() {
     let hf = load_model("hf-resonator".as_ref()).unwrap();
     let record = Record::new(100.0, 500.0).unwrap();
-    let settings = Settings::new(record);
+    let settings = Scenario::new(record);
     let band = hf.band_limited(&record).unwrap();
     let white = gfins::AccelerometerModel::white(band.psd(1e-3).sqrt()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();

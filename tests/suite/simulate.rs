@@ -295,7 +295,7 @@ fn analytic_position_and_orientation_bounds_match_the_simulator() {
     s.seed = 31;
     let cube = SensorArray::cube(0.25).unwrap();
     let sim = simulate(&m, &cube, &s, &quiet).unwrap();
-    let pred = gfins::predict(&m, &cube, &gfins::Settings::new(record)).unwrap();
+    let pred = gfins::predict(&m, &cube, &gfins::Scenario::new(record)).unwrap();
     assert_eq!(sim.time_s, pred.time_s);
     for (i, &t) in sim.time_s.iter().enumerate() {
         if !(5.0..=200.0).contains(&t) {
@@ -325,7 +325,7 @@ fn single_sinusoid_motion_peaks_where_and_as_high_as_simulated() {
     .unwrap();
     let record = Record::new(1.0, 2000.0).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut ps = gfins::Settings::new(record);
+    let mut ps = gfins::Scenario::new(record);
     ps.motion = Some(motion.clone());
     let pred = gfins::predict(&m, &cube, &ps).unwrap();
     let mo = pred.linear_acceleration_motion_asd.as_ref().unwrap();
@@ -373,7 +373,7 @@ fn sampled_angular_velocity_csv_equals_the_sinusoids() {
     let m = load_model("lf".as_ref()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
     let run = |mo| {
-        let mut s = gfins::Settings::new(record);
+        let mut s = gfins::Scenario::new(record);
         s.motion = Some(mo);
         gfins::predict(&m, &cube, &s).unwrap()
     };
@@ -388,7 +388,7 @@ fn sampled_angular_velocity_csv_equals_the_sinusoids() {
         }
     }
     // A record longer than the series is an error.
-    let mut s = gfins::Settings::new(Record::new(1.0, 5000.0).unwrap());
+    let mut s = gfins::Scenario::new(Record::new(1.0, 5000.0).unwrap());
     s.motion = Some(gfins::input::load_motion_csv(&p, 1.0).unwrap());
     assert!(gfins::predict(&m, &cube, &s)
         .unwrap_err()
@@ -462,7 +462,7 @@ fn leakage_rms_at_the_onset_matches_the_simulator() {
     let m = AccelerometerModel::white(g0.sqrt()).unwrap();
     let cube = SensorArray::cube(0.25).unwrap();
     let rec = Record::new(1.0, 1024.0).unwrap();
-    let onset = gfins::predict(&m, &cube, &gfins::Settings::new(rec))
+    let onset = gfins::predict(&m, &cube, &gfins::Scenario::new(rec))
         .unwrap()
         .leakage_onset_s
         .x
@@ -514,7 +514,7 @@ fn short_tau_adev_matches_the_estimator_on_samples() {
     let taus: Vec<f64> = (1..=10).map(|m| m as f64 / 100.0).collect();
     let cube = SensorArray::cube(0.25).unwrap();
     for (model, seed, angular) in &cases {
-        let mut p = gfins::Settings::new(record);
+        let mut p = gfins::Scenario::new(record);
         p.tau_s = Some(taus.clone());
         let b = gfins::propagation::predict(model, &cube, &p).unwrap();
         let mut s = SimulationSettings::new(record);
@@ -592,7 +592,7 @@ fn motion_term_holds_the_power_below_one_over_t() {
     let taus = vec![5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
     let cube = SensorArray::cube(0.25).unwrap();
     let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
-    let mut p = gfins::Settings::new(record);
+    let mut p = gfins::Scenario::new(record);
     p.tau_s = Some(taus.clone());
     let b0 = gfins::propagation::predict(&model, &cube, &p).unwrap();
     p.motion = Some(motion.clone());
@@ -638,7 +638,7 @@ fn initial_rate_cross_term_holds_the_power_below_one_over_t() {
     let record = Record::new(10.0, 2000.0).unwrap();
     let taus = vec![2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
     let cube = SensorArray::cube(0.25).unwrap();
-    let mut p = gfins::Settings::new(record);
+    let mut p = gfins::Scenario::new(record);
     p.tau_s = Some(taus.clone());
     p.navigation.initial_angular_velocity_error_rad_s = 3e-2;
     let b = gfins::propagation::predict(&model, &cube, &p).unwrap();

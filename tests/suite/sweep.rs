@@ -3,7 +3,7 @@
 
 use gfins::input::{load_array_spec, load_model, load_motion};
 use gfins::sweep::{parse_sweep, run_sweep, Cell, SweepSpec, Value};
-use gfins::{predict, LeakageModel, Record, SensorArray, Settings};
+use gfins::{predict, LeakageModel, Record, Scenario, SensorArray};
 
 use crate::util::Rng;
 
@@ -58,7 +58,7 @@ fn single_on(
         Some(a) => load_array_spec(a.as_ref()).unwrap().at_size(half).unwrap(),
         None => SensorArray::cube(half.unwrap_or(0.25)).unwrap(),
     };
-    let mut s = Settings::new(record);
+    let mut s = Scenario::new(record);
     s.navigation = navigation;
     s.leakage = leakage;
     s.tau_s = Some(tau_s.to_vec());
@@ -252,7 +252,7 @@ fn sweep_rows_with_common_mode_and_per_sensor_models_equal_single_predictions() 
         let model = load_model(m.as_ref()).unwrap().scaled(*k).unwrap();
         let spec_a = load_array_spec(a.as_ref()).unwrap();
         let models = spec_a.sensor_models(&model, *k).unwrap();
-        let mut settings = Settings::new(Record::new(10.0, 500.0).unwrap());
+        let mut settings = Scenario::new(Record::new(10.0, 500.0).unwrap());
         settings.tau_s = Some(vec![1.0, 10.0]);
         let b = models.predict(&spec_a.array, &settings).unwrap();
         check_row(row, 3, &b, &format!("design {i} ({m}, {a}, k {k})"));

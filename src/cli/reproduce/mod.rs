@@ -23,7 +23,7 @@ use gfins::figures::Entry;
 use gfins::input::{load_device, load_model, Device};
 use gfins::motion::Motion;
 use gfins::plot::{self, colors, Figure};
-use gfins::propagation::{predict, LeakageModel, NoiseBudget, Settings};
+use gfins::propagation::{predict, LeakageModel, NoiseBudget, Scenario};
 use gfins::psd::AccelerometerModel;
 use gfins::record::Record;
 use gfins::simulate::{simulate, SimulationReport, SimulationSettings};
@@ -109,7 +109,7 @@ struct Predictions {
 
 fn predict_all(b: &Bundled) -> Result<Predictions> {
     let run = |m: &AccelerometerModel, leak: LeakageModel, motion: Option<Motion>| {
-        let mut st = Settings::new(rec(m));
+        let mut st = Scenario::new(rec(m));
         st.leakage = leak;
         st.motion = motion;
         predict(m, &b.cube, &st)
@@ -120,7 +120,7 @@ fn predict_all(b: &Bundled) -> Result<Predictions> {
         lf_stationary: run(&b.lf, LeakageModel::Stationary, None)?,
         lft: run(&b.lft, LeakageModel::FiniteRecord, None)?,
         lft_hour: {
-            let mut st = Settings::new(Record::new(rec(&b.lft).sample_rate_hz(), 14_400.0)?);
+            let mut st = Scenario::new(Record::new(rec(&b.lft).sample_rate_hz(), 14_400.0)?);
             st.tau_s = Some(vec![1.0, 3600.0]);
             predict(&b.lft, &b.cube, &st)?
         },
@@ -562,7 +562,7 @@ fn designs(b: &Bundled) -> Result<(String, Figure)> {
         ),
     ];
     let run = |array: &SensorArray, motion: Option<Motion>| {
-        let mut st = Settings::new(rec(&b.lf));
+        let mut st = Scenario::new(rec(&b.lf));
         st.motion = motion;
         predict(&b.lf, array, &st)
     };
@@ -649,7 +649,7 @@ fn earth(b: &Bundled) -> Result<(String, Figure, Figure)> {
     let mut noise_100 = Vec::new();
     for (m, name, color) in [(&b.hf, "HF", colors::HF), (&b.lf, "LF", colors::LF)] {
         for (j, (label, nav)) in cases.iter().enumerate() {
-            let mut st = Settings::new(rec(m));
+            let mut st = Scenario::new(rec(m));
             st.navigation = *nav;
             let p = predict(m, &b.cube, &st)?;
             let series = |v: &[f64]| v.to_vec();
