@@ -242,6 +242,20 @@ impl DesignSpec {
     }
 }
 
+/// The leakage treatment named `name` (`finite-record` or `stationary`), as the sweep file
+/// and the Python package give it.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `leakage` for another name.
+pub fn leakage_named(name: &str) -> Result<LeakageModel> {
+    name.parse().map_err(|_| {
+        Error::invalid(
+            "leakage",
+            format!("{name:?}: use \"finite-record\" or \"stationary\""),
+        )
+    })
+}
+
 /// Where a motion comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MotionInput {
@@ -359,7 +373,7 @@ impl ScenarioSpec {
             None if self.motion_scale.is_some() => {
                 return Err(Error::invalid(
                     "motion_scale",
-                    "scales a motion, and there is none: give `motion`",
+                    "scales a motion, and the scenario has none: give `motion`",
                 ))
             }
             None => return Ok(None),

@@ -43,9 +43,9 @@ use crate::error::{Error, Result};
 use crate::geometry::{EstimatorKind, SensorArray};
 use crate::input::{load_array_spec, load_model, load_motion, ArraySpec};
 use crate::motion::Motion;
-use crate::propagation::{Design, LeakageModel, Predictor, Scenario};
+use crate::propagation::{Design, Predictor, Scenario};
 use crate::psd::AccelerometerModel;
-use crate::record::Record;
+use crate::spec::{Input, MotionInput, ScenarioSpec};
 
 /// Memory of a prepared engine per frequency bin, bytes: a sweep of one 2^23-bin record
 /// peaks at 1.02 GB (122 B a bin; docs/limits.md), and `gfins predict lf --duration-s 1.6e7`,
@@ -632,51 +632,6 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
         } else {
             design_sensors.push(None);
         }
-        let default = model.record();
-        let fs = num(d, "sample_rate_hz").or(default.map(|r| r.sample_rate_hz()));
-        let t = num(d, "duration_s").or(default.map(|r| r.duration_s()));
-        let (Some(fs), Some(t)) = (fs, t) else {
-            return Err(in_design(
-                i,
-                Error::invalid(
-                    "record",
-                    "no record: give [record] sample_rate_hz and duration_s, or a model with one",
-                ),
-            ));
-        };
-        let record = Record::new(fs, t).map_err(|e| in_design(i, e))?;
-        let leakage = match text(d, "leakage").unwrap_or("finite-record") {
-            "finite-record" => LeakageModel::FiniteRecord,
-            "stationary" => LeakageModel::Stationary,
-            other => {
-                return Err(in_design(
-                    i,
-                    Error::invalid(
-                        "leakage",
-                        format!("{other:?}: use \"finite-record\" or \"stationary\""),
-                    ),
-                ))
-            }
-        };
-        let motion_scale = num(d, "motion_scale").unwrap_or(1.0);
-        let motion = match text(d, "motion") {
-            Some(mo) => Some(
-                motions[mo]
-                    .scaled(motion_scale)
-                    .map_err(|e| in_design(i, e))?,
-            ),
-            None if num(d, "motion_scale").is_some() => {
-                return Err(in_design(
-                    i,
-                    Error::invalid(
-                        "motion_scale",
-                        "scales a motion, and the design has none: give motion = \"FILE.toml\"",
-                    ),
-                ))
-            }
-            None => None,
-        };
-        let gravity = num(d, "gravity_m_s2").unwrap_or(0.0);
         let schuler = match text(d, "schuler").unwrap_or("true") {
             "true" => true,
             "false" => false,
@@ -687,28 +642,41 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                 ))
             }
         };
-        let navigation = crate::navigation::Navigation {
+        // The design's scenario through the library's one path (crate::spec), with the files
+        // read once above.
+        let gravity = num(d, "gravity_m_s2").unwrap_or(0.0);
+        let scenario = ScenarioSpec {
+            sample_rate_hz: num(d, "sample_rate_hz"),
+            duration_s: num(d, "duration_s"),
+            leakage: crate::spec::leakage_named(text(d, "leakage").unwrap_or("finite-record"))
+                .map_err(|e| in_design(i, e))?,
+            tau_s: Some(spec.tau_s.clone()),
+            motion: text(d, "motion")
+                .map(|mo| MotionInput::Input(Input::Value(motions[mo].clone()))),
+            motion_scale: num(d, "motion_scale"),
             gravity_m_s2: (gravity != 0.0).then_some(gravity),
             schuler,
-            initial_tilt_error_rad: num(d, "initial_tilt_error_rad").unwrap_or(0.0),
             initial_angular_velocity_error_rad_s: num(d, "initial_angular_velocity_error_rad_s")
                 .unwrap_or(0.0),
-        };
-        navigation.validate().map_err(|e| in_design(i, e))?;
+            initial_tilt_error_rad: num(d, "initial_tilt_error_rad").unwrap_or(0.0),
+        }
+        .scenario(model)
+        .map_err(|e| in_design(i, e))?;
+        let nav = &scenario.navigation;
         let key = EngineKey {
             navigation: [
-                gravity.to_bits(),
-                u64::from(schuler),
-                navigation.initial_tilt_error_rad.to_bits(),
-                navigation.initial_angular_velocity_error_rad_s.to_bits(),
+                nav.gravity().to_bits(),
+                u64::from(nav.schuler_on()),
+                nav.initial_tilt_error_rad.to_bits(),
+                nav.initial_angular_velocity_error_rad_s.to_bits(),
             ],
             model: m.to_string(),
             sensor_models: per_sensor.map(str::to_string),
-            fs_bits: fs.to_bits(),
-            t_bits: t.to_bits(),
-            leakage: format!("{leakage:?}"),
+            fs_bits: scenario.record.sample_rate_hz().to_bits(),
+            t_bits: scenario.record.duration_s().to_bits(),
+            leakage: format!("{:?}", scenario.leakage),
             motion: text(d, "motion").map(str::to_string),
-            motion_scale_bits: motion_scale.to_bits(),
+            motion_scale_bits: num(d, "motion_scale").unwrap_or(1.0).to_bits(),
         };
         let k = match keys.iter().position(|x| *x == key) {
             Some(k) => k,
@@ -718,13 +686,7 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
                     None => vec![model.clone()],
                 });
                 keys.push(key);
-                settings.push(Scenario {
-                    record,
-                    leakage,
-                    tau_s: Some(spec.tau_s.clone()),
-                    motion,
-                    navigation,
-                });
+                settings.push(scenario);
                 keys.len() - 1
             }
         };

@@ -19,7 +19,8 @@ use gfins::output::export::check_output_size;
 use gfins::propagation::bands::FrequencyPoints;
 use gfins::propagation::sources::SensorModels;
 use gfins::simulate::{simulate_sensors, SimulationSettings};
-use gfins::{AccelerometerModel, LeakageModel, Record, SensorArray, Scenario};
+use gfins::spec::{DesignSpec, Input, MotionInput, ScenarioSpec};
+use gfins::{AccelerometerModel, Record, Scenario, SensorArray};
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -86,156 +87,95 @@ struct Inputs {
     initial_tilt_error_rad: f64,
 }
 
+/// A `*_text`-labelled input: TOML text named `label` when a label is given (files it names
+/// relative to `dir`), else a bundled name or a path.
+fn input_of<T>(source: &str, label: Option<&str>, dir: Option<&str>) -> Input<T> {
+    match label {
+        Some(label) => Input::Text {
+            text: source.to_string(),
+            label: label.to_string(),
+            dir: dir.map(PathBuf::from),
+        },
+        None => Input::Path(PathBuf::from(source)),
+    }
+}
+
 impl Inputs {
-    /// The model, unscaled.
-    fn model(&self) -> gfins::Result<AccelerometerModel> {
-        model_of(
-            &self.model,
-            self.model_text.as_deref(),
-            self.model_dir.as_deref(),
-        )
-    }
-
-    /// The array file (bundled, a path or text); None for the default cube.
-    fn array_spec(&self) -> gfins::Result<Option<ArraySpec>> {
-        let Some(a) = &self.array else {
-            return Ok(None);
-        };
-        Ok(Some(match &self.array_text {
-            None => load_array_spec(&PathBuf::from(a))?,
-            Some(label) => {
-                let mut spec = gfins::input::parse_array_spec(a, label)?;
-                spec.dir = self.array_dir.as_ref().map(PathBuf::from);
-                spec
-            }
-        }))
-    }
-
-    /// The design: the array (sized, with its estimator), each sensor's model (scaled by the
-    /// noise scale) and the record (default: the model's `[record]`).
-    fn design(&self) -> gfins::Result<(SensorArray, SensorModels, Record)> {
-        let model = self.model()?.scaled(self.noise_scale)?;
-        let (array, models) = match self.array_spec()? {
-            None => {
-                let a = SensorArray::cube(self.half_size_m.unwrap_or(0.25))?;
-                let n = a.sensors().len();
-                (a, SensorModels::uniform(&model, n))
-            }
-            Some(spec) => {
-                let a = spec.at_size(self.half_size_m)?;
-                let m = spec.sensor_models(&model, self.noise_scale)?;
-                (a, m)
-            }
-        };
-        let array = match &self.estimator {
-            Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
-            None => array,
-        };
-        let record = self.record(&model)?;
-        Ok((array, models, record))
-    }
-
-    fn record(&self, model: &AccelerometerModel) -> gfins::Result<Record> {
-        let default = model.record();
-        let fs = self
-            .sample_rate_hz
-            .or(default.map(|r| r.sample_rate_hz()))
-            .ok_or_else(|| {
-                gfins::Error::invalid(
-                    "sample_rate_hz",
-                    "no sample rate: give sample_rate_hz or a model with a [record]",
-                )
-            })?;
-        let t = self
-            .duration_s
-            .or(default.map(|r| r.duration_s()))
-            .ok_or_else(|| {
-                gfins::Error::invalid(
-                    "duration_s",
-                    "no record length: give duration_s or a model with a [record]",
-                )
-            })?;
-        Record::new(fs, t)
-    }
-
-    /// The motion: a TOML file or text, a CSV file or a sampled angular velocity (both at the
-    /// record's rate, as the CLI reads a CSV motion), or none (at rest).
-    fn motion(&self, record: &Record) -> gfins::Result<Option<gfins::motion::Motion>> {
-        let fs = record.sample_rate_hz();
-        if let Some(Omega(w)) = &self.motion_omega_rad_s {
-            let name = self.motion.as_deref().unwrap_or("<motion>");
-            return gfins::input::sampled_motion(name, fs, w.clone()).map(Some);
-        }
-        let Some(m) = &self.motion else {
-            return Ok(None);
-        };
-        if let Some(label) = &self.motion_text {
-            return gfins::input::parse_motion(m, label).map(Some);
-        }
-        gfins::input::load_motion_at(Path::new(m), fs).map(Some)
-    }
-
-    /// Gravity, the Schuler loop (only with gravity) and initial errors, checked.
-    fn navigation(&self) -> gfins::Result<gfins::navigation::Navigation> {
-        let nav = gfins::navigation::Navigation {
-            gravity_m_s2: self.gravity_m_s2,
-            schuler: self.gravity_m_s2.is_some() && self.schuler,
-            initial_angular_velocity_error_rad_s: self.initial_angular_velocity_error_rad_s,
-            initial_tilt_error_rad: self.initial_tilt_error_rad,
-        };
-        nav.validate()?;
-        Ok(nav)
-    }
-
-    /// What `predict` and a prepared engine are asked for on `record`.
-    fn settings(&self, record: Record) -> gfins::Result<Scenario> {
-        Ok(Scenario {
-            record,
-            leakage: leakage_of(&self.leakage)?,
-            tau_s: self.tau_s.clone(),
-            motion: self.motion(&record)?,
-            navigation: self.navigation()?,
+    /// The design, as the library's one path takes it.
+    fn design_spec(&self) -> gfins::Result<DesignSpec> {
+        Ok(DesignSpec {
+            model: input_of(
+                &self.model,
+                self.model_text.as_deref(),
+                self.model_dir.as_deref(),
+            ),
+            array: self
+                .array
+                .as_deref()
+                .map(|a| input_of(a, self.array_text.as_deref(), self.array_dir.as_deref())),
+            half_size_m: self.half_size_m,
+            estimator: self
+                .estimator
+                .as_deref()
+                .map(str::parse::<EstimatorKind>)
+                .transpose()?,
+            noise_scale: self.noise_scale,
         })
     }
 
-    /// The file a model came from, for the inputs echo: its path (a name or path given), or
-    /// the file its text was read from (None for text of no file).
+    /// The scenario, as the library's one path takes it.
+    fn scenario_spec(&self) -> gfins::Result<ScenarioSpec> {
+        let motion = match (&self.motion_omega_rad_s, &self.motion) {
+            (Some(Omega(w)), m) => Some(MotionInput::Sampled {
+                label: m.clone().unwrap_or_else(|| "<motion>".into()),
+                omega_rad_s: w.clone(),
+            }),
+            (None, Some(m)) => Some(MotionInput::Input(input_of(
+                m,
+                self.motion_text.as_deref(),
+                None,
+            ))),
+            (None, None) => None,
+        };
+        Ok(ScenarioSpec {
+            sample_rate_hz: self.sample_rate_hz,
+            duration_s: self.duration_s,
+            leakage: gfins::spec::leakage_named(&self.leakage)?,
+            tau_s: self.tau_s.clone(),
+            motion,
+            motion_scale: None,
+            gravity_m_s2: self.gravity_m_s2,
+            schuler: self.schuler,
+            initial_angular_velocity_error_rad_s: self.initial_angular_velocity_error_rad_s,
+            initial_tilt_error_rad: self.initial_tilt_error_rad,
+        })
+    }
+
+    /// The design (array, each sensor's model scaled) and the record (default: the model's
+    /// `[record]`), read and checked.
+    fn design(&self) -> gfins::Result<(SensorArray, SensorModels, Record)> {
+        let d = self.design_spec()?.resolve()?;
+        let record = self.scenario_spec()?.record(&d.model)?;
+        Ok((d.array, d.sensor_models, record))
+    }
+
+    /// What `predict`, `simulate`, `tolerance` and a prepared engine are asked for on
+    /// `record`.
+    fn settings(&self, record: Record) -> gfins::Result<Scenario> {
+        self.scenario_spec()?.scenario_on(record)
+    }
+
+    /// The file a model came from, for the inputs echo.
     fn model_file(&self) -> Option<String> {
-        file_of(&self.model, self.model_text.as_deref())
+        self.design_spec().ok()?.model.file_name()
     }
 
     fn array_file(&self) -> Option<String> {
-        self.array
-            .as_deref()
-            .and_then(|a| file_of(a, self.array_text.as_deref()))
+        self.design_spec().ok()?.array?.file_name()
     }
 
     fn motion_file(&self) -> Option<String> {
-        if self.motion_omega_rad_s.is_some() {
-            return None;
-        }
-        self.motion
-            .as_deref()
-            .and_then(|m| file_of(m, self.motion_text.as_deref()))
-    }
-}
-
-fn file_of(source: &str, text_name: Option<&str>) -> Option<String> {
-    match text_name {
-        None => Some(source.to_string()),
-        Some(label) if label.starts_with('<') => None,
-        Some(file) => Some(file.to_string()),
-    }
-}
-
-fn leakage_of(s: &str) -> gfins::Result<LeakageModel> {
-    match s {
-        "finite-record" => Ok(LeakageModel::FiniteRecord),
-        "stationary" => Ok(LeakageModel::Stationary),
-        other => Err(gfins::Error::invalid(
-            "leakage",
-            format!("{other:?}: use \"finite-record\" or \"stationary\""),
-        )),
+        self.scenario_spec().ok()?.motion_file()
     }
 }
 
@@ -395,12 +335,9 @@ fn simulate(py: Python<'_>, inputs: Inputs, runs: usize, seed: u64) -> PyResult<
     let r = py
         .allow_threads(|| {
             let (array, models, record) = inputs.design()?;
-            let mut s = SimulationSettings::new(record);
+            let mut s = SimulationSettings::in_scenario(inputs.settings(record)?);
             s.runs = runs;
             s.seed = seed;
-            s.tau_s.clone_from(&inputs.tau_s);
-            s.motion = inputs.motion(&record)?;
-            s.navigation = inputs.navigation()?;
             simulate_sensors(&models, &array, &s, &|_| {})
         })
         .map_err(err)?;
@@ -724,19 +661,16 @@ fn tolerance(
     let report = py
         .allow_threads(|| {
             let (array, models, record) = inputs.design()?;
-            let mut s = gfins::tolerance::ToleranceSettings::new(
-                record,
+            let mut s = gfins::tolerance::ToleranceSettings::in_scenario(
+                inputs.settings(record)?,
                 gfins::tolerance::Tolerances {
                     misalignment_rad,
                     misplacement_m,
                     scale_factor_ppm,
                 },
             );
-            s.navigation = inputs.navigation()?;
-            s.motion = inputs.motion(&record)?;
             s.draws = draws;
             s.seed = seed;
-            s.tau_s.clone_from(&inputs.tau_s);
             let mut report = gfins::tolerance::tolerance(&models, &array, &s)?;
             report.inputs.model_file = inputs.model_file();
             report.inputs.array_file = inputs.array_file();
@@ -769,14 +703,14 @@ impl PyPredictor {
     #[pyo3(signature = (inputs))]
     fn new(py: Python<'_>, inputs: Inputs) -> PyResult<Self> {
         py.allow_threads(|| -> gfins::Result<Self> {
-            let spec = match inputs.array_spec()? {
+            let given = inputs.design_spec()?;
+            let spec = match given.array_spec()? {
                 Some(s) => s,
                 None => load_array_spec(Path::new("cube"))?,
             };
-            let model = inputs.model()?;
+            let model = given.model()?;
             let models = spec.sensor_models(&model, 1.0)?;
-            let record = inputs.record(&model)?;
-            let settings = inputs.settings(record)?;
+            let settings = inputs.scenario_spec()?.scenario(&model)?;
             let engine = gfins::Predictor::with_models(&models.models, &settings)?;
             Ok(PyPredictor {
                 engine,

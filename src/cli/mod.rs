@@ -284,6 +284,16 @@ impl RecordArgs {
     }
 }
 
+/// The record of `spec` for `model` (read from `path`): a record the model would have had to
+/// give names the model file.
+fn record_of(spec: &ScenarioSpec, model: &AccelerometerModel, path: &Path) -> Result<Record> {
+    let needs_model = spec.sample_rate_hz.is_none() || spec.duration_s.is_none();
+    spec.record(model).map_err(|e| match model.record() {
+        None if needs_model => anyhow!("{}: {}", path.display(), with_flag_names(e)),
+        _ => with_flag_names(e),
+    })
+}
+
 impl ScenarioArgs {
     /// The design these arguments describe.
     fn design_spec(&self) -> Result<DesignSpec> {
@@ -323,8 +333,7 @@ impl ScenarioArgs {
 
     /// The record of `spec` for the design's `model`, a missing one naming the model file.
     fn record(&self, spec: &ScenarioSpec, model: &AccelerometerModel) -> Result<Record> {
-        spec.record(model)
-            .map_err(|e| anyhow!("{}: {}", self.model.display(), with_flag_names(e)))
+        record_of(spec, model, &self.model)
     }
 
     /// The scenario of `spec` for the design's `model`.

@@ -202,9 +202,7 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
     for path in &a.models {
         let given = design_of(path, &arrays[0]);
         let model = given.model()?;
-        let record = spec
-            .record(&model)
-            .map_err(|e| anyhow!("{}: {}", path.display(), with_flag_names(e)))?;
+        let record = record_of(&spec, &model, path)?;
         let settings = spec.scenario_on(record).map_err(with_flag_names)?;
         for (args, array_spec) in arrays.iter().zip(&resolved) {
             let ResolvedDesign {
