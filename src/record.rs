@@ -153,6 +153,29 @@ impl Record {
         Ok(())
     }
 
+    /// The averaging times of a prediction or a simulation on this record: `tau_s`, or
+    /// [`Self::default_taus`] when None; each checked by [`Self::check_tau`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `tau_s` for an empty list or a τ outside
+    /// `[1/fs, T/2]`.
+    pub fn averaging_times(&self, tau_s: Option<&[f64]>) -> Result<Vec<f64>> {
+        let taus = match tau_s {
+            Some([]) => {
+                return Err(Error::invalid(
+                    "tau_s",
+                    "the list of averaging times is empty",
+                ))
+            }
+            Some(t) => t.to_vec(),
+            None => self.default_taus(),
+        };
+        for &t in &taus {
+            self.check_tau(t)?;
+        }
+        Ok(taus)
+    }
+
     /// ~120 log-spaced sample indices from 1 to N − 1 (unique), the times at which position
     /// and orientation errors are reported (by `predict` and `simulate` alike).
     pub fn output_indices(&self) -> Vec<usize> {
@@ -192,5 +215,35 @@ impl Record {
             out.push(lo);
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn averaging_times_default_and_refuse_by_one_rule() {
+        let r = Record::new(10.0, 100.0).unwrap();
+        assert_eq!(r.averaging_times(None).unwrap(), r.default_taus());
+        assert_eq!(
+            r.averaging_times(Some(&[0.1, 50.0])).unwrap(),
+            vec![0.1, 50.0]
+        );
+        for (bad, needle) in [
+            (&[][..], "the list of averaging times is empty"),
+            (
+                &[0.06][..],
+                "tau 0.06 s is outside what the record supports",
+            ),
+            (&[50.1][..], "tau 50.1 s is outside"),
+            (&[f64::NAN][..], "tau NaN s is outside"),
+        ] {
+            let e = r.averaging_times(Some(bad)).unwrap_err().to_string();
+            assert!(
+                e.starts_with("invalid tau_s: ") && e.contains(needle),
+                "{e}"
+            );
+        }
     }
 }

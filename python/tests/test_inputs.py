@@ -166,3 +166,29 @@ def test_long_calls_release_the_gil():
         t.join()
     (a0, a1), (b0, b1) = spans[1], spans[2]
     assert max(a0, b0) < min(a1, b1), spans
+
+
+def test_every_call_refuses_a_bad_scenario_alike():
+    """predict, simulate and tolerance read the scenario through the library's one path
+    (``gfins::spec``): the same τ outside [1/fs, T/2] (0.6 s at 1 Hz, which the simulator once
+    rounded up to one sample) and the same bad leakage name get the same message, naming the
+    library's parameters, as the command line gives with its flags."""
+    calls = {
+        "predict": lambda **k: gfins.predict("lf", **k),
+        "simulate": lambda **k: gfins.simulate("lf", runs=2, **k),
+        "tolerance": lambda **k: gfins.tolerance(
+            "lf", misalignment_rad=1e-3, draws=2, motion="models/motion-paper.toml", **k),
+    }
+    want = "invalid tau_s: tau 0.6 s is outside what the record supports: [1/fs, T/2] = [1, 50] s"
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        for name, call in calls.items():
+            with pytest.raises(ValueError) as e:
+                call(duration_s=100.0, tau_s=[0.6])
+            assert str(e.value) == want, name
+        with pytest.raises(ValueError) as e:
+            gfins.predict("lf", leakage="bogus")
+        assert str(e.value) == 'invalid leakage: "bogus": use "finite-record" or "stationary"'
+    finally:
+        os.chdir(cwd)

@@ -757,19 +757,7 @@ impl Prepared {
     pub fn new(model: &AccelerometerModel, settings: &Scenario) -> Result<Self> {
         let record = settings.record;
         let k_bins = record.bins()?;
-        let taus = match &settings.tau_s {
-            Some(t) if t.is_empty() => {
-                return Err(Error::invalid(
-                    "tau_s",
-                    "the list of averaging times is empty",
-                ))
-            }
-            Some(t) => t.clone(),
-            None => record.default_taus(),
-        };
-        for &t in &taus {
-            record.check_tau(t)?;
-        }
+        let taus = record.averaging_times(settings.tau_s.as_deref())?;
         let band = model.band_limited(&record)?;
         settings.navigation.validate()?;
         if settings.leakage == LeakageModel::Stationary

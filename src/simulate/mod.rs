@@ -746,7 +746,8 @@ fn make_plan(
             format!("Welch segment must be 2..={n} samples, got {segment}"),
         ));
     }
-    let taus = s.tau_s.clone().unwrap_or_else(|| record.default_taus());
+    // The engine's rule (1/fs <= τ <= T/2), then each τ as a whole number of samples.
+    let taus = record.averaging_times(s.tau_s.as_deref())?;
     let mut ms = Vec::new();
     for &t in &taus {
         let m = (t * fs).round();

@@ -1573,3 +1573,54 @@ fn plot_sweep_heatmap_with_colour_bar_and_contour() {
         &["--heatmap"],
     );
 }
+
+/// predict, simulate, check and tolerance read the design and the scenario through one path
+/// (`gfins::spec`), so each refuses the same bad scenario with the same message: a τ below
+/// 1/fs (0.6 s at 1 Hz, which the simulator once rounded up to one sample), an empty τ list,
+/// a record the model does not give, --no-schuler without gravity.
+#[test]
+fn every_command_refuses_a_bad_scenario_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let bare = write(
+        dir.path(),
+        "bare.toml",
+        "name = \"bare\"\nprovenance = \"test\"\n[[term]]\nkind = \"power_law\"\n\
+         asd_at_1hz = 1e-6\nexponent = 0.0\n",
+    );
+    let bare = bare.to_str().unwrap();
+    for cmd in [
+        &["predict"][..],
+        &["simulate", "--runs", "2"],
+        &["check", "--runs", "2"],
+        &[
+            "tolerance",
+            "--draws",
+            "2",
+            "--misalignment-rad",
+            "1e-3",
+            "--motion",
+            "models/motion-paper.toml",
+        ],
+    ] {
+        let with = |extra: &[&str]| -> Vec<String> {
+            cmd.iter().chain(extra).map(|s| s.to_string()).collect()
+        };
+        let run = |extra: &[&str], needles: &[&str]| {
+            let args = with(extra);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            fails(&args, needles);
+        };
+        run(
+            &["lf", "--duration-s", "100", "--tau-s", "0.6"],
+            &["invalid --tau-s: tau 0.6 s is outside what the record supports: [1/fs, T/2] = [1, 50] s"],
+        );
+        run(
+            &[bare, "--sample-rate-hz", "1"],
+            &["bare.toml: invalid --duration-s: no record length: give --duration-s"],
+        );
+        run(
+            &["lf", "--no-schuler"],
+            &["invalid --no-schuler: the Schuler loop exists only with gravity"],
+        );
+    }
+}
