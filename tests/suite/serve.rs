@@ -17,8 +17,14 @@ struct Server {
 
 impl Server {
     fn start() -> Server {
+        Self::start_with(&[])
+    }
+
+    /// A server with these options after `serve --port 0`.
+    fn start_with(options: &[&str]) -> Server {
         let mut child = Command::new(assert_cmd::cargo::cargo_bin("gfins"))
             .args(["serve", "--port", "0"])
+            .args(options)
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -536,6 +542,25 @@ fn serve_refuses_bad_options() {
         );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+}
+
+/// A computation past `--timeout-s` is answered 503 with the one-line JSON error, and the
+/// server goes on answering. The request is HF on an 80 000 s record (4e6 bins): 2.8 s and
+/// 0.9 GB as a whole `gfins predict` process on the 2-core development machine, so a limit of
+/// 1 s holds on a machine up to ~2.5× faster.
+#[test]
+fn a_request_past_the_time_limit_is_answered_503() {
+    let s = Server::start_with(&["--timeout-s", "1"]);
+    let (status, media, body) = s.get("/api/predict?model=hf&duration_s=80000&format=table");
+    assert_eq!(status, 503, "{}", String::from_utf8_lossy(&body));
+    assert_eq!(media, "application/json");
+    assert_eq!(
+        error_of(&body),
+        "the request took longer than the server's limit of 1 s (--timeout-s); ask for a \
+         shorter record"
+    );
+    let (status, _, _) = s.get("/api/health");
+    assert_eq!(status, 200);
 }
 
 /// The chart is `gfins plot predict`'s, byte for byte (several models and arrays; the budget by
