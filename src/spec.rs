@@ -212,20 +212,10 @@ impl DesignSpec {
         array_spec: Option<&ArraySpec>,
     ) -> Result<ResolvedDesign> {
         let model = model.clone().scaled(self.noise_scale)?;
-        let (array, sensor_models) = match array_spec {
-            None => {
-                let a = SensorArray::cube(self.half_size_m.unwrap_or(0.25))?;
-                let n = a.sensors().len();
-                (a, SensorModels::uniform(&model, n))
-            }
-            Some(spec) => (
-                spec.at_size(self.half_size_m)?,
-                spec.sensor_models(&model, self.noise_scale)?,
-            ),
-        };
-        let array = match self.estimator {
-            Some(e) => array.with_estimator(e),
-            None => array,
+        let array = sized_array(array_spec, self.half_size_m, self.estimator)?;
+        let sensor_models = match array_spec {
+            None => SensorModels::uniform(&model, array.sensors().len()),
+            Some(spec) => spec.sensor_models(&model, self.noise_scale)?,
         };
         Ok(ResolvedDesign {
             model,
@@ -253,6 +243,27 @@ pub fn leakage_named(name: &str) -> Result<LeakageModel> {
             "leakage",
             format!("{name:?}: use \"finite-record\" or \"stationary\""),
         )
+    })
+}
+
+/// The array of a design: the array file's (None: the paper's cube) at `half_size_m` (None:
+/// as written; the cube's 0.25 m), with `estimator` (None: the file's, else integrating). A
+/// sweep and a prepared Python `Predictor` size each design's array by it.
+///
+/// # Errors
+/// An invalid `half_size_m`, or one for an array file that states no size.
+pub fn sized_array(
+    array_spec: Option<&ArraySpec>,
+    half_size_m: Option<f64>,
+    estimator: Option<EstimatorKind>,
+) -> Result<SensorArray> {
+    let array = match array_spec {
+        None => SensorArray::cube(half_size_m.unwrap_or(0.25))?,
+        Some(spec) => spec.at_size(half_size_m)?,
+    };
+    Ok(match estimator {
+        Some(e) => array.with_estimator(e),
+        None => array,
     })
 }
 

@@ -40,7 +40,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::geometry::{EstimatorKind, SensorArray};
+use crate::geometry::EstimatorKind;
 use crate::input::{load_array_spec, load_model, load_motion, ArraySpec};
 use crate::motion::Motion;
 use crate::propagation::{Design, Predictor, Scenario};
@@ -750,19 +750,16 @@ pub fn run_sweep(spec: &SweepSpec, progress: &(dyn Fn(usize) + Sync)) -> Result<
     let evaluate = |i: usize, engine: &Predictor| -> Result<Vec<Cell>> {
         let d = &designs[i];
 
-        let half = num(d, "half_size_m");
-        let spec_a = text(d, "array").map(|a| &arrays[a]);
-        let array = match spec_a {
-            Some(s) => s.at_size(half),
-            None => SensorArray::cube(half.unwrap_or(0.25)),
-        }
+        let estimator = text(d, "estimator")
+            .map(str::parse::<EstimatorKind>)
+            .transpose()
+            .map_err(|e| in_design(i, e))?;
+        let array = crate::spec::sized_array(
+            text(d, "array").map(|a| &arrays[a]),
+            num(d, "half_size_m"),
+            estimator,
+        )
         .map_err(|e| in_design(i, e))?;
-        let array = match text(d, "estimator") {
-            Some(e) => {
-                array.with_estimator(e.parse::<EstimatorKind>().map_err(|e| in_design(i, e))?)
-            }
-            None => array,
-        };
         let k = num(d, "noise_scale").unwrap_or(1.0);
         let design = Design {
             array,

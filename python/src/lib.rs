@@ -860,11 +860,8 @@ impl PyPredictor {
         estimator: Option<&str>,
         noise_scale: f64,
     ) -> gfins::Result<gfins::propagation::Design> {
-        let array = self.array.at_size(half_size_m)?;
-        let array = match estimator {
-            Some(e) => array.with_estimator(e.parse::<EstimatorKind>()?),
-            None => array,
-        };
+        let estimator = estimator.map(str::parse::<EstimatorKind>).transpose()?;
+        let array = gfins::spec::sized_array(Some(&self.array), half_size_m, estimator)?;
         Ok(gfins::propagation::Design::new(array)
             .with_sensor_models(self.sensor_models.clone())
             .with_noise_scale(noise_scale))

@@ -200,8 +200,8 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
         .map(|p| MotionInput::Input(input_of(p, MOTION_TOML, a.motion_toml.as_deref())));
     let mut out = Vec::new();
     for path in &a.models {
-        let given = design_of(path, &arrays[0]);
-        let model = given.model()?;
+        let model =
+            input_of::<AccelerometerModel>(path, MODEL_TOML, a.model_toml.as_deref()).read()?;
         let record = record_of(&spec, &model, path)?;
         let settings = spec.scenario_on(record).map_err(with_flag_names)?;
         for (args, array_spec) in arrays.iter().zip(&resolved) {
@@ -212,9 +212,8 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
             } = design_of(path, args)
                 .resolve_with(&model, array_spec.as_ref())
                 .map_err(with_flag_names)?;
-            let array = &array;
             // The contributions only for the chart of them.
-            let budget = budget_of(&models, array, &settings, !a.budget)
+            let budget = budget_of(&models, &array, &settings, !a.budget)
                 .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.
