@@ -272,11 +272,18 @@ impl NavigationArgs {
 
 impl RecordArgs {
     /// A scenario on this record (each field defaulting to the model's) with these
-    /// navigation flags; the rest as [`ScenarioSpec::default`].
-    fn scenario_spec(&self, navigation: &NavigationArgs) -> Result<ScenarioSpec> {
+    /// navigation flags and `motion` (uploaded as `motion_toml` under `gfins serve`); the rest
+    /// as [`ScenarioSpec::default`].
+    fn scenario_spec(
+        &self,
+        navigation: &NavigationArgs,
+        motion: Option<&Path>,
+        motion_toml: Option<&str>,
+    ) -> Result<ScenarioSpec> {
         let mut spec = ScenarioSpec {
             sample_rate_hz: self.sample_rate_hz,
             duration_s: self.duration_s,
+            motion: motion.map(|p| MotionInput::Input(input_of(p, MOTION_TOML, motion_toml))),
             ..Default::default()
         };
         navigation.apply(&mut spec)?;
@@ -318,9 +325,8 @@ impl ScenarioArgs {
         motion: Option<&Path>,
         motion_toml: Option<&str>,
     ) -> Result<ScenarioSpec> {
-        let mut spec = self.record.scenario_spec(&self.navigation)?;
-        spec.motion = motion.map(|p| MotionInput::Input(input_of(p, MOTION_TOML, motion_toml)));
-        Ok(spec)
+        self.record
+            .scenario_spec(&self.navigation, motion, motion_toml)
     }
 
     /// The model and array files, as outputs echo them.

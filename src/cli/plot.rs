@@ -192,12 +192,10 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 .map_err(with_flag_names)
         })
         .collect::<Result<_>>()?;
-    let mut spec = a.record.scenario_spec(&a.navigation)?;
+    let mut spec =
+        a.record
+            .scenario_spec(&a.navigation, a.motion.as_deref(), a.motion_toml.as_deref())?;
     spec.leakage = a.leakage;
-    spec.motion = a
-        .motion
-        .as_deref()
-        .map(|p| MotionInput::Input(input_of(p, MOTION_TOML, a.motion_toml.as_deref())));
     let mut out = Vec::new();
     for path in &a.models {
         let model =
