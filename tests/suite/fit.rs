@@ -69,7 +69,13 @@ fn series(model: &AccelerometerModel, record: &Record, seed: u64) -> Vec<f64> {
 
 /// Round trip: N, B, K as an IEEE 952 model → series of 2¹⁶ samples from the simulator's
 /// generator → fit (40 bootstrap replicas). The truth must lie within ±2σ (95 % for a Gaussian estimate)
-/// of the fitted value in at least 90 % of 40 seeds, for each coefficient.
+/// of the fitted value in at least 90 % of 120 seeds, for each coefficient.
+///
+/// 120 seeds, not 40: N's intervals cover ~92 % (110 of these 120 seeds, with the generator's
+/// 4N lines and with its split lines alike), and with 40 seeds a coverage of 92 % falls below
+/// 90 % (35 of 40) with probability ~0.3, so that any change of the realizations could fail
+/// the test by chance; with 120 the same threshold misses a 92 % coverage with probability
+/// ~0.13 and a 95 % one with ~0.002.
 #[test]
 fn round_trip_coverage() {
     let (n, b, k) = (1e-4, 2e-5, 4e-7);
@@ -86,7 +92,7 @@ fn round_trip_coverage() {
         })
         .collect();
     let model = AccelerometerModel::new("nbk", terms).unwrap();
-    let seeds = 40;
+    let seeds = 120;
     let mut inside = [0usize; 3];
     let mut z = [Vec::new(), Vec::new(), Vec::new()];
 

@@ -425,8 +425,11 @@ fn second_order_tilt_mean_and_domain_match_closed_forms() {
 #[test]
 fn analytic_and_simulated_agree_with_gravity_and_schuler() {
     // CI-sized: the LF model at 1 Hz over 2000 s (Schuler period 5063 s) and the HF model at
-    // 100 Hz over 50 s, 400 runs each. Bounds: the percentile's SE is 0.95/√400 = 4.8 %, the
-    // tolerance 15 % (3 SE; the times share runs); spectra and ADEV as every check.
+    // 100 Hz over 50 s, 1000 runs each. Bounds: a Gaussian percentile's SE is 0.95/√1000 = 3 %,
+    // but the vertical's is wider (its second-order tilt term is chi-square-like: `check`'s
+    // own SE for LF's vertical 95 % bound at 30–100 s is 4–7 % at 400 runs, 3.6–5.9 % at 1000),
+    // so the tolerance 15 % is ≥ 2.5 of its SE at 1000 runs (the times share runs: one draw
+    // decides them all); spectra and ADEV as every check.
     let cube = SensorArray::cube(0.25).unwrap();
     for (name, fs, t, nav) in [
         ("lf", 1.0, 2000.0, Navigation::on_earth()),
@@ -443,7 +446,7 @@ fn analytic_and_simulated_agree_with_gravity_and_schuler() {
     ] {
         let m = load_model(name.as_ref()).unwrap();
         let mut s = SimulationSettings::new(Record::new(fs, t).unwrap());
-        s.runs = 400;
+        s.runs = 1000;
         s.seed = 12;
         s.navigation = nav;
         let r = check(
