@@ -13,6 +13,11 @@ cancels.)
 It also tries a circulant embedding of the exact autocovariance at L = 2N, which would be
 exact at half the FFT work, and prints how much of its eigenvalues is negative.
 
+Last, a split synthesis that would halve the generator's work without the 2N draw's bias: the
+lines below f_c = 16/T at the finer spacing 1/(16T) (256 lines, drawn by a small FFT and
+interpolated), the rest on the 2N lines (spacing 1/(2T)), each line's bin clipped at f_c so the
+power is the model's. Its expectations against 64N, for HF, the HF single power law and LF.
+
 usage: python synthesis_lines.py
 """
 import numpy as np
@@ -87,5 +92,60 @@ def main():
     print(f"circulant embedding at 2N: negative eigenvalues {100 * neg:.1f} % of their absolute sum")
 
 
+def psd_hf_power_law(f):
+    """models/hf-power-law.toml: ASD 3.3e-6 f^-1.2 from 1/T (T = 500 s)."""
+    f = np.asarray(f, float)
+    return np.where(f >= 1 / 500.0, (3.3e-6) ** 2 * np.maximum(f, 1e-300) ** -2.4, 0.0)
+
+
+def psd_lf(f):
+    """models/lf.toml: white 8.0e-10 ASD, 4.67e-8 f^-1.015 ASD from 1/T (T = 10 000 s)."""
+    f = np.asarray(f, float)
+    safe = np.maximum(f, 1e-300)
+    g = np.where(f > 0, (8.0e-10) ** 2, 0.0)
+    return g + np.where(f >= 1 / 1e4, (4.67e-8) ** 2 * safe ** -2.03, 0.0)
+
+
+def band_lines(model, fs, L, lo, hi, sub=64):
+    """Lines at spacing fs/L, each the PSD's integral over the part of its bin in [lo, hi)."""
+    df = fs / L
+    k = np.arange(L // 2 + 1)
+    u = (np.arange(sub) + 0.5) / sub - 0.5
+    f = (k[:, None] + u[None, :]) * df
+    inside = (f >= lo) & (f < hi)
+    s = np.where(inside, model(np.clip(f, 0, fs / 2)), 0.0).mean(axis=1) * df
+    s[0] *= 0.5
+    s[-1] *= 0.5
+    return k * df, s
+
+
+def split():
+    """The split synthesis (16N lines below 16/T, 2N above) against today's 4N, both over 64N."""
+    print()
+    print("split synthesis: 16N lines below f_c = 16/T, 2N lines above (ratios to 64N)")
+    for label, model, fs, t_rec in (
+        ("HF (models/hf.toml)", psd, 100.0, 500.0),
+        ("HF single power law", psd_hf_power_law, 100.0, 500.0),
+        ("LF (models/lf.toml)", psd_lf, 1.0, 1e4),
+    ):
+        n = int(fs * t_rec)
+        times = [t_rec * q for q in (0.125, 0.25, 0.5, 1.0)]
+        cases = [(f"orientation variance at t = {t:g} s", double_integral, t) for t in times]
+        cases += [(f"Allan variance at tau = {t:g} s", allan, t) for t in times[:2]]
+        cases += [(f"angular-velocity variance at t = {t:g} s", single_integral, t) for t in times[1::2]]
+        fc = 16.0 / t_rec
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            def expect(parts):
+                return [sum(np.sum(s * kern(f, t)) for f, s in parts) for _, kern, t in cases]
+
+            ref = expect([band_lines(model, fs, 64 * n, 0.0, np.inf)])
+            today = expect([band_lines(model, fs, 4 * n, 0.0, np.inf)])
+            both = expect([band_lines(model, fs, 16 * n, 0.0, fc), band_lines(model, fs, 2 * n, fc, np.inf)])
+        print(f"{label:42s}  4N/64N   split/64N")
+        for i, (name, _, _) in enumerate(cases):
+            print(f"  {name:40s}  {today[i] / ref[i]:.4f}   {both[i] / ref[i]:.4f}")
+
+
 if __name__ == "__main__":
     main()
+    split()
