@@ -800,8 +800,8 @@ fn fit_series_unit(
     if replicas == 0 {
         return Ok(fit);
     }
-    // The replicas' red terms keep power down to the generator's resolution 1/(4T), as IEEE
-    // 952's noises have (the engine's default 1/T would understate K's long-τ variance).
+    // The replicas' red terms keep power down to 1/(4T), below the record's 1/T as IEEE 952's
+    // noises have (the engine's default 1/T would understate K's long-τ variance).
     let t_s = y.len() as f64 / fs_hz;
     let model = match fit.model("fit", Some(fs_hz)).and_then(|m| {
         let terms = m

@@ -81,7 +81,7 @@ fn round_trip_coverage() {
     let (n, b, k) = (1e-4, 2e-5, 4e-7);
     let m = Ieee952::new(Quantity::LinearAcceleration, n, b, k).unwrap();
     let record = Record::new(10.0, 6553.6).unwrap();
-    // IEEE 952's terms have power down to f = 0; the generator resolves 1/(4T).
+    // IEEE 952's terms have power down to f = 0; here they keep it down to 1/(4T).
     let terms: Vec<Term> = m
         .power_laws()
         .into_iter()

@@ -631,7 +631,7 @@ fn motion_term_holds_the_power_below_one_over_t() {
 /// (the increments of the integrated error are stationary); the grid of bins k/T, used before,
 /// held only the part of the power below 1/T that the window leaks into k ≥ 1 and gave 1.8×
 /// the simulated at τ = 10 s. Tolerance 10 % (the issue's): at 400 runs the ratio's standard
-/// error is ≤ 0.04 (it scatters with Ω₀², one draw per run; 2 000 runs: 0.97–1.003).
+/// error is ≤ 0.04 (it scatters with Ω₀², one draw per run; 2 000 runs: 0.976–0.992).
 #[test]
 fn initial_rate_cross_term_holds_the_power_below_one_over_t() {
     let model = flat_below_a_corner();
