@@ -2,7 +2,8 @@
 //! (Timmer & König 1995) on a split set of lines.
 //!
 //! A record of N samples at fs (T = N/fs) is a sum of independent Gaussian lines, each the
-//! model's power over its bin. Two sets of lines, split at `f_c = 16/T`:
+//! model's power over its bin. Two sets of lines, split at `f_c = 16/T` (at most fs/4, for
+//! records of ≤ 64 samples):
 //!
 //! - **above f_c**, lines at spacing `fs/L` with `L = 2·N` rounded up to an even 2·3·5-smooth
 //!   size (the sequence is periodic over L ≥ 2N samples, so the cut record is not), drawn by an
@@ -123,16 +124,16 @@ impl NoiseGenerator {
             };
         }
         let nyquist = record.nyquist_hz();
-        let f_c = (16.0 / record.duration_s()).min(nyquist);
-        // Above f_c: L = 2N lines (nothing when f_c reaches fs/2).
+        // f_c = 16/T, at most fs/4 (records of ≤ 64 samples), so that the fine lines stay
+        // below their own FFT's Nyquist line.
+        let f_c = (16.0 / record.duration_s()).min(nyquist / 2.0);
+        // Above f_c: L = 2N lines (none drawn when the model has no power there).
         let l = smooth_at_least(2 * n).max(4);
         let half = l / 2;
-        let sigma: Vec<f64> = if f_c < nyquist {
-            let bins = band.uniform_bins(fs / l as f64, half, 0, f_c, nyquist);
-            line_sigmas(&bins, true)
-        } else {
-            Vec::new()
-        };
+        let sigma = line_sigmas(
+            &band.uniform_bins(fs / l as f64, half, 0, f_c, nyquist),
+            true,
+        );
         let peak = sigma.iter().fold(0.0f64, |a, &v| a.max(v));
         let sigma = if peak > 0.0 {
             sigma.iter().map(|v| (v / peak) as f32).collect()
@@ -445,6 +446,34 @@ mod tests {
                 worst < 1e-8,
                 "{name}: worst error {worst:e} of the total amplitude"
             );
+        }
+    }
+
+    /// Short records (the fine lines up to fs/4 at most) keep the model's power, white and red.
+    #[test]
+    fn short_records_keep_the_power() {
+        let red = crate::input::load_model("lf".as_ref()).unwrap();
+        for n in [2usize, 8, 32, 64, 65, 1000, 1100] {
+            let rec = Record::new(1.0, n as f64).unwrap();
+            let band = red.band_limited(&rec).unwrap();
+            let g = NoiseGenerator::new(&band, &rec);
+            let power: f64 = g.lines(&rec).unwrap().iter().map(|l| l.1).sum();
+            let nyquist = rec.nyquist_hz();
+            let var: f64 = band
+                .uniform_bins(nyquist / 1000.0, 1000, 0, 0.0, nyquist)
+                .iter()
+                .sum();
+            assert!(
+                (power / var - 1.0).abs() < 2e-7,
+                "n = {n}: {power} against {var}"
+            );
+            let mut out = vec![vec![0.0; n]];
+            g.generate(
+                &mut Stream::new(1, 0),
+                &mut NoiseScratch::default(),
+                &mut out,
+            );
+            assert!(out[0].iter().all(|v| v.is_finite()));
         }
     }
 
