@@ -449,7 +449,22 @@ mod tests {
         }
     }
 
-    /// Short records (the fine lines up to fs/4 at most) keep the model's power, white and red.
+    /// The lines hold the model's power to 2e-7: the coarse lines' amplitudes are stored in f32
+    /// (2⁻²⁴ relative, so each power to ~1.2e-7).
+    fn assert_power(band: &BandLimitedModel, rec: &Record, g: &NoiseGenerator, what: &str) {
+        let power: f64 = g.lines(rec).unwrap().iter().map(|l| l.1).sum();
+        let nyquist = rec.nyquist_hz();
+        let var: f64 = band
+            .uniform_bins(nyquist / 1000.0, 1000, 0, 0.0, nyquist)
+            .iter()
+            .sum();
+        assert!(
+            (power / var - 1.0).abs() < 2e-7,
+            "{what}: power {power} against {var}"
+        );
+    }
+
+    /// Short records (the fine lines up to fs/4 at most) keep the model's power.
     #[test]
     fn short_records_keep_the_power() {
         let red = crate::input::load_model("lf".as_ref()).unwrap();
@@ -457,16 +472,7 @@ mod tests {
             let rec = Record::new(1.0, n as f64).unwrap();
             let band = red.band_limited(&rec).unwrap();
             let g = NoiseGenerator::new(&band, &rec);
-            let power: f64 = g.lines(&rec).unwrap().iter().map(|l| l.1).sum();
-            let nyquist = rec.nyquist_hz();
-            let var: f64 = band
-                .uniform_bins(nyquist / 1000.0, 1000, 0, 0.0, nyquist)
-                .iter()
-                .sum();
-            assert!(
-                (power / var - 1.0).abs() < 2e-7,
-                "n = {n}: {power} against {var}"
-            );
+            assert_power(&band, &rec, &g, &format!("n = {n}"));
             let mut out = vec![vec![0.0; n]];
             g.generate(
                 &mut Stream::new(1, 0),
@@ -482,24 +488,14 @@ mod tests {
     /// −0.03 % (hf), −0.09 % (hf-power-law) and +0.29 % (lf) off, the rest ≤ 0.1 %; 0.6 % and
     /// 0.2 % would catch the former 4N lines (+4.0 to +6.3 % at T, +1.0 % at T/2:
     /// `benches/synthesis_lines.py`) or 2N.
-    /// And the lines hold the model's power: their sum is its variance to 2e-7 (the coarse
-    /// lines' amplitudes are stored in f32, 2⁻²⁴ relative, so each power to ~1.2e-7).
+    /// And the lines hold the model's power ([`assert_power`]).
     #[test]
     fn lines_carry_the_model_and_its_low_frequencies() {
         for name in ["hf", "hf-power-law", "lf"] {
             let (band, rec, g) = generator(name);
             let lines = g.lines(&rec).unwrap();
             let t = rec.duration_s();
-            let power: f64 = lines.iter().map(|l| l.1).sum();
-            let nyquist = rec.nyquist_hz();
-            let var: f64 = band
-                .uniform_bins(nyquist / 1000.0, 1000, 0, 0.0, nyquist)
-                .iter()
-                .sum();
-            assert!(
-                (power / var - 1.0).abs() < 2e-7,
-                "{name}: power {power} against {var}"
-            );
+            assert_power(&band, &rec, &g, name);
             for (kernel, tol) in [
                 (Kernel::DoubleIntegral { time_s: t }, 0.006),
                 (Kernel::DoubleIntegral { time_s: t / 2.0 }, 0.002),
