@@ -50,6 +50,7 @@ use crate::record::Record;
 /// A generator of coloured noise for one model and record, reusable across realizations.
 pub struct NoiseGenerator {
     n: usize,
+    sample_rate_hz: f64,
     kind: Kind,
 }
 
@@ -118,6 +119,7 @@ impl NoiseGenerator {
             let g0 = band.psd(record.nyquist_hz() * 0.5);
             return NoiseGenerator {
                 n,
+                sample_rate_hz: fs,
                 kind: Kind::White {
                     sigma: (g0 * fs / 2.0).sqrt(),
                 },
@@ -143,6 +145,7 @@ impl NoiseGenerator {
         let plan = RealFftPlanner::<f32>::new().plan_fft_inverse(l);
         NoiseGenerator {
             n,
+            sample_rate_hz: fs,
             kind: Kind::Shaped {
                 sigma,
                 peak,
@@ -166,14 +169,14 @@ impl NoiseGenerator {
     /// unit squared (the record's variance is their sum): the fine lines below f_c = 16/T, then
     /// the coarse lines above it (module docs). None for a purely white model, drawn as
     /// independent samples.
-    pub fn lines(&self, record: &Record) -> Option<Vec<(f64, f64)>> {
+    pub fn lines(&self) -> Option<Vec<(f64, f64)>> {
         let Kind::Shaped {
             sigma, peak, fine, ..
         } = &self.kind
         else {
             return None;
         };
-        let fs = record.sample_rate_hz();
+        let fs = self.sample_rate_hz;
         // σ² = S/4, and S for the real lines (0 and the coarse Nyquist).
         let power = |k: usize, last: usize, s: f64| {
             if k == 0 || k == last {
@@ -452,7 +455,7 @@ mod tests {
     /// The lines hold the model's power to 2e-7: the coarse lines' amplitudes are stored in f32
     /// (2⁻²⁴ relative, so each power to ~1.2e-7).
     fn assert_power(band: &BandLimitedModel, rec: &Record, g: &NoiseGenerator, what: &str) {
-        let power: f64 = g.lines(rec).unwrap().iter().map(|l| l.1).sum();
+        let power: f64 = g.lines().unwrap().iter().map(|l| l.1).sum();
         let nyquist = rec.nyquist_hz();
         let var: f64 = band
             .uniform_bins(nyquist / 1000.0, 1000, 0, 0.0, nyquist)
@@ -493,7 +496,7 @@ mod tests {
     fn lines_carry_the_model_and_its_low_frequencies() {
         for name in ["hf", "hf-power-law", "lf"] {
             let (band, rec, g) = generator(name);
-            let lines = g.lines(&rec).unwrap();
+            let lines = g.lines().unwrap();
             let t = rec.duration_s();
             assert_power(&band, &rec, &g, name);
             for (kernel, tol) in [
