@@ -57,7 +57,9 @@ pub use error::{Error, Result};
 pub use geometry::{Estimator, Sensor, SensorArray};
 #[doc(hidden)]
 pub use propagation::Settings;
-pub use propagation::{predict, Axes, Design, LeakageModel, NoiseBudget, Predictor, Scenario};
+pub use propagation::{
+    predict, Axes, BudgetOptions, Design, LeakageModel, NoiseBudget, Predictor, Scenario,
+};
 pub use psd::{AccelerometerModel, Psd};
 pub use record::Record;
 

@@ -229,56 +229,221 @@ fn grid_weights(f_hz: &[f64], psd: &[f64]) -> Result<Vec<f64>> {
         .collect())
 }
 
-/// `Σ_m q_m sin⁴(π(f0 + m·df)τ)` for each of the `K` weight arrays, by rotation recurrence
-/// resynchronised every 1024 points (one `sin_cos` a block; the recurrence's drift over a block
-/// is ~1e-13 relative).
+/// Points of the grid summed per block of [`sum_sin4_uniform`] and [`avar_uniform`]: one
+/// `sin_cos` a block and τ resynchronises the rotation (its drift over a block is ~1e-13
+/// relative).
+const BLOCK: usize = 1024;
+
+/// Interleaved rotations per block (see [`block_sum`]).
+const LANES: usize = 4;
+
+/// `Σ_j q_j[k] sin⁴(θ(m0 + j) + φ0)` over one block, for each of the `K` weights of each point:
+/// the phase starts at `π(f0 + m0·df)τ` (`start`, its sine and cosine) and advances by θ (`one`)
+/// from point to point.
 ///
-/// The block runs as [`LANES`] interleaved recurrences (point `m` in lane `m mod LANES`, each
-/// lane rotating by `LANES·θ`), so that the processor overlaps them instead of waiting on one
-/// chain of dependent multiply-adds; the `K` arrays share the rotation.
+/// The block runs as [`LANES`] interleaved recurrences (point `j` in lane `j mod LANES`, each
+/// lane rotating by `LANES·θ`, `step`), so that the processor overlaps them instead of waiting
+/// on one chain of dependent multiply-adds; the `K` weights share the rotation.
+#[inline]
+fn block_sum<const K: usize>(
+    q: &[[f64; K]],
+    start: (f64, f64),
+    one: (f64, f64),
+    step: (f64, f64),
+) -> [f64; K] {
+    let (s1, c1) = one;
+    let (rs, rc) = step;
+    let end = q.len();
+    let mut s = [0.0; LANES];
+    let mut c = [0.0; LANES];
+    (s[0], c[0]) = start;
+    for l in 1..LANES {
+        s[l] = s[l - 1] * c1 + c[l - 1] * s1;
+        c[l] = c[l - 1] * c1 - s[l - 1] * s1;
+    }
+    let mut acc = [[0.0; LANES]; K];
+    let mut m = 0;
+    while m + LANES <= end {
+        for l in 0..LANES {
+            let s2 = s[l] * s[l];
+            let s4 = s2 * s2;
+            for k in 0..K {
+                acc[k][l] += q[m + l][k] * s4;
+            }
+            let s_next = s[l] * rc + c[l] * rs;
+            c[l] = c[l] * rc - s[l] * rs;
+            s[l] = s_next;
+        }
+        m += LANES;
+    }
+    for l in 0..end - m {
+        let s2 = s[l] * s[l];
+        for k in 0..K {
+            acc[k][l] += q[m + l][k] * s2 * s2;
+        }
+    }
+    std::array::from_fn(|k| acc[k].iter().sum::<f64>())
+}
+
+/// `Σ_m q_m sin⁴(π(f0 + m·df)τ)` for each of the `K` weight arrays, block by block
+/// ([`block_sum`]).
 fn sum_sin4_uniform<const K: usize>(q: [&[f64]; K], f0: f64, df: f64, tau: f64) -> [f64; K] {
-    const BLOCK: usize = 1024;
-    const LANES: usize = 4;
     let theta = PI * df * tau;
-    let (s1, c1) = theta.sin_cos();
-    let (rs, rc) = (LANES as f64 * theta).sin_cos();
+    let one = theta.sin_cos();
+    let step = (LANES as f64 * theta).sin_cos();
     let n = q.first().map_or(0, |v| v.len());
     let mut total = [0.0; K];
+    let mut buf = vec![[0.0; K]; BLOCK.min(n)];
     let mut b0 = 0;
     while b0 < n {
         let end = (b0 + BLOCK).min(n);
-        let mut s = [0.0; LANES];
-        let mut c = [0.0; LANES];
-        (s[0], c[0]) = (PI * (f0 + b0 as f64 * df) * tau).sin_cos();
-        for l in 1..LANES {
-            s[l] = s[l - 1] * c1 + c[l - 1] * s1;
-            c[l] = c[l - 1] * c1 - s[l - 1] * s1;
+        let block = &mut buf[..end - b0];
+        for (j, p) in block.iter_mut().enumerate() {
+            *p = std::array::from_fn(|k| q[k][b0 + j]);
         }
-        let mut acc = [[0.0; LANES]; K];
-        let mut m = b0;
-        while m + LANES <= end {
-            for l in 0..LANES {
-                let s2 = s[l] * s[l];
-                let s4 = s2 * s2;
-                for k in 0..K {
-                    acc[k][l] += q[k][m + l] * s4;
-                }
-                let s_next = s[l] * rc + c[l] * rs;
-                c[l] = c[l] * rc - s[l] * rs;
-                s[l] = s_next;
-            }
-            m += LANES;
-        }
-        for l in 0..end - m {
-            let s2 = s[l] * s[l];
-            for k in 0..K {
-                acc[k][l] += q[k][m + l] * s2 * s2;
-            }
-        }
+        let start = (PI * (f0 + b0 as f64 * df) * tau).sin_cos();
+        let part = block_sum(block, start, one, step);
         for k in 0..K {
-            total[k] += acc[k].iter().sum::<f64>();
+            total[k] += part[k];
         }
         b0 = end;
     }
     total
+}
+
+/// Allan variances `σ²(τ) = 2/(πτ)² Σ_m q_m sin⁴(π·m·df·τ)` of `K` weight sequences on the
+/// uniform grid `f_m = m·df`, `m = 0..n`, with the weights made block by block by `fill`
+/// (`fill(m0, out)` writes the `K` weights of the points `m0..m0 + out.len()`), so that no
+/// full-length array of weights exists and each block's weights, made once, serve every τ.
+///
+/// The sums are those of [`adev_from_grid`]'s uniform rule, to the bit: the same blocks, the
+/// same recurrence, and the blocks' partial sums added in order (whatever the threads), so
+/// the result does not depend on how the work was split. Blocks run in parallel.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a weight that is not finite and `≥ 0` (named as the PSD
+/// point it came from, 1-based from f = 0), or a τ that is not finite and > 0.
+pub(crate) fn avar_uniform<const K: usize>(
+    n: usize,
+    df: f64,
+    tau_s: &[f64],
+    fill: impl Fn(usize, &mut [[f64; K]]) + Sync,
+) -> Result<[Vec<f64>; K]> {
+    check_taus(tau_s)?;
+    let rotations: Vec<((f64, f64), (f64, f64))> = tau_s
+        .iter()
+        .map(|&tau| {
+            let theta = PI * df * tau;
+            (theta.sin_cos(), (LANES as f64 * theta).sin_cos())
+        })
+        .collect();
+    let blocks = n.div_ceil(BLOCK);
+    // Each block's partial sums for every τ; added in block order below.
+    let parts: Vec<Vec<[f64; K]>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let b0 = b * BLOCK;
+            let end = (b0 + BLOCK).min(n);
+            let mut q = [[0.0; K]; BLOCK];
+            let q = &mut q[..end - b0];
+            fill(b0, q);
+            for (j, p) in q.iter().enumerate() {
+                if let Some(v) = p.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                    return Err(Error::invalid(
+                        "psd",
+                        format!("point {}: must be finite and >= 0, got {v}", b0 + j + 1),
+                    ));
+                }
+            }
+            Ok(tau_s
+                .iter()
+                .zip(&rotations)
+                .map(|(&tau, &(one, step))| {
+                    let start = (PI * (b0 as f64 * df) * tau).sin_cos();
+                    block_sum(q, start, one, step)
+                })
+                .collect())
+        })
+        .collect::<Result<_>>()?;
+    Ok(std::array::from_fn(|k| {
+        tau_s
+            .iter()
+            .enumerate()
+            .map(|(i, &tau)| {
+                let mut total = 0.0;
+                for p in &parts {
+                    total += p[i][k];
+                }
+                2.0 * total / (PI * tau * PI * tau)
+            })
+            .collect()
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The block-by-block sums with weights made on the fly are the grid rule's to the bit
+    /// (the same blocks, recurrence and order of addition), for several weights at once, a
+    /// grid that ends inside a block and τ up to half the record; against the closed form of
+    /// white noise on samples, `σ²/m` (the grid rule on the sampled kernel's factor is exact
+    /// for it to the rule's `Δf·τ` error, here 1e-6). A negative weight is refused by point.
+    #[test]
+    fn block_sums_are_the_grid_rule() {
+        let n = 5 * BLOCK + 37;
+        let fs = 1.0;
+        let df = 0.5 * fs / (n - 1) as f64;
+        let f: Vec<f64> = (0..n).map(|m| m as f64 * df).collect();
+        let psd_a: Vec<f64> = f.iter().map(|&f| 2e-10 * (1.0 + 3.0 * f)).collect();
+        let psd_b: Vec<f64> = f
+            .iter()
+            .map(|&f| 1e-12 / (1.0 + (f / 0.01).powi(2)))
+            .collect();
+        let taus = [1.0, 3.7, 40.0, 1000.0, 0.5 / df / 2.0];
+        let weights = |p: &[f64]| grid_weights(&f, p).unwrap();
+        let (qa, qb) = (weights(&psd_a), weights(&psd_b));
+        let [a, b] = avar_uniform(n, df, &taus, |m0, out| {
+            for (j, q) in out.iter_mut().enumerate() {
+                *q = [qa[m0 + j], qb[m0 + j]];
+            }
+        })
+        .unwrap();
+        let [ga, gb] = avar_from_grids(&f, [&psd_a, &psd_b], &taus).unwrap();
+        for i in 0..taus.len() {
+            assert_eq!(a[i].to_bits(), ga[i].to_bits(), "a, tau {}", taus[i]);
+            assert_eq!(b[i].to_bits(), gb[i].to_bits(), "b, tau {}", taus[i]);
+        }
+        // White noise of PSD S on samples at fs: σ²(τ) = S·fs/2 / m, m = τ·fs.
+        let s = 2e-10;
+        let samples = Sampling::Samples { sample_rate_hz: fs };
+        let [w] = avar_uniform(n, df, &[1.0, 10.0, 100.0], |m0, out| {
+            for (j, q) in out.iter_mut().enumerate() {
+                let m = m0 + j;
+                let w = if m + 1 == n { 0.5 * df } else { df };
+                let fm = m as f64 * df;
+                q[0] = if m == 0 {
+                    0.0
+                } else {
+                    w * s * samples.factor(fm) / (fm * fm)
+                };
+            }
+        })
+        .unwrap();
+        for (v, m) in w.iter().zip([1.0, 10.0, 100.0]) {
+            let want = s * fs / 2.0 / m;
+            assert!(
+                (v / want - 1.0).abs() < 1e-4,
+                "m = {m}: {v:e} against {want:e}"
+            );
+        }
+        let e = avar_uniform(n, df, &[1.0], |m0, out: &mut [[f64; 1]]| {
+            for (j, q) in out.iter_mut().enumerate() {
+                q[0] = if m0 + j == 2000 { -1.0 } else { 1.0 };
+            }
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("point 2001") && e.contains("psd"), "{e}");
+    }
 }

@@ -14,7 +14,7 @@ pub mod fit;
 mod from_psd;
 pub mod time_domain;
 
-pub(crate) use from_psd::avar_from_grids;
+pub(crate) use from_psd::avar_uniform;
 pub use from_psd::{adev_from_grid, adev_from_psd, avar_from_psd, Sampling};
 pub use time_domain::{octave_taus, overlapping_adev};
 

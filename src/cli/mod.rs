@@ -807,29 +807,21 @@ fn emit_with<R: Report>(
     Ok(())
 }
 
-/// The noise budget of `array` with `models` on its sensors (without the contributions when
-/// `totals`): from an engine prepared for this call, or under `gfins serve` from its cache of
-/// prepared engines (the same numbers, to the bit: see [`serve::Engines`]).
+/// The noise budget of `array` with `models` on its sensors, with what `options` asks
+/// (contributions, bands): from an engine prepared for this call, or under `gfins serve` from
+/// its cache of prepared engines (the same numbers, to the bit: see [`serve::Engines`]).
 fn budget_of(
     models: &SensorModels,
     array: &SensorArray,
     settings: &Scenario,
-    totals: bool,
+    options: gfins::BudgetOptions,
 ) -> gfins::Result<gfins::NoiseBudget> {
     #[cfg(feature = "serve")]
     if let Some(engines) = serve::engines() {
         let design = models.design(array.clone());
         return engines.with_engine(&models.models, settings, |engine| {
-            if totals {
-                engine.budget_totals_of(&design)
-            } else {
-                engine.budget_of(&design)
-            }
+            engine.budget_with_options(&design, options)
         });
     }
-    if totals {
-        models.predict_totals(array, settings)
-    } else {
-        models.predict(array, settings)
-    }
+    models.predict_with_options(array, settings, options)
 }

@@ -211,7 +211,14 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                 .resolve_with(&model, array_spec.as_ref())
                 .map_err(with_flag_names)?;
             // The contributions only for the chart of them.
-            let budget = budget_of(&models, &array, &settings, !a.budget)
+            // A chart cannot show more points than it has pixels (a panel is < 900 px wide):
+            // spectra of more bins are made as CHART_BANDS log-spaced band averages (as
+            // `predict --frequency-points 1024` writes them).
+            let options = gfins::BudgetOptions {
+                contributions: a.budget,
+                frequency_points: gfins::propagation::bands::FrequencyPoints::Bands(CHART_BANDS),
+            };
+            let budget = budget_of(&models, &array, &settings, options)
                 .with_context(|| path.display().to_string())?;
             // Every input has been read: a chart path that is one is refused before any
             // warning, so that the error is the one line said.
@@ -221,14 +228,6 @@ pub(super) fn plot_budgets(a: &PlotPredictArgs) -> Result<Vec<(String, gfins::No
                     eprintln!("warning: {}: {w}", path.display());
                 }
             }
-            // A chart cannot show more points than it has pixels (a panel is < 900 px wide):
-            // spectra of more bins are drawn as CHART_BANDS log-spaced band averages (as
-            // `predict --frequency-points 1024` writes them).
-            let budget = if budget.frequency_hz.len() > CHART_BANDS {
-                budget.banded(CHART_BANDS)
-            } else {
-                budget
-            };
             let mut label = label_of(path, "model").to_uppercase();
             if arrays.len() > 1 {
                 let name = args

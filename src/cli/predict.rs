@@ -122,10 +122,12 @@ pub(super) fn predict_text(a: &PredictArgs) -> Result<(String, Vec<String>)> {
     let by_contributor = a.budget_at_tau.is_some() || a.budget_at_time.is_some();
     // The table shows the totals only: the contributions are left out there.
     let totals = a.out.format == Format::Table && !by_contributor;
-    let mut budget = budget_of(&models, &array, &settings, totals).map_err(with_flag_names)?;
-    if let Some(n) = a.frequency_points.bands(budget.frequency_hz.len()) {
-        budget = budget.banded(n);
-    }
+    // The spectra on the bands they are written on, made band by band.
+    let options = gfins::BudgetOptions {
+        contributions: !totals,
+        frequency_points: a.frequency_points,
+    };
+    let mut budget = budget_of(&models, &array, &settings, options).map_err(with_flag_names)?;
     (budget.inputs.model_file, budget.inputs.array_file) = a.scenario.files_echo();
     let warnings = budget.warnings.clone();
     if by_contributor {

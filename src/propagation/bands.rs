@@ -19,7 +19,7 @@ pub const AUTO_BANDS: usize = 4096;
 pub const AUTO_BANDS_ABOVE_BINS: usize = 65_536;
 
 /// Which bins fall in which band: `(first, last)` bin indices (inclusive) per non-empty band.
-fn band_ranges(freq: &[f64], resolution_hz: f64, points: usize) -> Vec<(usize, usize)> {
+pub(crate) fn band_ranges(freq: &[f64], resolution_hz: f64, points: usize) -> Vec<(usize, usize)> {
     let k = freq.len();
     if k == 0 {
         return Vec::new();
@@ -50,6 +50,93 @@ fn average_psd_of_asd(asd: &[f64], ranges: &[(usize, usize)]) -> Vec<f64> {
             (sum / (b - a + 1) as f64).sqrt()
         })
         .collect()
+}
+
+/// Where a budget's spectra are made ([`super::Predictor::budget_with_options`]): on every
+/// bin of the record, or as the plain means of each band's bins, summed as they are made, so
+/// that no spectrum of the record's length exists.
+pub(crate) struct SpectralGrid {
+    bins: usize,
+    bands: Option<Bands>,
+}
+
+/// The bands of a [`SpectralGrid`]: their bins, mean frequencies and edges.
+pub(crate) struct Bands {
+    /// `(first, last)` bin per band (inclusive).
+    pub(crate) ranges: Vec<(usize, usize)>,
+    /// The mean of each band's bin frequencies, and its edges (Hz).
+    pub(crate) frequency_hz: Vec<f64>,
+    pub(crate) lower_hz: Vec<f64>,
+    pub(crate) upper_hz: Vec<f64>,
+    /// The number of bands asked for.
+    pub(crate) points: usize,
+}
+
+impl Bands {
+    /// At most `points` log-spaced bands over the bins `freq` of width `resolution_hz`.
+    fn new(freq: &[f64], resolution_hz: f64, points: usize) -> Self {
+        let ranges = band_ranges(freq, resolution_hz, points);
+        let half = 0.5 * resolution_hz;
+        Bands {
+            frequency_hz: ranges
+                .iter()
+                .map(|&(a, b)| freq[a..=b].iter().sum::<f64>() / (b - a + 1) as f64)
+                .collect(),
+            lower_hz: ranges.iter().map(|&(a, _)| freq[a] - half).collect(),
+            upper_hz: ranges.iter().map(|&(_, b)| freq[b] + half).collect(),
+            ranges,
+            points,
+        }
+    }
+}
+
+impl SpectralGrid {
+    /// The grid of a budget over the bins `freq` (width `resolution_hz`) kept as `points`
+    /// asks ([`FrequencyPoints::bands`]): every bin unless there are more than the bands.
+    pub(crate) fn new(freq: &[f64], resolution_hz: f64, points: FrequencyPoints) -> Self {
+        let bands = points
+            .bands(freq.len())
+            .map(|n| n.max(1))
+            .filter(|&n| freq.len() > n)
+            .map(|n| Bands::new(freq, resolution_hz, n));
+        SpectralGrid {
+            bins: freq.len(),
+            bands,
+        }
+    }
+
+    /// The bands, or `None` for every bin.
+    pub(crate) fn bands(&self) -> Option<&Bands> {
+        self.bands.as_ref()
+    }
+
+    /// The number of points of a spectrum on this grid.
+    pub(crate) fn len(&self) -> usize {
+        self.bands.as_ref().map_or(self.bins, |b| b.ranges.len())
+    }
+
+    /// The spectrum whose value at bin `i` (0-based) is `at(i)`: per bin, or each band's mean
+    /// (bands in parallel).
+    pub(crate) fn make(&self, at: impl Fn(usize) -> f64 + Sync) -> Vec<f64> {
+        use rayon::prelude::*;
+        match &self.bands {
+            None => (0..self.bins).map(at).collect(),
+            Some(b) => b
+                .ranges
+                .par_iter()
+                .with_min_len(64)
+                .map(|&(lo, hi)| (lo..=hi).map(&at).sum::<f64>() / (hi - lo + 1) as f64)
+                .collect(),
+        }
+    }
+
+    /// `v` (one value per bin) on this grid: itself, or its band means.
+    pub(crate) fn of_bins(&self, v: Vec<f64>) -> Vec<f64> {
+        match self.bands {
+            None => v,
+            Some(_) => self.make(|i| v[i]),
+        }
+    }
 }
 
 impl NoiseBudget {

@@ -34,14 +34,15 @@ use rayon::prelude::*;
 
 mod contributions;
 
+use super::bands::{FrequencyPoints, SpectralGrid};
 use super::sources::SensorModels;
 use super::{
     all_finite, apply_linear_domain, bounds_without_leakage_warning, bounds_without_motion_warning,
     check_initial_rate_error, crossing_time_s, crossover_hz, earth_vertical, feedback_warning,
-    grid_avar, integrated_psd, leakage_onset, linear_domain_warning, motion_adev_warning, nav_axes,
-    omega0_cross_gain, overflow, p95_bound, position_distribution, vertical,
-    AccelerometerComponent, AdevIntervals, AllanStage, Axes, DesignSummary, Inputs, IntegralBounds,
-    NoiseBudget, OnsetSource, Prepared, Scenario, Spectra, Stage4,
+    grid_avars, integrated_psd, leakage_onset, linear_domain_warning, motion_adev_warning,
+    nav_axes, omega0_cross_gain, overflow, p95_bound, position_distribution, vertical,
+    AccelerometerComponent, AdevIntervals, AllanStage, Axes, DesignSummary, GridPsd, Inputs,
+    IntegralBounds, NoiseBudget, OnsetSource, Prepared, Scenario, Spectra, Stage4,
 };
 use crate::error::{Error, Result};
 use crate::geometry::{Estimator, SensorArray};
@@ -83,6 +84,26 @@ impl Design {
     pub fn with_sensor_models(mut self, sensor_models: Vec<usize>) -> Self {
         self.sensor_models = Some(sensor_models);
         self
+    }
+}
+
+/// What a budget computes and where its spectra are kept ([`Predictor::budget_with_options`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BudgetOptions {
+    /// The budget by contributor ([`NoiseBudget::contributions`]) as well as the totals.
+    pub contributions: bool,
+    /// The spectra on every bin of the record, or as band means ([`super::bands`]) made as
+    /// the budget is computed: on a long record no spectrum of the record's length is made.
+    pub frequency_points: FrequencyPoints,
+}
+
+impl Default for BudgetOptions {
+    /// The budget by contributor on every bin ([`Predictor::budget_of`]).
+    fn default() -> Self {
+        BudgetOptions {
+            contributions: true,
+            frequency_points: FrequencyPoints::All,
+        }
     }
 }
 
@@ -178,6 +199,16 @@ struct LeakTerm {
 enum TermOf {
     Diagonal(usize),
     Cross(usize),
+}
+
+/// A spectrum's direct PSD per bin as the record's periodogram shows it.
+fn window_psd(p: &Prepared) -> &[f64] {
+    &p.gn_window
+}
+
+/// A spectrum's model PSD per bin.
+fn model_psd(p: &Prepared) -> &[f64] {
+    &p.gn
 }
 
 fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
@@ -344,7 +375,7 @@ impl Predictor {
     /// predictor, `initial_angular_velocity_error_rad_s` for an estimator that cannot carry
     /// one, and `model` when the propagated spectra overflow f64.
     pub fn budget_of(&self, design: &Design) -> Result<NoiseBudget> {
-        self.budget_with(design, true)
+        self.budget_with_options(design, BudgetOptions::default())
     }
 
     /// [`Self::budget_of`] without [`NoiseBudget::contributions`] (left empty): every other
@@ -354,18 +385,46 @@ impl Predictor {
     /// # Errors
     /// As [`Self::budget_of`].
     pub fn budget_totals_of(&self, design: &Design) -> Result<NoiseBudget> {
-        self.budget_with(design, false)
+        self.budget_with_options(
+            design,
+            BudgetOptions {
+                contributions: false,
+                ..BudgetOptions::default()
+            },
+        )
     }
 
-    fn budget_with(&self, design: &Design, contributions: bool) -> Result<NoiseBudget> {
+    /// The noise budget of `design`, with or without the budget by contributor, its spectra
+    /// on every bin or on bands (`options`). On bands, each spectrum (totals and
+    /// contributions) is made band by band as the plain mean of its bins' values, which are
+    /// summed as they are computed: the same numbers as [`NoiseBudget::banded`] of the budget
+    /// on every bin (to rounding: a band's mean of the PSD, not of the ASD squared), without
+    /// its spectra of the record's length. (A motion's spectrum is still made on every bin:
+    /// its Allan variances are taken on the grid.)
+    ///
+    /// # Errors
+    /// As [`Self::budget_of`].
+    pub fn budget_with_options(
+        &self,
+        design: &Design,
+        options: BudgetOptions,
+    ) -> Result<NoiseBudget> {
         let g = self.gains(design)?;
-        let spectra = self.spectra(&g)?;
+        let p0 = &self.spectra[0];
+        let grid = SpectralGrid::new(
+            &p0.freq,
+            self.settings.record.resolution_hz(),
+            options.frequency_points,
+        );
+        let motion = self.motion_psd(&g, self.omega0_var(), true)?;
         let allan = if self.spectra[0].omega0_var() > 0.0 {
             let motion = self.motion_psd(&g, 0.0, false)?;
             self.allan(&g, motion.as_ref())?
         } else {
-            self.allan(&g, spectra.motion.as_ref())?
+            self.allan(&g, motion.as_ref())?
         };
+        let spectra = self.spectra(&g, &grid, motion)?;
+        let contributions = options.contributions;
         let all_finite = allan.is_finite()
             && all_finite(spectra.linear_total.iter().chain(&spectra.angular_velocity));
         if !all_finite || !self.omega_rms(&g).is_finite() {
@@ -373,11 +432,11 @@ impl Predictor {
         }
         let bounds = self.bounds(&g, true, contributions);
         let contributions = if contributions {
-            self.contributions(&g, &spectra, &bounds)?
+            self.contributions(&g, &grid, &spectra, &bounds)?
         } else {
             Vec::new()
         };
-        let mut b = self.assemble(design, &g, spectra, allan, bounds)?;
+        let mut b = self.assemble(design, &g, &grid, spectra, allan, bounds)?;
         b.contributions = contributions;
         Ok(b)
     }
@@ -402,14 +461,7 @@ impl Predictor {
         let g = self.gains(design)?;
         // Only the linear axes' direct and leakage spectra (for the crossovers) and the motion
         // term (for the Allan variances).
-        let crossover = Axes::from_fn(|a| {
-            if g.leak[a].is_empty() {
-                return None;
-            }
-            let direct = self.direct(&g, a, |s| &s.gn_window);
-            let leak = self.leak_psd(&g, a);
-            crossover_hz(&self.spectra[0].freq, &direct, &leak)
-        });
+        let crossover = self.crossovers(&g);
         let motion = self.motion_psd(&g, 0.0, false)?;
         let motion_avar = self.motion_avar(&g, motion.as_ref())?;
         let allan = self.allan_of(&g, motion_avar.as_ref())?;
@@ -602,54 +654,72 @@ impl Cross {
 }
 
 impl Predictor {
-    fn k_bins(&self) -> usize {
-        self.spectra[0].freq.len()
-    }
-
-    /// `Σ_s P_s,kk·k²·grid(s)`: output k's direct spectrum on the grid `grid`.
-    fn direct(&self, g: &Gains, k: usize, grid: impl Fn(&Prepared) -> &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.k_bins()];
+    /// `Σ_s P_s,kk·k²·of(s)[i]`: output k's direct spectrum at bin `i`, of the spectra's
+    /// per-bin PSDs `of` (the model's, or as a periodogram shows it).
+    fn direct_at(&self, g: &Gains, k: usize, of: &impl Fn(&Prepared) -> &[f64], i: usize) -> f64 {
+        let mut o = 0.0;
         for s in &g.sources {
-            let gain = s.p[k][k];
-            let v = grid(&self.spectra[s.spectrum]);
-            out.iter_mut()
-                .zip(v)
-                .for_each(|(o, x)| *o += gain * (x * g.k2));
+            o += s.p[k][k] * (of(&self.spectra[s.spectrum])[i] * g.k2);
         }
-        out
+        o
     }
 
-    /// Output k's leakage spectrum: its pair terms' (module docs).
-    fn leak_psd(&self, g: &Gains, k: usize) -> Vec<f64> {
-        let mut out = vec![0.0; self.k_bins()];
+    /// Output k's direct spectrum on `grid` ([`Self::direct_at`]).
+    fn direct(
+        &self,
+        g: &Gains,
+        grid: &SpectralGrid,
+        k: usize,
+        of: impl Fn(&Prepared) -> &[f64] + Sync,
+    ) -> Vec<f64> {
+        grid.make(|i| self.direct_at(g, k, &of, i))
+    }
+
+    /// Output k's leakage spectrum at bin `i`: its pair terms' (module docs).
+    fn leak_at(&self, g: &Gains, k: usize, i: usize) -> f64 {
+        let mut o = 0.0;
         for t in &g.leak[k] {
-            self.add_leak_term_psd(t, &mut out);
+            o += self.leak_term_at(t, i);
         }
-        out
+        o
     }
 
-    /// Adds one pair term's leakage spectrum to `out`.
-    fn add_leak_term_psd(&self, t: &LeakTerm, out: &mut [f64]) {
+    /// One pair term's leakage spectrum at bin `i`.
+    fn leak_term_at(&self, t: &LeakTerm, i: usize) -> f64 {
         let (fluct, mean): (&[f64], &[f64]) = match t.of {
             TermOf::Diagonal(s) => (&self.spectra[s].unit_leak, &self.spectra[s].unit_mean),
             TermOf::Cross(j) => (&self.cross[j].fluct, &self.cross[j].mean),
         };
-        for ((o, v), m) in out.iter_mut().zip(fluct).zip(mean) {
-            *o += t.g * v.max(0.0) + t.h * m;
-        }
+        t.g * fluct[i].max(0.0) + t.h * mean[i]
     }
 
-    /// The mean PSD of the design's sensors, `Σ_s |S_s|·G_s / N`.
-    fn accelerometer(&self, g: &Gains) -> Vec<f64> {
+    /// The leakage crossover of each linear axis: where its leakage spectrum last reaches its
+    /// direct one, bin by bin ([`crossover_hz`]); `None` for an axis without leakage.
+    fn crossovers(&self, g: &Gains) -> Axes<Option<f64>> {
+        let of = window_psd;
+        Axes::from_fn(|a| {
+            if g.leak[a].is_empty() {
+                return None;
+            }
+            crossover_hz(
+                &self.spectra[0].freq,
+                |i| self.direct_at(g, a, &of, i),
+                |i| self.leak_at(g, a, i),
+            )
+        })
+    }
+
+    /// The mean PSD of the design's sensors, `Σ_s |S_s|·G_s / N`, on `grid`.
+    fn accelerometer(&self, g: &Gains, grid: &SpectralGrid) -> Vec<f64> {
         let n: usize = g.used.iter().map(|u| u.1).sum();
-        let mut out = vec![0.0; self.k_bins()];
-        for s in &g.sources {
-            let w = s.sensors as f64 / n as f64;
-            out.iter_mut()
-                .zip(&self.spectra[s.spectrum].gn)
-                .for_each(|(o, x)| *o += x * g.k2 * w);
-        }
-        out
+        grid.make(|i| {
+            let mut o = 0.0;
+            for s in &g.sources {
+                let w = s.sensors as f64 / n as f64;
+                o += self.spectra[s.spectrum].gn[i] * g.k2 * w;
+            }
+            o
+        })
     }
 
     /// The motion up-conversion PSD on the linear axes summed over the sources (with the
@@ -691,24 +761,30 @@ impl Predictor {
         self.spectra[0].omega0_var()
     }
 
-    /// Stage 2, spectra (PSDs on the grid): direct `Σ_s P_s,kk·G_s`, leakage, motion
-    /// up-conversion, their sums, and the angular velocity `G_Ω̇ / (2πf)²`.
-    fn spectra(&self, g: &Gains) -> Result<Spectra> {
-        let k_bins = self.k_bins();
+    /// Stage 2, spectra (PSDs on `grid`): direct `Σ_s P_s,kk·G_s`, leakage, motion
+    /// up-conversion (`motion`, on every bin, from [`Self::motion_psd`]), their sums, and the
+    /// angular velocity `G_Ω̇ / (2πf)²`.
+    fn spectra(
+        &self,
+        g: &Gains,
+        grid: &SpectralGrid,
+        motion: Option<[Vec<f64>; 3]>,
+    ) -> Result<Spectra> {
+        let n = grid.len();
         let freq = &self.spectra[0].freq;
         let leakage: Vec<Option<Vec<f64>>> = (0..6)
-            .map(|k| (!g.leak[k].is_empty()).then(|| self.leak_psd(g, k)))
+            .map(|k| (!g.leak[k].is_empty()).then(|| grid.make(|i| self.leak_at(g, k, i))))
             .collect();
         if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
             return Err(overflow());
         }
-        let motion = self.motion_psd(g, self.omega0_var(), true)?;
-        let accelerometer = self.accelerometer(g);
+        let motion = motion.map(|m| m.map(|v| grid.of_bins(v)));
+        let accelerometer = self.accelerometer(g, grid);
         // The direct terms as a periodogram of the record shows them (the window's kernel
         // against the model), as the leakage is; the angular velocity's spectrum is the
         // model's, integrated (its periodogram is not a stationary one).
-        let direct = |k: usize| self.direct(g, k, |s| &s.gn_window);
-        let model_direct = |k: usize| self.direct(g, k, |s| &s.gn);
+        let model = model_psd;
+        let direct = |k: usize| self.direct(g, grid, k, window_psd);
         let mut linear_leak = leakage;
         let angular_leak = linear_leak.split_off(3);
         // The linear and the angular outputs are independent: built concurrently.
@@ -718,11 +794,10 @@ impl Predictor {
         ) = rayon::join(
             || {
                 let linear_direct: [Vec<f64>; 3] = std::array::from_fn(direct);
-                let linear_leakage: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                    linear_leak[k].take().unwrap_or_else(|| vec![0.0; k_bins])
-                });
+                let linear_leakage: [Vec<f64>; 3] =
+                    std::array::from_fn(|k| linear_leak[k].take().unwrap_or_else(|| vec![0.0; n]));
                 let linear_total: [Vec<f64>; 3] = std::array::from_fn(|k| {
-                    (0..k_bins)
+                    (0..n)
                         .map(|i| {
                             linear_direct[k][i]
                                 + linear_leakage[k][i]
@@ -739,8 +814,18 @@ impl Predictor {
                 };
                 let angular_acceleration: [Vec<f64>; 3] =
                     std::array::from_fn(|a| with_leak(direct(3 + a), a));
+                // The model's direct term with the leakage, over (2πf)², bin by bin.
                 let angular_velocity: [Vec<f64>; 3] = std::array::from_fn(|a| {
-                    integrated_psd(&with_leak(model_direct(3 + a), a), freq)
+                    let leaks = angular_leak[a].is_some();
+                    grid.make(|i| {
+                        let d = self.direct_at(g, 3 + a, &model, i);
+                        let v = if leaks {
+                            d + self.leak_at(g, 3 + a, i)
+                        } else {
+                            d
+                        };
+                        integrated_psd(v, freq[i])
+                    })
                 });
                 (angular_acceleration, angular_velocity)
             },
@@ -905,7 +990,8 @@ impl Predictor {
             None => {
                 let mut out: [Vec<f64>; 3] = Default::default();
                 for a in 0..3 {
-                    out[a] = grid_avar(&p0.freq, &mp[a], &p0.taus, p0.sampling())?;
+                    [out[a]] =
+                        grid_avars(&p0.freq, [GridPsd::new(&mp[a], p0.sampling())], &p0.taus)?;
                 }
                 out
             }
@@ -1101,7 +1187,7 @@ impl Predictor {
 
     /// Each used model's components on the grid, as the mean PSD over the design's sensors
     /// (named by model when the design has several), noise scale included, as ASDs.
-    fn components(&self, g: &Gains) -> Vec<AccelerometerComponent> {
+    fn components(&self, g: &Gains, grid: &SpectralGrid) -> Vec<AccelerometerComponent> {
         let n: usize = g.used.iter().map(|u| u.1).sum();
         let several = g.used.len() > 1;
         let mut out = Vec::new();
@@ -1114,7 +1200,11 @@ impl Predictor {
                     c.to_string()
                 }
             };
-            let asd = |v: &[f64]| v.iter().map(|x| (x * g.k2 * w).sqrt()).collect();
+            let asd = |v: &[f64]| {
+                let mut psd = grid.make(|i| v[i] * g.k2 * w);
+                psd.iter_mut().for_each(|x| *x = x.sqrt());
+                psd
+            };
             match &self.components[m] {
                 Components::Spectrum(s) => {
                     let p = &self.spectra[*s];
@@ -1147,6 +1237,7 @@ impl Predictor {
         &self,
         design: &Design,
         g: &Gains,
+        grid: &SpectralGrid,
         s: Spectra,
         allan: AllanStage,
         bounds: Stage4,
@@ -1160,8 +1251,7 @@ impl Predictor {
             ..
         } = bounds;
         let mean_z = position.mean_z.clone();
-        let crossover =
-            Axes::from_fn(|a| crossover_hz(&p0.freq, &s.linear_direct[a], &s.linear_leakage[a]));
+        let crossover = self.crossovers(g);
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&p0.time_s, v.get(a), level))
         };
@@ -1219,7 +1309,7 @@ impl Predictor {
             duration_s: record.duration_s(),
             leakage: self.settings.leakage,
             resolution_hz: record.resolution_hz(),
-            frequency_points: None,
+            frequency_points: grid.bands().map(|b| b.points),
             term_lowest_frequency_hz: band.terms.iter().map(|t| t.lo_hz).collect(),
             term_highest_frequency_hz: band.terms.iter().map(|t| t.hi_hz).collect(),
             condition_number: g.est.condition_number,
@@ -1237,7 +1327,7 @@ impl Predictor {
                 .initial_angular_velocity_error_rad_s,
             initial_tilt_error_rad: self.settings.navigation.initial_tilt_error_rad,
         };
-        let accelerometer_components = self.components(g);
+        let accelerometer_components = self.components(g, grid);
         // PSD → ASD in place: the spectra are not needed after this (half the allocations).
         let sqrt_all = |mut v: Vec<f64>| -> Vec<f64> {
             v.iter_mut().for_each(|x| *x = x.sqrt());
@@ -1312,9 +1402,11 @@ impl Predictor {
             position_error_mean_m: None,
             linear_analysis_valid_until_s: None,
             time_s: p0.time_s.clone(),
-            frequency_hz: p0.freq.clone(),
-            frequency_band_lower_hz: None,
-            frequency_band_upper_hz: None,
+            frequency_hz: grid
+                .bands()
+                .map_or_else(|| p0.freq.clone(), |b| b.frequency_hz.clone()),
+            frequency_band_lower_hz: grid.bands().map(|b| b.lower_hz.clone()),
+            frequency_band_upper_hz: grid.bands().map(|b| b.upper_hz.clone()),
             tau_s: p0.taus.clone(),
             contributions: Vec::new(),
             inputs,
@@ -1405,7 +1497,13 @@ mod stage_tests {
         let g = pr
             .gains(&Design::new(cube.clone()).with_noise_scale(K))
             .unwrap();
-        let s = pr.spectra(&g).unwrap();
+        let p0 = &pr.spectra[0];
+        let grid = SpectralGrid::new(
+            &p0.freq,
+            p0.settings.record.resolution_hz(),
+            FrequencyPoints::All,
+        );
+        let s = pr.spectra(&g, &grid, None).unwrap();
         let c = 1.0 / (2.0 * L * L);
         for (i, &f) in pr.spectra[0].freq.iter().enumerate().step_by(97) {
             close("accelerometer", s.accelerometer[i], K * K * G, 1e-12);
@@ -1538,12 +1636,12 @@ mod stage_tests {
     #[test]
     fn integrated_psd_divides_by_omega_squared() {
         let f = [0.5, 1.0, 2.0];
-        let v = integrated_psd(&[1.0, 1.0, 4.0], &f);
-        for (x, want) in v
-            .iter()
-            .zip([1.0 / PI.powi(2), 0.25 / PI.powi(2), 0.25 / PI.powi(2)])
-        {
-            close("1/(2πf)²", *x, want, 1e-15);
+        for ((&f, g), want) in f.iter().zip([1.0, 1.0, 4.0]).zip([
+            1.0 / PI.powi(2),
+            0.25 / PI.powi(2),
+            0.25 / PI.powi(2),
+        ]) {
+            close("1/(2πf)²", integrated_psd(g, f), want, 1e-15);
         }
         let b = p95_bound(&[4.0], 0.25);
         close("p95", b[0], P95_FACTOR, 1e-15);

@@ -47,7 +47,7 @@ use crate::psd::{AccelerometerModel, BandLimitedModel, Psd};
 use crate::quad::{Kernel, TimeWeight};
 use crate::record::Record;
 use convolution::Convolver;
-pub use engine::{Design, Predictor};
+pub use engine::{BudgetOptions, Design, Predictor};
 
 /// The exact finite-record periodogram is used from bin 1 up to the first bin ≥
 /// `EXACT_BINS_MIN` where it agrees with the local form to `EXACT_MATCH`, at most
@@ -841,44 +841,41 @@ impl Prepared {
         // Three independent stages, run concurrently: the grid spectra and their convolution,
         // the finite-record structure function and its periodogram, and the quadratures.
         // Without the structure function the leakage's Allan variance takes the grid Allan
-        // sums of ĝ (here, concurrently with the convolution) and of ĝ*ĝ (after it).
+        // sums of ĝ and of ĝ*ĝ, in the one pass over the grid of the sampled corrections
+        // (after the convolution).
         let grid_allan = !(finite && exact_fits);
-        let ((h, in_band, conv_c, avar_h), ((structure, periodogram, exact_avar), quads)) =
-            rayon::join(
-                || {
-                    let (h, in_band) =
-                        unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
-                    let (conv_c, avar_h) = rayon::join(
-                        || Convolver::new().even_autoconvolution(&h, df),
-                        || grid_allan.then(|| grid_avar(&freq, &h[1..], &taus, samples)),
-                    );
-                    (h, in_band, conv_c, avar_h)
-                },
-                || {
-                    rayon::join(
-                        || {
-                            let Some(d) = (finite && exact_fits)
-                                .then(|| structure::structure_function(&band, &record, scale))
-                            else {
-                                return (None, None, None);
-                            };
-                            let fs = record.sample_rate_hz();
-                            // The periodogram and the Allan variances both need only D.
-                            let (periodogram, avar) = rayon::join(
-                                || windowed::hann_periodogram_of_square(&d, fs),
-                                || exact_leak_avar(&d, fs, &taus),
-                            );
-                            (Some(d), Some(periodogram), Some(avar))
-                        },
-                        || {
-                            // With the structure function the single integral's variance is
-                            // 2D(t) at the output times; without it, a quadrature per time.
-                            let single = !(finite && exact_fits);
-                            model_quadratures(&band, &record, &taus, finite, !exact_fits, single)
-                        },
-                    )
-                },
-            );
+        let ((h, in_band, conv_c), ((structure, periodogram, exact_avar), quads)) = rayon::join(
+            || {
+                let (h, in_band) =
+                    unit_velocity_spectrum(&band, &record, k_bins, settings.leakage, scale);
+                let conv_c = Convolver::new().even_autoconvolution(&h, df);
+                (h, in_band, conv_c)
+            },
+            || {
+                rayon::join(
+                    || {
+                        let Some(d) = (finite && exact_fits)
+                            .then(|| structure::structure_function(&band, &record, scale))
+                        else {
+                            return (None, None, None);
+                        };
+                        let fs = record.sample_rate_hz();
+                        // The periodogram and the Allan variances both need only D.
+                        let (periodogram, avar) = rayon::join(
+                            || windowed::hann_periodogram_of_square(&d, fs),
+                            || exact_leak_avar(&d, fs, &taus),
+                        );
+                        (Some(d), Some(periodogram), Some(avar))
+                    },
+                    || {
+                        // With the structure function the single integral's variance is
+                        // 2D(t) at the output times; without it, a quadrature per time.
+                        let single = !(finite && exact_fits);
+                        model_quadratures(&band, &record, &taus, finite, !exact_fits, single)
+                    },
+                )
+            },
+        );
         // Zero-frequency variance V₀ = V̄_W − Σḡ Δf for a time weighting W of the record.
         let v0 = |mean_square: f64| (mean_square / scale - in_band).max(0.0);
         let v_bar = quads.v_bar;
@@ -920,11 +917,32 @@ impl Prepared {
         // With the structure function at hand the leakage's Allan variance is exact (the
         // overlapping estimator's expectation over the record, at the nearest lag m = τ·fs);
         // otherwise the local form with the windows' coverage weight.
+        // The estimator on samples, not the continuous kernel (`allan::Sampling`): the direct
+        // terms' corrections, with the leakage's grid sums when they are needed.
+        let fs = record.sample_rate_hz();
+        let [c0, c1, c2, c3] = correction_psds(&gn, fs);
+        let ((d_lin, d_int), leak_grid) = if grid_allan {
+            let [a_g, a_c, a, b, c, d] = grid_avars(
+                &freq,
+                [
+                    GridPsd::new(&h[1..], samples),
+                    GridPsd::new(&conv_c[1..], samples),
+                    c0,
+                    c1,
+                    c2,
+                    c3,
+                ],
+                &taus,
+            )?;
+            (corrections_of([a, b, c, d]), Some((a_g, a_c)))
+        } else {
+            let sums = grid_avars(&freq, [c0, c1, c2, c3], &taus)?;
+            (corrections_of(sums), None)
+        };
         let (unit_leak_avar, unit_mean_avar): (Vec<f64>, Vec<f64>) = match exact_avar {
             Some(avar) => avar,
             None => {
-                let a_g = avar_h.expect("computed without a structure function")?;
-                let a_c = grid_avar(&freq, &conv_c[1..], &taus, samples)?;
+                let (a_g, a_c) = leak_grid.expect("summed without a structure function");
                 let v0_tau = v0_tau
                     .get()
                     .expect("set above without a structure function");
@@ -947,8 +965,6 @@ impl Prepared {
             time_s,
             ..
         } = quads;
-        // The estimator on samples, not the continuous kernel (`allan::Sampling`).
-        let (d_lin, d_int) = sampled_corrections(&freq, &gn, &taus, record.sample_rate_hz())?;
         unit_lin.iter_mut().zip(&d_lin).for_each(|(v, d)| *v += d);
         unit_int.iter_mut().zip(&d_int).for_each(|(v, d)| *v += d);
         let band_power = gn.iter().sum::<f64>() * df;
@@ -1097,7 +1113,11 @@ impl Prepared {
                             (avar(false), avar(true))
                         })
                         .unzip();
-                    let (d_lin, d_int) = sampled_corrections(&self.freq, gn, &self.taus, fs)?;
+                    let (d_lin, d_int) = corrections_of(grid_avars(
+                        &self.freq,
+                        correction_psds(gn, fs),
+                        &self.taus,
+                    )?);
                     unit_lin.iter_mut().zip(&d_lin).for_each(|(v, d)| *v += d);
                     unit_int.iter_mut().zip(&d_int).for_each(|(v, d)| *v += d);
                     let unit_var = self
@@ -1150,15 +1170,16 @@ impl Prepared {
         if let Some(v) = self.angular_leak_vel_avar.get() {
             return Ok(v);
         }
-        let over_omega2 = |v: &[f64]| integrated_psd(v, &self.freq);
-        let (a_c, a_g) = grid_avar_pair(
+        let int = Sampling::TrapezoidIntegral {
+            sample_rate_hz: self.settings.record.sample_rate_hz(),
+        };
+        let [a_c, a_g] = grid_avars(
             &self.freq,
-            &over_omega2(&self.conv_c[1..]),
-            &over_omega2(&self.h[1..]),
+            [
+                GridPsd::integrated(&self.conv_c[1..], int),
+                GridPsd::integrated(&self.h[1..], int),
+            ],
             &self.taus,
-            Sampling::TrapezoidIntegral {
-                sample_rate_hz: self.settings.record.sample_rate_hz(),
-            },
         )?;
         let v0_tau = self.v0_tau();
         let v = (0..self.taus.len())
@@ -1634,12 +1655,9 @@ fn all_finite<'a>(mut series: impl Iterator<Item = &'a Vec<f64>>) -> bool {
     series.all(|v| v.iter().all(|x| x.is_finite()))
 }
 
-/// The PSD of the integral of a quantity with PSD `g` on `freq`: `g / (2πf)²`.
-fn integrated_psd(g: &[f64], freq: &[f64]) -> Vec<f64> {
-    g.iter()
-        .zip(freq)
-        .map(|(g, &f)| g / (2.0 * PI * f).powi(2))
-        .collect()
+/// The PSD at `f_hz` of the integral of a quantity whose PSD there is `g`: `g / (2πf)²`.
+fn integrated_psd(g: f64, f_hz: f64) -> f64 {
+    g / (2.0 * PI * f_hz).powi(2)
 }
 
 /// The two-sided 95 % bound `1.96·√(gain·v)` of a zero-mean Gaussian error of variance
@@ -1759,68 +1777,111 @@ fn model_quadratures_windows(
         .collect()
 }
 
-/// Allan variances of a PSD on the grid `freq` (the grid rule, with the f = 0 point), with
-/// the kernel of the estimator on samples (`sampling`).
-fn grid_avar(freq: &[f64], psd: &[f64], taus: &[f64], sampling: Sampling) -> Result<Vec<f64>> {
-    let [v] =
-        crate::allan::avar_from_grids(&with_zero(freq), [&sampled(freq, psd, sampling)], taus)?;
-    Ok(v)
-}
-
-/// [`grid_avar`] of two PSDs on the same grid in one pass.
-fn grid_avar_pair(
-    freq: &[f64],
-    a: &[f64],
-    b: &[f64],
-    taus: &[f64],
+/// One PSD of a grid Allan sum ([`grid_avars`]): its values on the record's bins, divided by
+/// `(2πf)²` when `integrated` (the PSD of the quantity's integral), and the factor of the
+/// estimator's kernel on them (`allan::Sampling`).
+#[derive(Clone, Copy)]
+pub(crate) struct GridPsd<'a> {
+    psd: &'a [f64],
+    integrated: bool,
     sampling: Sampling,
-) -> Result<(Vec<f64>, Vec<f64>)> {
-    let f = with_zero(freq);
-    let [x, y] = crate::allan::avar_from_grids(
-        &f,
-        [&sampled(freq, a, sampling), &sampled(freq, b, sampling)],
-        taus,
-    )?;
-    Ok((x, y))
 }
 
-/// `psd` on the grid `freq` times the sampled kernel's factor, with the f = 0 point (0).
-fn sampled(freq: &[f64], psd: &[f64], sampling: Sampling) -> Vec<f64> {
-    std::iter::once(0.0)
-        .chain(freq.iter().zip(psd).map(|(&f, &g)| g * sampling.factor(f)))
-        .collect()
+impl<'a> GridPsd<'a> {
+    /// `psd` with the kernel factor `sampling`.
+    pub(crate) fn new(psd: &'a [f64], sampling: Sampling) -> Self {
+        GridPsd {
+            psd,
+            integrated: false,
+            sampling,
+        }
+    }
+
+    /// The integral of the quantity whose PSD is `psd` (`psd/(2πf)²`), with `sampling`.
+    fn integrated(psd: &'a [f64], sampling: Sampling) -> Self {
+        GridPsd {
+            psd,
+            integrated: true,
+            sampling,
+        }
+    }
+}
+
+/// Allan variances of `K` PSDs on the record's grid `freq` (`f_k = k·Δf`, k ≥ 1), each with
+/// its estimator's kernel (`allan::Sampling`), by the grid rule with the f = 0 point: the
+/// trapezoid sum `2 Σ_m w_m G_m c(f_m) sin⁴(πf_mτ)/(πf_mτ)² Δf`, m = 0..=K (`w` = ½ at the
+/// last point, the kernel 0 at f = 0). All `K` share one pass over the grid, whose weights are
+/// made a block at a time ([`crate::allan::avar_uniform`]): no grid-length copy is made.
+pub(crate) fn grid_avars<const K: usize>(
+    freq: &[f64],
+    psds: [GridPsd<'_>; K],
+    taus: &[f64],
+) -> Result<[Vec<f64>; K]> {
+    let n = freq.len() + 1;
+    // The grid's step as the rule sees it (from its end points), and the kernel factors
+    // computed once for PSDs that share one.
+    let df = freq.last().copied().unwrap_or(0.0) / freq.len() as f64;
+    let first_with: [usize; K] = std::array::from_fn(|k| {
+        (0..k)
+            .find(|&j| psds[j].sampling == psds[k].sampling)
+            .unwrap_or(k)
+    });
+    crate::allan::avar_uniform(n, df, taus, |m0, out| {
+        for (j, q) in out.iter_mut().enumerate() {
+            let m = m0 + j;
+            if m == 0 {
+                *q = [0.0; K];
+                continue;
+            }
+            let f = freq[m - 1];
+            let w = if m == n - 1 { 0.5 * df } else { df };
+            let mut factor = [1.0; K];
+            for k in 0..K {
+                factor[k] = if first_with[k] < k {
+                    factor[first_with[k]]
+                } else {
+                    psds[k].sampling.factor(f)
+                };
+            }
+            for k in 0..K {
+                let g = psds[k].psd[m - 1];
+                let g = if psds[k].integrated {
+                    integrated_psd(g, f)
+                } else {
+                    g
+                };
+                q[k] = w * (g * factor[k]) / (f * f);
+            }
+        }
+    })
+}
+
+/// The four grid PSDs of the corrections the estimator on samples adds to the continuous-kernel
+/// Allan variances of the direct terms ([`corrections_of`]): the model's PSD `gn` with and
+/// without the samples' factor, its integral's with and without the trapezoid rule's.
+fn correction_psds(gn: &[f64], fs: f64) -> [GridPsd<'_>; 4] {
+    let lin = Sampling::Samples { sample_rate_hz: fs };
+    let int = Sampling::TrapezoidIntegral { sample_rate_hz: fs };
+    [
+        GridPsd::new(gn, lin),
+        GridPsd::new(gn, Sampling::Continuous),
+        GridPsd::integrated(gn, int),
+        GridPsd::integrated(gn, Sampling::Continuous),
+    ]
 }
 
 /// What the estimator on samples adds to the continuous-kernel Allan variances of the direct
 /// terms (quadratures of the model): `∫G·K·(c − 1)` by the grid rule, as the difference of
-/// the grid sums with and without the factor c, so that the grid's own error on the whole
-/// integral cancels. `(linear, integrated)`: c of the samples for the quantity, of the
-/// trapezoid integral for its integral (`G/(2πf)²`). The correction lives above ~fs/m, where
-/// the record's grid resolves the kernel; below its first bin it is `< (π/N)²/3` relative.
-fn sampled_corrections(
-    freq: &[f64],
-    gn: &[f64],
-    taus: &[f64],
-    fs: f64,
-) -> Result<(Vec<f64>, Vec<f64>)> {
-    let lin = Sampling::Samples { sample_rate_hz: fs };
-    let int = Sampling::TrapezoidIntegral { sample_rate_hz: fs };
-    let gi = integrated_psd(gn, freq);
-    let f = with_zero(freq);
-    let [a, b, c, d] = crate::allan::avar_from_grids(
-        &f,
-        [
-            &sampled(freq, gn, lin),
-            &with_zero(gn),
-            &sampled(freq, &gi, int),
-            &with_zero(&gi),
-        ],
-        taus,
-    )?;
-    Ok((
+/// the grid sums with and without the factor c ([`correction_psds`]), so that the grid's own
+/// error on the whole integral cancels. `(linear, integrated)`: c of the samples for the
+/// quantity, of the trapezoid integral for its integral (`G/(2πf)²`). The correction lives
+/// above ~fs/m, where the record's grid resolves the kernel; below its first bin it is
+/// `< (π/N)²/3` relative.
+fn corrections_of([a, b, c, d]: [Vec<f64>; 4]) -> (Vec<f64>, Vec<f64>) {
+    (
         a.iter().zip(&b).map(|(x, y)| x - y).collect(),
         c.iter().zip(&d).map(|(x, y)| x - y).collect(),
-    ))
+    )
 }
 
 fn overflow() -> Error {
@@ -1923,11 +1984,6 @@ pub(crate) fn leakage_onset(
     })
 }
 
-/// `v` with a leading 0 (the f = 0 point of the grid rule).
-fn with_zero(v: &[f64]) -> Vec<f64> {
-    std::iter::once(0.0).chain(v.iter().copied()).collect()
-}
-
 /// The half spectrum `h[0..=K]` of the even unit angular-velocity spectrum ĝ used by the
 /// leakage convolution, for the PSD divided by `scale`, and its in-band variance `Σ h[k]Δf`.
 ///
@@ -1956,15 +2012,20 @@ pub(crate) fn unit_velocity_spectrum(
 
 /// The highest grid frequency where `leak ≥ direct`, refined by log-log interpolation of the
 /// ratio to the next bin; `None` if the leakage never reaches the direct term.
-fn crossover_hz(freq: &[f64], direct: &[f64], leak: &[f64]) -> Option<f64> {
-    let idx = (0..freq.len())
-        .rev()
-        .find(|&i| leak[i] >= direct[i] && leak[i] > 0.0)?;
+fn crossover_hz(
+    freq: &[f64],
+    direct: impl Fn(usize) -> f64,
+    leak: impl Fn(usize) -> f64,
+) -> Option<f64> {
+    let idx = (0..freq.len()).rev().find(|&i| {
+        let l = leak(i);
+        l >= direct(i) && l > 0.0
+    })?;
     if idx + 1 >= freq.len() {
         return Some(freq[idx]);
     }
-    let r0 = (leak[idx] / direct[idx]).ln();
-    let r1 = (leak[idx + 1] / direct[idx + 1]).ln();
+    let r0 = (leak(idx) / direct(idx)).ln();
+    let r1 = (leak(idx + 1) / direct(idx + 1)).ln();
     if !(r1.is_finite() && r0.is_finite()) || (r0 - r1).abs() < f64::EPSILON {
         return Some(freq[idx]);
     }

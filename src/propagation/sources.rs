@@ -72,6 +72,20 @@ impl SensorModels {
             .budget_of(&self.design(array.clone()))
     }
 
+    /// [`Self::predict`] with what `options` asks ([`super::Predictor::budget_with_options`]).
+    ///
+    /// # Errors
+    /// As [`Self::predict`].
+    pub fn predict_with_options(
+        &self,
+        array: &SensorArray,
+        settings: &super::Scenario,
+        options: super::BudgetOptions,
+    ) -> Result<super::NoiseBudget> {
+        super::Predictor::with_models(&self.models, settings)?
+            .budget_with_options(&self.design(array.clone()), options)
+    }
+
     /// [`Self::predict`] without the contributions ([`super::Predictor::budget_totals_of`]).
     ///
     /// # Errors

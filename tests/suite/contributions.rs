@@ -457,3 +457,135 @@ mod cli {
         );
     }
 }
+
+/// `a` and `b` (two budgets as JSON) are equal: every number to `tol` relative (of the
+/// larger, or exactly 0 for both), everything else exactly.
+fn assert_json_close(
+    what: &str,
+    path: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    tol: f64,
+) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let (kx, ky): (Vec<_>, Vec<_>) = (x.keys().collect(), y.keys().collect());
+            assert_eq!(kx, ky, "{what}: keys of {path}");
+            for (k, v) in x {
+                assert_json_close(what, &format!("{path}.{k}"), v, &y[k], tol);
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{what}: length of {path}");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_json_close(what, &format!("{path}[{i}]"), u, v, tol);
+            }
+        }
+        (Value::Number(x), Value::Number(y)) => {
+            let (u, v) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            let scale = u.abs().max(v.abs());
+            assert!(
+                (u - v).abs() <= tol * scale,
+                "{what}: {path}: {u:e} against {v:e}"
+            );
+        }
+        _ => assert_eq!(a, b, "{what}: {path}"),
+    }
+}
+
+/// The budget made on bands ([`gfins::Predictor::budget_with_options`], each spectrum summed
+/// band by band as it is made) is the budget on every bin averaged onto the same bands
+/// ([`NoiseBudget::banded`]): its spectra and contributions to 1e-12 (the bands' means of the
+/// PSD against the means of the ASD squared: rounding only), every other field exactly; and
+/// its contributions still add up to the total band by band. On lf, hf, a hybrid array and a
+/// case with motion, gravity and initial errors.
+#[test]
+fn a_budget_made_on_bands_is_the_banded_budget() {
+    use gfins::propagation::bands::FrequencyPoints;
+    let (lf, hf) = (
+        load_model("lf".as_ref()).unwrap(),
+        load_model("hf".as_ref()).unwrap(),
+    );
+    let cube = SensorArray::cube(0.25).unwrap();
+    let motion = gfins::input::load_motion("models/motion-paper.toml".as_ref()).unwrap();
+    let mut moving = Scenario::new(lf.record().unwrap());
+    moving.motion = Some(motion);
+    moving.navigation = gfins::navigation::Navigation {
+        initial_angular_velocity_error_rad_s: 1e-6,
+        initial_tilt_error_rad: 1e-5,
+        ..gfins::navigation::Navigation::on_earth()
+    };
+    let cases: Vec<(&str, SensorModels, Scenario)> = vec![
+        (
+            "lf",
+            SensorModels::uniform(&lf, 6),
+            Scenario::new(lf.record().unwrap()),
+        ),
+        (
+            "hf",
+            SensorModels::uniform(&hf, 6),
+            Scenario::new(hf.record().unwrap()),
+        ),
+        (
+            "hybrid",
+            SensorModels {
+                models: vec![lf.clone(), hf.clone()],
+                of_sensor: vec![1, 0, 0, 1, 0, 1],
+            },
+            Scenario::new(Record::new(1.0, 2000.0).unwrap()),
+        ),
+        (
+            "lf, motion, gravity, initial errors",
+            SensorModels::uniform(&lf, 6),
+            moving,
+        ),
+    ];
+    for (what, models, scenario) in cases {
+        let engine = gfins::Predictor::with_models(&models.models, &scenario).unwrap();
+        let design = models.design(cube.clone());
+        let full = engine.budget_of(&design).unwrap();
+        for points in [64usize, 700] {
+            let what = format!("{what}, {points} bands");
+            let options = gfins::BudgetOptions {
+                contributions: true,
+                frequency_points: FrequencyPoints::Bands(points),
+            };
+            let made = engine.budget_with_options(&design, options).unwrap();
+            assert!(made.frequency_hz.len() <= points, "{what}");
+            assert!(made.frequency_band_lower_hz.is_some(), "{what}");
+            assert_adds_up(&what, &made, 1e-9);
+            let expected = serde_json::to_value(full.clone().banded(points)).unwrap();
+            let got = serde_json::to_value(&made).unwrap();
+            assert_json_close(&what, "", &got, &expected, 1e-12);
+            // The totals alone are the same totals.
+            let totals = engine
+                .budget_with_options(
+                    &design,
+                    gfins::BudgetOptions {
+                        contributions: false,
+                        ..options
+                    },
+                )
+                .unwrap();
+            assert!(totals.contributions.is_empty());
+            assert_eq!(
+                totals.linear_acceleration_asd, made.linear_acceleration_asd,
+                "{what}"
+            );
+            assert_eq!(
+                totals.angular_velocity_asd, made.angular_velocity_asd,
+                "{what}"
+            );
+        }
+        // Every bin: the budget itself, to the bit.
+        let all = engine
+            .budget_with_options(&design, gfins::BudgetOptions::default())
+            .unwrap();
+        assert_eq!(
+            serde_json::to_string(&all).unwrap(),
+            serde_json::to_string(&full).unwrap(),
+            "{what}: every bin"
+        );
+    }
+}

@@ -17,6 +17,7 @@
 
 use super::{Gains, Predictor};
 use crate::error::Result;
+use crate::propagation::bands::SpectralGrid;
 use crate::propagation::ComponentData;
 use crate::propagation::{
     integrated_psd, p95_bound, position_distribution, Axes, Contribution, ContributionKind,
@@ -186,6 +187,7 @@ impl Predictor {
     pub(super) fn contributions(
         &self,
         g: &Gains,
+        grid: &SpectralGrid,
         spectra: &Spectra,
         bounds: &Stage4,
     ) -> Result<Vec<Contribution>> {
@@ -211,10 +213,13 @@ impl Predictor {
                 c.common_mode = src.common;
                 let lin = |a: usize| src.p[a][a] * g.k2;
                 let ang = |a: usize| src.c[a][a] * g.k2;
-                c.linear_acceleration_psd = Some(Axes::from_fn(|a| scaled(&cd.gn_window, lin(a))));
-                c.angular_acceleration_psd = Some(Axes::from_fn(|a| scaled(&cd.gn_window, ang(a))));
+                let on_grid = |v: &[f64], gain: f64| grid.make(|i| gain * v[i]);
+                c.linear_acceleration_psd = Some(Axes::from_fn(|a| on_grid(&cd.gn_window, lin(a))));
+                c.angular_acceleration_psd =
+                    Some(Axes::from_fn(|a| on_grid(&cd.gn_window, ang(a))));
                 c.angular_velocity_psd = Some(Axes::from_fn(|a| {
-                    integrated_psd(&scaled(&cd.gn, ang(a)), freq)
+                    let gain = ang(a);
+                    grid.make(|i| integrated_psd(gain * cd.gn[i], freq[i]))
                 }));
                 c.linear_acceleration_avar = Some(Axes::from_fn(|a| scaled(&cd.unit_lin, lin(a))));
                 c.angular_acceleration_avar = Some(Axes::from_fn(|a| scaled(&cd.unit_lin, ang(a))));
@@ -262,17 +267,15 @@ impl Predictor {
             } else {
                 Contribution::new(name, ContributionKind::LeakageCross)
             };
-            let psd = |k: usize| {
-                let mut v = vec![0.0; freq.len()];
-                if let Some(t) = g.leak[k].get(j) {
-                    self.add_leak_term_psd(t, &mut v);
-                }
-                v
+            let at = |k: usize, i: usize| match g.leak[k].get(j) {
+                Some(t) => 0.0 + self.leak_term_at(t, i),
+                None => 0.0,
             };
-            c.linear_acceleration_psd = Some(Axes::from_fn(psd));
-            let angular = Axes::from_fn(|a| psd(3 + a));
-            c.angular_velocity_psd = Some(Axes::from_fn(|a| integrated_psd(angular.get(a), freq)));
-            c.angular_acceleration_psd = Some(angular);
+            c.linear_acceleration_psd = Some(Axes::from_fn(|k| grid.make(|i| at(k, i))));
+            c.angular_acceleration_psd = Some(Axes::from_fn(|a| grid.make(|i| at(3 + a, i))));
+            c.angular_velocity_psd = Some(Axes::from_fn(|a| {
+                grid.make(|i| integrated_psd(at(3 + a, i), freq[i]))
+            }));
             let avar = |k0: usize, velocity: bool| -> Result<Axes<Vec<f64>>> {
                 Ok(Axes {
                     x: self.leak_pair_avar(g, j, k0, velocity)?,
@@ -308,7 +311,7 @@ impl Predictor {
             let plain = self.motion_psd(g, 0.0, false)?;
             if let Some(m) = &plain {
                 let mut c = Contribution::new("motion", ContributionKind::Motion);
-                c.linear_acceleration_psd = Some(Axes::from_fn(|a| m[a].clone()));
+                c.linear_acceleration_psd = Some(Axes::from_fn(|a| grid.make(|i| m[a][i])));
                 let avar = self
                     .motion_avar(g, Some(m))?
                     .expect("a motion spectrum has Allan variances");
@@ -319,12 +322,13 @@ impl Predictor {
                 let with_error = self
                     .motion_psd(g, omega0_var, false)?
                     .expect("an initial error has a motion spectrum");
-                let zero = vec![0.0; freq.len()];
                 let mut c =
                     Contribution::new("initial rate × noise", ContributionKind::InitialRateCross);
                 c.linear_acceleration_psd = Some(Axes::from_fn(|a| {
-                    minus(&with_error[a], plain.as_ref().map_or(&zero, |m| &m[a]))
+                    grid.make(|i| with_error[a][i] - plain.as_ref().map_or(0.0, |m| m[a][i]))
                 }));
+                // The total's motion spectrum is on the grid already: the error's with it.
+                let with_error: [Vec<f64>; 3] = with_error.map(|v| grid.of_bins(v));
                 c.linear_acceleration_avar = Some(Axes::from_fn(|a| self.initial_rate_avar(g, a)));
                 out.push(c);
                 let mut c = Contribution::new("initial errors", ContributionKind::InitialErrors);
