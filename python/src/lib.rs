@@ -263,6 +263,14 @@ fn report_out<R: gfins::output::export::Report>(py: Python<'_>, r: &R) -> PyResu
     Ok(obj)
 }
 
+/// The budget by contributor with its spectra on the bands `points` asks for.
+fn with_bands(points: FrequencyPoints) -> gfins::BudgetOptions {
+    gfins::BudgetOptions {
+        contributions: true,
+        frequency_points: points,
+    }
+}
+
 /// `predict`: the budget's outputs (the keys of `--format json`, spectra banded as
 /// `frequency_points`, the CLI's `--frequency-points`) and the budget.
 #[pyfunction]
@@ -287,10 +295,8 @@ fn predict(
                 gfins::propagation::sources::contributions_bound(&models.models, &record)?,
             )?;
             let settings = inputs.settings(record)?;
-            let mut b = models.predict(&array, &settings)?;
-            if let Some(n) = points.bands(b.frequency_hz.len()) {
-                b = b.banded(n);
-            }
+            // The spectra made on their bands (no spectrum of the record's length).
+            let mut b = models.predict_with_options(&array, &settings, with_bands(points))?;
             b.inputs.model_file = inputs.model_file();
             b.inputs.array_file = inputs.array_file();
             Ok(b)
@@ -317,10 +323,7 @@ fn _rust_predict_loop_s(
         for _ in 0..n {
             let (array, models, record) = inputs.design()?;
             let settings = inputs.settings(record)?;
-            let mut b = models.predict(&array, &settings)?;
-            if let Some(k) = points.bands(b.frequency_hz.len()) {
-                b = b.banded(k);
-            }
+            let b = models.predict_with_options(&array, &settings, with_bands(points))?;
             std::hint::black_box(b);
         }
         Ok(t.elapsed().as_secs_f64())
@@ -835,14 +838,10 @@ impl PyPredictor {
                         &settings.record,
                     )?,
                 )?;
-                let mut b = self.engine.budget_of(&self.design(
-                    half_size_m,
-                    estimator.as_deref(),
-                    noise_scale,
-                )?)?;
-                if let Some(n) = points.bands(b.frequency_hz.len()) {
-                    b = b.banded(n);
-                }
+                let mut b = self.engine.budget_with_options(
+                    &self.design(half_size_m, estimator.as_deref(), noise_scale)?,
+                    with_bands(points),
+                )?;
                 b.inputs.model_file.clone_from(&self.model_file);
                 b.inputs.array_file.clone_from(&self.array_file);
                 Ok(b)
