@@ -11,6 +11,24 @@ fn sci(v: f64) -> String {
     format!("{v:>10.3e}")
 }
 
+/// An averaging time in a table's 10-character column: as written when that fits (1, 0.5,
+/// 1000000), else to 6 significant digits (1.1497569953977358 → 1.14976), so that a τ list
+/// from a logspace keeps the columns aligned.
+fn tau_cell(t: f64) -> String {
+    let short = format!("{t}");
+    if short.len() <= 10 {
+        return format!("{short:>10}");
+    }
+    let six = format!("{t:.5e}");
+    let v: f64 = six.parse().unwrap_or(t);
+    let plain = format!("{v}");
+    if plain.len() <= 10 {
+        format!("{plain:>10}")
+    } else {
+        format!("{:>10}", format!("{t:.4e}"))
+    }
+}
+
 /// The linear-acceleration and angular-velocity Allan deviations side by side, one τ a row.
 fn adev_table(tau_s: &[f64], linear: &Axes<Vec<f64>>, angular: &Axes<Vec<f64>>) -> String {
     let mut s = String::from(
@@ -18,7 +36,7 @@ fn adev_table(tau_s: &[f64], linear: &Axes<Vec<f64>>, angular: &Axes<Vec<f64>>) 
          tau (s)       x          y          z           x          y          z\n",
     );
     for (k, t) in tau_s.iter().enumerate() {
-        s += &format!("{t:>10}");
+        s += &tau_cell(*t);
         for a in 0..3 {
             s += &format!(" {}", sci(linear.get(a)[k]));
         }
@@ -433,7 +451,8 @@ impl Report for AdevReport {
                 _ => "-".into(),
             };
             s += &format!(
-                "{t:>10} {} {ci:>21} {:>12}   {id}\n",
+                "{} {} {ci:>21} {:>12}   {id}\n",
+                tau_cell(*t),
                 sci(*d),
                 opt(&self.edf, i).map_or("-".into(), |e| format!("{e:.1}")),
             );
@@ -917,7 +936,7 @@ impl Report for crate::tolerance::ToleranceReport {
         }
         s += "\n";
         for (j, tau) in self.tau_s.iter().enumerate() {
-            s += &format!("{tau:>10}");
+            s += &tau_cell(*tau);
             for k in &self.kinds {
                 let f = |v: Option<f64>| v.map_or("-".into(), sci);
                 s += &format!(
@@ -1118,8 +1137,8 @@ impl Report for FitReport {
         s += "   tau (s)        adev         fit   residual\n";
         for i in 0..f.tau_s.len() {
             s += &format!(
-                "{:>10} {} {} {:>+9.3}\n",
-                f.tau_s[i],
+                "{} {} {} {:>+9.3}\n",
+                tau_cell(f.tau_s[i]),
                 sci(f.adev[i]),
                 sci(f.adev_fit[i]),
                 f.residual[i]
@@ -1267,5 +1286,29 @@ impl Report for LpsdReport {
             &self.lpsd.psd_std,
             f,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// A τ is written as it is when it fits the column, else to 6 significant digits (very
+    /// small or large ones in exponent form), always 10 characters wide.
+    #[test]
+    fn tau_cells_fit_their_column() {
+        for (t, want) in [
+            (1.0, "1"),
+            (0.5, "0.5"),
+            (1e6, "1000000"),
+            (1.1497569953977358, "1.14976"),
+            (24.770763559917114, "24.7708"),
+            (0.30000000000000004, "0.3"),
+            (123456.789, "123456.789"),
+            (1234567.891, "1234570"),
+            (1.234567e-7, "1.2346e-7"),
+        ] {
+            let cell = super::tau_cell(t);
+            assert_eq!(cell.len(), 10, "{t}: `{cell}`");
+            assert_eq!(cell.trim(), want, "{t}");
+        }
     }
 }

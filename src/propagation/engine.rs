@@ -461,7 +461,19 @@ impl Predictor {
         let g = self.gains(design)?;
         // Only the linear axes' direct and leakage spectra (for the crossovers) and the motion
         // term (for the Allan variances).
-        let crossover = self.crossovers(&g);
+        let grid = SpectralGrid::new(
+            &self.spectra[0].freq,
+            self.settings.record.resolution_hz(),
+            FrequencyPoints::All,
+        );
+        let crossover = Axes::from_fn(|a| {
+            if g.leak[a].is_empty() {
+                return None;
+            }
+            let direct = self.direct(&g, &grid, a, window_psd);
+            let leak = self.leak(&g, &grid, a);
+            crossover_hz(&self.spectra[0].freq, |i| direct[i], |i| leak[i])
+        });
         let motion = self.motion_psd(&g, 0.0, false)?;
         let motion_avar = self.motion_avar(&g, motion.as_ref())?;
         let allan = self.allan_of(&g, motion_avar.as_ref())?;
@@ -664,7 +676,8 @@ impl Predictor {
         o
     }
 
-    /// Output k's direct spectrum on `grid` ([`Self::direct_at`]).
+    /// Output k's direct spectrum on `grid` ([`Self::direct_at`]; on every bin, source by
+    /// source over the whole grid: the same sums, in the order of the vector loops).
     fn direct(
         &self,
         g: &Gains,
@@ -672,7 +685,41 @@ impl Predictor {
         k: usize,
         of: impl Fn(&Prepared) -> &[f64] + Sync,
     ) -> Vec<f64> {
-        grid.make(|i| self.direct_at(g, k, &of, i))
+        if grid.bands().is_some() {
+            return grid.make(|i| self.direct_at(g, k, &of, i));
+        }
+        let mut out = vec![0.0; grid.len()];
+        for s in &g.sources {
+            let gain = s.p[k][k];
+            let v = of(&self.spectra[s.spectrum]);
+            out.iter_mut()
+                .zip(v)
+                .for_each(|(o, x)| *o += gain * (x * g.k2));
+        }
+        out
+    }
+
+    /// Output k's leakage spectrum on `grid` ([`Self::leak_at`]; on every bin, term by term).
+    fn leak(&self, g: &Gains, grid: &SpectralGrid, k: usize) -> Vec<f64> {
+        if grid.bands().is_some() {
+            return grid.make(|i| self.leak_at(g, k, i));
+        }
+        let mut out = vec![0.0; grid.len()];
+        for t in &g.leak[k] {
+            let (fluct, mean) = self.leak_term_arrays(t);
+            for ((o, v), m) in out.iter_mut().zip(fluct).zip(mean) {
+                *o += t.g * v.max(0.0) + t.h * m;
+            }
+        }
+        out
+    }
+
+    /// One pair term's per-bin fluctuation and mean-drift spectra.
+    fn leak_term_arrays(&self, t: &LeakTerm) -> (&[f64], &[f64]) {
+        match t.of {
+            TermOf::Diagonal(s) => (&self.spectra[s].unit_leak, &self.spectra[s].unit_mean),
+            TermOf::Cross(j) => (&self.cross[j].fluct, &self.cross[j].mean),
+        }
     }
 
     /// Output k's leakage spectrum at bin `i`: its pair terms' (module docs).
@@ -686,32 +733,47 @@ impl Predictor {
 
     /// One pair term's leakage spectrum at bin `i`.
     fn leak_term_at(&self, t: &LeakTerm, i: usize) -> f64 {
-        let (fluct, mean): (&[f64], &[f64]) = match t.of {
-            TermOf::Diagonal(s) => (&self.spectra[s].unit_leak, &self.spectra[s].unit_mean),
-            TermOf::Cross(j) => (&self.cross[j].fluct, &self.cross[j].mean),
-        };
+        let (fluct, mean) = self.leak_term_arrays(t);
         t.g * fluct[i].max(0.0) + t.h * mean[i]
     }
 
     /// The leakage crossover of each linear axis: where its leakage spectrum last reaches its
-    /// direct one, bin by bin ([`crossover_hz`]); `None` for an axis without leakage.
-    fn crossovers(&self, g: &Gains) -> Axes<Option<f64>> {
-        let of = window_psd;
+    /// direct one, bin by bin ([`crossover_hz`]); `None` for an axis without leakage. From
+    /// the spectra on every bin when they are at hand (`spectra`), else bin by bin as the
+    /// scan needs them.
+    fn crossovers(&self, g: &Gains, spectra: Option<&Spectra>) -> Axes<Option<f64>> {
+        let freq = &self.spectra[0].freq;
         Axes::from_fn(|a| {
             if g.leak[a].is_empty() {
                 return None;
             }
-            crossover_hz(
-                &self.spectra[0].freq,
-                |i| self.direct_at(g, a, &of, i),
-                |i| self.leak_at(g, a, i),
-            )
+            match spectra {
+                Some(s) => {
+                    let (d, l) = (&s.linear_direct[a], &s.linear_leakage[a]);
+                    crossover_hz(freq, |i| d[i], |i| l[i])
+                }
+                None => crossover_hz(
+                    freq,
+                    |i| self.direct_at(g, a, &window_psd, i),
+                    |i| self.leak_at(g, a, i),
+                ),
+            }
         })
     }
 
     /// The mean PSD of the design's sensors, `Σ_s |S_s|·G_s / N`, on `grid`.
     fn accelerometer(&self, g: &Gains, grid: &SpectralGrid) -> Vec<f64> {
         let n: usize = g.used.iter().map(|u| u.1).sum();
+        if grid.bands().is_none() {
+            let mut out = vec![0.0; grid.len()];
+            for s in &g.sources {
+                let w = s.sensors as f64 / n as f64;
+                out.iter_mut()
+                    .zip(&self.spectra[s.spectrum].gn)
+                    .for_each(|(o, x)| *o += x * g.k2 * w);
+            }
+            return out;
+        }
         grid.make(|i| {
             let mut o = 0.0;
             for s in &g.sources {
@@ -773,7 +835,7 @@ impl Predictor {
         let n = grid.len();
         let freq = &self.spectra[0].freq;
         let leakage: Vec<Option<Vec<f64>>> = (0..6)
-            .map(|k| (!g.leak[k].is_empty()).then(|| grid.make(|i| self.leak_at(g, k, i))))
+            .map(|k| (!g.leak[k].is_empty()).then(|| self.leak(g, grid, k)))
             .collect();
         if leakage.iter().flatten().flatten().any(|v| !v.is_finite()) {
             return Err(overflow());
@@ -816,6 +878,14 @@ impl Predictor {
                     std::array::from_fn(|a| with_leak(direct(3 + a), a));
                 // The model's direct term with the leakage, over (2πf)², bin by bin.
                 let angular_velocity: [Vec<f64>; 3] = std::array::from_fn(|a| {
+                    if grid.bands().is_none() {
+                        let v = with_leak(self.direct(g, grid, 3 + a, model), a);
+                        return v
+                            .iter()
+                            .zip(freq)
+                            .map(|(&v, &f)| integrated_psd(v, f))
+                            .collect();
+                    }
                     let leaks = angular_leak[a].is_some();
                     grid.make(|i| {
                         let d = self.direct_at(g, 3 + a, &model, i);
@@ -1200,7 +1270,10 @@ impl Predictor {
                     c.to_string()
                 }
             };
-            let asd = |v: &[f64]| {
+            let asd = |v: &[f64]| -> Vec<f64> {
+                if grid.bands().is_none() {
+                    return v.iter().map(|x| (x * g.k2 * w).sqrt()).collect();
+                }
                 let mut psd = grid.make(|i| v[i] * g.k2 * w);
                 psd.iter_mut().for_each(|x| *x = x.sqrt());
                 psd
@@ -1251,7 +1324,7 @@ impl Predictor {
             ..
         } = bounds;
         let mean_z = position.mean_z.clone();
-        let crossover = self.crossovers(g);
+        let crossover = self.crossovers(g, grid.bands().is_none().then_some(&s));
         let reach = |v: &Axes<Vec<f64>>, level: f64| {
             Axes::from_fn(|a| crossing_time_s(&p0.time_s, v.get(a), level))
         };
