@@ -267,6 +267,7 @@ impl Predictor {
             } else {
                 Contribution::new(name, ContributionKind::LeakageCross)
             };
+            // `0.0 +`: a term's −0.0 is written as 0.0, as the sum from zero always wrote it.
             let at = |k: usize, i: usize| match g.leak[k].get(j) {
                 Some(t) => 0.0 + self.leak_term_at(t, i),
                 None => 0.0,
