@@ -387,8 +387,9 @@ mod tests {
     /// The block-by-block sums with weights made on the fly are the grid rule's to the bit
     /// (the same blocks, recurrence and order of addition), for several weights at once, a
     /// grid that ends inside a block and τ up to half the record; against the closed form of
-    /// white noise on samples, `σ²/m` (the grid rule on the sampled kernel's factor is exact
-    /// for it to the rule's `Δf·τ` error, here 1e-6). A negative weight is refused by point.
+    /// white noise on samples, `σ²/m`: the grid rule with the sampled kernel's factor on a
+    /// grid from 0 to fs/2 is exact for it (measured within 2e-14), so 1e-12 allows the
+    /// rounding of sums over 5000 points and no more. A negative weight is refused by point.
     #[test]
     fn block_sums_are_the_grid_rule() {
         let n = 5 * BLOCK + 37;
@@ -433,7 +434,7 @@ mod tests {
         for (v, m) in w.iter().zip([1.0, 10.0, 100.0]) {
             let want = s * fs / 2.0 / m;
             assert!(
-                (v / want - 1.0).abs() < 1e-4,
+                (v / want - 1.0).abs() < 1e-12,
                 "m = {m}: {v:e} against {want:e}"
             );
         }
